@@ -1,0 +1,142 @@
+//! `bfuse bench`: speed of the simulator's own code paths, on one core.
+//!
+//! Each benchmark prints the method, the memory of any precomputed structure, and one
+//! figure line (ending in `rays/s` or `steps/s`). Inputs are generated before timing
+//! starts; the best of several repetitions is reported, as range_libc does.
+
+use crate::cli::{RaycastArgs, StepArgs};
+use crate::simulate::Scene;
+use anyhow::{Result, bail};
+use rand::{RngExt, SeedableRng};
+use rand_xoshiro::Xoshiro256PlusPlus;
+use robot::Command;
+use sim::{Readings, RobotParams, RobotState, Simulator};
+use std::hint::black_box;
+use std::time::Instant;
+use world::Geometry;
+
+const METHOD: &str = "distance-field ray marching with exact grid traversal near obstacles";
+
+pub fn raycast(args: &RaycastArgs) -> Result<()> {
+    if args.rays == 0 || args.max_range.is_nan() || args.max_range <= 0.0 {
+        bail!("--rays and --max-range must be positive");
+    }
+    let world = crate::worlds::load(&args.map)?;
+    let built = Instant::now();
+    let geometry = Geometry::new(&world.map, true);
+    let build_time = built.elapsed();
+    // Origins: free cells (map_server value 0, i.e. image value ≥ 230 on these maps).
+    let free: Vec<(usize, usize)> = (0..world.map.height)
+        .flat_map(|y| (0..world.map.width).map(move |x| (x, y)))
+        .filter(|&(x, y)| world.map.data[y * world.map.width + x] == 0)
+        .collect();
+    if free.is_empty() {
+        bail!("{}: the map has no free cells to cast from", args.map);
+    }
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(args.seed);
+    let rays: Vec<([f64; 2], f64)> = (0..args.rays)
+        .map(|_| {
+            let (x, y) = free[rng.random_range(0..free.len())];
+            let angle = rng.random_range(0.0..std::f64::consts::TAU);
+            (geometry.cell_centre(x, y), angle)
+        })
+        .collect();
+    let mut best = f64::INFINITY;
+    let mut ranges = vec![0.0; rays.len()];
+    let mut checksum = 0.0;
+    for _ in 0..args.repeat.max(1) {
+        let t = Instant::now();
+        geometry.cast_many(black_box(&rays), args.max_range, &mut ranges);
+        let sum: f64 = ranges.iter().sum();
+        best = best.min(t.elapsed().as_secs_f64());
+        checksum = sum;
+    }
+    println!("method: {METHOD}");
+    println!(
+        "map: {} ({} × {} cells at {} m), {} free cells",
+        world.name,
+        world.map.width,
+        world.map.height,
+        world.map.meta.resolution,
+        free.len()
+    );
+    println!(
+        "precomputed: {:.1} MiB (u8 march table + f32 distance field), built in {:.0} ms",
+        geometry.table_bytes() as f64 / 1048576.0,
+        build_time.as_secs_f64() * 1e3
+    );
+    println!(
+        "rays: {}, max range {} m, seed {}, mean range {:.3} m",
+        args.rays,
+        args.max_range,
+        args.seed,
+        checksum / args.rays as f64
+    );
+    println!("{:.2} M rays/s", args.rays as f64 / best / 1e6);
+    Ok(())
+}
+
+pub fn step(args: &StepArgs) -> Result<()> {
+    if args.steps == 0 {
+        bail!("--steps must be positive");
+    }
+    let scene = Scene::load(&args.world)?;
+    let params = RobotParams::default();
+    let sonar = params.sonar.clone().unwrap_or_default();
+    let mut sim = Simulator::new(&scene.geometry, params);
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(args.seed);
+    // Start poses drawn ahead of timing; a run restarts every 600 steps (a minute).
+    let starts: Vec<_> = (0..args.steps.div_ceil(600))
+        .map(|_| scene.start(&sim, "random", &mut rng))
+        .collect::<Result<_>>()?;
+    let mut readings = Readings::default();
+    let t = Instant::now();
+    let mut state = RobotState::at(starts[0]);
+    let mut refused = 0usize;
+    for i in 0..args.steps {
+        if i % 600 == 0 {
+            state = RobotState::at(starts[i / 600]);
+        }
+        sim.sense(&state.pose, &mut rng, &mut readings);
+        // A reflex that keeps the robot moving: turn away from the nearer side.
+        let n = readings.laser.len();
+        let turn = if readings.laser[n / 4] < readings.laser[3 * n / 4] {
+            0.6
+        } else {
+            -0.6
+        };
+        let ahead = readings.laser[n / 2];
+        let cmd = if ahead < 0.8 {
+            Command {
+                v: 0.0,
+                omega: turn,
+            }
+        } else {
+            Command {
+                v: 0.4,
+                omega: 0.2 * turn,
+            }
+        };
+        if !sim.step(&mut state, cmd) {
+            refused += 1;
+        }
+        black_box(&readings);
+    }
+    let elapsed = t.elapsed().as_secs_f64();
+    println!("method: {METHOD}; footprint test on the same grid");
+    println!(
+        "world: {}, {} laser beams, {} sonars × {} cone rays, {} steps ({} refused moves)",
+        scene.world.name,
+        readings.laser.len(),
+        sonar.transducers.len(),
+        sonar.cone_rays,
+        args.steps,
+        refused
+    );
+    println!(
+        "precomputed: {:.1} MiB",
+        scene.geometry.table_bytes() as f64 / 1048576.0
+    );
+    println!("{:.0} steps/s", args.steps as f64 / elapsed);
+    Ok(())
+}

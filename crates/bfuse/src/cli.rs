@@ -1,0 +1,165 @@
+//! Command-line flags, parsed by clap; help texts teach the conventions.
+
+use clap::{Args, Parser, Subcommand};
+use std::path::PathBuf;
+
+/// Learn a robot's navigation policy from one demonstration, as a weighted fusion of
+/// simple innate behaviors.
+///
+/// Units: metres, seconds and radians per second on the command line (as ROS), except
+/// angles in start poses, which are degrees. Every random choice follows --seed.
+#[derive(Debug, Parser)]
+#[command(
+    name = "bfuse",
+    version,
+    propagate_version = true,
+    max_term_width = 100
+)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// List, draw and export worlds (built-in ones and ROS map_server maps).
+    World {
+        #[command(subcommand)]
+        command: WorldCommand,
+    },
+    /// Drive the simulated Pioneer 3DX with a constant command and draw the run.
+    ///
+    /// Example: bfuse sim --world office --start south --cmd 0.4,0.1 --duration 60 -o run.svg
+    Sim(SimArgs),
+    /// Measure the simulator's speed on this machine (one core).
+    Bench {
+        #[command(subcommand)]
+        command: BenchCommand,
+    },
+}
+
+#[derive(Debug, Subcommand)]
+pub enum WorldCommand {
+    /// List the built-in worlds.
+    List,
+    /// Draw a world with its annotations (junctions, starts, tours) as PNG or SVG.
+    ///
+    /// Example: bfuse world show office -o office.png
+    Show(ShowArgs),
+    /// Write a world as ROS map_server files (YAML + PGM) plus its annotations.
+    ///
+    /// The files load back with --world DIR/NAME.yaml. Example: bfuse world export office -o maps/
+    Export(ExportArgs),
+}
+
+/// Which world to use and how to read it.
+#[derive(Debug, Args, Clone)]
+pub struct WorldArgs {
+    /// A built-in world (see `bfuse world list`) or a ROS map YAML file; annotations are
+    /// read from NAME.annotations.json beside the YAML when present.
+    #[arg(long, default_value = "office", value_name = "NAME|FILE.yaml")]
+    pub world: String,
+    /// Treat unknown map cells as free space (by default they are obstacles).
+    #[arg(long)]
+    pub unknown_free: bool,
+}
+
+#[derive(Debug, Args)]
+pub struct ShowArgs {
+    /// A built-in world or a ROS map YAML file.
+    #[arg(value_name = "NAME|FILE.yaml")]
+    pub world: String,
+    /// Output picture; the extension picks the format (.png or .svg).
+    #[arg(short, long)]
+    pub output: PathBuf,
+    /// Treat unknown map cells as free space.
+    #[arg(long)]
+    pub unknown_free: bool,
+}
+
+#[derive(Debug, Args)]
+pub struct ExportArgs {
+    /// A built-in world or a ROS map YAML file.
+    #[arg(value_name = "NAME|FILE.yaml")]
+    pub world: String,
+    /// Output folder (created if missing).
+    #[arg(short, long)]
+    pub output: PathBuf,
+}
+
+#[derive(Debug, Args)]
+pub struct SimArgs {
+    #[command(flatten)]
+    pub world: WorldArgs,
+    /// Start pose: a named start of the world, "x,y,deg" (metres, metres, degrees), or
+    /// "random" (a random pose on a corridor, heading along it).
+    #[arg(long, default_value = "random", value_name = "NAME|x,y,deg|random")]
+    pub start: String,
+    /// Constant command "V,W": forward speed in m/s and turn rate in rad/s (clamped to the
+    /// Pioneer's 0.5 m/s and 90°/s).
+    #[arg(
+        long,
+        default_value = "0.4,0",
+        value_name = "V,W",
+        allow_hyphen_values = true
+    )]
+    pub cmd: String,
+    /// Simulated seconds to run (steps of 0.1 s).
+    #[arg(long, default_value_t = 60.0)]
+    pub duration: f64,
+    /// Seed of every random choice (start pose, sensor noise).
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Turn on Stage-style sensor noise: "CONST,PROP,ANGLE_DEG" standard deviations
+    /// (metres, fraction of the range, degrees), e.g. 0.01,0.01,0.5.
+    #[arg(long, value_name = "C,P,DEG")]
+    pub noise: Option<String>,
+    /// Picture of the run (map, trajectory, final scan); .svg or .png.
+    #[arg(short, long)]
+    pub output: Option<PathBuf>,
+    /// CSV of the poses, one row per step: t, x, y, theta_deg, v, omega, stalled.
+    #[arg(long)]
+    pub poses: Option<PathBuf>,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum BenchCommand {
+    /// Rays per second of the range query (range_libc's protocol: random free cells,
+    /// random headings, seed 42).
+    ///
+    /// Example: bfuse bench raycast --map crates/world/tests/data/basement_hallways_5cm.yaml --max-range 8
+    Raycast(RaycastArgs),
+    /// Simulator steps per second: kinematics, collision, 181 laser beams and 16 sonars.
+    Step(StepArgs),
+}
+
+#[derive(Debug, Args)]
+pub struct RaycastArgs {
+    /// A ROS map YAML file or a built-in world.
+    #[arg(long, value_name = "FILE.yaml|NAME")]
+    pub map: String,
+    /// Maximum range, metres.
+    #[arg(long, default_value_t = 8.0)]
+    pub max_range: f64,
+    /// Number of rays.
+    #[arg(long, default_value_t = 400_000)]
+    pub rays: usize,
+    /// Seed for ray origins and headings.
+    #[arg(long, default_value_t = 42)]
+    pub seed: u64,
+    /// Timed repetitions; the best is reported.
+    #[arg(long, default_value_t = 5)]
+    pub repeat: usize,
+}
+
+#[derive(Debug, Args)]
+pub struct StepArgs {
+    #[command(flatten)]
+    pub world: WorldArgs,
+    /// Steps to time.
+    #[arg(long, default_value_t = 200_000)]
+    pub steps: usize,
+    /// Seed for start poses.
+    #[arg(long, default_value_t = 42)]
+    pub seed: u64,
+}

@@ -1,0 +1,40 @@
+//! `bfuse`: the command-line edge of the toolkit.
+//!
+//! `main` is `run(parse())` mapped to an exit code: 0 on success, 2 on any error (bad
+//! input included), with the error printed as one line naming the file, field and value.
+//! Only this binary (and the web server) touch the filesystem.
+
+mod bench;
+mod cli;
+mod picture;
+mod simulate;
+mod worlds;
+
+use std::process::ExitCode;
+
+fn main() -> ExitCode {
+    let cli = <cli::Cli as clap::Parser>::parse();
+    match run(cli) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::from(2)
+        }
+    }
+}
+
+fn run(cli: cli::Cli) -> anyhow::Result<()> {
+    use cli::{BenchCommand, Command, WorldCommand};
+    match cli.command {
+        Command::World { command } => match command {
+            WorldCommand::List => worlds::list(),
+            WorldCommand::Show(args) => worlds::show(&args),
+            WorldCommand::Export(args) => worlds::export(&args),
+        },
+        Command::Sim(args) => simulate::sim(&args),
+        Command::Bench { command } => match command {
+            BenchCommand::Raycast(args) => bench::raycast(&args),
+            BenchCommand::Step(args) => bench::step(&args),
+        },
+    }
+}

@@ -1,0 +1,153 @@
+//! `bfuse sim`: a constant command from a start pose, drawn and logged.
+
+use crate::cli::{SimArgs, WorldArgs};
+use anyhow::{Context, Result, bail};
+use rand::SeedableRng;
+use rand_xoshiro::Xoshiro256PlusPlus;
+use robot::{Command, Pose};
+use sim::{Noise, Readings, RobotParams, RobotState, Simulator, Start};
+use std::fmt::Write;
+use world::{Geometry, World};
+
+/// A world loaded with its geometry, as the flags ask.
+pub struct Scene {
+    pub world: World,
+    pub geometry: Geometry,
+}
+
+impl Scene {
+    pub fn load(args: &WorldArgs) -> Result<Scene> {
+        let world = crate::worlds::load(&args.world)?;
+        let geometry = Geometry::new(&world.map, !args.unknown_free);
+        Ok(Scene { world, geometry })
+    }
+
+    /// The start pose the user asked for, checked against the map.
+    pub fn start(&self, sim: &Simulator, text: &str, rng: &mut Xoshiro256PlusPlus) -> Result<Pose> {
+        let start: Start = text.parse()?;
+        Ok(sim::resolve_start(
+            &start,
+            &self.geometry,
+            self.world.annotations.as_ref(),
+            |p| sim.collides(p),
+            rng,
+        )?)
+    }
+}
+
+/// Parses "A,B" or "A,B,C" into finite numbers, naming the flag on error.
+fn numbers<const N: usize>(flag: &str, text: &str) -> Result<[f64; N]> {
+    let parts: Vec<&str> = text.split(',').collect();
+    let values: Option<Vec<f64>> = parts
+        .iter()
+        .map(|p| p.trim().parse::<f64>().ok().filter(|v| v.is_finite()))
+        .collect();
+    match values {
+        Some(v) if v.len() == N => Ok(v.try_into().expect("length checked")),
+        _ => bail!("--{flag}: expected {N} comma-separated numbers, got \"{text}\""),
+    }
+}
+
+pub fn sim(args: &SimArgs) -> Result<()> {
+    if !(args.duration > 0.0 && args.duration.is_finite()) {
+        bail!(
+            "--duration: must be a positive number of seconds, got {}",
+            args.duration
+        );
+    }
+    let [v, omega] = numbers::<2>("cmd", &args.cmd)?;
+    let mut params = RobotParams::default();
+    if let Some(n) = &args.noise {
+        let [c, p, deg] = numbers::<3>("noise", n)?;
+        if c < 0.0 || p < 0.0 || deg < 0.0 {
+            bail!("--noise: standard deviations must not be negative, got \"{n}\"");
+        }
+        params.noise = Noise {
+            range_const: c,
+            range_prop: p,
+            angular: deg.to_radians(),
+        };
+    }
+    let scene = Scene::load(&args.world)?;
+    let mut sim = Simulator::new(&scene.geometry, params);
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(args.seed);
+    let start = scene.start(&sim, &args.start, &mut rng)?;
+
+    let mut state = RobotState::at(start);
+    let steps = (args.duration / sim.params().dt).round() as usize;
+    let mut poses = vec![state];
+    let mut readings = Readings::default();
+    let (mut distance, mut refused) = (0.0, 0usize);
+    for _ in 0..steps {
+        let before = state.pose;
+        if !sim.step(&mut state, Command { v, omega }) {
+            refused += 1;
+        }
+        distance += (state.pose.x - before.x).hypot(state.pose.y - before.y);
+        poses.push(state);
+    }
+    sim.sense(&state.pose, &mut rng, &mut readings);
+
+    println!(
+        "start ({:.2}, {:.2}, {:.1}°) → end ({:.2}, {:.2}, {:.1}°): {:.1} m in {:.1} s, {} refused moves",
+        start.x,
+        start.y,
+        start.theta.to_degrees(),
+        state.pose.x,
+        state.pose.y,
+        state.pose.theta.to_degrees(),
+        distance,
+        state.time,
+        refused
+    );
+    if let Some(path) = &args.output {
+        let mut pic = draw::Picture::new(&scene.world.map);
+        pic.title = format!(
+            "bfuse sim --world {} --cmd {} --duration {} --seed {}",
+            scene.world.name, args.cmd, args.duration, args.seed
+        );
+        let laser_origin = state.pose.transform(sim.params().laser.offset);
+        let angles: Vec<f64> = sim
+            .laser_angles()
+            .iter()
+            .map(|a| a + state.pose.theta)
+            .collect();
+        pic.rays(laser_origin, &angles, &readings.laser)
+            .path(
+                poses.iter().map(|s| [s.pose.x, s.pose.y]).collect(),
+                draw::Colour::RED,
+                0.08,
+            )
+            .push(draw::Shape::Circle {
+                centre: [start.x, start.y],
+                radius: 0.25,
+                colour: draw::Colour::RED,
+                filled: true,
+            })
+            .robot(&state.pose, &sim.params().body)
+            .legend(draw::Colour::RED, "trajectory (dot: start)")
+            .legend(draw::Colour::LASER, "final laser scan")
+            .legend(draw::Colour::ROBOT, "robot at the end");
+        crate::picture::write(&pic, path)?;
+        println!("wrote {}", path.display());
+    }
+    if let Some(path) = &args.poses {
+        let mut csv = String::from("t,x,y,theta_deg,v,omega,stalled\n");
+        for s in &poses {
+            let _ = writeln!(
+                csv,
+                "{:.1},{:.4},{:.4},{:.3},{:.4},{:.4},{}",
+                s.time,
+                s.pose.x,
+                s.pose.y,
+                s.pose.theta.to_degrees(),
+                s.command.v,
+                s.command.omega,
+                u8::from(s.stalled)
+            );
+        }
+        crate::worlds::write_file(path, csv.as_bytes()).context("--poses")?;
+        println!("wrote {}", path.display());
+    }
+    Ok(())
+}

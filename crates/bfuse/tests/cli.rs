@@ -1,0 +1,293 @@
+//! End-to-end tests of the `bfuse` binary, grouped by what they prove.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+/// Runs `bfuse` with `args`.
+fn bfuse(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_bfuse"))
+        .args(args)
+        .output()
+        .expect("bfuse runs")
+}
+
+/// Runs `bfuse` and insists on success, returning stdout.
+fn ok(args: &[&str]) -> String {
+    let out = bfuse(args);
+    assert!(
+        out.status.success(),
+        "bfuse {args:?} failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+/// Runs `bfuse`, insists on exit code 2 with one error line and no panic, returns it.
+fn fails(args: &[&str]) -> String {
+    let out = bfuse(args);
+    let err = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert_eq!(out.status.code(), Some(2), "bfuse {args:?}: {err}");
+    assert!(!err.contains("panicked"), "{err}");
+    assert_eq!(
+        err.trim_end().lines().count(),
+        1,
+        "one line expected: {err}"
+    );
+    err
+}
+
+/// A fresh scratch folder for one test.
+fn scratch(name: &str) -> PathBuf {
+    static NEXT: AtomicUsize = AtomicUsize::new(0);
+    let dir = std::env::temp_dir().join(format!(
+        "bfuse-cli-{}-{}-{name}",
+        std::process::id(),
+        NEXT.fetch_add(1, Ordering::Relaxed)
+    ));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn vendored(name: &str) -> String {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../world/tests/data")
+        .join(name)
+        .to_string_lossy()
+        .into_owned()
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+mod worlds {
+    use super::*;
+
+    #[test]
+    fn list_names_the_office() {
+        let out = ok(&["world", "list"]);
+        assert!(out.starts_with("office\t"), "{out}");
+        assert!(out.contains("14 junctions"), "{out}");
+    }
+
+    #[test]
+    fn show_draws_png_and_svg() {
+        let dir = scratch("show");
+        let png = dir.join("office.png");
+        let svg = dir.join("office.svg");
+        ok(&["world", "show", "office", "-o", s(&png)]);
+        ok(&["world", "show", "office", "-o", s(&svg)]);
+        let bytes = std::fs::read(&png).unwrap();
+        assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n");
+        let text = std::fs::read_to_string(&svg).unwrap();
+        assert!(
+            text.starts_with("<svg") && text.contains("Y junction"),
+            "{}",
+            &text[..200]
+        );
+    }
+
+    #[test]
+    fn export_loads_back_with_annotations() {
+        let dir = scratch("export");
+        ok(&["world", "export", "office", "-o", s(&dir)]);
+        let yaml = dir.join("office.yaml");
+        for f in ["office.yaml", "office.pgm", "office.annotations.json"] {
+            assert!(dir.join(f).exists(), "{f} missing");
+        }
+        // The named start only exists if the annotations came back with the map.
+        let out = ok(&[
+            "sim",
+            "--world",
+            s(&yaml),
+            "--start",
+            "south",
+            "--duration",
+            "5",
+        ]);
+        assert!(out.contains("start (14.00, 0.00, 180.0°)"), "{out}");
+        let text = std::fs::read_to_string(&yaml).unwrap();
+        let meta = world::mapfile::MapMeta::parse_yaml(&text).unwrap();
+        let back =
+            world::OccupancyMap::from_image(meta, &std::fs::read(dir.join("office.pgm")).unwrap())
+                .unwrap();
+        let builtin = world::World::builtin("office").unwrap().map;
+        assert_eq!(back, builtin);
+    }
+}
+
+mod simulation {
+    use super::*;
+
+    #[test]
+    fn same_seed_gives_the_same_poses_file() {
+        let dir = scratch("seed");
+        let (a, b, c) = (dir.join("a.csv"), dir.join("b.csv"), dir.join("c.csv"));
+        for (p, seed) in [(&a, "7"), (&b, "7"), (&c, "8")] {
+            ok(&[
+                "sim",
+                "--start",
+                "random",
+                "--cmd",
+                "0.3,0.2",
+                "--duration",
+                "20",
+                "--seed",
+                seed,
+                "--poses",
+                s(p),
+                "--noise",
+                "0.01,0.01,0.5",
+            ]);
+        }
+        let (a, b, c) = (
+            std::fs::read(a).unwrap(),
+            std::fs::read(b).unwrap(),
+            std::fs::read(c).unwrap(),
+        );
+        assert_eq!(a, b);
+        assert_ne!(a, c);
+        let rows = String::from_utf8(a).unwrap().lines().count();
+        assert_eq!(rows, 1 + 201, "header + start + 200 steps");
+    }
+
+    #[test]
+    fn a_wall_stops_the_robot_and_the_run_says_so() {
+        let out = ok(&[
+            "sim",
+            "--start",
+            "south",
+            "--cmd",
+            "0.5,0",
+            "--duration",
+            "40",
+        ]);
+        // From (14, 0) heading west, the corridor turns at x = 0 and its end wall is at −2 m.
+        assert!(
+            out.contains("refused moves") && !out.contains(" 0 refused"),
+            "{out}"
+        );
+    }
+
+    #[test]
+    fn draws_runs_in_every_vendored_map() {
+        let dir = scratch("maps");
+        for map in [
+            "basement_hallways_5cm.yaml",
+            "basement_hallways_10cm.yaml",
+            "hospital_section.yaml",
+        ] {
+            let svg = dir.join(format!("{map}.svg"));
+            let png = dir.join(format!("{map}.png"));
+            ok(&[
+                "sim",
+                "--world",
+                &vendored(map),
+                "--cmd",
+                "0.4,0.05",
+                "--duration",
+                "30",
+                "-o",
+                s(&svg),
+            ]);
+            ok(&[
+                "sim",
+                "--world",
+                &vendored(map),
+                "--cmd",
+                "0.4,0.05",
+                "--duration",
+                "30",
+                "-o",
+                s(&png),
+            ]);
+            assert!(std::fs::read_to_string(&svg).unwrap().contains("<polyline"));
+        }
+    }
+}
+
+mod bad_input {
+    use super::*;
+
+    fn map_dir(yaml: &str, image: &[u8]) -> (PathBuf, String) {
+        let dir = scratch("bad");
+        std::fs::write(dir.join("m.yaml"), yaml).unwrap();
+        std::fs::write(dir.join("m.pgm"), image).unwrap();
+        let y = s(&dir.join("m.yaml")).to_string();
+        (dir, y)
+    }
+
+    const GOOD_YAML: &str = "image: m.pgm\nresolution: 0.05\norigin: [0, 0, 0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n";
+
+    fn good_pgm() -> Vec<u8> {
+        let mut v = b"P5\n4 3\n255\n".to_vec();
+        v.extend([255u8; 12]);
+        v
+    }
+
+    #[test]
+    fn missing_file_names_the_file() {
+        let err = fails(&["sim", "--world", "/nonexistent/m.yaml"]);
+        assert!(err.contains("/nonexistent/m.yaml"), "{err}");
+    }
+
+    #[test]
+    fn unknown_world_lists_the_builtin_ones() {
+        let err = fails(&["sim", "--world", "offcie"]);
+        assert!(err.contains("office"), "{err}");
+    }
+
+    #[test]
+    fn wrong_magic_truncated_and_short_images_are_refused() {
+        for (image, needle) in [
+            (b"GIF89a....".to_vec(), "m.pgm"),
+            (b"P5\n4 3\n255\n\xff\xff".to_vec(), "m.pgm"),
+            (b"P2\n4 3\n255\n1 2 3\n".to_vec(), "m.pgm"),
+        ] {
+            let (_d, y) = map_dir(GOOD_YAML, &image);
+            let err = fails(&["world", "show", &y, "-o", "/tmp/never.png"]);
+            assert!(err.contains(needle), "{err}");
+        }
+    }
+
+    #[test]
+    fn bad_yaml_values_name_the_field_and_value() {
+        for (yaml, field, value) in [
+            (GOOD_YAML.replace("0.05", "-0.05"), "resolution", "-0.05"),
+            (GOOD_YAML.replace("0.65", "1.5"), "occupied_thresh", "1.5"),
+            (GOOD_YAML.replace("0.196", "-0.1"), "free_thresh", "-0.1"),
+        ] {
+            let (_d, y) = map_dir(&yaml, &good_pgm());
+            let err = fails(&["world", "show", &y, "-o", "/tmp/never.png"]);
+            assert!(
+                err.contains("m.yaml") && err.contains(field) && err.contains(value),
+                "{err}"
+            );
+        }
+    }
+
+    #[test]
+    fn oversized_map_is_refused_before_allocating() {
+        let (_d, y) = map_dir(GOOD_YAML, b"P5\n30000 30000\n255\n");
+        let err = fails(&["world", "show", &y, "-o", "/tmp/never.png"]);
+        assert!(err.contains("20000"), "{err}");
+    }
+
+    #[test]
+    fn start_inside_a_wall_is_refused() {
+        let err = fails(&["sim", "--start", "3.5,3.5,0"]);
+        assert!(err.contains("inside a wall"), "{err}");
+        let err = fails(&["sim", "--start", "nowhere"]);
+        assert!(err.contains("south"), "{err}");
+        let err = fails(&["sim", "--cmd", "fast"]);
+        assert!(err.contains("--cmd"), "{err}");
+    }
+
+    #[test]
+    fn output_extension_must_be_known() {
+        let err = fails(&["world", "show", "office", "-o", "/tmp/x.gif"]);
+        assert!(err.contains(".svg or .png"), "{err}");
+    }
+}

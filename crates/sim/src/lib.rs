@@ -1,0 +1,291 @@
+//! The simulator: one robot, its laser and sonar, in a world, stepped at a fixed `dt`.
+//!
+//! [`Simulator::step`] moves the robot for one control period (`dt` = [`robot::DT`] =
+//! 0.1 s by default) and [`Simulator::sense`] reads its sensors; both ask the world's one
+//! [`Geometry`], so the laser and the collision test see the same cells. A move that would
+//! overlap an obstacle is refused and reported as a stall (Stage's rule).
+//!
+//! Parameters and defaults ([`RobotParams`]): the Pioneer 3DX body 0.511 × 0.40 m, |v| ≤
+//! 0.5 m/s, |ω| ≤ 90°/s; SICK laser 181 beams over ±90°, 8 m; 16 sonars, 5 m, 15° cone
+//! cast as 3 rays; noise off. Randomness (noise, random starts) comes only from the RNG the
+//! caller passes in, so a seed fixes a run bit for bit.
+
+mod noise;
+mod start;
+
+pub use noise::Noise;
+pub use start::{Start, StartError, random_pose_on_circuit, resolve_start};
+
+use rand::Rng;
+use robot::{Body, Command, DriveLimits, LaserConfig, Percept, Pose, Scan, SonarConfig};
+use world::Geometry;
+
+/// Everything that describes the simulated robot.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RobotParams {
+    /// Footprint.
+    pub body: Body,
+    /// Velocity bounds.
+    pub limits: DriveLimits,
+    /// The laser.
+    pub laser: LaserConfig,
+    /// The sonar ring, if the robot has one.
+    pub sonar: Option<SonarConfig>,
+    /// Sensor noise (off by default).
+    pub noise: Noise,
+    /// Control period, seconds.
+    pub dt: f64,
+}
+
+impl Default for RobotParams {
+    fn default() -> Self {
+        RobotParams {
+            body: Body::default(),
+            limits: DriveLimits::default(),
+            laser: LaserConfig::default(),
+            sonar: Some(SonarConfig::default()),
+            noise: Noise::default(),
+            dt: robot::DT,
+        }
+    }
+}
+
+/// The robot's state between steps.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RobotState {
+    /// Ground-truth pose.
+    pub pose: Pose,
+    /// The command in force after the last step (clamped to the limits).
+    pub command: Command,
+    /// Simulated time, seconds.
+    pub time: f64,
+    /// Whether the last move was refused.
+    pub stalled: bool,
+}
+
+impl RobotState {
+    /// A robot standing still at `pose` at time 0.
+    pub fn at(pose: Pose) -> Self {
+        RobotState {
+            pose,
+            command: Command::default(),
+            time: 0.0,
+            stalled: false,
+        }
+    }
+}
+
+/// Sensor readings of one step, in the sensors' own beam order.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Readings {
+    /// Laser ranges, metres, one per beam (right to left).
+    pub laser: Vec<f64>,
+    /// Sonar ranges, metres, one per transducer.
+    pub sonar: Vec<f64>,
+}
+
+/// A robot in a world, ready to step.
+#[derive(Debug, Clone)]
+pub struct Simulator<'w> {
+    geometry: &'w Geometry,
+    params: RobotParams,
+    laser_angles: Vec<f64>,
+    laser_dirs: Vec<[f64; 2]>,
+    /// Per transducer: the directions of its cone rays, robot frame.
+    sonar_dirs: Vec<Vec<[f64; 2]>>,
+    /// Jittered beam directions, reused between steps.
+    jittered: Vec<[f64; 2]>,
+}
+
+impl<'w> Simulator<'w> {
+    /// A simulator of `params` in `geometry`.
+    pub fn new(geometry: &'w Geometry, params: RobotParams) -> Self {
+        let laser_angles = params.laser.angles();
+        let laser_dirs = laser_angles.iter().map(|a| [a.cos(), a.sin()]).collect();
+        let sonar_dirs = params
+            .sonar
+            .as_ref()
+            .map(|s| {
+                s.transducers
+                    .iter()
+                    .map(|t| {
+                        let n = s.cone_rays.max(1);
+                        (0..n)
+                            .map(|k| {
+                                let off = if n == 1 {
+                                    0.0
+                                } else {
+                                    -0.5 * s.cone + s.cone * k as f64 / (n - 1) as f64
+                                };
+                                let a = t.yaw + off;
+                                [a.cos(), a.sin()]
+                            })
+                            .collect()
+                    })
+                    .collect()
+            })
+            .unwrap_or_default();
+        Simulator {
+            geometry,
+            params,
+            laser_angles,
+            laser_dirs,
+            sonar_dirs,
+            jittered: Vec::new(),
+        }
+    }
+
+    /// The robot's parameters.
+    pub fn params(&self) -> &RobotParams {
+        &self.params
+    }
+
+    /// The world's geometry.
+    pub fn geometry(&self) -> &'w Geometry {
+        self.geometry
+    }
+
+    /// Laser beam angles, robot frame, radians.
+    pub fn laser_angles(&self) -> &[f64] {
+        &self.laser_angles
+    }
+
+    /// Whether the robot's footprint at `pose` overlaps an obstacle.
+    pub fn collides(&self, pose: &Pose) -> bool {
+        let b = &self.params.body;
+        self.geometry
+            .footprint_hits(pose.x, pose.y, pose.theta, b.length, b.width)
+    }
+
+    /// Drives `command` (clamped to the limits) for one `dt`. A move into an obstacle is
+    /// refused: the pose stays, `stalled` is set and `false` is returned.
+    pub fn step(&self, state: &mut RobotState, command: Command) -> bool {
+        let command = self.params.limits.clamp(command);
+        let next = state.pose.advance(command, self.params.dt);
+        let moved = !self.collides(&next);
+        if moved {
+            state.pose = next;
+        }
+        state.command = command;
+        state.stalled = !moved;
+        state.time += self.params.dt;
+        moved
+    }
+
+    /// Reads laser and sonar at the robot's pose into `out` (buffers are reused).
+    pub fn sense(&mut self, pose: &Pose, rng: &mut impl Rng, out: &mut Readings) {
+        let laser = &self.params.laser;
+        let origin = pose.transform(laser.offset);
+        out.laser.resize(self.laser_dirs.len(), 0.0);
+        let noise = self.params.noise;
+        if noise.angular > 0.0 {
+            noise.jitter(rng, &self.laser_dirs, &mut self.jittered);
+            self.geometry.cast_fan(
+                origin,
+                pose.theta,
+                &self.jittered,
+                laser.max_range,
+                &mut out.laser,
+            );
+        } else {
+            self.geometry.cast_fan(
+                origin,
+                pose.theta,
+                &self.laser_dirs,
+                laser.max_range,
+                &mut out.laser,
+            );
+        }
+        noise.perturb_ranges(rng, &mut out.laser, laser.max_range);
+
+        out.sonar.clear();
+        if let Some(sonar) = &self.params.sonar {
+            let mut cone = [0.0; 16];
+            for (t, dirs) in sonar.transducers.iter().zip(&self.sonar_dirs) {
+                let origin = pose.transform(t.offset);
+                let ranges = &mut cone[..dirs.len().min(16)];
+                self.geometry
+                    .cast_fan(origin, pose.theta, dirs, sonar.max_range, ranges);
+                out.sonar
+                    .push(ranges.iter().cloned().fold(sonar.max_range, f64::min));
+            }
+            noise.perturb_ranges(rng, &mut out.sonar, sonar.max_range);
+        }
+    }
+
+    /// What the behaviors see: the laser as the front scan and the rear sonar ring.
+    pub fn percept(&self, readings: &Readings) -> Percept {
+        let front = Scan::from_parts(
+            &self.laser_angles,
+            &readings.laser,
+            self.params.laser.max_range,
+        );
+        let rear = self.params.sonar.as_ref().map(|s| {
+            let angles: Vec<f64> = s.rear.iter().map(|&i| s.transducers[i].yaw).collect();
+            let ranges: Vec<f64> = s.rear.iter().map(|&i| readings.sonar[i]).collect();
+            Scan::from_parts(&angles, &ranges, s.max_range)
+        });
+        Percept { front, rear }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+    use rand_xoshiro::Xoshiro256PlusPlus;
+
+    /// A 10 m × 6 m room at 5 cm cells.
+    fn room() -> Geometry {
+        let (w, h) = (200, 120);
+        let cells: Vec<bool> = (0..w * h)
+            .map(|i| {
+                let (x, y) = (i % w, i / w);
+                x == 0 || y == 0 || x == w - 1 || y == h - 1
+            })
+            .collect();
+        Geometry::from_cells(w, h, &cells, 0.05, [0.0, 0.0, 0.0])
+    }
+
+    #[test]
+    fn driving_into_a_wall_stalls_and_leaves_the_pose() {
+        let g = room();
+        let sim = Simulator::new(&g, RobotParams::default());
+        let mut s = RobotState::at(Pose::new(5.0, 3.0, 0.0));
+        let mut steps = 0;
+        while sim.step(&mut s, Command { v: 0.5, omega: 0.0 }) {
+            steps += 1;
+            assert!(steps < 200, "never stalled");
+        }
+        assert!(s.stalled);
+        // The front edge (0.2555 m ahead) stops within one step (5 cm) of the wall at 9.95 m.
+        let gap = 9.95 - (s.pose.x + 0.2555);
+        assert!((0.0..=0.05).contains(&gap), "gap {gap}");
+        let before = s.pose;
+        assert!(!sim.step(&mut s, Command { v: 0.5, omega: 0.0 }));
+        assert_eq!(before, s.pose);
+    }
+
+    #[test]
+    fn laser_reads_the_walls_it_faces() {
+        let g = room();
+        let mut sim = Simulator::new(&g, RobotParams::default());
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(1);
+        let mut r = Readings::default();
+        sim.sense(&Pose::new(5.0, 3.0, 0.0), &mut rng, &mut r);
+        assert_eq!(r.laser.len(), 181);
+        assert!((r.laser[90] - 4.95).abs() < 1e-9, "ahead {}", r.laser[90]);
+        assert!((r.laser[180] - 2.95).abs() < 1e-9, "left {}", r.laser[180]);
+        assert!((r.laser[0] - 2.95).abs() < 1e-9, "right {}", r.laser[0]);
+        assert_eq!(r.sonar.len(), 16);
+        // The rear-facing sonar at −170° sits 0.255 m behind the centre.
+        assert!(
+            r.sonar[11] < 5.0 - 0.25 && r.sonar[11] > 4.5,
+            "{}",
+            r.sonar[11]
+        );
+        let p = sim.percept(&r);
+        assert_eq!(p.front.readings.len(), 181);
+        assert_eq!(p.rear.as_ref().map(|s| s.readings.len()), Some(8));
+    }
+}

@@ -1,0 +1,242 @@
+//! Machine-readable annotations of a world: junctions, start regions and circuits.
+//!
+//! The file (`<stem>.annotations.json` beside a map's YAML) is JSON with
+//! `"format": "bfuse-annotations/1"`. Coordinates are world metres, directions degrees
+//! counter-clockwise from +x. Circuits are closed polylines along corridor centres; each
+//! says which turn rule traces it (`leftmost` or `rightmost` branch at every junction) and
+//! in which sense (`cw` or `ccw`). The building's outer circuits are the tours.
+
+use serde::{Deserialize, Serialize};
+
+/// The format tag written into and required from annotation files.
+pub const FORMAT: &str = "bfuse-annotations/1";
+
+/// All annotations of a world.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Annotations {
+    /// Always [`FORMAT`].
+    pub format: String,
+    /// Junction regions.
+    pub junctions: Vec<Junction>,
+    /// Named start regions.
+    pub starts: Vec<StartRegion>,
+    /// Closed circuits along the corridors.
+    pub circuits: Vec<Circuit>,
+}
+
+/// The shape of a junction.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum JunctionKind {
+    /// Three branches at right angles.
+    T,
+    /// Three branches, one leaving at about 45° to another.
+    Y,
+    /// Four branches.
+    X,
+}
+
+/// A region where corridors meet.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Junction {
+    /// A short unique name.
+    pub name: String,
+    /// The junction's shape.
+    pub kind: JunctionKind,
+    /// Centre of the region, metres.
+    pub centre: [f64; 2],
+    /// Radius of the region, metres.
+    pub radius: f64,
+    /// Directions of the corridors that leave the junction, degrees.
+    pub branches_deg: Vec<f64>,
+}
+
+/// A named place to start a run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StartRegion {
+    /// The name used on the command line (`--start NAME`).
+    pub name: String,
+    /// Centre of the region, metres.
+    pub centre: [f64; 2],
+    /// Heading of the start pose, degrees (along the clockwise tour).
+    pub heading_deg: f64,
+}
+
+/// The turn rule that traces a circuit.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum TurnRule {
+    /// Take the leftmost branch at every junction (left-follow, centre counter-clockwise).
+    Leftmost,
+    /// Take the rightmost branch at every junction (right-follow, centre clockwise).
+    Rightmost,
+}
+
+/// The sense in which a circuit goes round.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Sense {
+    /// Clockwise.
+    Cw,
+    /// Counter-clockwise.
+    Ccw,
+}
+
+/// A closed route along corridor centres.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Circuit {
+    /// A unique name, e.g. `tour-cw`.
+    pub name: String,
+    /// The rule that traces it.
+    pub rule: TurnRule,
+    /// Its sense of circulation.
+    pub sense: Sense,
+    /// Whether it is one of the building's outer tours.
+    pub tour: bool,
+    /// Corner points in order; the last connects back to the first.
+    pub waypoints: Vec<[f64; 2]>,
+}
+
+/// Why an annotations file was refused.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum AnnotationsError {
+    /// Not JSON of the expected shape.
+    #[error("{0}")]
+    Json(#[from] serde_json::Error),
+    /// The `format` field names another format or version.
+    #[error("format: expected \"{FORMAT}\", got \"{0}\"")]
+    Format(String),
+    /// A value that cannot be used.
+    #[error("{field}: {reason}")]
+    Invalid {
+        /// Where in the file.
+        field: String,
+        /// What is wrong.
+        reason: String,
+    },
+}
+
+impl Annotations {
+    /// Parses and validates an annotations file.
+    pub fn parse(bytes: &[u8]) -> Result<Annotations, AnnotationsError> {
+        let a: Annotations = serde_json::from_slice(bytes)?;
+        if a.format != FORMAT {
+            return Err(AnnotationsError::Format(a.format));
+        }
+        let finite = |p: &[f64; 2]| p.iter().all(|v| v.is_finite());
+        for (i, j) in a.junctions.iter().enumerate() {
+            if !(finite(&j.centre) && j.radius > 0.0 && j.radius.is_finite()) {
+                return Err(invalid(
+                    format!("junctions[{i}]"),
+                    "centre and radius must be finite, radius positive",
+                ));
+            }
+        }
+        for (i, s) in a.starts.iter().enumerate() {
+            if !finite(&s.centre) || !s.heading_deg.is_finite() {
+                return Err(invalid(
+                    format!("starts[{i}]"),
+                    "centre and heading must be finite",
+                ));
+            }
+        }
+        for (i, c) in a.circuits.iter().enumerate() {
+            if c.waypoints.len() < 3 || !c.waypoints.iter().all(finite) {
+                return Err(invalid(
+                    format!("circuits[{i}].waypoints"),
+                    "need at least 3 finite points",
+                ));
+            }
+        }
+        Ok(a)
+    }
+
+    /// Pretty JSON of these annotations.
+    pub fn to_json(&self) -> String {
+        serde_json::to_string_pretty(self).expect("annotations always serialise")
+    }
+
+    /// The circuits traced by `rule` in `sense`.
+    pub fn circuits_for(&self, rule: TurnRule, sense: Sense) -> impl Iterator<Item = &Circuit> {
+        self.circuits
+            .iter()
+            .filter(move |c| c.rule == rule && c.sense == sense)
+    }
+
+    /// The tour (outer circuit) in `sense`, if the world has one.
+    pub fn tour(&self, sense: Sense) -> Option<&Circuit> {
+        self.circuits.iter().find(|c| c.tour && c.sense == sense)
+    }
+}
+
+fn invalid(field: String, reason: &str) -> AnnotationsError {
+    AnnotationsError::Invalid {
+        field,
+        reason: reason.to_string(),
+    }
+}
+
+impl Circuit {
+    /// Total length of the closed polyline, metres.
+    pub fn length(&self) -> f64 {
+        self.segments().map(|(a, b)| dist(a, b)).sum()
+    }
+
+    /// The closed polyline's segments, last back to first.
+    pub fn segments(&self) -> impl Iterator<Item = ([f64; 2], [f64; 2])> + '_ {
+        let n = self.waypoints.len();
+        (0..n).map(move |i| (self.waypoints[i], self.waypoints[(i + 1) % n]))
+    }
+
+    /// The arc length along the circuit of the point on it nearest to `p`, and that
+    /// point's distance from `p`.
+    pub fn project(&self, p: [f64; 2]) -> (f64, f64) {
+        let mut best = (0.0, f64::INFINITY);
+        let mut start = 0.0;
+        for (a, b) in self.segments() {
+            let len = dist(a, b);
+            let t = if len > 0.0 {
+                (((p[0] - a[0]) * (b[0] - a[0]) + (p[1] - a[1]) * (b[1] - a[1])) / (len * len))
+                    .clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            let q = [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])];
+            let d = dist(p, q);
+            if d < best.1 {
+                best = (start + t * len, d);
+            }
+            start += len;
+        }
+        best
+    }
+
+    /// The point at arc length `s` (wrapped) and the direction of travel there, radians.
+    pub fn point_at(&self, s: f64) -> ([f64; 2], f64) {
+        let total = self.length();
+        let mut s = s.rem_euclid(total.max(f64::MIN_POSITIVE));
+        for (a, b) in self.segments() {
+            let len = dist(a, b);
+            if s <= len && len > 0.0 {
+                let t = s / len;
+                let heading = (b[1] - a[1]).atan2(b[0] - a[0]);
+                return (
+                    [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])],
+                    heading,
+                );
+            }
+            s -= len;
+        }
+        let (a, b) = (self.waypoints[0], self.waypoints[1]);
+        (a, (b[1] - a[1]).atan2(b[0] - a[0]))
+    }
+}
+
+fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {
+    (a[0] - b[0]).hypot(a[1] - b[1])
+}
