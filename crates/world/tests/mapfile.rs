@@ -662,13 +662,12 @@ fn yaml_error(text: &str) -> MapError {
 
 #[test]
 fn yaml_accepts_map_server_variants() {
-    let m = MapMeta::parse_yaml(GOOD_YAML).unwrap();
-    assert_eq!(
-        m,
-        meta(Mode::Trinary, false, 0.65, 0.196).with_image("map.pgm")
-    );
+    let mut expected = trinary();
+    expected.image = "map.pgm".into();
+    assert_eq!(MapMeta::parse_yaml(GOOD_YAML).unwrap(), expected);
+    // Booleans, quoted numbers, a mode in capitals (nav2 lower-cases it), unknown keys.
     let v = MapMeta::parse_yaml(&format!(
-        "{}mode: scale\nextra_key: [1, 2]\n",
+        "{}mode: Scale\nextra_key: [1, 2]\n",
         GOOD_YAML
             .replace("negate: 0", "negate: true")
             .replace("0.05", "\"0.05\"")
@@ -677,19 +676,13 @@ fn yaml_accepts_map_server_variants() {
     assert_eq!((v.mode, v.negate, v.resolution), (Mode::Scale, true, 0.05));
     let raw = MapMeta::parse_yaml(&format!("{GOOD_YAML}mode: raw\n")).unwrap();
     assert_eq!(raw.mode, Mode::Raw);
+    let quoted = MapMeta::parse_yaml(&GOOD_YAML.replace("negate: 0", "negate: \"1\"")).unwrap();
+    assert!(quoted.negate);
     let ints = MapMeta::parse_yaml(&GOOD_YAML.replace("[0.0, 0.0, 0.0]", "[1, -2, 3]")).unwrap();
     assert_eq!(ints.origin, [1.0, -2.0, 3.0]);
-}
-
-trait WithImage {
-    fn with_image(self, image: &str) -> Self;
-}
-
-impl WithImage for MapMeta {
-    fn with_image(mut self, image: &str) -> Self {
-        self.image = image.into();
-        self
-    }
+    let flow = "{image: m.png, resolution: 1, origin: [0, 0, 0], negate: false, \
+                occupied_thresh: 1, free_thresh: 0}";
+    assert_eq!(MapMeta::parse_yaml(flow).unwrap().occupied_thresh, 1.0);
 }
 
 #[test]

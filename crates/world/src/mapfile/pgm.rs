@@ -141,7 +141,9 @@ impl Cursor<'_> {
     ) -> Result<Vec<i8>, MapError> {
         let total = width * height;
         let format = self.format;
-        let mut cells = Vec::with_capacity(total);
+        // Each value takes a digit and a separator: the data bounds how many there are.
+        let left = self.bytes.len().saturating_sub(self.pos);
+        let mut cells = Vec::with_capacity(total.min(left / 2 + 1));
         for i in 0..total {
             let bad = |reason: String| MapError::BadPixel {
                 format,

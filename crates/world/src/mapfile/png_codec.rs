@@ -45,11 +45,12 @@ pub(super) fn decode(bytes: &[u8], meta: &MapMeta) -> Result<Decoded, MapError> 
     let bytes_per_pixel = color.samples() * if sixteen { 2 } else { 1 };
     let expected = reader.output_buffer_size().unwrap_or(usize::MAX) as u64;
     let total = width * height;
-    // Interlaced passes land all over the image; plain rows arrive in order.
+    // Interlaced passes land all over the image; plain rows arrive in order, and no more
+    // of them than the data can inflate to (deflate expands at most 1032:1).
     let mut cells: Vec<u8> = if reader.info().interlaced {
         vec![0; total]
     } else {
-        Vec::with_capacity(total)
+        Vec::with_capacity(total.min(bytes.len().saturating_mul(1032)))
     };
     let mut row_cells = Vec::with_capacity(width);
     let mut found = 0u64;

@@ -189,6 +189,8 @@ pub(super) fn parse(text: &str) -> Result<MapMeta, MapError> {
         Value::Bool(b) => b,
         Value::Int(0) => false,
         Value::Int(1) => true,
+        Value::Str(s) if matches!(s.trim(), "0" | "false") => false,
+        Value::Str(s) if matches!(s.trim(), "1" | "true") => true,
         v => {
             return Err(invalid(
                 "negate",
@@ -209,11 +211,12 @@ pub(super) fn parse(text: &str) -> Result<MapMeta, MapError> {
         ));
     }
 
+    // nav2 lower-cases the mode name before comparing.
     let mode = match keys.mode {
-        None | Some(Value::Other("null")) => Mode::Trinary,
-        Some(Value::Str(s)) if s == "trinary" => Mode::Trinary,
-        Some(Value::Str(s)) if s == "scale" => Mode::Scale,
-        Some(Value::Str(s)) if s == "raw" => Mode::Raw,
+        None => Mode::Trinary,
+        Some(Value::Str(s)) if s.eq_ignore_ascii_case("trinary") => Mode::Trinary,
+        Some(Value::Str(s)) if s.eq_ignore_ascii_case("scale") => Mode::Scale,
+        Some(Value::Str(s)) if s.eq_ignore_ascii_case("raw") => Mode::Raw,
         Some(v) => {
             return Err(invalid(
                 "mode",
@@ -300,6 +303,16 @@ mod tests {
             m.image = name.into();
             assert_eq!(parse(&write(&m)).unwrap(), m, "{name:?}");
         }
+    }
+
+    #[test]
+    fn null_is_absent() {
+        assert_eq!(
+            parse(&format!("{GOOD}mode: ~\n")).unwrap().mode,
+            Mode::Trinary
+        );
+        let e = parse(&GOOD.replace("image: m.pgm", "image:")).unwrap_err();
+        assert_eq!(e, MapError::MissingField { field: "image" });
     }
 
     #[test]
