@@ -4,7 +4,7 @@
 //! figure line (ending in `rays/s` or `steps/s`). Inputs are generated before timing
 //! starts; the best of several repetitions is reported, as range_libc does.
 
-use crate::cli::{RaycastArgs, StepArgs};
+use crate::cli::{BehaviorsArgs, RaycastArgs, StepArgs, WorldArgs};
 use crate::simulate::Scene;
 use anyhow::{Result, bail};
 use rand::{RngExt, SeedableRng};
@@ -138,5 +138,79 @@ pub fn step(args: &StepArgs) -> Result<()> {
         scene.geometry.table_bytes() as f64 / 1048576.0
     );
     println!("{:.0} steps/s", args.steps as f64 / elapsed);
+    Ok(())
+}
+
+/// A controller using all 14 primitives with equal hand-set weights in one full BAC, so
+/// that every step fuses every active primitive.
+fn all_primitives_controller() -> behaviors::Controller {
+    let all = behaviors::PrimitiveSet::parse_types("ROF,ROR,AOS,AO,ROT,RONT,RON,AON")
+        .expect("the 8 type names parse");
+    let names: Vec<&str> = all.iter().map(|p| p.name()).collect();
+    let json = format!(
+        r#"{{"format":"bfuse-controller/1","primitives":{names:?},"nodes":[{{"goal":null,"bacs":{{"{}":{{"weights":{:?}}}}}}}]}}"#,
+        names.join("+"),
+        vec![1.0; names.len()]
+    );
+    behaviors::parse_controller(json.as_bytes()).expect("the benchmark controller is valid")
+}
+
+pub fn behaviors(args: &BehaviorsArgs) -> Result<()> {
+    if args.scans == 0 {
+        bail!("--scans must be positive");
+    }
+    let scene = Scene::load(&WorldArgs {
+        world: "office".into(),
+        unknown_free: false,
+    })?;
+    let params = RobotParams::default();
+    let heading_map = robot::HeadingMap::for_limits(&params.limits);
+    let mut sim = Simulator::new(&scene.geometry, params);
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(42);
+    // Record real scans: the example left-wall weights drive the robot round the office.
+    let follower = behaviors::parse_controller(include_bytes!("../../../examples/left-wall.json"))
+        .expect("the example controller is valid");
+    let mut driver = behaviors::BehaviorNetwork::new(follower);
+    let start = scene.start(&sim, "random", &mut rng)?;
+    let mut state = RobotState::at(start);
+    let mut readings = Readings::default();
+    let mut percepts = Vec::with_capacity(args.scans);
+    for _ in 0..args.scans {
+        sim.sense(&state.pose, &mut rng, &mut readings);
+        let percept = sim.percept(&readings);
+        let step = driver.step(
+            &percept,
+            &behaviors::StepContext {
+                time: state.time,
+                pose: None,
+            },
+        );
+        sim.step(&mut state, heading_map.command_for_vector(step.heading));
+        percepts.push(percept);
+    }
+    let mut network = behaviors::BehaviorNetwork::new(all_primitives_controller());
+    let context = behaviors::StepContext::default();
+    let mut best = f64::INFINITY;
+    let mut active = 0usize;
+    for _ in 0..args.repeat.max(1) {
+        let t = Instant::now();
+        for p in &percepts {
+            let step = network.step(black_box(p), &context);
+            active += step.fused.bac.active().len();
+            black_box(step);
+        }
+        best = best.min(t.elapsed().as_secs_f64());
+    }
+    println!(
+        "method: 14 primitives by angular sector (cached unit vectors), BAC, fusion by the network's one node"
+    );
+    println!(
+        "scans: {} recorded in the office ({} laser beams + {} rear sonars), {:.1} primitives active on average",
+        percepts.len(),
+        percepts[0].front.readings.len(),
+        percepts[0].rear.as_ref().map_or(0, |r| r.readings.len()),
+        active as f64 / (percepts.len() * args.repeat.max(1)) as f64
+    );
+    println!("{:.3} µs per scan", best / percepts.len() as f64 * 1e6);
     Ok(())
 }

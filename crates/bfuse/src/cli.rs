@@ -31,6 +31,10 @@ pub enum Command {
     ///
     /// Example: bfuse sim --world office --start south --cmd 0.4,0.1 --duration 60 -o run.svg
     Sim(SimArgs),
+    /// Run a controller file in the simulator, draw the run and write its metrics.
+    ///
+    /// Example: bfuse run --controller examples/left-wall.json --world office --start random --seed 3 --duration 120 -o run.svg --metrics m.json
+    Run(RunArgs),
     /// Measure the simulator's speed on this machine (one core).
     Bench {
         #[command(subcommand)]
@@ -122,6 +126,32 @@ pub struct SimArgs {
     pub poses: Option<PathBuf>,
 }
 
+#[derive(Debug, Args)]
+pub struct RunArgs {
+    /// The controller file (JSON, format bfuse-controller/1; see docs/controller-format.md).
+    #[arg(long, value_name = "FILE.json")]
+    pub controller: PathBuf,
+    #[command(flatten)]
+    pub world: WorldArgs,
+    /// Start pose: a named start of the world, "x,y,deg" (metres, metres, degrees), or
+    /// "random" (a random pose on a corridor circuit, heading along it ± 30°).
+    #[arg(long, default_value = "random", value_name = "NAME|x,y,deg|random")]
+    pub start: String,
+    /// Simulated seconds to run (steps of 0.1 s).
+    #[arg(long, default_value_t = 120.0)]
+    pub duration: f64,
+    /// Seed of every random choice (start pose, sensor noise).
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Picture of the run (map, trajectory, final scan); .svg or .png.
+    #[arg(short, long)]
+    pub output: Option<PathBuf>,
+    /// Metrics as JSON: distance_m, stalls, collisions, mlw_m, mrw_m (mean left / right wall
+    /// distance from the ±90° beams), their filtered forms, fallback_share, duration_s.
+    #[arg(long, value_name = "FILE.json")]
+    pub metrics: Option<PathBuf>,
+}
+
 #[derive(Debug, Subcommand)]
 pub enum BenchCommand {
     /// Rays per second of the range query (range_libc's protocol: random free cells,
@@ -131,6 +161,9 @@ pub enum BenchCommand {
     Raycast(RaycastArgs),
     /// Simulator steps per second: kinematics, collision, 181 laser beams and 16 sonars.
     Step(StepArgs),
+    /// Time of all 14 primitives + BAC + fusion on one 181-beam scan (scans recorded in
+    /// the office first, then timed).
+    Behaviors(BehaviorsArgs),
 }
 
 #[derive(Debug, Args)]
@@ -162,4 +195,14 @@ pub struct StepArgs {
     /// Seed for start poses.
     #[arg(long, default_value_t = 42)]
     pub seed: u64,
+}
+
+#[derive(Debug, Args)]
+pub struct BehaviorsArgs {
+    /// Scans to record (from a left-wall run in the office) and time.
+    #[arg(long, default_value_t = 3000)]
+    pub scans: usize,
+    /// Timed passes over the scans; the best is reported.
+    #[arg(long, default_value_t = 20)]
+    pub repeat: usize,
 }

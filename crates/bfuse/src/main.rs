@@ -6,6 +6,7 @@
 
 mod bench;
 mod cli;
+mod controllers;
 mod picture;
 mod simulate;
 mod worlds;
@@ -32,9 +33,11 @@ fn run(cli: cli::Cli) -> anyhow::Result<()> {
             WorldCommand::Export(args) => worlds::export(&args),
         },
         Command::Sim(args) => simulate::sim(&args),
+        Command::Run(args) => controllers::run(&args),
         Command::Bench { command } => match command {
             BenchCommand::Raycast(args) => bench::raycast(&args),
             BenchCommand::Step(args) => bench::step(&args),
+            BenchCommand::Behaviors(args) => bench::behaviors(&args),
         },
     }
 }

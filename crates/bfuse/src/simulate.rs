@@ -48,13 +48,17 @@ fn numbers<const N: usize>(flag: &str, text: &str) -> Result<[f64; N]> {
     }
 }
 
-pub fn sim(args: &SimArgs) -> Result<()> {
-    if !(args.duration > 0.0 && args.duration.is_finite()) {
-        bail!(
-            "--duration: must be a positive number of seconds, got {}",
-            args.duration
-        );
+/// Refuses a duration that is not a positive, finite number of seconds.
+pub fn check_duration(seconds: f64) -> Result<()> {
+    if seconds.is_finite() && seconds > 0.0 {
+        Ok(())
+    } else {
+        bail!("--duration: must be a positive number of seconds, got {seconds}")
     }
+}
+
+pub fn sim(args: &SimArgs) -> Result<()> {
+    check_duration(args.duration)?;
     let [v, omega] = numbers::<2>("cmd", &args.cmd)?;
     let mut params = RobotParams::default();
     if let Some(n) = &args.noise {
@@ -101,34 +105,11 @@ pub fn sim(args: &SimArgs) -> Result<()> {
         refused
     );
     if let Some(path) = &args.output {
-        let mut pic = draw::Picture::new(&scene.world.map);
-        pic.title = format!(
+        let title = format!(
             "bfuse sim --world {} --cmd {} --duration {} --seed {}",
             scene.world.name, args.cmd, args.duration, args.seed
         );
-        let laser_origin = state.pose.transform(sim.params().laser.offset);
-        let angles: Vec<f64> = sim
-            .laser_angles()
-            .iter()
-            .map(|a| a + state.pose.theta)
-            .collect();
-        pic.rays(laser_origin, &angles, &readings.laser)
-            .path(
-                poses.iter().map(|s| [s.pose.x, s.pose.y]).collect(),
-                draw::Colour::RED,
-                0.08,
-            )
-            .push(draw::Shape::Circle {
-                centre: [start.x, start.y],
-                radius: 0.25,
-                colour: draw::Colour::RED,
-                filled: true,
-            })
-            .robot(&state.pose, &sim.params().body)
-            .legend(draw::Colour::RED, "trajectory (dot: start)")
-            .legend(draw::Colour::LASER, "final laser scan")
-            .legend(draw::Colour::ROBOT, "robot at the end");
-        crate::picture::write(&pic, path)?;
+        crate::picture::write_run(path, &scene.world.map, title, &sim, &poses, &readings)?;
         println!("wrote {}", path.display());
     }
     if let Some(path) = &args.poses {

@@ -208,6 +208,114 @@ mod simulation {
     }
 }
 
+mod controllers {
+    use super::*;
+
+    fn example(name: &str) -> String {
+        Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../../examples")
+            .join(name)
+            .to_string_lossy()
+            .into_owned()
+    }
+
+    #[test]
+    fn run_writes_the_drawing_and_the_metrics() {
+        let dir = scratch("run");
+        let (svg, json) = (dir.join("run.svg"), dir.join("m.json"));
+        let args = [
+            "run",
+            "--controller",
+            &example("left-wall.json"),
+            "--world",
+            "office",
+            "--start",
+            "random",
+            "--seed",
+            "3",
+            "--duration",
+            "120",
+            "-o",
+            s(&svg),
+            "--metrics",
+            s(&json),
+        ];
+        ok(&args);
+        let m: serde_json::Value = serde_json::from_slice(&std::fs::read(&json).unwrap()).unwrap();
+        for key in [
+            "distance_m",
+            "stalls",
+            "collisions",
+            "mlw_m",
+            "mrw_m",
+            "duration_s",
+            "fallback_share",
+            "mlw_filtered_m",
+            "mrw_filtered_m",
+        ] {
+            assert!(
+                m.get(key).is_some_and(|v| v.is_number()),
+                "{key} missing in {m}"
+            );
+        }
+        assert!((m["duration_s"].as_f64().unwrap() - 120.0).abs() < 1e-6);
+        assert!(m["distance_m"].as_f64().unwrap() > 30.0, "{m}");
+        assert!(std::fs::read_to_string(&svg).unwrap().contains("<polyline"));
+    }
+
+    /// The hand-written example proves the primitives can express left-wall following.
+    #[test]
+    fn left_wall_example_follows_the_left_wall_from_random_starts() {
+        let dir = scratch("left");
+        let mut good = 0;
+        for seed in 1..=10 {
+            let json = dir.join(format!("{seed}.json"));
+            let seed = seed.to_string();
+            ok(&[
+                "run",
+                "--controller",
+                &example("left-wall.json"),
+                "--start",
+                "random",
+                "--seed",
+                &seed,
+                "--duration",
+                "300",
+                "--metrics",
+                s(&json),
+            ]);
+            let m: serde_json::Value =
+                serde_json::from_slice(&std::fs::read(&json).unwrap()).unwrap();
+            let far = m["distance_m"].as_f64().unwrap() >= 100.0;
+            let no_stall = m["stalls"].as_u64() == Some(0);
+            let left =
+                m["mlw_filtered_m"].as_f64().unwrap() < m["mrw_filtered_m"].as_f64().unwrap();
+            good += usize::from(far && no_stall && left);
+        }
+        assert!(
+            good >= 9,
+            "only {good} of 10 runs followed the left wall for 100 m"
+        );
+    }
+
+    #[test]
+    fn bad_controller_files_name_the_place() {
+        let dir = scratch("badctl");
+        let path = dir.join("c.json");
+        let text = std::fs::read_to_string(example("left-wall.json"))
+            .unwrap()
+            .replace("0.3,", "-0.3,");
+        std::fs::write(&path, text).unwrap();
+        let err = fails(&["run", "--controller", s(&path)]);
+        assert!(
+            err.contains("c.json") && err.contains("weights[1]") && err.contains("-0.3"),
+            "{err}"
+        );
+        let err = fails(&["run", "--controller", "/nonexistent/c.json"]);
+        assert!(err.contains("/nonexistent/c.json"), "{err}");
+    }
+}
+
 mod bad_input {
     use super::*;
 

@@ -201,8 +201,11 @@ impl<'w> Simulator<'w> {
         out.sonar.clear();
         if let Some(sonar) = &self.params.sonar {
             let mut cone = [0.0; 16];
+            // One rotation for all transducers: their origins in the world frame.
+            let (sin, cos) = pose.theta.sin_cos();
             for (t, dirs) in sonar.transducers.iter().zip(&self.sonar_dirs) {
-                let origin = pose.transform(t.offset);
+                let [ox, oy] = t.offset;
+                let origin = [pose.x + cos * ox - sin * oy, pose.y + sin * ox + cos * oy];
                 let ranges = &mut cone[..dirs.len().min(16)];
                 self.geometry
                     .cast_fan(origin, pose.theta, dirs, sonar.max_range, ranges);

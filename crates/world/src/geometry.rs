@@ -32,6 +32,8 @@ pub struct Geometry {
     /// Exact distance to the nearest obstacle cell centre, in cells.
     distance: Vec<f32>,
     resolution: f64,
+    /// 1 / resolution, so that converting to cells multiplies.
+    per_metre: f64,
     origin: [f64; 2],
     /// cos and sin of the map's origin yaw.
     frame: (f64, f64),
@@ -77,6 +79,7 @@ impl Geometry {
             march,
             distance,
             resolution,
+            per_metre: 1.0 / resolution,
             origin: [origin[0], origin[1]],
             frame: (origin[2].cos(), origin[2].sin()),
         }
@@ -109,8 +112,8 @@ impl Geometry {
         let dx = p[0] - self.origin[0];
         let dy = p[1] - self.origin[1];
         [
-            (c * dx + s * dy) / self.resolution + 1.0,
-            (-s * dx + c * dy) / self.resolution + 1.0,
+            (c * dx + s * dy) * self.per_metre + 1.0,
+            (-s * dx + c * dy) * self.per_metre + 1.0,
         ]
     }
 
@@ -122,11 +125,9 @@ impl Geometry {
 
     /// Padded cell index of a grid point, or `None` outside the padded grid.
     fn cell_index(&self, g: [f64; 2]) -> Option<usize> {
-        if !(g[0] >= 0.0 && g[1] >= 0.0) {
-            return None;
-        }
-        let (ix, iy) = (g[0] as usize, g[1] as usize);
-        (ix < self.stride && iy < self.rows).then(|| iy * self.stride + ix)
+        let inside = |v: f64, n: usize| v >= 0.0 && v < n as f64;
+        (inside(g[0], self.stride) && inside(g[1], self.rows))
+            .then(|| cell_of(g[1]) * self.stride + cell_of(g[0]))
     }
 
     /// Whether the cell under a world point is an obstacle (outside the map counts as one).
@@ -145,16 +146,9 @@ impl Geometry {
     /// Range from `origin` along the world direction `angle` (radians) to the first
     /// obstacle, capped at `max_range` (metres).
     pub fn cast(&self, origin: [f64; 2], angle: f64, max_range: f64) -> f64 {
-        let (s, c) = angle.sin_cos();
-        let t_max = max_range / self.resolution;
-        match Ray::start(self, self.to_grid(origin), self.dir_to_grid([c, s]), t_max) {
-            Some(mut ray) => loop {
-                if let Some(t) = ray.advance(self) {
-                    return t * self.resolution;
-                }
-            },
-            None => 0.0,
-        }
+        let (s, c) = sin_cos(angle);
+        let t_max = max_range * self.per_metre;
+        self.march(self.to_grid(origin), self.dir_to_grid([c, s]), t_max) * self.resolution
     }
 
     /// Casts a fan of rays from one point: `dirs` are unit vectors in a frame rotated by
@@ -170,64 +164,109 @@ impl Geometry {
         out: &mut [f64],
     ) {
         let g = self.to_grid(origin);
-        let (s, c) = heading.sin_cos();
-        let rays = dirs.iter().map(|d| {
+        let (s, c) = sin_cos(heading);
+        let t_max = max_range * self.per_metre;
+        for (d, r) in dirs.iter().zip(out.iter_mut()) {
             let world = [c * d[0] - s * d[1], s * d[0] + c * d[1]];
-            (g, self.dir_to_grid(world))
-        });
-        self.march_interleaved(rays, max_range, out);
+            *r = self.march(g, self.dir_to_grid(world), t_max) * self.resolution;
+        }
     }
 
     /// Casts independent rays `(origin, angle)` (world metres and radians) into `out`.
     pub fn cast_many(&self, rays: &[([f64; 2], f64)], max_range: f64, out: &mut [f64]) {
-        let rays = rays.iter().map(|&(origin, angle)| {
-            let (s, c) = angle.sin_cos();
-            (self.to_grid(origin), self.dir_to_grid([c, s]))
-        });
-        self.march_interleaved(rays, max_range, out);
+        let t_max = max_range * self.per_metre;
+        for (&(origin, angle), r) in rays.iter().zip(out.iter_mut()) {
+            let (s, c) = sin_cos(angle);
+            *r =
+                self.march(self.to_grid(origin), self.dir_to_grid([c, s]), t_max) * self.resolution;
+        }
     }
 
-    /// Marches several rays in lockstep, one iteration of each in turn. Every iteration of
-    /// a ray waits on its own table lookup; interleaving independent rays lets the processor
-    /// overlap those waits instead of serialising them.
-    fn march_interleaved(
-        &self,
-        rays: impl Iterator<Item = ([f64; 2], [f64; 2])>,
-        max_range: f64,
-        out: &mut [f64],
-    ) {
-        const LANES: usize = 8;
-        let t_max = max_range / self.resolution;
-        let mut pending = rays.enumerate().take(out.len());
-        let mut lanes: [(usize, Ray); LANES] = [(0, Ray::IDLE); LANES];
-        let mut active = 0;
-        let mut refill = |lane: &mut (usize, Ray), out: &mut [f64]| -> bool {
-            for (slot, (g, dir)) in pending.by_ref() {
-                match Ray::start(self, g, dir, t_max) {
-                    Some(ray) => {
-                        *lane = (slot, ray);
-                        return true;
-                    }
-                    None => out[slot] = 0.0,
-                }
-            }
-            false
-        };
-        while active < LANES && refill(&mut lanes[active], out) {
-            active += 1;
+    /// Marches one ray from grid point `g` along unit direction `dir`; returns the ray
+    /// parameter (cells) of the first obstacle boundary, at most `t_max`.
+    ///
+    /// Far from obstacles it jumps: from a point p in cell c whose centre is `d` cells from
+    /// the nearest obstacle centre, any point q within `d − √2` of p lies in a cell whose
+    /// centre is closer to c's centre than `d`, hence in a free cell. Near obstacles it steps
+    /// cell by cell (Amanatides–Woo), so the range is exact to the grid.
+    #[inline]
+    fn march(&self, g: [f64; 2], dir: [f64; 2], t_max: f64) -> f64 {
+        let march = &self.march[..];
+        let stride = self.stride;
+        match self.cell_index(g) {
+            Some(start) if march[start] != 0 => {}
+            _ => return 0.0,
         }
-        while active > 0 {
-            let mut lane = 0;
-            while lane < active {
-                if let Some(t) = lanes[lane].1.advance(self) {
-                    out[lanes[lane].0] = t * self.resolution;
-                    if !refill(&mut lanes[lane], out) {
-                        active -= 1;
-                        lanes.swap(lane, active);
-                        continue;
-                    }
+        let step_x: isize = if dir[0] >= 0.0 { 1 } else { -1 };
+        let step_y: isize = if dir[1] >= 0.0 {
+            stride as isize
+        } else {
+            -(stride as isize)
+        };
+        let mut t = 0.0f64;
+        loop {
+            let px = g[0] + t * dir[0];
+            let py = g[1] + t * dir[1];
+            let (ix, iy) = (cell_of(px), cell_of(py));
+            let mut index = iy * stride + ix;
+            let d = march[index];
+            if d >= JUMP_MIN {
+                t += d as f64 - JUMP_MARGIN;
+                if t >= t_max {
+                    return t_max;
                 }
-                lane += 1;
+                continue;
+            }
+            if d == 0 {
+                return t;
+            }
+            // Near an obstacle: exact cell-by-cell traversal from the current point.
+            let delta_x = 1.0 / dir[0].abs();
+            let delta_y = 1.0 / dir[1].abs();
+            let to_x = if dir[0] >= 0.0 {
+                (ix + 1) as f64 - px
+            } else {
+                px - ix as f64
+            };
+            let to_y = if dir[1] >= 0.0 {
+                (iy + 1) as f64 - py
+            } else {
+                py - iy as f64
+            };
+            // A ray parallel to an axis never crosses it (and 0 · ∞ would be NaN).
+            let mut next_x = if dir[0] == 0.0 {
+                f64::INFINITY
+            } else {
+                t + to_x * delta_x
+            };
+            let mut next_y = if dir[1] == 0.0 {
+                f64::INFINITY
+            } else {
+                t + to_y * delta_y
+            };
+            loop {
+                // Which boundary comes first is a coin toss to a branch predictor: select.
+                let x_first = next_x < next_y;
+                t = if x_first { next_x } else { next_y };
+                next_x += if x_first { delta_x } else { 0.0 };
+                next_y += if x_first { 0.0 } else { delta_y };
+                index = index.wrapping_add_signed(if x_first { step_x } else { step_y });
+                if t >= t_max {
+                    return t_max;
+                }
+                let d = march[index];
+                if d == 0 {
+                    return t;
+                }
+                if d >= JUMP_MIN {
+                    // Jump from the cell just entered: its index is known exactly, whereas
+                    // re-deriving it from a point on its boundary could pick the neighbour.
+                    t += d as f64 - JUMP_MARGIN;
+                    if t >= t_max {
+                        return t_max;
+                    }
+                    break;
+                }
             }
         }
     }
@@ -310,118 +349,52 @@ impl Geometry {
     }
 }
 
-/// One ray being marched through the padded grid, in cell units.
-///
-/// Correctness of a jump: from a point p in cell c whose centre is `d` cells from the
-/// nearest obstacle centre, any point q within `d − √2` of p lies in a cell whose centre
-/// is closer to c's centre than `d`, hence in a free cell. Near obstacles the ray steps
-/// cell by cell (Amanatides–Woo), so its range is the exact distance to the boundary of the
-/// first obstacle cell it enters.
-#[derive(Debug, Clone, Copy)]
-struct Ray {
-    origin: [f64; 2],
-    dir: [f64; 2],
-    t: f64,
-    t_max: f64,
-    /// Whether the ray is stepping cell by cell (else it is jumping).
-    tracing: bool,
-    /// Traversal state, valid while tracing: the current cell and the ray parameters at
-    /// which it next crosses a vertical and a horizontal cell boundary.
-    index: usize,
-    next: [f64; 2],
-    delta: [f64; 2],
-    step: [isize; 2],
+/// `floor(x)` for 0 ≤ x < 2³¹, without the cost of a saturating float-to-int conversion
+/// (the march's hottest line). Adding 1.5·2⁵² leaves round(x − ½) in the low mantissa bits:
+/// that is floor(x) except exactly on an integer, where ties-to-even may give x − 1. A point
+/// exactly on a cell boundary then maps to the neighbouring cell, which it also touches, and
+/// the march is correct from either (the jump bound holds on a cell's closed square).
+#[inline(always)]
+fn cell_of(x: f64) -> usize {
+    const ROUNDER: f64 = 6_755_399_441_055_744.0;
+    (x - 0.5 + ROUNDER).to_bits() as u32 as usize
 }
 
-impl Ray {
-    const IDLE: Ray = Ray {
-        origin: [0.0; 2],
-        dir: [0.0; 2],
-        t: 0.0,
-        t_max: 0.0,
-        tracing: false,
-        index: 0,
-        next: [0.0; 2],
-        delta: [0.0; 2],
-        step: [0; 2],
+/// Sine and cosine to within a few ulps for |a| < 10⁶, several times faster than libm's
+/// `sincos`: reduction by π/2 (Cody–Waite, π/2 split in two) and Taylor polynomials on
+/// [−π/4, π/4] (truncation error below 2·10⁻¹⁴). Casting a ray needs its direction, and the
+/// call to libm cost as much as marching a short ray.
+#[inline(always)]
+fn sin_cos(a: f64) -> (f64, f64) {
+    const ROUNDER: f64 = 6_755_399_441_055_744.0;
+    const PIO2_HI: f64 = 1.570_796_326_734_125_6;
+    const PIO2_LO: f64 = 6.077_100_506_506_192e-11;
+    let shifted = a * std::f64::consts::FRAC_2_PI + ROUNDER;
+    let quadrant = shifted.to_bits() & 3;
+    let k = shifted - ROUNDER;
+    let r = (a - k * PIO2_HI) - k * PIO2_LO;
+    let r2 = r * r;
+    let sin = r + r
+        * r2
+        * (-1.0 / 6.0
+            + r2 * (1.0 / 120.0
+                + r2 * (-1.0 / 5040.0
+                    + r2 * (1.0 / 362_880.0 + r2 * (-1.0 / 39_916_800.0 + r2 / 6_227_020_800.0)))));
+    let cos = 1.0
+        + r2 * (-0.5
+            + r2 * (1.0 / 24.0
+                + r2 * (-1.0 / 720.0
+                    + r2 * (1.0 / 40_320.0
+                        + r2 * (-1.0 / 3_628_800.0
+                            + r2 * (1.0 / 479_001_600.0 - r2 / 87_178_291_200.0))))));
+    // Rotate by the quadrant: (sin, cos) of a = r + k·π/2.
+    let (s, c) = if quadrant & 1 == 0 {
+        (sin, cos)
+    } else {
+        (cos, -sin)
     };
-
-    /// A ray from grid point `g`, or `None` when it starts off the map or in an obstacle
-    /// (range 0).
-    fn start(geo: &Geometry, g: [f64; 2], dir: [f64; 2], t_max: f64) -> Option<Ray> {
-        let index = geo.cell_index(g)?;
-        if geo.march[index] == 0 {
-            return None;
-        }
-        let stride = geo.stride as isize;
-        Some(Ray {
-            origin: g,
-            dir,
-            t: 0.0,
-            t_max,
-            tracing: false,
-            index,
-            next: [0.0; 2],
-            delta: [1.0 / dir[0].abs(), 1.0 / dir[1].abs()],
-            step: [
-                if dir[0] >= 0.0 { 1 } else { -1 },
-                if dir[1] >= 0.0 { stride } else { -stride },
-            ],
-        })
-    }
-
-    /// One jump or one cell step; the ray parameter of the end (cells) once finished.
-    #[inline(always)]
-    fn advance(&mut self, geo: &Geometry) -> Option<f64> {
-        if !self.tracing {
-            let px = self.origin[0] + self.t * self.dir[0];
-            let py = self.origin[1] + self.t * self.dir[1];
-            let (ix, iy) = (px as usize, py as usize);
-            let index = iy * geo.stride + ix;
-            let d = geo.march[index];
-            if d >= JUMP_MIN {
-                self.t += d as f64 - JUMP_MARGIN;
-                return (self.t >= self.t_max).then_some(self.t_max);
-            }
-            if d == 0 {
-                return Some(self.t);
-            }
-            self.tracing = true;
-            self.index = index;
-            let to_x = if self.dir[0] >= 0.0 {
-                (ix + 1) as f64 - px
-            } else {
-                px - ix as f64
-            };
-            let to_y = if self.dir[1] >= 0.0 {
-                (iy + 1) as f64 - py
-            } else {
-                py - iy as f64
-            };
-            self.next = [self.t + to_x * self.delta[0], self.t + to_y * self.delta[1]];
-            return None;
-        }
-        // Which boundary comes first is a coin toss to a branch predictor: select instead.
-        let axis = usize::from(self.next[1] <= self.next[0]);
-        self.t = self.next[axis];
-        self.next[axis] += self.delta[axis];
-        self.index = self.index.wrapping_add_signed(self.step[axis]);
-        if self.t >= self.t_max {
-            return Some(self.t_max);
-        }
-        let d = geo.march[self.index];
-        if d == 0 {
-            return Some(self.t);
-        }
-        if d >= JUMP_MIN {
-            // Jump from the cell just entered: its index is known exactly, whereas
-            // re-deriving it from a point on its boundary could pick the neighbour.
-            self.tracing = false;
-            self.t += d as f64 - JUMP_MARGIN;
-            return (self.t >= self.t_max).then_some(self.t_max);
-        }
-        None
-    }
+    let flip = if quadrant & 2 == 0 { 1.0 } else { -1.0 };
+    (flip * s, flip * c)
 }
 
 /// Exact Euclidean distance (in cells, between centres) from every cell to the nearest
@@ -535,16 +508,17 @@ mod tests {
             return 0.0;
         }
         let (sx, sy) = (d[0].signum() as isize, d[1].signum() as isize);
-        let mut tx = if d[0] > 0.0 {
-            ((ix + 1) as f64 - p[0]) / d[0]
-        } else {
-            (p[0] - ix as f64) / -d[0]
+        let first = |p: f64, i: isize, d: f64| {
+            if d == 0.0 {
+                f64::INFINITY
+            } else if d > 0.0 {
+                ((i + 1) as f64 - p) / d
+            } else {
+                (p - i as f64) / -d
+            }
         };
-        let mut ty = if d[1] > 0.0 {
-            ((iy + 1) as f64 - p[1]) / d[1]
-        } else {
-            (p[1] - iy as f64) / -d[1]
-        };
+        let mut tx = first(p[0], ix, d[0]);
+        let mut ty = first(p[1], iy, d[1]);
         let t_max = max_range / g.resolution;
         loop {
             let t;
@@ -588,6 +562,27 @@ mod tests {
         assert_eq!(g.cast([-50.0, 0.0], 0.0, 8.0), 0.0, "outside the map");
     }
 
+    /// Regression: from a point on a cell corner, an axis-parallel ray computed 0 · ∞.
+    #[test]
+    fn axis_parallel_rays_from_cell_corners_are_finite() {
+        let g = room();
+        for (x, y) in [(0.0, 0.0), (0.5, 0.3), (1.5, 1.0)] {
+            for a in [
+                0.0,
+                std::f64::consts::FRAC_PI_2,
+                std::f64::consts::PI,
+                -std::f64::consts::FRAC_PI_2,
+            ] {
+                let r = g.cast([x, y], a, 8.0);
+                let exact = reference_cast(&g, [x, y], a, 8.0);
+                assert!(
+                    r.is_finite() && (r - exact).abs() <= g.resolution,
+                    "({x}, {y}) at {a}: {r} vs {exact}"
+                );
+            }
+        }
+    }
+
     #[test]
     fn footprint_sees_obstacles_between_rays_and_clears_open_space() {
         let g = room();
@@ -607,6 +602,12 @@ mod tests {
     }
 
     proptest! {
+        #[test]
+        fn fast_sin_cos_matches_libm(a in -1000.0f64..1000.0) {
+            let (s, c) = sin_cos(a);
+            prop_assert!((s - a.sin()).abs() < 1e-13 && (c - a.cos()).abs() < 1e-13, "{a}: {s} {c}");
+        }
+
         #[test]
         fn march_agrees_with_exact_traversal(
             x in -0.9f64..2.9, y in -0.9f64..1.9, a in -3.2f64..3.2, max in 0.1f64..8.0

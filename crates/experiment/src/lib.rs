@@ -1,0 +1,12 @@
+//! Running controllers in the simulator and measuring what they do.
+//!
+//! [`run_episode`] drives a behavior network from a start pose for a number of simulated
+//! seconds: each step the simulator senses, the network turns the percept into a heading,
+//! the heading map of the robot turns that into a command, and the simulator moves. The
+//! [`Episode`] keeps the trajectory and the [`RunMetrics`] of SPEC §10.
+//!
+//! This crate reads no files and draws nothing; the binary does both.
+
+mod episode;
+
+pub use episode::{Episode, RunMetrics, run_episode};
