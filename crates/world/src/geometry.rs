@@ -19,6 +19,12 @@ const DIST_CAP: u8 = 255;
 const JUMP_MARGIN: f64 = 1.5;
 /// Below this distance (cells) the ray steps cell by cell.
 const JUMP_MIN: u8 = 3;
+/// [`JUMP_MARGIN`] in half cells.
+const JUMP_MARGIN_HALVES: i64 = 3;
+/// Fractional bits of the fixed-point positions of the jump phase.
+const FIXED_BITS: u32 = 32;
+/// 2^FIXED_BITS.
+const FIXED_ONE: f64 = (1u64 << FIXED_BITS) as f64;
 
 /// Occupancy and distance field of a map, ready for queries in world coordinates.
 #[derive(Debug, Clone)]
@@ -37,6 +43,8 @@ pub struct Geometry {
     origin: [f64; 2],
     /// cos and sin of the map's origin yaw.
     frame: (f64, f64),
+    /// The map's origin yaw, radians.
+    yaw: f64,
 }
 
 impl Geometry {
@@ -82,6 +90,7 @@ impl Geometry {
             per_metre: 1.0 / resolution,
             origin: [origin[0], origin[1]],
             frame: (origin[2].cos(), origin[2].sin()),
+            yaw: origin[2],
         }
     }
 
@@ -146,9 +155,9 @@ impl Geometry {
     /// Range from `origin` along the world direction `angle` (radians) to the first
     /// obstacle, capped at `max_range` (metres).
     pub fn cast(&self, origin: [f64; 2], angle: f64, max_range: f64) -> f64 {
-        let (s, c) = sin_cos(angle);
-        let t_max = max_range * self.per_metre;
-        self.march(self.to_grid(origin), self.dir_to_grid([c, s]), t_max) * self.resolution
+        let mut range = [0.0];
+        self.cast_many(&[(origin, angle)], max_range, &mut range);
+        range[0]
     }
 
     /// Casts a fan of rays from one point: `dirs` are unit vectors in a frame rotated by
@@ -164,26 +173,46 @@ impl Geometry {
         out: &mut [f64],
     ) {
         let g = self.to_grid(origin);
-        let (s, c) = sin_cos(heading);
-        let t_max = max_range * self.per_metre;
+        if !self.starts_free(g) {
+            out.iter_mut().for_each(|r| *r = 0.0);
+            return;
+        }
+        // One rotation takes the beams from the sensor's frame straight to the grid's.
+        let (s, c) = sin_cos(heading - self.yaw);
+        let t_max = self.ray_limit(max_range);
         for (d, r) in dirs.iter().zip(out.iter_mut()) {
-            let world = [c * d[0] - s * d[1], s * d[0] + c * d[1]];
-            *r = self.march(g, self.dir_to_grid(world), t_max) * self.resolution;
+            let dir = [c * d[0] - s * d[1], s * d[0] + c * d[1]];
+            *r = self.march(g, dir, t_max) * self.resolution;
         }
     }
 
     /// Casts independent rays `(origin, angle)` (world metres and radians) into `out`.
     pub fn cast_many(&self, rays: &[([f64; 2], f64)], max_range: f64, out: &mut [f64]) {
-        let t_max = max_range * self.per_metre;
+        let t_max = self.ray_limit(max_range);
         for (&(origin, angle), r) in rays.iter().zip(out.iter_mut()) {
-            let (s, c) = sin_cos(angle);
-            *r =
-                self.march(self.to_grid(origin), self.dir_to_grid([c, s]), t_max) * self.resolution;
+            let g = self.to_grid(origin);
+            *r = if self.starts_free(g) {
+                let (s, c) = sin_cos(angle - self.yaw);
+                self.march(g, [c, s], t_max) * self.resolution
+            } else {
+                0.0
+            };
         }
     }
 
-    /// Marches one ray from grid point `g` along unit direction `dir`; returns the ray
-    /// parameter (cells) of the first obstacle boundary, at most `t_max`.
+    /// Whether a ray from grid point `g` starts on the map in free space (else its range is 0).
+    fn starts_free(&self, g: [f64; 2]) -> bool {
+        self.cell_index(g).is_some_and(|i| self.march[i] != 0)
+    }
+
+    /// `max_range` in cells, capped at the grid's size so fixed-point positions cannot
+    /// overflow whatever range is asked for.
+    fn ray_limit(&self, max_range: f64) -> f64 {
+        (max_range * self.per_metre).min((self.stride + self.rows) as f64)
+    }
+
+    /// Marches one ray from grid point `g` (in free space) along unit direction `dir`;
+    /// returns the ray parameter (cells) of the first obstacle boundary, at most `t_max`.
     ///
     /// Far from obstacles it jumps: from a point p in cell c whose centre is `d` cells from
     /// the nearest obstacle centre, any point q within `d − √2` of p lies in a cell whose
@@ -193,36 +222,54 @@ impl Geometry {
     fn march(&self, g: [f64; 2], dir: [f64; 2], t_max: f64) -> f64 {
         let march = &self.march[..];
         let stride = self.stride;
-        match self.cell_index(g) {
-            Some(start) if march[start] != 0 => {}
-            _ => return 0.0,
-        }
         let step_x: isize = if dir[0] >= 0.0 { 1 } else { -1 };
         let step_y: isize = if dir[1] >= 0.0 {
             stride as isize
         } else {
             -(stride as isize)
         };
+        // Jumps move a fixed-point position (32 fractional bits): the cell of a point is
+        // then a shift, which keeps float-to-int conversions off the loop's critical path.
+        let dir_fixed = [(dir[0] * FIXED_ONE) as i64, (dir[1] * FIXED_ONE) as i64];
+        let delta_x = 1.0 / dir[0].abs();
+        let delta_y = 1.0 / dir[1].abs();
         let mut t = 0.0f64;
         loop {
-            let px = g[0] + t * dir[0];
-            let py = g[1] + t * dir[1];
-            let (ix, iy) = (cell_of(px), cell_of(py));
-            let mut index = iy * stride + ix;
-            let d = march[index];
-            if d >= JUMP_MIN {
-                t += d as f64 - JUMP_MARGIN;
-                if t >= t_max {
+            let mut pos = [
+                ((g[0] + t * dir[0]) * FIXED_ONE) as i64,
+                ((g[1] + t * dir[1]) * FIXED_ONE) as i64,
+            ];
+            // Jumps are whole half-cells; stop before passing t_max.
+            // Truncated plus one (`ceil` is a libm call on baseline x86-64); a ray that runs on
+            // past t_max through free cells still reports t_max.
+            let half_limit = ((t_max - t) * 2.0) as i64 + 1;
+            let mut halves = 0i64;
+            let (mut index, d) = loop {
+                let index =
+                    (pos[1] >> FIXED_BITS) as usize * stride + (pos[0] >> FIXED_BITS) as usize;
+                let d = march[index];
+                if d < JUMP_MIN {
+                    break (index, d);
+                }
+                let jump = 2 * d as i64 - JUMP_MARGIN_HALVES;
+                halves += jump;
+                if halves >= half_limit {
                     return t_max;
                 }
-                continue;
-            }
+                pos[0] += (dir_fixed[0] * jump) >> 1;
+                pos[1] += (dir_fixed[1] * jump) >> 1;
+            };
+            t += halves as f64 * 0.5;
             if d == 0 {
                 return t;
             }
+            let px = pos[0] as f64 / FIXED_ONE;
+            let py = pos[1] as f64 / FIXED_ONE;
+            let (ix, iy) = (
+                (pos[0] >> FIXED_BITS) as usize,
+                (pos[1] >> FIXED_BITS) as usize,
+            );
             // Near an obstacle: exact cell-by-cell traversal from the current point.
-            let delta_x = 1.0 / dir[0].abs();
-            let delta_y = 1.0 / dir[1].abs();
             let to_x = if dir[0] >= 0.0 {
                 (ix + 1) as f64 - px
             } else {
