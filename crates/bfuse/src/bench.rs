@@ -9,7 +9,6 @@ use crate::simulate::Scene;
 use anyhow::{Result, bail};
 use rand::{RngExt, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
-use robot::Command;
 use sim::{Readings, RobotParams, RobotState, Simulator};
 use std::hint::black_box;
 use std::time::Instant;
@@ -83,62 +82,63 @@ pub fn step(args: &StepArgs) -> Result<()> {
     let scene = Scene::load(&args.world)?;
     let params = RobotParams::default();
     let sonar = params.sonar.clone().unwrap_or_default();
+    let heading_map = robot::HeadingMap::for_limits(&params.limits);
     let mut sim = Simulator::new(&scene.geometry, params);
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(args.seed);
     // Start poses drawn ahead of timing; a run restarts every 600 steps (a minute).
     let starts: Vec<_> = (0..args.steps.div_ceil(600))
         .map(|_| scene.start(&sim, "random", &mut rng))
         .collect::<Result<_>>()?;
+    // The example left-wall follower drives, so the robot moves as in a real run; only the
+    // simulator's calls (sensing, then the step with its collision test) are timed.
+    let mut driver = behaviors::BehaviorNetwork::new(left_wall_follower());
     let mut readings = Readings::default();
-    let t = Instant::now();
     let mut state = RobotState::at(starts[0]);
-    let mut refused = 0usize;
+    let (mut refused, mut distance) = (0usize, 0.0);
+    let mut timed = std::time::Duration::ZERO;
     for i in 0..args.steps {
         if i % 600 == 0 {
             state = RobotState::at(starts[i / 600]);
         }
+        let before = state.pose;
+        let t = Instant::now();
         sim.sense(&state.pose, &mut rng, &mut readings);
-        // A reflex that keeps the robot moving: turn away from the nearer side.
-        let n = readings.laser.len();
-        let turn = if readings.laser[n / 4] < readings.laser[3 * n / 4] {
-            0.6
-        } else {
-            -0.6
+        timed += t.elapsed();
+        let percept = sim.percept(&readings);
+        let context = behaviors::StepContext {
+            time: state.time,
+            pose: None,
         };
-        let ahead = readings.laser[n / 2];
-        let cmd = if ahead < 0.8 {
-            Command {
-                v: 0.0,
-                omega: turn,
-            }
-        } else {
-            Command {
-                v: 0.4,
-                omega: 0.2 * turn,
-            }
-        };
-        if !sim.step(&mut state, cmd) {
-            refused += 1;
-        }
-        black_box(&readings);
+        let command = heading_map.command_for_vector(driver.step(&percept, &context).heading);
+        let t = Instant::now();
+        let moved = sim.step(&mut state, command);
+        timed += t.elapsed();
+        refused += usize::from(!moved);
+        distance += (state.pose.x - before.x).hypot(state.pose.y - before.y);
     }
-    let elapsed = t.elapsed().as_secs_f64();
     println!("method: {METHOD}; footprint test on the same grid");
     println!(
-        "world: {}, {} laser beams, {} sonars × {} cone rays, {} steps ({} refused moves)",
+        "world: {}, {} laser beams, {} sonars × {} ray(s), {} steps driven by examples/left-wall.json ({:.0} m, {} refused moves)",
         scene.world.name,
         readings.laser.len(),
         sonar.transducers.len(),
         sonar.cone_rays,
         args.steps,
+        distance,
         refused
     );
     println!(
         "precomputed: {:.1} MiB",
         scene.geometry.table_bytes() as f64 / 1048576.0
     );
-    println!("{:.0} steps/s", args.steps as f64 / elapsed);
+    println!("{:.0} steps/s", args.steps as f64 / timed.as_secs_f64());
     Ok(())
+}
+
+/// The example left-wall controller, built into the binary for the benchmarks.
+fn left_wall_follower() -> behaviors::Controller {
+    behaviors::parse_controller(include_bytes!("../../../examples/left-wall.json"))
+        .expect("the example controller is valid")
 }
 
 /// A controller using all 14 primitives with equal hand-set weights in one full BAC, so
@@ -168,9 +168,7 @@ pub fn behaviors(args: &BehaviorsArgs) -> Result<()> {
     let mut sim = Simulator::new(&scene.geometry, params);
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(42);
     // Record real scans: the example left-wall weights drive the robot round the office.
-    let follower = behaviors::parse_controller(include_bytes!("../../../examples/left-wall.json"))
-        .expect("the example controller is valid");
-    let mut driver = behaviors::BehaviorNetwork::new(follower);
+    let mut driver = behaviors::BehaviorNetwork::new(left_wall_follower());
     let start = scene.start(&sim, "random", &mut rng)?;
     let mut state = RobotState::at(start);
     let mut readings = Readings::default();

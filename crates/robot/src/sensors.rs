@@ -2,7 +2,9 @@
 //!
 //! Laser (Stage `sick.inc`, SICK LMS-200): 181 beams 1° apart over ±90°, range 0–8 m, at
 //! the rotation centre facing forward. Sonar: 16 transducers at the Pioneer's poses, range
-//! 0–5 m, 15° cone; the last 8 form the rear ring.
+//! 0–5 m, 15° cone sampled by one ray on its axis as Stage's `pioneer.inc` does (`fov 15`,
+//! `samples 1`); `cone_rays` > 1 spreads rays over the cone and keeps the nearest. The last 8
+//! transducers form the rear ring.
 
 use serde::{Deserialize, Serialize};
 
@@ -67,7 +69,8 @@ pub struct SonarConfig {
     pub max_range: f64,
     /// Cone width, radians.
     pub cone: f64,
-    /// Rays cast per cone (the reading is the nearest); 1 casts the axis only.
+    /// Rays cast per cone (the reading is the nearest); 1 casts the axis only (Stage's
+    /// default).
     pub cone_rays: usize,
 }
 
@@ -103,7 +106,7 @@ impl Default for SonarConfig {
             rear: (8..16).collect(),
             max_range: 5.0,
             cone: 15f64.to_radians(),
-            cone_rays: 3,
+            cone_rays: 1,
         }
     }
 }

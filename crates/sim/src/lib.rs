@@ -7,7 +7,7 @@
 //!
 //! Parameters and defaults ([`RobotParams`]): the Pioneer 3DX body 0.511 × 0.40 m, |v| ≤
 //! 0.5 m/s, |ω| ≤ 90°/s; SICK laser 181 beams over ±90°, 8 m; 16 sonars, 5 m, 15° cone
-//! cast as 3 rays; noise off. Randomness (noise, random starts) comes only from the RNG the
+//! sampled on its axis (Stage's `samples 1`; more rays per cone on request); noise off. Randomness (noise, random starts) comes only from the RNG the
 //! caller passes in, so a seed fixes a run bit for bit.
 
 mod noise;
@@ -251,6 +251,20 @@ mod tests {
     }
 
     #[test]
+    fn a_wider_sampled_cone_reads_its_nearest_ray() {
+        let g = room();
+        let mut params = RobotParams::default();
+        params.sonar.as_mut().unwrap().cone_rays = 5;
+        let mut sim = Simulator::new(&g, params);
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(1);
+        let mut r = Readings::default();
+        sim.sense(&Pose::new(5.0, 3.0, 0.0), &mut rng, &mut r);
+        // The cone's edge at −170° − 7.5° is nearly square to the back wall.
+        let edge = (5.0 - 0.255 - 0.05) / 2.5f64.to_radians().cos();
+        assert!((r.sonar[11] - edge).abs() < 1e-6, "{}", r.sonar[11]);
+    }
+
+    #[test]
     fn driving_into_a_wall_stalls_and_leaves_the_pose() {
         let g = room();
         let sim = Simulator::new(&g, RobotParams::default());
@@ -281,12 +295,10 @@ mod tests {
         assert!((r.laser[180] - 2.95).abs() < 1e-9, "left {}", r.laser[180]);
         assert!((r.laser[0] - 2.95).abs() < 1e-9, "right {}", r.laser[0]);
         assert_eq!(r.sonar.len(), 16);
-        // The rear-facing sonar at −170° sits 0.255 m behind the centre.
-        assert!(
-            r.sonar[11] < 5.0 - 0.25 && r.sonar[11] > 4.5,
-            "{}",
-            r.sonar[11]
-        );
+        // The sonar at −170° sits at (−0.255, −0.027): its axis meets the back wall
+        // (x = 0.05) after (5 − 0.255 − 0.05) / cos 10° = 4.767 m.
+        let axis = (5.0 - 0.255 - 0.05) / 10f64.to_radians().cos();
+        assert!((r.sonar[11] - axis).abs() < 1e-6, "{}", r.sonar[11]);
         let p = sim.percept(&r);
         assert_eq!(p.front.readings.len(), 181);
         assert_eq!(p.rear.as_ref().map(|s| s.readings.len()), Some(8));
