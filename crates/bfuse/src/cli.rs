@@ -3,6 +3,14 @@
 use clap::{Args, Parser, Subcommand};
 use std::path::PathBuf;
 
+/// Shown under the top-level help.
+const START_HERE: &str = "Start here:
+  bfuse world show office -o office.png         a picture of the built-in office world
+  bfuse sim --start south --cmd 0.4,0.05 -o run.svg
+                                                drive the robot with a constant command
+  bfuse run --controller examples/left-wall.json -o run.svg --metrics m.json
+                                                a hand-written controller follows the left wall";
+
 /// Learn a robot's navigation policy from one demonstration, as a weighted fusion of
 /// simple innate behaviors.
 ///
@@ -13,7 +21,8 @@ use std::path::PathBuf;
     name = "bfuse",
     version,
     propagate_version = true,
-    max_term_width = 100
+    max_term_width = 100,
+    after_help = START_HERE
 )]
 pub struct Cli {
     #[command(subcommand)]
@@ -35,7 +44,7 @@ pub enum Command {
     ///
     /// Example: bfuse run --controller examples/left-wall.json --world office --start random --seed 3 --duration 120 -o run.svg --metrics m.json
     Run(RunArgs),
-    /// Measure the simulator's speed on this machine (one core).
+    /// Measure speed on this machine, one core: ray casting, simulator steps, behaviors.
     Bench {
         #[command(subcommand)]
         command: BenchCommand,
