@@ -14,11 +14,24 @@ use std::hint::black_box;
 use std::time::Instant;
 use world::Geometry;
 
+/// Refuses a count of zero, naming the flag.
+fn positive(flag: &str, value: usize) -> Result<()> {
+    if value == 0 {
+        bail!("--{flag}: must be at least 1, got 0");
+    }
+    Ok(())
+}
+
 const METHOD: &str = "distance-field ray marching with exact grid traversal near obstacles";
 
 pub fn raycast(args: &RaycastArgs) -> Result<()> {
-    if args.rays == 0 || args.max_range.is_nan() || args.max_range <= 0.0 {
-        bail!("--rays and --max-range must be positive");
+    positive("rays", args.rays)?;
+    positive("repeat", args.repeat)?;
+    if !(args.max_range.is_finite() && args.max_range > 0.0) {
+        bail!(
+            "--max-range: must be a positive number of metres, got {}",
+            args.max_range
+        );
     }
     let world = crate::worlds::load(&args.map)?;
     let built = Instant::now();
@@ -43,7 +56,7 @@ pub fn raycast(args: &RaycastArgs) -> Result<()> {
     let mut best = f64::INFINITY;
     let mut ranges = vec![0.0; rays.len()];
     let mut checksum = 0.0;
-    for _ in 0..args.repeat.max(1) {
+    for _ in 0..args.repeat {
         let t = Instant::now();
         geometry.cast_many(black_box(&rays), args.max_range, &mut ranges);
         let sum: f64 = ranges.iter().sum();
@@ -76,9 +89,7 @@ pub fn raycast(args: &RaycastArgs) -> Result<()> {
 }
 
 pub fn step(args: &StepArgs) -> Result<()> {
-    if args.steps == 0 {
-        bail!("--steps must be positive");
-    }
+    positive("steps", args.steps)?;
     let scene = Scene::load(&args.world)?;
     let params = RobotParams::default();
     let sonar = params.sonar.clone().unwrap_or_default();
@@ -156,9 +167,8 @@ fn all_primitives_controller() -> behaviors::Controller {
 }
 
 pub fn behaviors(args: &BehaviorsArgs) -> Result<()> {
-    if args.scans == 0 {
-        bail!("--scans must be positive");
-    }
+    positive("scans", args.scans)?;
+    positive("repeat", args.repeat)?;
     let scene = Scene::load(&WorldArgs {
         world: "office".into(),
         unknown_free: false,
@@ -190,7 +200,7 @@ pub fn behaviors(args: &BehaviorsArgs) -> Result<()> {
     let context = behaviors::StepContext::default();
     let mut best = f64::INFINITY;
     let mut active = 0usize;
-    for _ in 0..args.repeat.max(1) {
+    for _ in 0..args.repeat {
         let t = Instant::now();
         for p in &percepts {
             let step = network.step(black_box(p), &context);
@@ -207,7 +217,7 @@ pub fn behaviors(args: &BehaviorsArgs) -> Result<()> {
         percepts.len(),
         percepts[0].front.readings.len(),
         percepts[0].rear.as_ref().map_or(0, |r| r.readings.len()),
-        active as f64 / (percepts.len() * args.repeat.max(1)) as f64
+        active as f64 / (percepts.len() * args.repeat) as f64
     );
     println!("{:.3} µs per scan", best / percepts.len() as f64 * 1e6);
     Ok(())

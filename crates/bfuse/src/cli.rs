@@ -38,11 +38,13 @@ pub enum Command {
     },
     /// Drive the simulated Pioneer 3DX with a constant command and draw the run.
     ///
-    /// Example: bfuse sim --world office --start south --cmd 0.4,0.1 --duration 60 -o run.svg
+    /// Example: bfuse sim --world office --start south --cmd 0.4,0 --duration 30 -o run.svg
+    #[command(allow_negative_numbers = true)]
     Sim(SimArgs),
     /// Run a controller file in the simulator, draw the run and write its metrics.
     ///
     /// Example: bfuse run --controller examples/left-wall.json --world office --start random --seed 3 --duration 120 -o run.svg --metrics m.json
+    #[command(allow_negative_numbers = true)]
     Run(RunArgs),
     /// Measure speed on this machine, one core: ray casting, simulator steps, behaviors.
     Bench {
@@ -105,8 +107,14 @@ pub struct SimArgs {
     #[command(flatten)]
     pub world: WorldArgs,
     /// Start pose: a named start of the world, "x,y,deg" (metres, metres, degrees), or
-    /// "random" (a random pose on a corridor, heading along it).
-    #[arg(long, default_value = "random", value_name = "NAME|x,y,deg|random")]
+    /// "random": a random point of one of the world's circuits, heading along it ± 30° (on a
+    /// map without annotations: a random cell 0.6 m or more from any obstacle, any heading).
+    #[arg(
+        long,
+        default_value = "random",
+        value_name = "NAME|x,y,deg|random",
+        allow_hyphen_values = true
+    )]
     pub start: String,
     /// Constant command "V,W": forward speed in m/s and turn rate in rad/s (clamped to the
     /// Pioneer's 0.5 m/s and 90°/s).
@@ -117,7 +125,7 @@ pub struct SimArgs {
         allow_hyphen_values = true
     )]
     pub cmd: String,
-    /// Simulated seconds to run (steps of 0.1 s).
+    /// Simulated seconds to run, in steps of 0.1 s (at most a simulated day).
     #[arg(long, default_value_t = 60.0)]
     pub duration: f64,
     /// Seed of every random choice (start pose, sensor noise).
@@ -125,7 +133,7 @@ pub struct SimArgs {
     pub seed: u64,
     /// Turn on Stage-style sensor noise: "CONST,PROP,ANGLE_DEG" standard deviations
     /// (metres, fraction of the range, degrees), e.g. 0.01,0.01,0.5.
-    #[arg(long, value_name = "C,P,DEG")]
+    #[arg(long, value_name = "C,P,DEG", allow_hyphen_values = true)]
     pub noise: Option<String>,
     /// Picture of the run (map, trajectory, final scan); .svg or .png.
     #[arg(short, long)]
@@ -143,10 +151,16 @@ pub struct RunArgs {
     #[command(flatten)]
     pub world: WorldArgs,
     /// Start pose: a named start of the world, "x,y,deg" (metres, metres, degrees), or
-    /// "random" (a random pose on a corridor circuit, heading along it ± 30°).
-    #[arg(long, default_value = "random", value_name = "NAME|x,y,deg|random")]
+    /// "random": a random point of one of the world's circuits, heading along it ± 30° (on a
+    /// map without annotations: a random cell 0.6 m or more from any obstacle, any heading).
+    #[arg(
+        long,
+        default_value = "random",
+        value_name = "NAME|x,y,deg|random",
+        allow_hyphen_values = true
+    )]
     pub start: String,
-    /// Simulated seconds to run (steps of 0.1 s).
+    /// Simulated seconds to run, in steps of 0.1 s (at most a simulated day).
     #[arg(long, default_value_t = 120.0)]
     pub duration: f64,
     /// Seed of every random choice (start pose, sensor noise).
@@ -155,8 +169,10 @@ pub struct RunArgs {
     /// Picture of the run (map, trajectory, final scan); .svg or .png.
     #[arg(short, long)]
     pub output: Option<PathBuf>,
-    /// Metrics as JSON: distance_m, stalls, collisions, mlw_m, mrw_m (mean left / right wall
-    /// distance from the ±90° beams), their filtered forms, fallback_share, duration_s.
+    /// Metrics as JSON: duration_s, steps, distance_m, collisions (steps whose move was
+    /// refused), stalls (runs of refused moves), mlw_m / mrw_m (mean left / right wall distance
+    /// from the ±90° beams, every reading kept), mlw_filtered_m / mrw_filtered_m (without
+    /// junction openings), fallback_share (steps run on a neighbouring BAC's weights).
     #[arg(long, value_name = "FILE.json")]
     pub metrics: Option<PathBuf>,
 }

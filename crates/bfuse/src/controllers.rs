@@ -18,6 +18,7 @@ pub fn load(path: &Path) -> Result<Controller> {
 
 pub fn run(args: &RunArgs) -> Result<()> {
     check_duration(args.duration)?;
+    crate::simulate::check_outputs(args.output.as_deref(), &[args.metrics.as_deref()])?;
     let controller = load(&args.controller)?;
     let scene = Scene::load(&args.world)?;
     let params = RobotParams::default();
@@ -37,7 +38,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
     );
     let m = &episode.metrics;
     println!(
-        "{:.1} m in {:.1} s from ({:.2}, {:.2}, {:.1}°): {} stalls, {} refused moves, MLW {:.2} m, MRW {:.2} m, fallback {:.1}% of steps",
+        "{:.1} m in {:.1} s from ({:.2}, {:.2}, {:.1}°): {} stalls, {} collisions (refused moves), MLW {:.2} m, MRW {:.2} m, fallback {:.1}% of steps",
         m.distance_m,
         m.duration_s,
         start.x,
@@ -50,14 +51,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
         100.0 * m.fallback_share
     );
     if let Some(path) = &args.output {
-        let title = format!(
-            "bfuse run --controller {} --world {} --start {} --seed {} --duration {}",
-            args.controller.display(),
-            scene.world.name,
-            args.start,
-            args.seed,
-            args.duration
-        );
+        let title = crate::simulate::command_line();
         let (states, last) = (&episode.states, &episode.last_readings);
         crate::picture::write_run(path, &scene.world.map, title, &sim, states, last)?;
         println!("wrote {}", path.display());

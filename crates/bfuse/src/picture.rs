@@ -8,6 +8,19 @@ fn pixels_per_cell(resolution: f64) -> usize {
     (resolution / 0.05).round().clamp(1.0, 4.0) as usize
 }
 
+/// Refuses, before any work is done, an output path whose extension is not .svg or .png or
+/// whose folder does not exist.
+pub fn check_output(path: &Path) -> Result<()> {
+    let ext = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase);
+    if !matches!(ext.as_deref(), Some("svg" | "png")) {
+        bail!("{}: output must end in .svg or .png", path.display());
+    }
+    crate::worlds::check_parent(path)
+}
+
 /// Renders `pic` into `path` as .svg or .png.
 pub fn write(pic: &draw::Picture, path: &Path) -> Result<()> {
     let ext = path

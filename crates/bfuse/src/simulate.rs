@@ -49,16 +49,45 @@ fn numbers<const N: usize>(flag: &str, text: &str) -> Result<[f64; N]> {
 }
 
 /// Refuses a duration that is not a positive, finite number of seconds.
+/// The longest run a command accepts, simulated seconds (a day: the run's poses and
+/// metrics still fit comfortably in memory).
+const MAX_DURATION: f64 = 86_400.0;
+
+/// Refuses a duration shorter than one step, longer than [`MAX_DURATION`] or not a number.
 pub fn check_duration(seconds: f64) -> Result<()> {
-    if seconds.is_finite() && seconds > 0.0 {
+    if (robot::DT..=MAX_DURATION).contains(&seconds) {
         Ok(())
     } else {
-        bail!("--duration: must be a positive number of seconds, got {seconds}")
+        bail!(
+            "--duration: must be between {} and {MAX_DURATION} simulated seconds, got {seconds}",
+            robot::DT
+        )
     }
+}
+
+/// Refuses, before any work is done, output paths that could not be written.
+pub fn check_outputs(
+    picture: Option<&std::path::Path>,
+    files: &[Option<&std::path::Path>],
+) -> Result<()> {
+    if let Some(p) = picture {
+        crate::picture::check_output(p)?;
+    }
+    files
+        .iter()
+        .flatten()
+        .try_for_each(|p| crate::worlds::check_parent(p))
+}
+
+/// The command line that reproduces this run, for picture titles.
+pub fn command_line() -> String {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    format!("bfuse {}", args.join(" "))
 }
 
 pub fn sim(args: &SimArgs) -> Result<()> {
     check_duration(args.duration)?;
+    check_outputs(args.output.as_deref(), &[args.poses.as_deref()])?;
     let [v, omega] = numbers::<2>("cmd", &args.cmd)?;
     let mut params = RobotParams::default();
     if let Some(n) = &args.noise {
@@ -105,10 +134,7 @@ pub fn sim(args: &SimArgs) -> Result<()> {
         refused
     );
     if let Some(path) = &args.output {
-        let title = format!(
-            "bfuse sim --world {} --cmd {} --duration {} --seed {}",
-            scene.world.name, args.cmd, args.duration, args.seed
-        );
+        let title = command_line();
         crate::picture::write_run(path, &scene.world.map, title, &sim, &poses, &readings)?;
         println!("wrote {}", path.display());
     }

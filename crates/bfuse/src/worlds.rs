@@ -73,6 +73,7 @@ pub fn list() -> Result<()> {
 }
 
 pub fn show(args: &ShowArgs) -> Result<()> {
+    crate::picture::check_output(&args.output)?;
     let mut world = load(&args.world)?;
     if args.unknown_free {
         world
@@ -94,6 +95,9 @@ pub fn show(args: &ShowArgs) -> Result<()> {
 
 pub fn export(args: &ExportArgs) -> Result<()> {
     let mut world = load(&args.world)?;
+    if args.output.exists() && !args.output.is_dir() {
+        bail!("{}: exists and is not a folder", args.output.display());
+    }
     std::fs::create_dir_all(&args.output).with_context(|| format!("{}", args.output.display()))?;
     let stem = world.name.clone();
     world.map.meta.image = format!("{stem}.pgm");
@@ -108,6 +112,20 @@ pub fn export(args: &ExportArgs) -> Result<()> {
         println!("wrote {}", path.display());
     }
     Ok(())
+}
+
+/// Refuses, before any work is done, a path whose folder does not exist.
+pub fn check_parent(path: &Path) -> Result<()> {
+    match path.parent() {
+        Some(dir) if !dir.as_os_str().is_empty() && !dir.is_dir() => {
+            bail!(
+                "{}: folder {} does not exist",
+                path.display(),
+                dir.display()
+            )
+        }
+        _ => Ok(()),
+    }
 }
 
 /// Writes a file whole, naming it in any error.

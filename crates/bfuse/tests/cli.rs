@@ -258,7 +258,12 @@ mod controllers {
                 "{key} missing in {m}"
             );
         }
-        assert!((m["duration_s"].as_f64().unwrap() - 120.0).abs() < 1e-6);
+        assert_eq!(
+            m["duration_s"].as_f64(),
+            Some(120.0),
+            "time is steps × dt, exactly"
+        );
+        assert_eq!(m["steps"].as_u64(), Some(1200));
         assert!(m["distance_m"].as_f64().unwrap() > 30.0, "{m}");
         assert!(std::fs::read_to_string(&svg).unwrap().contains("<polyline"));
     }
@@ -391,6 +396,39 @@ mod bad_input {
         assert!(err.contains("south"), "{err}");
         let err = fails(&["sim", "--cmd", "fast"]);
         assert!(err.contains("--cmd"), "{err}");
+    }
+
+    #[test]
+    fn durations_outside_one_step_to_a_day_are_refused() {
+        for d in ["-5", "0.04", "1e8", "nan"] {
+            let err = fails(&["sim", "--duration", d]);
+            assert!(err.contains("--duration") && err.contains("86400"), "{err}");
+        }
+    }
+
+    #[test]
+    fn negative_numbers_are_values_not_flags() {
+        let out = ok(&["sim", "--start", "-1,0,0", "--duration", "1"]);
+        assert!(out.contains("start (-1.00, 0.00, 0.0°)"), "{out}");
+        let err = fails(&["sim", "--noise", "-0.1,0,0"]);
+        assert!(err.contains("--noise"), "{err}");
+    }
+
+    /// Regression: a run used to go all the way before its output path was refused.
+    #[test]
+    fn unwritable_outputs_are_refused_before_the_run() {
+        let err = fails(&["sim", "--duration", "86400", "-o", "/nonexistent/x.svg"]);
+        assert!(
+            err.contains("/nonexistent") && err.contains("does not exist"),
+            "{err}"
+        );
+        let err = fails(&["sim", "--poses", "/nonexistent/p.csv"]);
+        assert!(err.contains("/nonexistent"), "{err}");
+        let dir = scratch("file");
+        let file = dir.join("f");
+        std::fs::write(&file, "x").unwrap();
+        let err = fails(&["world", "export", "office", "-o", s(&file)]);
+        assert!(err.contains("not a folder"), "{err}");
     }
 
     #[test]

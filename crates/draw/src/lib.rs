@@ -1,9 +1,9 @@
 //! Pictures of worlds and runs.
 //!
 //! A [`Picture`] is a map plus a list of [`Shape`]s in world coordinates (metres). It is
-//! rendered either as SVG (the map embedded as a PNG image, shapes as vector elements with
-//! a legend) or as PNG (rasterised at `pixels_per_cell`), from the same list, so both
-//! formats always show the same thing. [`Picture::annotate`] adds a world's junctions,
+//! rendered either as SVG (the map embedded as a PNG image, shapes as vector elements, with
+//! the title and a legend) or as PNG (rasterised at `pixels_per_cell`; no text, since the
+//! crate carries no font), from the same list, so both formats show the same shapes. [`Picture::annotate`] adds a world's junctions,
 //! starts and tours; [`Picture::robot`] the footprint and heading of a pose.
 
 mod raster;

@@ -7,14 +7,34 @@ pub(crate) fn render(p: &Picture) -> String {
     let (w, h, grey) = p.map_image();
     let png = encode_png(w, h, png::ColorType::Grayscale, &grey);
     let res = p.map.meta.resolution;
+    // The title and legend sit in a band above the map, so they hide nothing.
+    // Sans-serif glyphs average about 0.55 em; legend lines also carry a swatch (2.5 em).
+    let longest = p
+        .legend
+        .iter()
+        .map(|(_, t)| t.chars().count() as f64 * 0.55 + 2.5)
+        .chain(std::iter::once(p.title.chars().count() as f64 * 0.6 + 1.0))
+        .fold(0.0, f64::max);
+    let font = (h as f64 / 45.0)
+        .clamp(10.0, 28.0)
+        .min((w as f64 - 8.0) / longest);
+    let lines = p.legend.len() + usize::from(!p.title.is_empty());
+    let band = if lines == 0 {
+        0.0
+    } else {
+        font * (1.3 * lines as f64 + 0.8)
+    };
+    let total = h as f64 + band;
     let mut s = String::new();
     let _ = writeln!(
         s,
-        r#"<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 {w} {h}" width="{w}" height="{h}">"#
+        r#"<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 {w} {total:.0}" width="{w}" height="{total:.0}">"#
     );
     if !p.title.is_empty() {
         let _ = writeln!(s, "<title>{}</title>", escape(&p.title));
     }
+    let _ = writeln!(s, r#"<rect width="{w}" height="{band:.0}" fill="white"/>"#);
+    let _ = writeln!(s, r#"<g transform="translate(0 {band:.0})">"#);
     let _ = writeln!(
         s,
         r#"<image width="{w}" height="{h}" style="image-rendering:pixelated" href="data:image/png;base64,{}"/>"#,
@@ -71,38 +91,29 @@ pub(crate) fn render(p: &Picture) -> String {
             }
         }
     }
-    if !p.legend.is_empty() || !p.title.is_empty() {
-        let font = (h as f64 / 45.0).clamp(10.0, 28.0);
-        let lines = p.legend.len() + usize::from(!p.title.is_empty());
+    s.push_str("</g>\n");
+    let mut y = 4.0 + font * 1.2;
+    if !p.title.is_empty() {
         let _ = writeln!(
             s,
-            r#"<rect x="4" y="4" width="{:.0}" height="{:.0}" fill="white" fill-opacity="0.85"/>"#,
-            font * 22.0,
-            font * 1.3 * lines as f64 + font * 0.6
+            r#"<text x="{:.0}" y="{y:.1}" font-family="sans-serif" font-size="{font:.1}" font-weight="bold">{}</text>"#,
+            font * 0.5,
+            escape(&p.title)
         );
-        let mut y = 4.0 + font * 1.2;
-        if !p.title.is_empty() {
-            let _ = writeln!(
-                s,
-                r#"<text x="{:.0}" y="{y:.1}" font-family="sans-serif" font-size="{font:.1}" font-weight="bold">{}</text>"#,
-                font * 0.5,
-                escape(&p.title)
-            );
-            y += font * 1.3;
-        }
-        for (colour, text) in &p.legend {
-            let _ = writeln!(
-                s,
-                r#"<rect x="{:.0}" y="{:.1}" width="{font:.1}" height="{:.1}" fill="{}"/><text x="{:.0}" y="{y:.1}" font-family="sans-serif" font-size="{font:.1}">{}</text>"#,
-                font * 0.5,
-                y - font * 0.8,
-                font * 0.8,
-                hex(*colour),
-                font * 2.0,
-                escape(text)
-            );
-            y += font * 1.3;
-        }
+        y += font * 1.3;
+    }
+    for (colour, text) in &p.legend {
+        let _ = writeln!(
+            s,
+            r#"<rect x="{:.0}" y="{:.1}" width="{font:.1}" height="{:.1}" fill="{}"/><text x="{:.0}" y="{y:.1}" font-family="sans-serif" font-size="{font:.1}">{}</text>"#,
+            font * 0.5,
+            y - font * 0.8,
+            font * 0.8,
+            hex(*colour),
+            font * 2.0,
+            escape(text)
+        );
+        y += font * 1.3;
     }
     s.push_str("</svg>\n");
     s

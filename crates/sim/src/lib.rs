@@ -57,8 +57,10 @@ pub struct RobotState {
     pub pose: Pose,
     /// The command in force after the last step (clamped to the limits).
     pub command: Command,
-    /// Simulated time, seconds.
+    /// Simulated time, seconds (`steps` × `dt`, so it does not drift).
     pub time: f64,
+    /// Steps taken.
+    pub steps: u64,
     /// Whether the last move was refused.
     pub stalled: bool,
 }
@@ -70,6 +72,7 @@ impl RobotState {
             pose,
             command: Command::default(),
             time: 0.0,
+            steps: 0,
             stalled: false,
         }
     }
@@ -168,7 +171,8 @@ impl<'w> Simulator<'w> {
         }
         state.command = command;
         state.stalled = !moved;
-        state.time += self.params.dt;
+        state.steps += 1;
+        state.time = state.steps as f64 * self.params.dt;
         moved
     }
 

@@ -148,7 +148,10 @@ pub(super) fn parse(text: &str) -> Result<MapMeta, MapError> {
     options.non_finite_float_policy = serde_saphyr::NonFiniteFloatPolicy::PassThrough;
     let keys: Keys =
         serde_saphyr::from_str_with_options(text, options).map_err(|e| MapError::Yaml {
-            reason: e.to_string(),
+            // The parser's advice is for programmers using it, not for someone editing a map.
+            reason: e
+                .to_string()
+                .replace(", set DuplicateKeyPolicy in Options if acceptable", ""),
         })?;
     let required =
         |field: &'static str, v: Option<Value>| v.ok_or(MapError::MissingField { field });
