@@ -5,9 +5,11 @@
 //! for each cell, the distance from its centre to the nearest obstacle cell's centre.
 //!
 //! Ray casting marches the distance field: where the nearest obstacle is `d` cells away
-//! the ray jumps `d − 1.5` cells at once (never past an obstacle, see [`Geometry::cast`]),
-//! and near obstacles it steps cell by cell with an exact grid traversal (Amanatides–Woo),
-//! so a range is the exact distance to the boundary of the first obstacle cell on the ray.
+//! a ray jumps `d − 1.5` cells at once (never past an obstacle, see
+//! [`Geometry::march_group`]), and near obstacles it steps cell by cell with an exact grid
+//! traversal (Amanatides–Woo), so a range is the distance to the boundary of the first
+//! obstacle cell on the ray (to within 10⁻⁹ m of rounding). Rays are marched four at a
+//! time, side by side, so the processor overlaps their table lookups.
 //! The footprint query asks the same cells, so what the laser sees is what the robot hits.
 
 use crate::mapfile::OccupancyMap;
@@ -179,24 +181,72 @@ impl Geometry {
         }
         // One rotation takes the beams from the sensor's frame straight to the grid's.
         let (s, c) = sin_cos(heading - self.yaw);
-        let t_max = self.ray_limit(max_range);
-        for (d, r) in dirs.iter().zip(out.iter_mut()) {
-            let dir = [c * d[0] - s * d[1], s * d[0] + c * d[1]];
-            *r = self.march(g, dir, t_max) * self.resolution;
-        }
+        let rays = dirs
+            .iter()
+            .map(|d| (g, [c * d[0] - s * d[1], s * d[0] + c * d[1]], true));
+        self.march_all(rays, max_range, out);
     }
 
     /// Casts independent rays `(origin, angle)` (world metres and radians) into `out`.
     pub fn cast_many(&self, rays: &[([f64; 2], f64)], max_range: f64, out: &mut [f64]) {
-        let t_max = self.ray_limit(max_range);
-        for (&(origin, angle), r) in rays.iter().zip(out.iter_mut()) {
+        let rays = rays.iter().map(|&(origin, angle)| {
             let g = self.to_grid(origin);
-            *r = if self.starts_free(g) {
-                let (s, c) = sin_cos(angle - self.yaw);
-                self.march(g, [c, s], t_max) * self.resolution
-            } else {
-                0.0
-            };
+            let (s, c) = sin_cos(angle - self.yaw);
+            (g, [c, s], self.starts_free(g))
+        });
+        self.march_all(rays, max_range, out);
+    }
+
+    /// Marches rays `(grid origin, unit grid direction, starts free)` into `out` (metres),
+    /// [`LANES`] at a time.
+    fn march_all(
+        &self,
+        rays: impl Iterator<Item = ([f64; 2], [f64; 2], bool)>,
+        max_range: f64,
+        out: &mut [f64],
+    ) {
+        let t_max = self.ray_limit(max_range);
+        let mut rays = rays.take(out.len());
+        for chunk in out.chunks_mut(LANES) {
+            let mut group = [Lane::IDLE; LANES];
+            for (lane, ray) in group.iter_mut().zip(rays.by_ref()) {
+                *lane = Lane::new(self, ray, t_max);
+            }
+            self.march_group(&mut group);
+            for (r, lane) in chunk.iter_mut().zip(&group) {
+                *r = lane.end.unwrap_or(0.0) * self.resolution;
+            }
+        }
+    }
+
+    /// Marches a group of rays to their ends, phase by phase in lockstep.
+    ///
+    /// Far from obstacles a ray jumps: from a point p in cell c whose centre is `d` cells
+    /// from the nearest obstacle centre, any point q within `d − √2` of p lies in a cell
+    /// whose centre is closer to c's centre than `d`, hence in a free cell. Jumps move a
+    /// fixed-point position, so finding a cell is a shift. Near obstacles a ray steps cell
+    /// by cell (Amanatides–Woo), so its range is exact to the grid. Every iteration waits on
+    /// one table lookup; running the rays of a group side by side lets the processor overlap
+    /// those waits instead of serialising them.
+    fn march_group(&self, group: &mut [Lane; LANES]) {
+        let (march, stride) = (&self.march[..], self.stride);
+        while group.iter().any(|l| l.end.is_none()) {
+            for lane in group.iter_mut() {
+                lane.begin_jumps();
+            }
+            while group.iter().any(|l| l.jumping) {
+                for lane in group.iter_mut() {
+                    lane.jump(march, stride);
+                }
+            }
+            for lane in group.iter_mut() {
+                lane.begin_trace();
+            }
+            while group.iter().any(|l| l.tracing) {
+                for lane in group.iter_mut() {
+                    lane.trace(march);
+                }
+            }
         }
     }
 
@@ -209,113 +259,6 @@ impl Geometry {
     /// overflow whatever range is asked for.
     fn ray_limit(&self, max_range: f64) -> f64 {
         (max_range * self.per_metre).min((self.stride + self.rows) as f64)
-    }
-
-    /// Marches one ray from grid point `g` (in free space) along unit direction `dir`;
-    /// returns the ray parameter (cells) of the first obstacle boundary, at most `t_max`.
-    ///
-    /// Far from obstacles it jumps: from a point p in cell c whose centre is `d` cells from
-    /// the nearest obstacle centre, any point q within `d − √2` of p lies in a cell whose
-    /// centre is closer to c's centre than `d`, hence in a free cell. Near obstacles it steps
-    /// cell by cell (Amanatides–Woo), so the range is exact to the grid.
-    #[inline]
-    fn march(&self, g: [f64; 2], dir: [f64; 2], t_max: f64) -> f64 {
-        let march = &self.march[..];
-        let stride = self.stride;
-        let step_x: isize = if dir[0] >= 0.0 { 1 } else { -1 };
-        let step_y: isize = if dir[1] >= 0.0 {
-            stride as isize
-        } else {
-            -(stride as isize)
-        };
-        // Jumps move a fixed-point position (32 fractional bits): the cell of a point is
-        // then a shift, which keeps float-to-int conversions off the loop's critical path.
-        let dir_fixed = [(dir[0] * FIXED_ONE) as i64, (dir[1] * FIXED_ONE) as i64];
-        let delta_x = 1.0 / dir[0].abs();
-        let delta_y = 1.0 / dir[1].abs();
-        let mut t = 0.0f64;
-        loop {
-            let mut pos = [
-                ((g[0] + t * dir[0]) * FIXED_ONE) as i64,
-                ((g[1] + t * dir[1]) * FIXED_ONE) as i64,
-            ];
-            // Jumps are whole half-cells; stop before passing t_max.
-            // Truncated plus one (`ceil` is a libm call on baseline x86-64); a ray that runs on
-            // past t_max through free cells still reports t_max.
-            let half_limit = ((t_max - t) * 2.0) as i64 + 1;
-            let mut halves = 0i64;
-            let (mut index, d) = loop {
-                let index =
-                    (pos[1] >> FIXED_BITS) as usize * stride + (pos[0] >> FIXED_BITS) as usize;
-                let d = march[index];
-                if d < JUMP_MIN {
-                    break (index, d);
-                }
-                let jump = 2 * d as i64 - JUMP_MARGIN_HALVES;
-                halves += jump;
-                if halves >= half_limit {
-                    return t_max;
-                }
-                pos[0] += (dir_fixed[0] * jump) >> 1;
-                pos[1] += (dir_fixed[1] * jump) >> 1;
-            };
-            t += halves as f64 * 0.5;
-            if d == 0 {
-                return t;
-            }
-            let px = pos[0] as f64 / FIXED_ONE;
-            let py = pos[1] as f64 / FIXED_ONE;
-            let (ix, iy) = (
-                (pos[0] >> FIXED_BITS) as usize,
-                (pos[1] >> FIXED_BITS) as usize,
-            );
-            // Near an obstacle: exact cell-by-cell traversal from the current point.
-            let to_x = if dir[0] >= 0.0 {
-                (ix + 1) as f64 - px
-            } else {
-                px - ix as f64
-            };
-            let to_y = if dir[1] >= 0.0 {
-                (iy + 1) as f64 - py
-            } else {
-                py - iy as f64
-            };
-            // A ray parallel to an axis never crosses it (and 0 · ∞ would be NaN).
-            let mut next_x = if dir[0] == 0.0 {
-                f64::INFINITY
-            } else {
-                t + to_x * delta_x
-            };
-            let mut next_y = if dir[1] == 0.0 {
-                f64::INFINITY
-            } else {
-                t + to_y * delta_y
-            };
-            loop {
-                // Which boundary comes first is a coin toss to a branch predictor: select.
-                let x_first = next_x < next_y;
-                t = if x_first { next_x } else { next_y };
-                next_x += if x_first { delta_x } else { 0.0 };
-                next_y += if x_first { 0.0 } else { delta_y };
-                index = index.wrapping_add_signed(if x_first { step_x } else { step_y });
-                if t >= t_max {
-                    return t_max;
-                }
-                let d = march[index];
-                if d == 0 {
-                    return t;
-                }
-                if d >= JUMP_MIN {
-                    // Jump from the cell just entered: its index is known exactly, whereas
-                    // re-deriving it from a point on its boundary could pick the neighbour.
-                    t += d as f64 - JUMP_MARGIN;
-                    if t >= t_max {
-                        return t_max;
-                    }
-                    break;
-                }
-            }
-        }
     }
 
     /// Whether a `length` × `width` rectangle centred at `(x, y)` with heading `theta`
@@ -393,6 +336,195 @@ impl Geometry {
             }
         }
         cells
+    }
+}
+
+/// Rays marched side by side in [`Geometry::march_group`].
+const LANES: usize = 4;
+
+/// One ray in flight, in grid units: its jump state (a fixed-point position) and its
+/// traversal state (the current cell and where the ray next crosses a vertical and a
+/// horizontal cell boundary).
+#[derive(Debug, Clone, Copy)]
+struct Lane {
+    origin: [f64; 2],
+    dir: [f64; 2],
+    dir_fixed: [i64; 2],
+    /// Ray parameter per cell crossed along x and y (infinite along an axis never crossed).
+    delta: [f64; 2],
+    /// Index steps to the next cell along x and y.
+    step: [isize; 2],
+    t: f64,
+    t_max: f64,
+    /// The range (cells), once known.
+    end: Option<f64>,
+    jumping: bool,
+    pos: [i64; 2],
+    halves: i64,
+    half_limit: i64,
+    tracing: bool,
+    index: usize,
+    next: [f64; 2],
+}
+
+impl Lane {
+    /// A lane with nothing to do (range 0).
+    const IDLE: Lane = Lane {
+        origin: [0.0; 2],
+        dir: [1.0, 0.0],
+        dir_fixed: [0; 2],
+        delta: [0.0; 2],
+        step: [0; 2],
+        t: 0.0,
+        t_max: 0.0,
+        end: Some(0.0),
+        jumping: false,
+        pos: [0; 2],
+        halves: 0,
+        half_limit: 0,
+        tracing: false,
+        index: 0,
+        next: [0.0; 2],
+    };
+
+    fn new(geo: &Geometry, (origin, dir, free): ([f64; 2], [f64; 2], bool), t_max: f64) -> Lane {
+        if !free {
+            return Lane::IDLE;
+        }
+        let stride = geo.stride as isize;
+        let inverse = |d: f64| {
+            if d == 0.0 {
+                f64::INFINITY
+            } else {
+                1.0 / d.abs()
+            }
+        };
+        Lane {
+            origin,
+            dir,
+            dir_fixed: [(dir[0] * FIXED_ONE) as i64, (dir[1] * FIXED_ONE) as i64],
+            delta: [inverse(dir[0]), inverse(dir[1])],
+            step: [
+                if dir[0] >= 0.0 { 1 } else { -1 },
+                if dir[1] >= 0.0 { stride } else { -stride },
+            ],
+            t_max,
+            end: (t_max <= 0.0).then_some(0.0),
+            ..Lane::IDLE
+        }
+    }
+
+    /// Starts a jump phase from the current parameter.
+    #[inline(always)]
+    fn begin_jumps(&mut self) {
+        if self.end.is_some() {
+            return;
+        }
+        let p = [
+            self.origin[0] + self.t * self.dir[0],
+            self.origin[1] + self.t * self.dir[1],
+        ];
+        self.pos = [(p[0] * FIXED_ONE) as i64, (p[1] * FIXED_ONE) as i64];
+        self.halves = 0;
+        // Jumps are whole half cells. Truncated plus one (`ceil` is a libm call on baseline
+        // x86-64): a ray that runs on past t_max through free cells still reports t_max.
+        self.half_limit = ((self.t_max - self.t) * 2.0) as i64 + 1;
+        self.jumping = true;
+    }
+
+    /// One jump, or the end of the jump phase near an obstacle or past `t_max`.
+    #[inline(always)]
+    fn jump(&mut self, march: &[u8], stride: usize) {
+        if !self.jumping {
+            return;
+        }
+        let index =
+            (self.pos[1] >> FIXED_BITS) as usize * stride + (self.pos[0] >> FIXED_BITS) as usize;
+        let d = march[index];
+        if d < JUMP_MIN {
+            self.jumping = false;
+            self.index = index;
+            return;
+        }
+        let jump = 2 * d as i64 - JUMP_MARGIN_HALVES;
+        self.halves += jump;
+        if self.halves >= self.half_limit {
+            self.jumping = false;
+            self.end = Some(self.t_max);
+            return;
+        }
+        self.pos[0] += (self.dir_fixed[0] * jump) >> 1;
+        self.pos[1] += (self.dir_fixed[1] * jump) >> 1;
+    }
+
+    /// Turns the end of a jump phase into the start of a cell-by-cell traversal.
+    #[inline(always)]
+    fn begin_trace(&mut self) {
+        if self.end.is_some() {
+            return;
+        }
+        // The jumps stopped in a free cell (they never enter an obstacle), next to one.
+        self.t += self.halves as f64 * 0.5;
+        let p = [
+            self.pos[0] as f64 / FIXED_ONE,
+            self.pos[1] as f64 / FIXED_ONE,
+        ];
+        let cell = [
+            (self.pos[0] >> FIXED_BITS) as f64,
+            (self.pos[1] >> FIXED_BITS) as f64,
+        ];
+        for k in 0..2 {
+            let to_boundary = if self.dir[k] >= 0.0 {
+                cell[k] + 1.0 - p[k]
+            } else {
+                p[k] - cell[k]
+            };
+            // A ray parallel to an axis never crosses it (and 0 · ∞ would be NaN).
+            self.next[k] = if self.dir[k] == 0.0 {
+                f64::INFINITY
+            } else {
+                self.t + to_boundary * self.delta[k]
+            };
+        }
+        self.tracing = true;
+    }
+
+    /// One cell step; ends the ray on an obstacle or past `t_max`, or hands it back to the
+    /// jump phase on reaching a cell far from obstacles.
+    #[inline(always)]
+    fn trace(&mut self, march: &[u8]) {
+        if !self.tracing {
+            return;
+        }
+        // Which boundary comes first is a coin toss to a branch predictor: select.
+        let x_first = self.next[0] < self.next[1];
+        self.t = if x_first { self.next[0] } else { self.next[1] };
+        self.next[0] += if x_first { self.delta[0] } else { 0.0 };
+        self.next[1] += if x_first { 0.0 } else { self.delta[1] };
+        self.index =
+            self.index
+                .wrapping_add_signed(if x_first { self.step[0] } else { self.step[1] });
+        if self.t >= self.t_max {
+            self.finish(self.t_max);
+            return;
+        }
+        let d = march[self.index];
+        if d == 0 {
+            self.finish(self.t);
+        } else if d >= JUMP_MIN {
+            // Jump from the cell just entered: its index is known exactly, whereas
+            // re-deriving it from a point on its boundary could pick the neighbour.
+            self.t += d as f64 - JUMP_MARGIN;
+            self.tracing = false;
+            if self.t >= self.t_max {
+                self.end = Some(self.t_max);
+            }
+        }
+    }
+
+    fn finish(&mut self, t: f64) {
+        self.end = Some(t);
+        self.tracing = false;
     }
 }
 
