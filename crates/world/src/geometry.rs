@@ -6,7 +6,7 @@
 //!
 //! Ray casting marches the distance field: where the nearest obstacle is `d` cells away
 //! a ray jumps `d − 1.5` cells at once (never past an obstacle, see
-//! [`Geometry::march_group`]), and near obstacles it steps cell by cell with an exact grid
+//! `Geometry::march_group`), and near obstacles it steps cell by cell with an exact grid
 //! traversal (Amanatides–Woo), so a range is the distance to the boundary of the first
 //! obstacle cell on the ray (to within 10⁻⁹ m of rounding). Rays are marched four at a
 //! time, side by side, so the processor overlaps their table lookups.
