@@ -102,8 +102,9 @@ pub struct ExportArgs {
     pub output: PathBuf,
 }
 
+/// Where and how a simulated run starts, and where its picture goes.
 #[derive(Debug, Args)]
-pub struct SimArgs {
+pub struct RunSetup {
     #[command(flatten)]
     pub world: WorldArgs,
     /// Start pose: a named start of the world, "x,y,deg" (metres, metres, degrees), or
@@ -116,6 +117,18 @@ pub struct SimArgs {
         allow_hyphen_values = true
     )]
     pub start: String,
+    /// Seed of every random choice (start pose, sensor noise).
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Picture of the run (map, trajectory, final scan); .svg or .png.
+    #[arg(short, long)]
+    pub output: Option<PathBuf>,
+}
+
+#[derive(Debug, Args)]
+pub struct SimArgs {
+    #[command(flatten)]
+    pub setup: RunSetup,
     /// Constant command "V,W": forward speed in m/s and turn rate in rad/s (clamped to the
     /// Pioneer's 0.5 m/s and 90°/s).
     #[arg(
@@ -128,16 +141,10 @@ pub struct SimArgs {
     /// Simulated seconds to run, in steps of 0.1 s (at most a simulated day).
     #[arg(long, default_value_t = 60.0)]
     pub duration: f64,
-    /// Seed of every random choice (start pose, sensor noise).
-    #[arg(long, default_value_t = 1)]
-    pub seed: u64,
     /// Turn on Stage-style sensor noise: "CONST,PROP,ANGLE_DEG" standard deviations
     /// (metres, fraction of the range, degrees), e.g. 0.01,0.01,0.5.
     #[arg(long, value_name = "C,P,DEG", allow_hyphen_values = true)]
     pub noise: Option<String>,
-    /// Picture of the run (map, trajectory, final scan); .svg or .png.
-    #[arg(short, long)]
-    pub output: Option<PathBuf>,
     /// CSV of the poses, one row per step: t, x, y, theta_deg, v, omega, stalled.
     #[arg(long)]
     pub poses: Option<PathBuf>,
@@ -149,26 +156,10 @@ pub struct RunArgs {
     #[arg(long, value_name = "FILE.json")]
     pub controller: PathBuf,
     #[command(flatten)]
-    pub world: WorldArgs,
-    /// Start pose: a named start of the world, "x,y,deg" (metres, metres, degrees), or
-    /// "random": a random point of one of the world's circuits, heading along it ± 30° (on a
-    /// map without annotations: a random cell 0.6 m or more from any obstacle, any heading).
-    #[arg(
-        long,
-        default_value = "random",
-        value_name = "NAME|x,y,deg|random",
-        allow_hyphen_values = true
-    )]
-    pub start: String,
+    pub setup: RunSetup,
     /// Simulated seconds to run, in steps of 0.1 s (at most a simulated day).
     #[arg(long, default_value_t = 120.0)]
     pub duration: f64,
-    /// Seed of every random choice (start pose, sensor noise).
-    #[arg(long, default_value_t = 1)]
-    pub seed: u64,
-    /// Picture of the run (map, trajectory, final scan); .svg or .png.
-    #[arg(short, long)]
-    pub output: Option<PathBuf>,
     /// Metrics as JSON: duration_s, steps, distance_m, collisions (steps whose move was
     /// refused), stalls (runs of refused moves), mlw_m / mrw_m (mean left / right wall distance
     /// from the ±90° beams, every reading kept), mlw_filtered_m / mrw_filtered_m (without

@@ -18,14 +18,14 @@ pub fn load(path: &Path) -> Result<Controller> {
 
 pub fn run(args: &RunArgs) -> Result<()> {
     check_duration(args.duration)?;
-    crate::simulate::check_outputs(args.output.as_deref(), &[args.metrics.as_deref()])?;
+    crate::simulate::check_outputs(args.setup.output.as_deref(), &[args.metrics.as_deref()])?;
     let controller = load(&args.controller)?;
-    let scene = Scene::load(&args.world)?;
+    let scene = Scene::load(&args.setup.world)?;
     let params = RobotParams::default();
     let heading_map = HeadingMap::for_limits(&params.limits);
     let mut sim = Simulator::new(&scene.geometry, params);
-    let mut rng = Xoshiro256PlusPlus::seed_from_u64(args.seed);
-    let start = scene.start(&sim, &args.start, &mut rng)?;
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(args.setup.seed);
+    let start = scene.start(&sim, &args.setup.start, &mut rng)?;
     let mut network = BehaviorNetwork::new(controller);
     let episode = experiment::run_episode(
         &mut sim,
@@ -50,7 +50,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
         m.mrw_m,
         100.0 * m.fallback_share
     );
-    if let Some(path) = &args.output {
+    if let Some(path) = &args.setup.output {
         let title = crate::simulate::command_line();
         let (states, last) = (&episode.states, &episode.last_readings);
         crate::picture::write_run(path, &scene.world.map, title, &sim, states, last)?;

@@ -87,7 +87,7 @@ pub fn command_line() -> String {
 
 pub fn sim(args: &SimArgs) -> Result<()> {
     check_duration(args.duration)?;
-    check_outputs(args.output.as_deref(), &[args.poses.as_deref()])?;
+    check_outputs(args.setup.output.as_deref(), &[args.poses.as_deref()])?;
     let [v, omega] = numbers::<2>("cmd", &args.cmd)?;
     let mut params = RobotParams::default();
     if let Some(n) = &args.noise {
@@ -101,10 +101,10 @@ pub fn sim(args: &SimArgs) -> Result<()> {
             angular: deg.to_radians(),
         };
     }
-    let scene = Scene::load(&args.world)?;
+    let scene = Scene::load(&args.setup.world)?;
     let mut sim = Simulator::new(&scene.geometry, params);
-    let mut rng = Xoshiro256PlusPlus::seed_from_u64(args.seed);
-    let start = scene.start(&sim, &args.start, &mut rng)?;
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(args.setup.seed);
+    let start = scene.start(&sim, &args.setup.start, &mut rng)?;
 
     let mut state = RobotState::at(start);
     let steps = (args.duration / sim.params().dt).round() as usize;
@@ -133,7 +133,7 @@ pub fn sim(args: &SimArgs) -> Result<()> {
         state.time,
         refused
     );
-    if let Some(path) = &args.output {
+    if let Some(path) = &args.setup.output {
         let title = command_line();
         crate::picture::write_run(path, &scene.world.map, title, &sim, &poses, &readings)?;
         println!("wrote {}", path.display());
