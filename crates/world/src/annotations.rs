@@ -146,10 +146,12 @@ impl Annotations {
             }
         }
         for (i, c) in a.circuits.iter().enumerate() {
-            if c.waypoints.len() < 3 || !c.waypoints.iter().all(finite) {
+            // Points far apart can still add up to an infinite length.
+            let length = c.length();
+            if c.waypoints.len() < 3 || !(length.is_finite() && length > 0.0) {
                 return Err(invalid(
                     format!("circuits[{i}].waypoints"),
-                    "need at least 3 finite points",
+                    "need at least 3 finite points enclosing a finite, non-zero length",
                 ));
             }
         }
@@ -159,13 +161,6 @@ impl Annotations {
     /// Pretty JSON of these annotations.
     pub fn to_json(&self) -> String {
         serde_json::to_string_pretty(self).expect("annotations always serialise")
-    }
-
-    /// The circuits traced by `rule` in `sense`.
-    pub fn circuits_for(&self, rule: TurnRule, sense: Sense) -> impl Iterator<Item = &Circuit> {
-        self.circuits
-            .iter()
-            .filter(move |c| c.rule == rule && c.sense == sense)
     }
 
     /// The tour (outer circuit) in `sense`, if the world has one.
@@ -239,4 +234,47 @@ impl Circuit {
 
 fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {
     (a[0] - b[0]).hypot(a[1] - b[1])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    /// Regression: a circuit of coincident points passed validation and made random starts
+    /// panic on an empty range.
+    #[test]
+    fn degenerate_circuits_are_refused() {
+        let (_, good) = crate::office::office();
+        for points in [
+            vec![[14.0, 0.0]; 3],
+            vec![[0.0, 0.0], [1e308, 0.0], [-1e308, 0.0]],
+        ] {
+            let mut a = good.clone();
+            a.circuits[0].waypoints = points;
+            let err = Annotations::parse(a.to_json().as_bytes()).unwrap_err();
+            assert!(
+                err.to_string().starts_with("circuits[0].waypoints"),
+                "{err}"
+            );
+        }
+        assert_eq!(Annotations::parse(good.to_json().as_bytes()).unwrap(), good);
+    }
+
+    proptest! {
+        #[test]
+        fn arbitrary_bytes_never_panic(bytes in proptest::collection::vec(any::<u8>(), 0..512)) {
+            let _ = Annotations::parse(&bytes);
+        }
+
+        #[test]
+        fn mutated_files_never_panic(keep in 1usize..4000, byte in any::<u8>(), at in 0usize..100_000) {
+            static OFFICE: std::sync::OnceLock<Vec<u8>> = std::sync::OnceLock::new();
+            let mut bytes = OFFICE.get_or_init(|| crate::office::office().1.to_json().into_bytes()).clone();
+            let at = at % bytes.len();
+            bytes[at] = byte;
+            bytes.truncate(keep * bytes.len() / 4000 + 1);
+            let _ = Annotations::parse(&bytes);
+        }
+    }
 }

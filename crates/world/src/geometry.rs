@@ -8,7 +8,7 @@
 //! a ray jumps `d − 1.5` cells at once (never past an obstacle, see
 //! `Geometry::march_group`), and near obstacles it steps cell by cell with an exact grid
 //! traversal (Amanatides–Woo), so a range is the distance to the boundary of the first
-//! obstacle cell on the ray (to within 10⁻⁹ m of rounding). Rays are marched four at a
+//! obstacle cell on the ray (to within 10⁻⁶ m of rounding). Rays are marched four at a
 //! time, side by side, so the processor overlaps their table lookups.
 //! The footprint query asks the same cells, so what the laser sees is what the robot hits.
 
@@ -138,7 +138,7 @@ impl Geometry {
     fn cell_index(&self, g: [f64; 2]) -> Option<usize> {
         let inside = |v: f64, n: usize| v >= 0.0 && v < n as f64;
         (inside(g[0], self.stride) && inside(g[1], self.rows))
-            .then(|| cell_of(g[1]) * self.stride + cell_of(g[0]))
+            .then(|| g[1] as usize * self.stride + g[0] as usize)
     }
 
     /// Whether the cell under a world point is an obstacle (outside the map counts as one).
@@ -444,6 +444,10 @@ impl Lane {
         if d < JUMP_MIN {
             self.jumping = false;
             self.index = index;
+            // Only a start on an obstacle's face can be here (jumps never enter one).
+            if d == 0 {
+                self.end = Some(self.t);
+            }
             return;
         }
         let jump = 2 * d as i64 - JUMP_MARGIN_HALVES;
@@ -526,17 +530,6 @@ impl Lane {
         self.end = Some(t);
         self.tracing = false;
     }
-}
-
-/// `floor(x)` for 0 ≤ x < 2³¹, without the cost of a saturating float-to-int conversion
-/// (the march's hottest line). Adding 1.5·2⁵² leaves round(x − ½) in the low mantissa bits:
-/// that is floor(x) except exactly on an integer, where ties-to-even may give x − 1. A point
-/// exactly on a cell boundary then maps to the neighbouring cell, which it also touches, and
-/// the march is correct from either (the jump bound holds on a cell's closed square).
-#[inline(always)]
-fn cell_of(x: f64) -> usize {
-    const ROUNDER: f64 = 6_755_399_441_055_744.0;
-    (x - 0.5 + ROUNDER).to_bits() as u32 as usize
 }
 
 /// Sine and cosine to within a few ulps for |a| < 10⁶, several times faster than libm's
@@ -762,6 +755,33 @@ mod tests {
         }
     }
 
+    /// Regression: a ray starting exactly on an obstacle's face passed through the wall,
+    /// because the start check and the march rounded the start cell differently.
+    #[test]
+    fn a_ray_from_an_obstacle_face_stops_there() {
+        // Wall cells start at x = 3.9 m: the points on that face belong to the wall.
+        let g = room();
+        for y in [0.05, 0.55, 1.05] {
+            assert_eq!(g.cast([3.9, y], 0.0, 8.0), 0.0);
+            assert!(g.is_obstacle([3.9, y]));
+            assert!(g.cast([3.9, y], std::f64::consts::PI, 8.0) == 0.0);
+        }
+        // Every cell boundary along a row: exact traversal and the march agree.
+        for k in 0..40 {
+            let x = -1.0 + 0.1 * k as f64;
+            for a in [0.0, 0.3, std::f64::consts::PI, -2.0] {
+                let (fast, exact) = (
+                    g.cast([x, 0.05], a, 8.0),
+                    reference_cast(&g, [x, 0.05], a, 8.0),
+                );
+                assert!(
+                    (fast - exact).abs() <= 1e-6,
+                    "x {x} a {a}: {fast} vs {exact}"
+                );
+            }
+        }
+    }
+
     #[test]
     fn footprint_sees_obstacles_between_rays_and_clears_open_space() {
         let g = room();
@@ -794,7 +814,7 @@ mod tests {
             let g = room();
             let fast = g.cast([x, y], a, max);
             let exact = reference_cast(&g, [x, y], a, max);
-            prop_assert!((fast - exact).abs() <= g.resolution, "fast {fast} exact {exact}");
+            prop_assert!((fast - exact).abs() <= 1e-6, "fast {fast} exact {exact}");
         }
 
         #[test]
