@@ -8,29 +8,36 @@ fn pixels_per_cell(resolution: f64) -> usize {
     (resolution / 0.05).round().clamp(1.0, 4.0) as usize
 }
 
-/// Refuses, before any work is done, an output path whose extension is not .svg or .png or
-/// whose folder does not exist.
-pub fn check_output(path: &Path) -> Result<()> {
+/// The picture formats, told by the output file's extension.
+enum Format {
+    Svg,
+    Png,
+}
+
+fn format_of(path: &Path) -> Result<Format> {
     let ext = path
         .extension()
         .and_then(|e| e.to_str())
         .map(str::to_ascii_lowercase);
-    if !matches!(ext.as_deref(), Some("svg" | "png")) {
-        bail!("{}: output must end in .svg or .png", path.display());
+    match ext.as_deref() {
+        Some("svg") => Ok(Format::Svg),
+        Some("png") => Ok(Format::Png),
+        _ => bail!("{}: output must end in .svg or .png", path.display()),
     }
+}
+
+/// Refuses, before any work is done, an output path whose extension is not .svg or .png or
+/// whose folder does not exist.
+pub fn check_output(path: &Path) -> Result<()> {
+    format_of(path)?;
     crate::worlds::check_parent(path)
 }
 
 /// Renders `pic` into `path` as .svg or .png.
 pub fn write(pic: &draw::Picture, path: &Path) -> Result<()> {
-    let ext = path
-        .extension()
-        .and_then(|e| e.to_str())
-        .map(str::to_ascii_lowercase);
-    let bytes = match ext.as_deref() {
-        Some("svg") => pic.to_svg().into_bytes(),
-        Some("png") => pic.to_png(pixels_per_cell(pic.resolution())),
-        _ => bail!("{}: output must end in .svg or .png", path.display()),
+    let bytes = match format_of(path)? {
+        Format::Svg => pic.to_svg().into_bytes(),
+        Format::Png => pic.to_png(pixels_per_cell(pic.resolution())),
     };
     crate::worlds::write_file(path, &bytes)
 }

@@ -25,13 +25,14 @@ impl Scene {
     /// The start pose the user asked for, checked against the map.
     pub fn start(&self, sim: &Simulator, text: &str, rng: &mut Xoshiro256PlusPlus) -> Result<Pose> {
         let start: Start = text.parse()?;
-        Ok(sim::resolve_start(
+        sim::resolve_start(
             &start,
             &self.geometry,
             self.world.annotations.as_ref(),
             |p| sim.collides(p),
             rng,
-        )?)
+        )
+        .with_context(|| format!("world {}", self.world.name))
     }
 }
 
@@ -48,7 +49,6 @@ fn numbers<const N: usize>(flag: &str, text: &str) -> Result<[f64; N]> {
     }
 }
 
-/// Refuses a duration that is not a positive, finite number of seconds.
 /// The longest run a command accepts, simulated seconds (a day: the run's poses and
 /// metrics still fit comfortably in memory).
 const MAX_DURATION: f64 = 86_400.0;

@@ -174,36 +174,39 @@ mod simulation {
     #[test]
     fn draws_runs_in_every_vendored_map() {
         let dir = scratch("maps");
-        for map in [
+        let maps = [
             "basement_hallways_5cm.yaml",
             "basement_hallways_10cm.yaml",
             "hospital_section.yaml",
-        ] {
-            let svg = dir.join(format!("{map}.svg"));
-            let png = dir.join(format!("{map}.png"));
-            ok(&[
-                "sim",
-                "--world",
-                &vendored(map),
-                "--cmd",
-                "0.4,0.05",
-                "--duration",
-                "30",
-                "-o",
-                s(&svg),
-            ]);
-            ok(&[
-                "sim",
-                "--world",
-                &vendored(map),
-                "--cmd",
-                "0.4,0.05",
-                "--duration",
-                "30",
-                "-o",
-                s(&png),
-            ]);
-            assert!(std::fs::read_to_string(&svg).unwrap().contains("<polyline"));
+        ];
+        for map in maps {
+            for ext in ["svg", "png"] {
+                let picture = dir.join(format!("{map}.{ext}"));
+                let world = vendored(map);
+                let args = [
+                    "sim",
+                    "--world",
+                    &world,
+                    "--cmd",
+                    "0.4,0.05",
+                    "--duration",
+                    "30",
+                    "-o",
+                    s(&picture),
+                ];
+                let out = ok(&args);
+                // The robot drove a while before any wall stopped it.
+                let field = |before: &str| -> f64 {
+                    let rest = &out[out.find(before).unwrap() + before.len()..];
+                    rest.split(' ').next().unwrap().parse().unwrap()
+                };
+                assert!(field(": ") > 0.5 && field("s, ") < 300.0, "{map}: {out}");
+                let bytes = std::fs::read(&picture).unwrap();
+                match ext {
+                    "svg" => assert!(String::from_utf8(bytes).unwrap().contains("<polyline")),
+                    _ => assert_eq!(&bytes[..4], b"\x89PNG"),
+                }
+            }
         }
     }
 }
@@ -391,7 +394,10 @@ mod bad_input {
     #[test]
     fn start_inside_a_wall_is_refused() {
         let err = fails(&["sim", "--start", "3.5,3.5,0"]);
-        assert!(err.contains("inside a wall"), "{err}");
+        assert!(
+            err.contains("world office") && err.contains("inside a wall"),
+            "{err}"
+        );
         let err = fails(&["sim", "--start", "nowhere"]);
         assert!(err.contains("south"), "{err}");
         let err = fails(&["sim", "--cmd", "fast"]);
@@ -435,5 +441,45 @@ mod bad_input {
     fn output_extension_must_be_known() {
         let err = fails(&["world", "show", "office", "-o", "/tmp/x.gif"]);
         assert!(err.contains(".svg or .png"), "{err}");
+    }
+}
+
+/// Checks on the code itself.
+mod tidy {
+    use std::path::{Path, PathBuf};
+
+    fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
+        for entry in std::fs::read_dir(dir).unwrap() {
+            let path = entry.unwrap().path();
+            if path.is_dir() {
+                rust_files(&path, out);
+            } else if path.extension().is_some_and(|e| e == "rs") {
+                out.push(path);
+            }
+        }
+    }
+
+    /// Every source file opens with a `//!` overview of what it is for.
+    #[test]
+    fn every_module_opens_with_an_overview() {
+        let crates = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+        let mut files = Vec::new();
+        for krate in std::fs::read_dir(&crates).unwrap() {
+            let src = krate.unwrap().path().join("src");
+            if src.is_dir() {
+                rust_files(&src, &mut files);
+            }
+        }
+        assert!(files.len() > 20, "found only {} files", files.len());
+        let missing: Vec<_> = files
+            .iter()
+            .filter(|f| {
+                !std::fs::read_to_string(f)
+                    .unwrap()
+                    .trim_start()
+                    .starts_with("//!")
+            })
+            .collect();
+        assert!(missing.is_empty(), "no //! overview: {missing:?}");
     }
 }

@@ -5,7 +5,8 @@
 //! laser beams nearest +90° / −90° over all steps (every reading kept, as the paper did);
 //! `mlw_filtered_m` / `mrw_filtered_m` = the same without junction openings (steps inside an
 //! annotated junction region, and readings at the laser's maximum range);
-//! `fallback_share` = share of steps that ran on a neighbouring BAC's weights.
+//! `fallback_share` = share of steps that ran on a neighbouring BAC's weights. A mean with no
+//! reading (a run too short, or with only openings) is NaN, written `null` in JSON.
 
 use behaviors::{BehaviorNetwork, StepContext};
 use rand::Rng;
@@ -81,6 +82,67 @@ fn nearest_beam(angles: &[f64], target: f64) -> usize {
         .map_or(0, |(i, _)| i)
 }
 
+/// What a run's metrics are made of, gathered step by step.
+#[derive(Debug, Default)]
+struct Tally {
+    steps: usize,
+    distance: f64,
+    collisions: usize,
+    stalls: usize,
+    fallbacks: usize,
+    left: Mean,
+    right: Mean,
+    left_filtered: Mean,
+    right_filtered: Mean,
+}
+
+impl Tally {
+    /// The side readings (±90° beams) sensed at a step's start, and whether the robot was in
+    /// a junction region then (openings are left out of the filtered means).
+    fn sides(&mut self, left: f64, right: f64, max_range: f64, in_junction: bool) {
+        self.left.add(left);
+        self.right.add(right);
+        if !in_junction {
+            if left < max_range {
+                self.left_filtered.add(left);
+            }
+            if right < max_range {
+                self.right_filtered.add(right);
+            }
+        }
+    }
+
+    /// A step's move: a refused move is a collision, and a run of them one stall.
+    fn moved(&mut self, before: &RobotState, after: &RobotState, used_fallback: bool) {
+        self.steps += 1;
+        self.fallbacks += usize::from(used_fallback);
+        if after.stalled {
+            self.collisions += 1;
+            self.stalls += usize::from(!before.stalled);
+        }
+        self.distance += (after.pose.x - before.pose.x).hypot(after.pose.y - before.pose.y);
+    }
+
+    fn metrics(&self, duration_s: f64) -> RunMetrics {
+        RunMetrics {
+            duration_s,
+            steps: self.steps,
+            distance_m: self.distance,
+            collisions: self.collisions,
+            stalls: self.stalls,
+            mlw_m: self.left.value(),
+            mrw_m: self.right.value(),
+            mlw_filtered_m: self.left_filtered.value(),
+            mrw_filtered_m: self.right_filtered.value(),
+            fallback_share: if self.steps == 0 {
+                0.0
+            } else {
+                self.fallbacks as f64 / self.steps as f64
+            },
+        }
+    }
+}
+
 /// Drives `network` from `start` for `duration_s` simulated seconds.
 pub fn run_episode(
     sim: &mut Simulator,
@@ -108,55 +170,79 @@ pub fn run_episode(
     let mut states = Vec::with_capacity(steps + 1);
     states.push(state);
     let mut readings = Readings::default();
-    let [mut mlw, mut mrw, mut mlw_f, mut mrw_f] = [Mean::default(); 4];
-    let (mut distance, mut collisions, mut stalls, mut fallbacks) = (0.0, 0, 0, 0);
+    let mut tally = Tally::default();
     for _ in 0..steps {
         sim.sense(&state.pose, rng, &mut readings);
         let (l, r) = (readings.laser[left], readings.laser[right]);
-        mlw.add(l);
-        mrw.add(r);
-        if !in_junction(&state.pose) {
-            if l < max_range {
-                mlw_f.add(l);
-            }
-            if r < max_range {
-                mrw_f.add(r);
-            }
-        }
+        tally.sides(l, r, max_range, in_junction(&state.pose));
         let percept = sim.percept(&readings);
         let context = StepContext {
             time: state.time,
             pose: Some(state.pose),
         };
         let step = network.step(&percept, &context);
-        fallbacks += usize::from(step.used_fallback());
         let before = state;
-        if !sim.step(&mut state, heading_map.command_for_vector(step.heading)) {
-            collisions += 1;
-            stalls += usize::from(!before.stalled);
-        }
-        distance += (state.pose.x - before.pose.x).hypot(state.pose.y - before.pose.y);
+        sim.step(&mut state, heading_map.command_for_vector(step.heading));
+        tally.moved(&before, &state, step.used_fallback());
         states.push(state);
     }
-    let metrics = RunMetrics {
-        duration_s: state.time,
-        steps,
-        distance_m: distance,
-        collisions,
-        stalls,
-        mlw_m: mlw.value(),
-        mrw_m: mrw.value(),
-        mlw_filtered_m: mlw_f.value(),
-        mrw_filtered_m: mrw_f.value(),
-        fallback_share: if steps == 0 {
-            0.0
-        } else {
-            fallbacks as f64 / steps as f64
-        },
-    };
+    let metrics = tally.metrics(state.time);
     Episode {
         states,
         last_readings: readings,
         metrics,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn state(x: f64, stalled: bool) -> RobotState {
+        RobotState {
+            stalled,
+            ..RobotState::at(Pose::new(x, 0.0, 0.0))
+        }
+    }
+
+    #[test]
+    fn refused_moves_are_collisions_and_each_run_of_them_one_stall() {
+        let mut t = Tally::default();
+        // Moves, then three refused, a move, two refused.
+        let track = [
+            (0.0, false),
+            (0.1, false),
+            (0.1, true),
+            (0.1, true),
+            (0.1, true),
+            (0.2, false),
+            (0.2, true),
+            (0.2, true),
+        ];
+        for w in track.windows(2) {
+            t.moved(&state(w[0].0, w[0].1), &state(w[1].0, w[1].1), w[1].1);
+        }
+        let m = t.metrics(0.7);
+        assert_eq!((m.steps, m.collisions, m.stalls), (7, 5, 2));
+        assert!((m.distance_m - 0.2).abs() < 1e-12);
+        assert!((m.fallback_share - 5.0 / 7.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn filtered_wall_means_leave_out_openings_and_junctions() {
+        let mut t = Tally::default();
+        t.sides(1.0, 3.0, 8.0, false);
+        t.sides(8.0, 3.0, 8.0, false); // an opening on the left
+        t.sides(0.5, 0.5, 8.0, true); // inside a junction
+        let m = t.metrics(0.3);
+        assert!((m.mlw_m - 9.5 / 3.0).abs() < 1e-12 && (m.mrw_m - 6.5 / 3.0).abs() < 1e-12);
+        assert_eq!((m.mlw_filtered_m, m.mrw_filtered_m), (1.0, 3.0));
+    }
+
+    #[test]
+    fn a_run_with_no_readings_has_no_wall_means() {
+        let m = Tally::default().metrics(0.0);
+        assert!(m.mlw_m.is_nan() && m.mlw_filtered_m.is_nan());
+        assert_eq!(m.fallback_share, 0.0);
     }
 }

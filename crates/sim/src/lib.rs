@@ -98,6 +98,36 @@ pub struct Simulator<'w> {
     sonar_dirs: Vec<Vec<[f64; 2]>>,
     /// Jittered beam directions, reused between steps.
     jittered: Vec<[f64; 2]>,
+    /// Ranges of one sonar cone's rays, reused between transducers.
+    cone: Vec<f64>,
+}
+
+/// Casts a sensor's beams from one point, jittering their directions when noise asks.
+struct Fan<'g> {
+    geometry: &'g Geometry,
+    noise: Noise,
+    heading: f64,
+}
+
+impl Fan<'_> {
+    fn cast(
+        &self,
+        origin: [f64; 2],
+        dirs: &[[f64; 2]],
+        max_range: f64,
+        jittered: &mut Vec<[f64; 2]>,
+        rng: &mut impl Rng,
+        out: &mut [f64],
+    ) {
+        let dirs = if self.noise.angular > 0.0 {
+            self.noise.jitter(rng, dirs, jittered);
+            jittered.as_slice()
+        } else {
+            dirs
+        };
+        self.geometry
+            .cast_fan(origin, self.heading, dirs, max_range, out);
+    }
 }
 
 impl<'w> Simulator<'w> {
@@ -135,6 +165,7 @@ impl<'w> Simulator<'w> {
             laser_dirs,
             sonar_dirs,
             jittered: Vec::new(),
+            cone: Vec::new(),
         }
     }
 
@@ -178,43 +209,42 @@ impl<'w> Simulator<'w> {
 
     /// Reads laser and sonar at the robot's pose into `out` (buffers are reused).
     pub fn sense(&mut self, pose: &Pose, rng: &mut impl Rng, out: &mut Readings) {
-        let laser = &self.params.laser;
-        let origin = pose.transform(laser.offset);
-        out.laser.resize(self.laser_dirs.len(), 0.0);
         let noise = self.params.noise;
-        if noise.angular > 0.0 {
-            noise.jitter(rng, &self.laser_dirs, &mut self.jittered);
-            self.geometry.cast_fan(
-                origin,
-                pose.theta,
-                &self.jittered,
-                laser.max_range,
-                &mut out.laser,
-            );
-        } else {
-            self.geometry.cast_fan(
-                origin,
-                pose.theta,
-                &self.laser_dirs,
-                laser.max_range,
-                &mut out.laser,
-            );
-        }
+        let laser = &self.params.laser;
+        out.laser.resize(self.laser_dirs.len(), 0.0);
+        let fan = Fan {
+            geometry: self.geometry,
+            noise,
+            heading: pose.theta,
+        };
+        fan.cast(
+            pose.transform(laser.offset),
+            &self.laser_dirs,
+            laser.max_range,
+            &mut self.jittered,
+            rng,
+            &mut out.laser,
+        );
         noise.perturb_ranges(rng, &mut out.laser, laser.max_range);
 
         out.sonar.clear();
         if let Some(sonar) = &self.params.sonar {
-            let mut cone = [0.0; 16];
             // One rotation for all transducers: their origins in the world frame.
             let (sin, cos) = pose.theta.sin_cos();
             for (t, dirs) in sonar.transducers.iter().zip(&self.sonar_dirs) {
                 let [ox, oy] = t.offset;
                 let origin = [pose.x + cos * ox - sin * oy, pose.y + sin * ox + cos * oy];
-                let ranges = &mut cone[..dirs.len().min(16)];
-                self.geometry
-                    .cast_fan(origin, pose.theta, dirs, sonar.max_range, ranges);
+                self.cone.resize(dirs.len(), 0.0);
+                fan.cast(
+                    origin,
+                    dirs,
+                    sonar.max_range,
+                    &mut self.jittered,
+                    rng,
+                    &mut self.cone,
+                );
                 out.sonar
-                    .push(ranges.iter().cloned().fold(sonar.max_range, f64::min));
+                    .push(self.cone.iter().cloned().fold(sonar.max_range, f64::min));
             }
             noise.perturb_ranges(rng, &mut out.sonar, sonar.max_range);
         }
@@ -254,18 +284,25 @@ mod tests {
         Geometry::from_cells(w, h, &cells, 0.05, [0.0, 0.0, 0.0])
     }
 
+    /// Regression for the many-ray case: cones of more than 16 rays were cut to their first 16.
     #[test]
-    fn a_wider_sampled_cone_reads_its_nearest_ray() {
+    fn a_sampled_cone_reads_its_nearest_ray() {
         let g = room();
-        let mut params = RobotParams::default();
-        params.sonar.as_mut().unwrap().cone_rays = 5;
-        let mut sim = Simulator::new(&g, params);
-        let mut rng = Xoshiro256PlusPlus::seed_from_u64(1);
-        let mut r = Readings::default();
-        sim.sense(&Pose::new(5.0, 3.0, 0.0), &mut rng, &mut r);
-        // The cone's edge at −170° − 7.5° is nearly square to the back wall.
-        let edge = (5.0 - 0.255 - 0.05) / 2.5f64.to_radians().cos();
-        assert!((r.sonar[11] - edge).abs() < 1e-6, "{}", r.sonar[11]);
+        for rays in [5, 41] {
+            let mut params = RobotParams::default();
+            params.sonar.as_mut().unwrap().cone_rays = rays;
+            let mut sim = Simulator::new(&g, params);
+            let mut rng = Xoshiro256PlusPlus::seed_from_u64(1);
+            let mut r = Readings::default();
+            sim.sense(&Pose::new(5.0, 3.0, 0.0), &mut rng, &mut r);
+            // The cone's edge at −170° − 7.5° is nearly square to the back wall.
+            let edge = (5.0 - 0.255 - 0.05) / 2.5f64.to_radians().cos();
+            assert!(
+                (r.sonar[11] - edge).abs() < 1e-6,
+                "{rays} rays: {}",
+                r.sonar[11]
+            );
+        }
     }
 
     #[test]

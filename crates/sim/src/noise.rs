@@ -20,11 +20,6 @@ pub struct Noise {
 }
 
 impl Noise {
-    /// Whether any noise is on.
-    pub fn is_on(&self) -> bool {
-        self.range_const > 0.0 || self.range_prop > 0.0 || self.angular > 0.0
-    }
-
     /// Adds range noise in place, keeping readings within [0, max_range].
     pub(crate) fn perturb_ranges(&self, rng: &mut impl Rng, ranges: &mut [f64], max_range: f64) {
         if self.range_const <= 0.0 && self.range_prop <= 0.0 {

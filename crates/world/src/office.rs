@@ -247,7 +247,7 @@ fn annotate(edges: &[(usize, usize)]) -> Annotations {
 }
 
 /// Every closed walk that always takes the leftmost (or rightmost) branch, with its signed
-/// area (negative = clockwise). Corner nodes (two branches) are dropped from the walk.
+/// area (negative = clockwise). The walk lists every node it passes, corners included.
 fn trace_faces(edges: &[(usize, usize)], rule: TurnRule) -> Vec<(Vec<[f64; 2]>, f64)> {
     let mut used = std::collections::HashSet::new();
     let mut faces = Vec::new();

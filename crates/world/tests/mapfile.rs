@@ -565,16 +565,18 @@ fn from_occupancy_round_trips_and_reports_obstacles() {
     assert_eq!(map.occupied(false), cells);
     assert_eq!(round_trip(&map, &map.to_pgm()), map);
     assert_eq!(round_trip(&map, &map.to_png().unwrap()), map);
+    // Unknown follows the policy; a scale-mode level blocks from 50 up, whatever the policy.
     let mut unknown = map.clone();
     unknown.data[1] = -1;
     unknown.data[2] = 50;
+    unknown.data[5] = 49;
     assert_eq!(
         unknown.occupied(true),
         [true, true, true, true, true, false]
     );
     assert_eq!(
         unknown.occupied(false),
-        [true, false, false, true, true, false]
+        [true, false, true, true, true, false]
     );
 }
 

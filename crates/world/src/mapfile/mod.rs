@@ -215,15 +215,15 @@ impl OccupancyMap {
         }
     }
 
-    /// Whether each cell (in [`data`](Self::data)'s order) blocks the robot: 100 does,
-    /// 0 does not, and any other value (unknown, or a scale-mode level) counts as
-    /// `unknown_is_obstacle`.
+    /// Whether each cell (in [`data`](Self::data)'s order) blocks the robot: occupancy
+    /// 50…100 does (a scale-mode level is a probability, and more likely occupied than not
+    /// blocks), 0…49 does not, and unknown (−1) counts as `unknown_is_obstacle`.
     pub fn occupied(&self, unknown_is_obstacle: bool) -> Vec<bool> {
         self.data
             .iter()
             .map(|&v| match v {
-                100 => true,
-                0 => false,
+                50..=100 => true,
+                0..50 => false,
                 _ => unknown_is_obstacle,
             })
             .collect()
