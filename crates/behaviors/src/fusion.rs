@@ -131,10 +131,10 @@ pub struct Fused {
     pub weights_from: WeightsFrom,
 }
 
-/// One row of the table, with its index kept for the binary search.
+/// One row of the table, with its sort key (see [`FusionPrimitive::table_key`]).
 #[derive(Debug, Clone, PartialEq)]
 struct Entry {
-    index: usize,
+    key: u16,
     bac: Bac,
     weights: BacWeights,
 }
@@ -209,20 +209,13 @@ impl FusionPrimitive {
                 return Err(WeightsError::Negative { index, value });
             }
         }
-        let index = bac.index(self.primitives);
-        let slot = match self.table.binary_search_by_key(&index, |e| e.index) {
+        let key = self.table_key(bac);
+        let slot = match self.table.binary_search_by_key(&key, |e| e.key) {
             Ok(_) => return Err(WeightsError::Duplicate(bac)),
             Err(slot) => slot,
         };
         let weights = BacWeights { weights, steps };
-        self.table.insert(
-            slot,
-            Entry {
-                index,
-                bac,
-                weights,
-            },
-        );
+        self.table.insert(slot, Entry { key, bac, weights });
         Ok(())
     }
 
@@ -265,16 +258,19 @@ impl FusionPrimitive {
             _ => self.neighbour(bac),
         };
         let mut weights = [0.0; Primitive::COUNT];
-        for (position, p) in bac.active().iter().enumerate() {
-            weights[p.index()] = match source {
-                Some(own) if own.bac == bac => own.weights.weights[position],
-                Some(other) => other
-                    .bac
-                    .active()
-                    .position(p)
-                    .map_or_else(|| self.mean_weight(p), |i| other.weights.weights[i]),
-                None => self.mean_weight(p),
-            };
+        // The source's weights of the primitives active now, walking its active set in order
+        // (no position look-ups); those it lacks take their mean weight.
+        let mut lacking = bac.active();
+        if let Some(source) = source {
+            for (p, &w) in source.bac.active().iter().zip(&source.weights.weights) {
+                if bac.active().contains(p) {
+                    weights[p.index()] = w;
+                }
+            }
+            lacking = lacking.difference(source.bac.active());
+        }
+        for p in lacking.iter() {
+            weights[p.index()] = self.mean_weight(p);
         }
         let from = match source {
             Some(own) if own.bac == bac => WeightsFrom::Own,
@@ -288,10 +284,21 @@ impl FusionPrimitive {
     /// Fuses the active primitives of `outputs` that are in use.
     pub fn fuse(&self, outputs: &Outputs) -> Fused {
         let bac = outputs.bac(self.primitives);
-        let resolved = self.resolve(bac);
+        self.fuse_with(outputs, bac, &self.resolve(bac))
+    }
+
+    /// [`FusionPrimitive::fuse`], given the step's BAC and its resolved weights.
+    pub(crate) fn fuse_with(
+        &self,
+        outputs: &Outputs,
+        bac: Bac,
+        resolved: &ResolvedWeights,
+    ) -> Fused {
+        // Over all primitives in canonical order, branch-free: the others have weight 0 and
+        // add a zero, which leaves the sum bit for bit as it is (it starts at +0, and in
+        // round-to-nearest a sum is −0 only when both terms are).
         let mut sum = [0.0, 0.0];
-        for p in bac.active().iter() {
-            let (w, v) = (resolved.weights[p.index()], outputs.vector(p));
+        for (w, v) in resolved.weights.iter().zip(outputs.vectors()) {
             sum = [sum[0] + w * v[0], sum[1] + w * v[1]];
         }
         Fused {
@@ -301,9 +308,19 @@ impl FusionPrimitive {
         }
     }
 
+    /// A key that sorts BACs as their table index does, cheaper to compute: the index reads
+    /// the bits of the primitives in use with the first primitive as the most significant,
+    /// and so does this key, with the gaps of primitives not in use left as zeros.
+    fn table_key(&self, bac: Bac) -> u16 {
+        bac.active()
+            .intersection(self.primitives)
+            .bits()
+            .reverse_bits()
+    }
+
     fn find(&self, bac: Bac) -> Option<&Entry> {
-        let index = bac.index(self.primitives);
-        let slot = self.table.binary_search_by_key(&index, |e| e.index).ok()?;
+        let key = self.table_key(bac);
+        let slot = self.table.binary_search_by_key(&key, |e| e.key).ok()?;
         Some(&self.table[slot])
     }
 

@@ -5,9 +5,10 @@
 //! next node (at most one node per step) and stays in the last node for good. The step is
 //! fused by the node active after that check. A node without a goal never hands over.
 
+use crate::bac::Bac;
 use crate::controller::Controller;
 use crate::evaluator::{Evaluator, Outputs};
-use crate::fusion::Fused;
+use crate::fusion::{Fused, ResolvedWeights};
 use robot::{Percept, Pose};
 
 /// What the caller knows besides the percept (in simulation: time and ground truth).
@@ -53,6 +54,9 @@ pub struct BehaviorNetwork {
     node: usize,
     /// When the active node became active; `None` before the first step.
     entered_at: Option<f64>,
+    /// The last weights resolved, with their node and BAC: consecutive steps mostly share
+    /// their BAC, and resolving it (table look-up, fallback) costs more than fusing.
+    resolved: Option<(usize, Bac, ResolvedWeights)>,
 }
 
 impl BehaviorNetwork {
@@ -63,6 +67,7 @@ impl BehaviorNetwork {
             controller,
             node: 0,
             entered_at: None,
+            resolved: None,
         }
     }
 
@@ -100,7 +105,13 @@ impl BehaviorNetwork {
             self.node += 1;
             self.entered_at = Some(context.time);
         }
-        let fused = nodes[self.node].fuse(outputs);
+        let node = &nodes[self.node];
+        let bac = outputs.bac(node.primitives());
+        let (_, _, resolved) = match &mut self.resolved {
+            Some(last) if last.0 == self.node && last.1 == bac => last,
+            slot => slot.insert((self.node, bac, node.resolve(bac))),
+        };
+        let fused = node.fuse_with(outputs, bac, resolved);
         let heading = if fused.vector == [0.0, 0.0] {
             [1.0, 0.0]
         } else {

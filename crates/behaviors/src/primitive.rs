@@ -350,6 +350,13 @@ impl PrimitiveSet {
         }
     }
 
+    /// The primitives of `self` not in `other`.
+    pub(crate) fn difference(self, other: PrimitiveSet) -> PrimitiveSet {
+        PrimitiveSet {
+            bits: self.bits & !other.bits,
+        }
+    }
+
     /// Whether every primitive of `self` is in `other`.
     pub fn is_subset(self, other: PrimitiveSet) -> bool {
         self.bits & !other.bits == 0

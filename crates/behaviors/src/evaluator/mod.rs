@@ -96,6 +96,11 @@ impl Outputs {
         self.vectors[primitive.index()]
     }
 
+    /// Every primitive's vector, in canonical order.
+    pub(crate) fn vectors(&self) -> &[[f64; 2]; Primitive::COUNT] {
+        &self.vectors
+    }
+
     /// Whether the primitive's precondition holds.
     pub fn is_active(&self, primitive: Primitive) -> bool {
         self.active.contains(primitive)
@@ -132,11 +137,10 @@ impl Outputs {
         })
     }
 
-    fn set(&mut self, primitive: Primitive, active: bool, vector: [f64; 2]) {
-        self.vectors[primitive.index()] = if active { vector } else { [0.0, 0.0] };
-        if active {
-            self.active.insert(primitive);
-        }
+    /// Marks `primitive` active with `vector` (outputs start all inactive with zero vectors).
+    fn activate(&mut self, primitive: Primitive, vector: [f64; 2]) {
+        self.vectors[primitive.index()] = vector;
+        self.active.insert(primitive);
     }
 }
 
@@ -179,16 +183,18 @@ impl Evaluator {
 
     /// Evaluates all 14 primitives on `percept`.
     pub fn evaluate(&mut self, percept: &Percept) -> &Outputs {
-        let readings = &percept.front.readings;
-        self.front.update(readings);
         let held = self.held;
-        let [left_sector, right_sector] = &mut self.front.sectors;
         let thresholds = |near_held, far_held| Thresholds {
             near_below: self.config.near_below(near_held),
             far_above: self.config.far_above(far_held),
         };
-        let left = left_sector.sums(readings, thresholds(held.left_near, held.left_far));
-        let right = right_sector.sums(readings, thresholds(held.right_near, held.right_far));
+        let [left, right] = self.front.sums(
+            &percept.front.readings,
+            [
+                thresholds(held.left_near, held.left_far),
+                thresholds(held.right_near, held.right_far),
+            ],
+        );
         let rear = match &percept.rear {
             Some(scan) if !scan.readings.is_empty() => {
                 self.rear.update(&scan.readings);
@@ -200,12 +206,13 @@ impl Evaluator {
             _ => None,
         };
 
-        let mut out = Outputs::default();
-        write_sector(&mut out, Side::Left, &left);
-        write_sector(&mut out, Side::Right, &right);
-        write_rof(&mut out, &left, &right);
+        let out = &mut self.outputs;
+        *out = Outputs::default();
+        write_sector(out, Side::Left, &left);
+        write_sector(out, Side::Right, &right);
+        write_rof(out, &left, &right);
         match rear {
-            Some(Some(push)) => out.set(Primitive::Ror, true, push),
+            Some(Some(push)) => out.activate(Primitive::Ror, push),
             Some(None) => {}
             None => out.unavailable.insert(Primitive::Ror),
         }
@@ -217,7 +224,6 @@ impl Evaluator {
             right_far: right.far_any,
             rear_near: out.is_active(Primitive::Ror),
         };
-        self.outputs = out;
         &self.outputs
     }
 }
@@ -269,31 +275,24 @@ fn write_sector(out: &mut Outputs, side: Side, sums: &SectorSums) {
         }
         return;
     }
-    let near = sums.near_any;
-    out.set(
-        PrimitiveType::Aos.version(side),
-        sums.far_any,
-        to_side(normalize(sums.far)),
-    );
+    if sums.far_any {
+        let aos = normalize(sums.far);
+        out.activate(PrimitiveType::Aos.version(side), to_side(aos));
+    }
+    if !sums.near_any {
+        return;
+    }
     let ao = normalize(sums.near);
-    out.set(PrimitiveType::Ao.version(side), near, to_side(ao));
-    out.set(
-        PrimitiveType::Rot.version(side),
-        near,
-        to_side(normalize(sums.tangent)),
-    );
+    out.activate(PrimitiveType::Ao.version(side), to_side(ao));
+    let rot = normalize(sums.tangent);
+    out.activate(PrimitiveType::Rot.version(side), to_side(rot));
     // Each beam's RONT vector is its u turned by −90° (forward in left-form), so their sum
     // is AO's sum turned, and turning commutes with normalising bit for bit.
-    out.set(
-        PrimitiveType::Ront.version(side),
-        near,
-        to_side([ao[1], -ao[0]]),
-    );
+    out.activate(PrimitiveType::Ront.version(side), to_side([ao[1], -ao[0]]));
     let ron = normalize(sums.normal);
-    out.set(PrimitiveType::Ron.version(side), near, to_side(ron));
-    out.set(
+    out.activate(PrimitiveType::Ron.version(side), to_side(ron));
+    out.activate(
         PrimitiveType::Aon.version(side),
-        near,
         to_side([-ron[0], -ron[1]]),
     );
 }
@@ -312,29 +311,59 @@ fn write_rof(out: &mut Outputs, left: &SectorSums, right: &SectorSums) {
     let (l, r) = (left.near, right.near);
     // The right sector is in left-form: its y counts negatively in the robot frame.
     let sum = [-((l[0] + r[0]) - twice), -(l[1] - r[1])];
-    out.set(
-        Primitive::Rof,
-        left.near_any || right.near_any,
-        normalize(sum),
-    );
+    if left.near_any || right.near_any {
+        out.activate(Primitive::Rof, normalize(sum));
+    }
 }
 
-/// The front readings split into sectors, cached by the readings' angles.
+/// The front readings split into sectors, cached by the readings' angles. The sectors check
+/// the angles of their beams while they read the ranges; the layout checks the rest.
 #[derive(Debug, Clone, Default)]
 struct FrontLayout {
-    angle_bits: Vec<u64>,
+    /// How many readings it was laid out for.
+    len: usize,
+    /// The readings in neither sector: (index, bits of the angle).
+    outside: Vec<(u32, u64)>,
     sectors: [Sector; 2],
 }
 
 impl FrontLayout {
-    fn update(&mut self, readings: &[Reading]) {
-        if !same_angles(&self.angle_bits, readings) {
-            self.rebuild(readings);
+    /// Both sectors' sums, laying them out again first if the angles changed.
+    fn sums(&mut self, readings: &[Reading], thresholds: [Thresholds; 2]) -> [SectorSums; 2] {
+        if let Some(sums) = self.sums_as_laid_out(readings, thresholds) {
+            return sums;
         }
+        self.rebuild(readings);
+        self.sums_as_laid_out(readings, thresholds)
+            .expect("a layout matches the readings it was made for")
+    }
+
+    /// Both sectors' sums, or `None` when some angle is not as laid out.
+    #[inline(always)]
+    fn sums_as_laid_out(
+        &mut self,
+        readings: &[Reading],
+        thresholds: [Thresholds; 2],
+    ) -> Option<[SectorSums; 2]> {
+        if readings.len() != self.len {
+            return None;
+        }
+        let outside_diff = self.outside.iter().fold(0, |diff, &(index, bits)| {
+            diff | (bits ^ readings[index as usize].angle.to_bits())
+        });
+        if outside_diff != 0 {
+            return None;
+        }
+        let [left, right] = &mut self.sectors;
+        Some([
+            left.sums(readings, thresholds[0])?,
+            right.sums(readings, thresholds[1])?,
+        ])
     }
 
     fn rebuild(&mut self, readings: &[Reading]) {
-        self.angle_bits = readings.iter().map(|r| r.angle.to_bits()).collect();
+        self.len = readings.len();
+        self.outside.clear();
         // (|θ| snapped, reading index) per sector, sorted: angle order from 0° outward.
         let mut members: [Vec<(f64, u32)>; 2] = Default::default();
         for (index, reading) in readings.iter().enumerate() {
@@ -345,11 +374,12 @@ impl FrontLayout {
             } else if (magnitude - FRAC_PI_2).abs() <= ANGLE_SNAP {
                 magnitude = FRAC_PI_2;
             }
+            let index = index as u32;
             // Behind the front half-plane, or NaN.
             if magnitude > FRAC_PI_2 || magnitude.is_nan() {
+                self.outside.push((index, reading.angle.to_bits()));
                 continue;
             }
-            let index = index as u32;
             if magnitude == 0.0 || angle > 0.0 {
                 members[0].push((magnitude, index));
             }
@@ -359,7 +389,7 @@ impl FrontLayout {
         }
         for (sector, mut beams) in self.sectors.iter_mut().zip(members) {
             beams.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-            sector.rebuild(&beams);
+            sector.rebuild(readings, &beams);
         }
     }
 }

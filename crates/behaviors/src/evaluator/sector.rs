@@ -3,9 +3,14 @@
 //!
 //! Why it is shaped like this (speed, SPEC: ≤ 0.5 µs for a whole 181-beam scan):
 //! - Near and far beams come in runs of neighbours. Classifying a beam is mostly one
-//!   interval test against its run's class; a run's Σ u is a difference of prefix sums.
+//!   interval test against its run's class, made for a whole group of beams at once; a run's
+//!   Σ u is a difference of prefix sums.
+//! - The same pass checks that the beams' angles are still those the sector was laid out for
+//!   (the cache key), so the scan is read only once.
 //! - Inside a near run every beam's neighbours are near, so the tangents of a run are
-//!   computed by plain loops over slices, which the compiler vectorises.
+//!   computed by plain loops over slices, which the compiler vectorises (the end hits are
+//!   repeated past the ends, so the ends need no case of their own). When all of a run's
+//!   normals are flipped alike, as they mostly are, their sum is the tangents' sum turned.
 //! - The scan's readings are read in place (no copy) when the sector's beams sit in index
 //!   order, as they do for every ordinary scanner.
 //!
@@ -18,6 +23,12 @@ use std::f64::consts::FRAC_PI_2;
 /// in the hit points must not flip it.
 const ACROSS_TOLERANCE: f64 = 1e-9;
 
+/// The sign bit of an `f64`.
+const SIGN_BIT: u64 = 1 << 63;
+
+/// Beams per group in the classification's fast path.
+const GROUP: usize = 8;
+
 /// A beam's class: bit 0 near, bit 1 far (both at once only under hysteresis).
 const NEAR: u8 = 1;
 const FAR: u8 = 2;
@@ -29,6 +40,9 @@ pub(super) struct Sector {
     order: Vec<u32>,
     /// How `order` runs through the scan.
     layout: Layout,
+    /// The bits of each beam's angle, in the order the beams sit in the scan (angle order
+    /// for the `Scattered` layout).
+    angle_bits: Vec<u64>,
     /// Left-form unit vectors: (cos |θ|, sin |θ|).
     cos: Vec<f64>,
     sin: Vec<f64>,
@@ -37,11 +51,21 @@ pub(super) struct Sector {
     prefix_sin: Vec<f64>,
     /// How many leading beams sit at 0° (they belong to both sectors).
     center: usize,
+    /// Per step, for the `Scattered` layout: the sector's readings in angle order.
+    gathered: Vec<Reading>,
+    /// The fast-test interval of each class, for the thresholds (by their bits) last used.
+    intervals: Option<([u64; 2], Intervals)>,
     /// Per step: the beams split into runs of one class.
     runs: Vec<Run>,
-    /// Per step, per near beam: hit x, y; chord x, y; unit tangent x, y; unit normal x, y.
-    scratch: [Vec<f64>; 8],
+    /// Per step, per near beam: hit x, y (with room for one more at either end of a run);
+    /// unit tangent x, y; unit normal x, y.
+    scratch: [Vec<f64>; 6],
+    /// Per step, per near beam: how its normal is flipped (see [`tangent_and_flip`]).
+    flips: Vec<u64>,
 }
+
+/// The fast-test interval of each class (see [`Thresholds::interval`]), by class.
+type Intervals = [(f64, f64); 4];
 
 /// How a sector's beams, in angle order, sit in the scan.
 #[derive(Debug, Clone, Copy, Default)]
@@ -111,8 +135,9 @@ impl Thresholds {
 }
 
 impl Sector {
-    /// Lays out the sector's beams: (|θ| snapped, reading index), sorted outward from 0°.
-    pub(super) fn rebuild(&mut self, beams: &[(f64, u32)]) {
+    /// Lays out the sector's beams of the scan `readings`: (|θ| snapped, reading index),
+    /// sorted outward from 0°.
+    pub(super) fn rebuild(&mut self, readings: &[Reading], beams: &[(f64, u32)]) {
         self.order = beams.iter().map(|&(_, index)| index).collect();
         let steps = |step: i64| {
             self.order
@@ -124,6 +149,14 @@ impl Sector {
             Some(&first) if steps(-1) => Layout::Descending(first as usize),
             _ => Layout::Scattered,
         };
+        let mut scan_order = self.order.clone();
+        if let Layout::Descending(_) = self.layout {
+            scan_order.reverse();
+        }
+        self.angle_bits = scan_order
+            .iter()
+            .map(|&index| readings[index as usize].angle.to_bits())
+            .collect();
         self.center = beams.iter().take_while(|&&(m, _)| m == 0.0).count();
         // Snapped angles get exact vectors (cos(π/2) in floating point is 6e-17, not 0).
         (self.cos, self.sin) = beams
@@ -143,63 +176,78 @@ impl Sector {
         // At most one run per beam, plus an empty one before the first: no allocation per
         // step.
         self.runs = Vec::with_capacity(beams.len() + 1);
-        self.scratch = std::array::from_fn(|_| vec![0.0; beams.len()]);
+        self.scratch = std::array::from_fn(|_| vec![0.0; beams.len() + 2]);
+        self.flips = vec![0; beams.len()];
     }
 
-    /// The sector's sums for the scan `readings` (the one it was laid out for).
-    pub(super) fn sums(&mut self, readings: &[Reading], thresholds: Thresholds) -> SectorSums {
+    /// The sector's sums for the scan `readings`, or `None` when the angles of the sector's
+    /// beams are not those it was laid out for (`readings` must be as long as then).
+    pub(super) fn sums(
+        &mut self,
+        readings: &[Reading],
+        thresholds: Thresholds,
+    ) -> Option<SectorSums> {
         let n = self.order.len();
         if n == 0 {
-            return SectorSums::default();
+            return Some(SectorSums::default());
         }
-        // Groups of four beams in angle order, for the classification's fast path.
-        let group = |a: &Reading, b: &Reading, c: &Reading, d: &Reading| {
-            [a.range, b.range, c.range, d.range]
-        };
-        match self.layout {
+        // Taken out meanwhile, so that the scan can borrow them while the sums are written.
+        let (angle_bits, mut gathered) = (
+            std::mem::take(&mut self.angle_bits),
+            std::mem::take(&mut self.gathered),
+        );
+        let sums = match self.layout {
             Layout::Ascending(first) => {
-                let scan = &readings[first..first + n];
-                let groups = scan
-                    .chunks_exact(4)
-                    .map(|c| group(&c[0], &c[1], &c[2], &c[3]));
-                self.sums_by(groups, |k| scan[k].range, thresholds)
+                self.ascending_sums(&readings[first..first + n], &angle_bits, thresholds)
             }
             Layout::Descending(first) => {
                 let scan = &readings[first + 1 - n..=first];
-                let groups = scan
-                    .rchunks_exact(4)
-                    .map(|c| group(&c[3], &c[2], &c[1], &c[0]));
-                self.sums_by(groups, |k| scan[n - 1 - k].range, thresholds)
+                // Whole groups aligned to the scan's end, where the angle order starts.
+                let (tail, groups) = scan.as_rchunks::<GROUP>();
+                let (tail_bits, group_bits) = angle_bits.as_rchunks::<GROUP>();
+                let groups = groups.iter().zip(group_bits).rev();
+                let range_at = |k: usize| scan[n - 1 - k].range;
+                self.sums_by::<true>(groups, (tail, tail_bits), range_at, thresholds)
             }
             Layout::Scattered => {
-                let order = std::mem::take(&mut self.order);
-                let range_at = |k: usize| readings[order[k] as usize].range;
-                let groups = (0..n / 4).map(|g| {
-                    let k = 4 * g;
-                    [
-                        range_at(k),
-                        range_at(k + 1),
-                        range_at(k + 2),
-                        range_at(k + 3),
-                    ]
-                });
-                let sums = self.sums_by(groups, range_at, thresholds);
-                self.order = order;
-                sums
+                // Copied into angle order, so that they read as an ascending scan.
+                gathered.clear();
+                gathered.extend(self.order.iter().map(|&index| readings[index as usize]));
+                self.ascending_sums(&gathered, &angle_bits, thresholds)
             }
-        }
+        };
+        (self.angle_bits, self.gathered) = (angle_bits, gathered);
+        sums
     }
 
-    /// The sums, with beam k's range given by `range_at(k)`, and the ranges of beams
-    /// 4g … 4g + 3 by the g-th item of `groups` (the whole groups, in order).
-    #[inline(always)]
-    fn sums_by(
+    /// The sums for a scan of the sector's beams in angle order, with their angles' bits.
+    fn ascending_sums(
         &mut self,
-        groups: impl Iterator<Item = [f64; 4]>,
+        scan: &[Reading],
+        angle_bits: &[u64],
+        thresholds: Thresholds,
+    ) -> Option<SectorSums> {
+        let (groups, tail) = scan.as_chunks::<GROUP>();
+        let (group_bits, tail_bits) = angle_bits.as_chunks::<GROUP>();
+        let groups = groups.iter().zip(group_bits);
+        self.sums_by::<false>(groups, (tail, tail_bits), |k| scan[k].range, thresholds)
+    }
+
+    /// The sums, with beam k's range given by `range_at(k)`; `groups` are the readings of
+    /// beams `GROUP`·g … `GROUP`·g + `GROUP` − 1 with the bits their angles should have, and
+    /// `tail` the beams after them, each in angle order or, if `REVERSED`, in reverse. `None`
+    /// when an angle differs.
+    #[inline(always)]
+    fn sums_by<'a, const REVERSED: bool>(
+        &mut self,
+        groups: impl Iterator<Item = (&'a [Reading; GROUP], &'a [u64; GROUP])>,
+        tail: (&[Reading], &[u64]),
         range_at: impl Fn(usize) -> f64,
         thresholds: Thresholds,
-    ) -> SectorSums {
-        self.split_into_runs(groups, &range_at, thresholds);
+    ) -> Option<SectorSums> {
+        if !self.split_into_runs::<REVERSED>(groups, tail, thresholds) {
+            return None;
+        }
         let mut sums = SectorSums {
             has_beams: true,
             ..SectorSums::default()
@@ -222,21 +270,23 @@ impl Sector {
         if sums.near_any {
             (sums.tangent, sums.normal) = self.surface_sums(&range_at);
         }
-        sums
+        Some(sums)
     }
 
-    /// Splits the beams into runs of one class.
+    /// Splits the beams into runs of one class (see [`Sector::sums_by`] for the arguments);
+    /// false when an angle is not as laid out.
     #[inline(always)]
-    fn split_into_runs(
+    fn split_into_runs<'a, const REVERSED: bool>(
         &mut self,
-        groups: impl Iterator<Item = [f64; 4]>,
-        range_at: &impl Fn(usize) -> f64,
+        groups: impl Iterator<Item = (&'a [Reading; GROUP], &'a [u64; GROUP])>,
+        (tail, tail_bits): (&[Reading], &[u64]),
         thresholds: Thresholds,
-    ) {
+    ) -> bool {
         let n = self.cos.len();
         self.runs.clear();
+        let intervals = self.intervals(thresholds);
         let (mut class, mut start) = (0, 0);
-        let (mut lo, mut hi) = thresholds.interval(class);
+        let (mut lo, mut hi) = intervals[usize::from(class)];
         let mut visit = |k: usize, r: f64, lo: &mut f64, hi: &mut f64| {
             if !(*lo < r && r <= *hi) {
                 let here = thresholds.class(r);
@@ -247,30 +297,57 @@ impl Sector {
                         end: k,
                     });
                     (class, start) = (here, k);
-                    (*lo, *hi) = thresholds.interval(class);
+                    (*lo, *hi) = intervals[usize::from(class)];
                 }
             }
         };
-        let mut k = 0;
-        for ranges in groups {
-            // The common case: all four in the current run's class (one branch for four).
-            let [a, b, c, d] = ranges;
-            let inside = |r: f64| (lo < r) & (r <= hi);
-            if !(inside(a) & inside(b) & inside(c) & inside(d)) {
-                for (i, r) in [a, b, c, d].into_iter().enumerate() {
-                    visit(k + i, r, &mut lo, &mut hi);
-                }
+        // The common case: a whole group in the current run's class (one branch for it).
+        let (mut groups, mut k, mut angle_diff) = (groups, 0, 0);
+        loop {
+            let (passed, diff, stopped) = skip_inside(&mut groups, lo, hi);
+            angle_diff |= diff;
+            k += GROUP * passed;
+            let Some(group) = stopped else {
+                break;
+            };
+            for i in 0..GROUP {
+                let reading = &group[if REVERSED { GROUP - 1 - i } else { i }];
+                visit(k + i, reading.range, &mut lo, &mut hi);
             }
-            k += 4;
+            k += GROUP;
         }
-        for k in k..n {
-            visit(k, range_at(k), &mut lo, &mut hi);
+        // The tail beams one by one, in angle order.
+        let tail = tail.iter().zip(tail_bits);
+        let mut visit_tail = |(reading, bits): (&Reading, &u64)| {
+            angle_diff |= reading.angle.to_bits() ^ bits;
+            visit(k, reading.range, &mut lo, &mut hi);
+            k += 1;
+        };
+        if REVERSED {
+            tail.rev().for_each(&mut visit_tail);
+        } else {
+            tail.for_each(&mut visit_tail);
         }
         self.runs.push(Run {
             class,
             start,
             end: n,
         });
+        angle_diff == 0
+    }
+
+    /// The fast-test interval of each class (see [`Thresholds::interval`]), kept while the
+    /// thresholds stay the same (they change only under hysteresis).
+    fn intervals(&mut self, thresholds: Thresholds) -> Intervals {
+        let key = [thresholds.near_below, thresholds.far_above].map(f64::to_bits);
+        match self.intervals {
+            Some((cached, intervals)) if cached == key => intervals,
+            _ => {
+                let intervals = [0, NEAR, FAR, NEAR | FAR].map(|class| thresholds.interval(class));
+                self.intervals = Some((key, intervals));
+                intervals
+            }
+        }
     }
 
     /// Σ unit tangent and Σ unit normal (away from the obstacle) over the near beams.
@@ -302,38 +379,27 @@ impl Sector {
         end: usize,
     ) -> ([f64; 2], [f64; 2]) {
         let (cos, sin) = (&self.cos[start..end], &self.sin[start..end]);
-        let [
-            hit_x,
-            hit_y,
-            chord_x,
-            chord_y,
-            tangent_x,
-            tangent_y,
-            normal_x,
-            normal_y,
-        ] = self.scratch.each_mut().map(|v| &mut v[start..end]);
-        for k in 0..cos.len() {
-            let r = range_at(start + k);
-            hit_x[k] = r * cos[k];
-            hit_y[k] = r * sin[k];
-        }
-        if cos.len() == 1 {
+        let n = cos.len();
+        if n == 1 {
             // A lone near beam: take the surface as facing the robot.
-            let (t, n) = directions_across_beam(cos[0], sin[0]);
-            return (t, n);
+            return directions_across_beam(cos[0], sin[0]);
         }
-        chords(hit_x, chord_x);
-        chords(hit_y, chord_y);
-        // Equal-length slices and a branch-free body: this loop vectorises.
-        for k in 0..cos.len() {
-            let (t, n) = directions(chord_x[k], chord_y[k], cos[k], sin[k]);
-            [tangent_x[k], tangent_y[k]] = t;
-            [normal_x[k], normal_y[k]] = n;
+        let [hit_x, hit_y, tangent_x, tangent_y, normal_x, normal_y] = &mut self.scratch;
+        let (hit_x, hit_y) = (&mut hit_x[start..end + 2], &mut hit_y[start..end + 2]);
+        run_hits(|k| range_at(start + k), [cos, sin], hit_x, hit_y);
+        let [tangent_x, tangent_y] = [tangent_x, tangent_y].map(|v| &mut v[start..end]);
+        let flips = &mut self.flips[start..end];
+        let (all, any) = run_tangents([hit_x, hit_y], [cos, sin], tangent_x, tangent_y, flips);
+        let tangent = lane_sums([&*tangent_x, &*tangent_y]);
+        if all == any {
+            // All normals flipped alike: their sum is the tangents' sum turned, bit for bit.
+            return (tangent, normal(tangent, all));
         }
-        (
-            [lane_sum(tangent_x), lane_sum(tangent_y)],
-            [lane_sum(normal_x), lane_sum(normal_y)],
-        )
+        let [normal_x, normal_y] = [normal_x, normal_y].map(|v| &mut v[start..end]);
+        for k in 0..n {
+            [normal_x[k], normal_y[k]] = normal([tangent_x[k], tangent_y[k]], flips[k]);
+        }
+        (tangent, lane_sums([&*normal_x, &*normal_y]))
     }
 
     /// The surface sums of the near run `start..end`, beam by beam, any chord allowed.
@@ -363,6 +429,44 @@ impl Sector {
     }
 }
 
+/// Takes groups while all their ranges lie in (`lo`, `hi`]: how many did, the OR of the angle
+/// differences (see [`check_beams`]) of those and of the group that stopped it, and that
+/// group. Not inlined: in a function of its own, the loop keeps everything in registers.
+#[inline(never)]
+fn skip_inside<'a>(
+    groups: &mut impl Iterator<Item = (&'a [Reading; GROUP], &'a [u64; GROUP])>,
+    lo: f64,
+    hi: f64,
+) -> (usize, u64, Option<&'a [Reading; GROUP]>) {
+    let (mut passed, mut angle_diff) = (0, 0);
+    for (group, bits) in groups {
+        let (inside, diff) = check_beams(group, bits, lo, hi);
+        angle_diff |= diff;
+        if !inside {
+            return (passed, angle_diff, Some(group));
+        }
+        passed += 1;
+    }
+    (passed, angle_diff, None)
+}
+
+/// Whether the ranges of all `readings` lie in (`lo`, `hi`], and the OR of the differences
+/// between their angles' bits and `angle_bits`. No early exit, so that the comparisons
+/// vectorise.
+#[inline(always)]
+fn check_beams(readings: &[Reading], angle_bits: &[u64], lo: f64, hi: f64) -> (bool, u64) {
+    readings
+        .iter()
+        .zip(angle_bits)
+        .fold((true, 0), |(inside, diff), (reading, &bits)| {
+            let r = reading.range;
+            (
+                inside & (lo < r) & (r <= hi),
+                diff | (reading.angle.to_bits() ^ bits),
+            )
+        })
+}
+
 fn prefix_sums(values: &[f64]) -> Vec<f64> {
     let mut sums = Vec::with_capacity(values.len() + 1);
     let mut total = 0.0;
@@ -374,46 +478,97 @@ fn prefix_sums(values: &[f64]) -> Vec<f64> {
     sums
 }
 
-/// Differences of neighbouring hits along a run of at least two: central inside, one-sided
-/// at the ends.
+/// The hits of a run's beams, in `hit_x`, `hit_y` from index 1, with the end ones repeated
+/// outside (at 0 and past the last): then every chord is next − previous hit, which at the
+/// ends is the one-sided difference. The outputs are separate parameters so that the compiler
+/// knows they do not overlap the inputs.
 #[inline(always)]
-fn chords(hits: &[f64], chords: &mut [f64]) {
-    let n = hits.len();
-    chords[0] = hits[1] - hits[0];
-    chords[n - 1] = hits[n - 1] - hits[n - 2];
-    // Shifted slices rather than indices: no bounds checks, so the loop vectorises.
-    for ((chord, next), prev) in chords[1..n - 1].iter_mut().zip(&hits[2..]).zip(hits) {
-        *chord = next - prev;
+fn run_hits(
+    range_at: impl Fn(usize) -> f64,
+    [cos, sin]: [&[f64]; 2],
+    hit_x: &mut [f64],
+    hit_y: &mut [f64],
+) {
+    let n = cos.len();
+    let (sin, run_x, run_y) = (&sin[..n], &mut hit_x[1..=n], &mut hit_y[1..=n]);
+    for k in 0..n {
+        let r = range_at(k);
+        run_x[k] = r * cos[k];
+        run_y[k] = r * sin[k];
     }
+    for hits in [hit_x, hit_y] {
+        (hits[0], hits[n + 1]) = (hits[1], hits[n]);
+    }
+}
+
+/// Each beam's unit tangent and normal flip (see [`tangent_and_flip`]) from its chord of
+/// `hits` (with the end ones repeated outside the run) and its direction; and the AND and the
+/// OR of the flips. The outputs are separate parameters so that the compiler knows they do
+/// not overlap the inputs.
+#[inline(always)]
+fn run_tangents(
+    [hit_x, hit_y]: [&[f64]; 2],
+    [cos, sin]: [&[f64]; 2],
+    tangent_x: &mut [f64],
+    tangent_y: &mut [f64],
+    flips: &mut [u64],
+) -> (u64, u64) {
+    let n = cos.len();
+    let (next_x, prev_x, next_y, prev_y) = (&hit_x[2..], &hit_x[..n], &hit_y[2..], &hit_y[..n]);
+    let (sin, tangent_x, tangent_y, flips) = (
+        &sin[..n],
+        &mut tangent_x[..n],
+        &mut tangent_y[..n],
+        &mut flips[..n],
+    );
+    let (mut all, mut any) = (SIGN_BIT, 0);
+    // Equal-length slices and a branch-free body: this loop vectorises.
+    for k in 0..n {
+        let chord = [next_x[k] - prev_x[k], next_y[k] - prev_y[k]];
+        let (t, flip) = tangent_and_flip(chord[0], chord[1], cos[k], sin[k]);
+        [tangent_x[k], tangent_y[k]] = t;
+        flips[k] = flip;
+        (all, any) = (all & flip, any | flip);
+    }
+    (all, any)
 }
 
 /// The unit tangent (oriented as the parent module says) and the unit normal away from the
 /// obstacle, from a non-zero `chord` of neighbouring hits around the beam u = (c, s).
+#[inline(always)]
+fn directions(tx: f64, ty: f64, c: f64, s: f64) -> ([f64; 2], [f64; 2]) {
+    let (t, flip) = tangent_and_flip(tx, ty, c, s);
+    (t, normal(t, flip))
+}
+
+/// The unit tangent of [`directions`], and the sign bit by which its normal is flipped.
 ///
 /// Branch-free (each `if` is a select), so a loop over beams vectorises.
 #[inline(always)]
-fn directions(tx: f64, ty: f64, c: f64, s: f64) -> ([f64; 2], [f64; 2]) {
+fn tangent_and_flip(tx: f64, ty: f64, c: f64, s: f64) -> ([f64; 2], u64) {
     // Forward; a tangent across the path (x zero up to rounding, as for a wall straight
-    // ahead) points away from the sector's side instead.
+    // ahead) points away from the sector's side instead. So it is turned back when x, or
+    // across the path −y, is negative: the sign bit of one that is non-zero (the chord is).
     let across = tx.abs() <= ACROSS_TOLERANCE * ty.abs();
-    let backward = if across { ty > 0.0 } else { tx < 0.0 };
-    let scale = negated_if((tx * tx + ty * ty).sqrt().recip(), backward);
+    let backward = if across { -ty } else { tx }.to_bits() & SIGN_BIT;
+    let scale = f64::from_bits((tx * tx + ty * ty).sqrt().recip().to_bits() ^ backward);
     let (tx, ty) = (tx * scale, ty * scale);
-    // Turned by −90°; flipped if that points into the obstacle (along the beam).
+    // The normal is the tangent turned by −90°, flipped if that points into the obstacle
+    // (along the beam).
     let into_obstacle = ty * c - tx * s > 0.0;
-    (
-        [tx, ty],
-        [
-            negated_if(ty, into_obstacle),
-            negated_if(-tx, into_obstacle),
-        ],
-    )
+    ([tx, ty], u64::from(into_obstacle) << 63)
 }
 
-/// `-x` when `negate`, else `x`: a sign flip, which vectorises better than a select.
+/// The tangent `t` (or a sum of tangents) turned by −90° and flipped by the sign bit `flip`.
+/// The negation is 0 − x: for a sum of negated terms that is the negated sum bit for bit, also
+/// when the sum is 0 (then +0, not −0).
 #[inline(always)]
-fn negated_if(x: f64, negate: bool) -> f64 {
-    f64::from_bits(x.to_bits() ^ (u64::from(negate) << 63))
+fn normal([tx, ty]: [f64; 2], flip: u64) -> [f64; 2] {
+    if flip == 0 {
+        [ty, 0.0 - tx]
+    } else {
+        [0.0 - ty, tx]
+    }
 }
 
 /// [`directions`] for a surface facing the robot: the tangent is u turned by −90°.
@@ -421,22 +576,26 @@ fn directions_across_beam(c: f64, s: f64) -> ([f64; 2], [f64; 2]) {
     directions(s, -c, c, s)
 }
 
-/// Σ values in four lanes: independent chains of additions, so they overlap.
-#[inline(always)]
-fn lane_sum(values: &[f64]) -> f64 {
+/// Σ of each of some equally long arrays, element k in lane k mod 4: independent chains of
+/// additions, so they overlap. All in one loop, which vectorises.
+#[inline(never)]
+fn lane_sums<const N: usize>(values: [&[f64]; N]) -> [f64; N] {
     const LANES: usize = 4;
-    let mut lanes = [0.0; LANES];
-    let groups = values.chunks_exact(LANES);
-    let rest = groups.remainder();
-    for group in groups {
-        for lane in 0..LANES {
-            lanes[lane] += group[lane];
+    let mut lanes = [[0.0; LANES]; N];
+    let chunks = values.map(|v| v.as_chunks::<LANES>());
+    for (g, _) in chunks[0].0.iter().enumerate() {
+        for (sums, (groups, _)) in lanes.iter_mut().zip(&chunks) {
+            for lane in 0..LANES {
+                sums[lane] += groups[g][lane];
+            }
         }
     }
-    for (lane, &v) in lanes.iter_mut().zip(rest) {
-        *lane += v;
+    for (sums, (_, rest)) in lanes.iter_mut().zip(&chunks) {
+        for (lane, &v) in sums.iter_mut().zip(*rest) {
+            *lane += v;
+        }
     }
-    (lanes[0] + lanes[1]) + (lanes[2] + lanes[3])
+    lanes.map(|l| (l[0] + l[1]) + (l[2] + l[3]))
 }
 
 fn add(a: [f64; 2], b: [f64; 2]) -> [f64; 2] {
@@ -465,13 +624,21 @@ mod tests {
         ]
     }
 
-    /// A sector of `n` beams 1° apart from 0°, scanned in order.
+    /// A sector of `n` beams 1° apart from 0°, scanned in order, laid out for readings whose
+    /// angles are all 0 (as the tests give them).
     fn sector(n: usize) -> Sector {
         let beams: Vec<(f64, u32)> = (0..n)
             .map(|k| ((k as f64).to_radians().min(FRAC_PI_2), k as u32))
             .collect();
         let mut sector = Sector::default();
-        sector.rebuild(&beams);
+        let readings = vec![
+            Reading {
+                angle: 0.0,
+                range: 0.0
+            };
+            n
+        ];
+        sector.rebuild(&readings, &beams);
         sector
     }
 
@@ -492,7 +659,7 @@ mod tests {
             let mut s = sector(ranges.len());
             let readings: Vec<Reading> =
                 ranges.iter().map(|&range| Reading { angle: 0.0, range }).collect();
-            let sums = s.sums(&readings, t);
+            let sums = s.sums(&readings, t).unwrap();
             let mut next = 0;
             for run in &s.runs {
                 prop_assert_eq!(run.start, next);
@@ -522,15 +689,17 @@ mod tests {
         // Beams 0 and 2 hit the same point (both at 0°, same range): a zero chord for beam 1.
         let beams = [(0.0, 0), (0.1, 1), (0.0, 2)];
         let mut s = Sector::default();
-        s.rebuild(&beams);
         let readings = [1.0, 1.0, 1.0].map(|range| Reading { angle: 0.0, range });
-        let sums = s.sums(
-            &readings,
-            Thresholds {
-                near_below: 2.0,
-                far_above: 2.0,
-            },
-        );
+        s.rebuild(&readings, &beams);
+        let sums = s
+            .sums(
+                &readings,
+                Thresholds {
+                    near_below: 2.0,
+                    far_above: 2.0,
+                },
+            )
+            .unwrap();
         assert!(sums.near_any);
         assert!(
             sums.tangent
