@@ -297,8 +297,13 @@ impl FusionPrimitive {
         // Over all primitives in canonical order, branch-free: the others have weight 0 and
         // add a zero, which leaves the sum bit for bit as it is (it starts at +0, and in
         // round-to-nearest a sum is −0 only when both terms are).
+        // Weights count only relative to each other (the sum is normalised): dividing by the
+        // largest keeps the sum finite for huge weights and away from underflow for tiny ones.
+        let largest = resolved.weights.iter().fold(0.0f64, |m, &w| m.max(w));
+        let scale = if largest > 0.0 { largest } else { 1.0 };
         let mut sum = [0.0, 0.0];
         for (w, v) in resolved.weights.iter().zip(outputs.vectors()) {
+            let w = w / scale;
             sum = [sum[0] + w * v[0], sum[1] + w * v[1]];
         }
         Fused {
@@ -358,6 +363,47 @@ mod tests {
         fp.insert(bac("AOS_L+AOS_R"), vec![2.0, 1.0], Some(5))
             .unwrap();
         fp
+    }
+
+    /// Regression: weights near f64::MAX overflowed the sum to infinity (fused to zero,
+    /// "go straight"), and subnormal ones lost the direction to rounding.
+    #[test]
+    fn only_relative_weights_matter_even_at_the_extremes() {
+        use robot::{Percept, Scan};
+        // A wall 1 m to the left: ROF, AOS_L, AOS_R and AO_L are active.
+        let angles: Vec<f64> = (0..181).map(|i| (i as f64 - 90.0).to_radians()).collect();
+        let ranges: Vec<f64> = angles
+            .iter()
+            .map(|a| {
+                if *a > 0.0 {
+                    (1.0 / a.sin()).min(8.0)
+                } else {
+                    8.0
+                }
+            })
+            .collect();
+        let percept = Percept {
+            front: Scan::from_parts(&angles, &ranges, 8.0),
+            rear: None,
+        };
+        let mut evaluator = crate::Evaluator::new(crate::PrimitiveConfig::default());
+        let outputs = *evaluator.evaluate(&percept);
+        let heading = |scale: f64| {
+            let mut fp = FusionPrimitive::new(set("ROF,AOS_L,AOS_R,AO_L,AO_R"), 10);
+            let weights = [0.5, 1.0, 0.25, 2.0].map(|w| w * scale).to_vec();
+            fp.insert(bac("ROF+AOS_L+AOS_R+AO_L"), weights, None)
+                .unwrap();
+            fp.fuse(&outputs).vector
+        };
+        let reference = heading(1.0);
+        assert!(reference != [0.0, 0.0]);
+        for scale in [1e300, 8e307, 1e-300, 1e-320] {
+            let v = heading(scale);
+            assert!(
+                (v[0] - reference[0]).abs() < 1e-12 && (v[1] - reference[1]).abs() < 1e-12,
+                "×{scale}: {v:?} vs {reference:?}"
+            );
+        }
     }
 
     #[test]
