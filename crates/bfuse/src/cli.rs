@@ -46,6 +46,12 @@ pub enum Command {
     /// Example: bfuse run --controller examples/left-wall.json --world office --start random --seed 3 --duration 120 -o run.svg --metrics m.json
     #[command(allow_negative_numbers = true)]
     Run(RunArgs),
+    /// Show what each behavior primitive proposes at one pose: its heading, whether it is
+    /// active, and the resulting BAC (for the primitives of the chosen types).
+    ///
+    /// Example: bfuse primitives --world office --start south --types ROF,AOS,AO -o p.svg
+    #[command(allow_negative_numbers = true)]
+    Primitives(PrimitivesArgs),
     /// Measure speed on this machine, one core: ray casting, simulator steps, behaviors.
     Bench {
         #[command(subcommand)]
@@ -166,6 +172,23 @@ pub struct RunArgs {
     /// junction openings), fallback_share (steps run on a neighbouring BAC's weights).
     #[arg(long, value_name = "FILE.json")]
     pub metrics: Option<PathBuf>,
+}
+
+#[derive(Debug, Args)]
+pub struct PrimitivesArgs {
+    #[command(flatten)]
+    pub setup: RunSetup,
+    /// Behavior types to use, comma-separated, from ROF, ROR, AOS, AO, ROT, RONT, RON, AON
+    /// (each brings its left and right versions).
+    #[arg(
+        long,
+        default_value = "ROF,ROR,AOS,AO,ROT,RONT,RON,AON",
+        value_name = "TYPES"
+    )]
+    pub types: String,
+    /// Near/far threshold of the preconditions, metres.
+    #[arg(long, default_value_t = 2.0)]
+    pub dmax: f64,
 }
 
 #[derive(Debug, Subcommand)]

@@ -1,6 +1,6 @@
 //! `bfuse run`: a controller file driving the simulated robot.
 
-use crate::cli::RunArgs;
+use crate::cli::{PrimitivesArgs, RunArgs};
 use crate::simulate::{Scene, check_duration};
 use anyhow::{Context, Result};
 use behaviors::{BehaviorNetwork, Controller};
@@ -59,6 +59,82 @@ pub fn run(args: &RunArgs) -> Result<()> {
     if let Some(path) = &args.metrics {
         let json = serde_json::to_string_pretty(m).context("metrics")?;
         crate::worlds::write_file(path, json.as_bytes())?;
+        println!("wrote {}", path.display());
+    }
+    Ok(())
+}
+
+pub fn primitives(args: &PrimitivesArgs) -> Result<()> {
+    let types = behaviors::PrimitiveSet::parse_types(&args.types).context("--types")?;
+    if !(args.dmax.is_finite() && args.dmax > 0.0) {
+        anyhow::bail!(
+            "--dmax: must be a positive number of metres, got {}",
+            args.dmax
+        );
+    }
+    crate::simulate::check_outputs(args.setup.output.as_deref(), &[])?;
+    let scene = Scene::load(&args.setup.world)?;
+    let mut sim = Simulator::new(&scene.geometry, RobotParams::default());
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(args.setup.seed);
+    let pose = scene.start(&sim, &args.setup.start, &mut rng)?;
+    let mut readings = sim::Readings::default();
+    sim.sense(&pose, &mut rng, &mut readings);
+    let config = behaviors::PrimitiveConfig {
+        dmax: args.dmax,
+        ..Default::default()
+    };
+    let mut evaluator = behaviors::Evaluator::new(config);
+    let outputs = evaluator.evaluate(&sim.percept(&readings));
+    println!(
+        "at ({:.2}, {:.2}, {:.1}°), dmax {} m — headings in degrees, robot frame (0 = ahead, + = left)",
+        pose.x,
+        pose.y,
+        pose.theta.to_degrees(),
+        args.dmax
+    );
+    let mut arrows = Vec::new();
+    for out in outputs.iter().filter(|o| types.contains(o.primitive)) {
+        let state = if !out.available {
+            "unavailable".to_string()
+        } else if out.active {
+            // Adding 0 turns a −0° into 0°.
+            format!(
+                "active   {:+7.1}",
+                out.vector[1].atan2(out.vector[0]).to_degrees() + 0.0
+            )
+        } else {
+            "inactive".to_string()
+        };
+        println!("  {:<7} {state}", out.primitive.name());
+        if out.active {
+            arrows.push(out.vector);
+        }
+    }
+    println!(
+        "BAC {} (table index {})",
+        outputs.bac(types),
+        outputs.bac(types).index(types)
+    );
+    if let Some(path) = &args.setup.output {
+        let mut pic = draw::Picture::new(&scene.world.map);
+        pic.title = crate::simulate::command_line();
+        let angles: Vec<f64> = sim.laser_angles().iter().map(|a| a + pose.theta).collect();
+        pic.rays(
+            pose.transform(sim.params().laser.offset),
+            &angles,
+            &readings.laser,
+        );
+        for v in arrows {
+            let tip = pose.transform([1.5 * v[0], 1.5 * v[1]]);
+            pic.path(vec![[pose.x, pose.y], tip], draw::Colour::RED, 0.06);
+        }
+        pic.robot(&pose, &sim.params().body)
+            .legend(
+                draw::Colour::RED,
+                "active primitives' headings (1.5 m arrows)",
+            )
+            .legend(draw::Colour::LASER, "laser scan");
+        crate::picture::write(&pic, path)?;
         println!("wrote {}", path.display());
     }
     Ok(())

@@ -34,6 +34,7 @@ fn run(cli: cli::Cli) -> anyhow::Result<()> {
         },
         Command::Sim(args) => simulate::sim(&args),
         Command::Run(args) => controllers::run(&args),
+        Command::Primitives(args) => controllers::primitives(&args),
         Command::Bench { command } => match command {
             BenchCommand::Raycast(args) => bench::raycast(&args),
             BenchCommand::Step(args) => bench::step(&args),

@@ -306,6 +306,39 @@ mod controllers {
         );
     }
 
+    /// The SPEC §3 worked example in the office: a wall 1 m to the right (the mirror image).
+    #[test]
+    fn primitives_shows_the_worked_example_at_a_wall() {
+        let out = ok(&["primitives", "--start", "14,1,180"]);
+        let heading = |name: &str| -> f64 {
+            let line = out
+                .lines()
+                .find(|l| l.trim_start().starts_with(&format!("{name} ")))
+                .unwrap();
+            line.split_whitespace().last().unwrap().parse().unwrap()
+        };
+        for (name, expected) in [
+            ("AO_R", -60.0),
+            ("RONT_R", 30.0),
+            ("ROT_R", 0.0),
+            ("RON_R", 90.0),
+            ("AON_R", -90.0),
+        ] {
+            assert!((heading(name) - expected).abs() < 3.0, "{name}: {out}");
+        }
+        assert!(out.contains("AO_L    inactive"), "{out}");
+        let only = ok(&["primitives", "--start", "14,1,180", "--types", "ROF,AOS,AO"]);
+        assert!(
+            only.contains("BAC ROF+AOS_L+AOS_R+AO_R") && !only.contains("ROT_R"),
+            "{only}"
+        );
+        let err = fails(&["primitives", "--types", "ROF,FOO"]);
+        assert!(
+            err.contains("--types") && err.contains("FOO") && err.contains("AON"),
+            "{err}"
+        );
+    }
+
     #[test]
     fn bad_controller_files_name_the_place() {
         let dir = scratch("badctl");
