@@ -263,14 +263,8 @@ fn write_sector(out: &mut Outputs, side: Side, sums: &SectorSums) {
         Side::Right => [v[0], -v[1]],
     };
     if !sums.has_beams {
-        for kind in [
-            PrimitiveType::Aos,
-            PrimitiveType::Ao,
-            PrimitiveType::Rot,
-            PrimitiveType::Ront,
-            PrimitiveType::Ron,
-            PrimitiveType::Aon,
-        ] {
+        // Every type but ROF and ROR has a version per side.
+        for kind in &PrimitiveType::ALL[2..] {
             out.unavailable.insert(kind.version(side));
         }
         return;
