@@ -1,8 +1,8 @@
 //! `bfuse bench`: speed of the simulator's own code paths, on one core.
 //!
 //! Each benchmark prints the method, the memory of any precomputed structure, and one
-//! figure line (ending in `rays/s`, `steps/s` or `µs per scan`). Inputs are generated before timing
-//! starts; the best of several repetitions is reported, as range_libc does.
+//! figure line (ending in `rays/s`, `steps/s` or `µs per scan`). Inputs are generated
+//! before timing starts; the best of several repetitions is reported, as range_libc does.
 
 use crate::cli::{BehaviorsArgs, RaycastArgs, StepArgs, WorldArgs};
 use crate::simulate::Scene;
