@@ -365,36 +365,25 @@ fn png_colour_types_decode_like_nav2() {
     assert_eq!(decode(scale.clone(), &png).data, [0, -1]);
 
     // 1-bit: 0 black, 1 white. 2-bit: 0, 85, 170, 255. 4-bit: steps of 17.
-    let png = png_bytes(
-        3,
-        1,
-        ColorType::Grayscale,
-        BitDepth::One,
-        &pack(&[0, 1, 0], 1),
-        None,
-        None,
-    );
-    assert_eq!(decode(m.clone(), &png).data, [100, 0, 100]);
-    let png = png_bytes(
-        4,
-        1,
-        ColorType::Grayscale,
-        BitDepth::Two,
-        &pack(&[0, 1, 2, 3], 2),
-        None,
-        None,
-    );
-    assert_eq!(decode(m.clone(), &png).data, [100, 100, -1, 0]);
-    let png = png_bytes(
-        4,
-        1,
-        ColorType::Grayscale,
-        BitDepth::Four,
-        &pack(&[0, 5, 9, 15], 4),
-        None,
-        None,
-    );
-    assert_eq!(decode(m.clone(), &png).data, [100, 100, -1, 0]);
+    let low_depths: [(BitDepth, u8, &[u8], &[i8]); 3] = [
+        (BitDepth::One, 1, &[0, 1, 0], &[100, 0, 100]),
+        (BitDepth::Two, 2, &[0, 1, 2, 3], &[100, 100, -1, 0]),
+        (BitDepth::Four, 4, &[0, 5, 9, 15], &[100, 100, -1, 0]),
+    ];
+    let mut png = Vec::new();
+    for (depth, bits, levels, expected) in low_depths {
+        let width = levels.len() as u32;
+        png = png_bytes(
+            width,
+            1,
+            ColorType::Grayscale,
+            depth,
+            &pack(levels, bits),
+            None,
+            None,
+        );
+        assert_eq!(decode(m.clone(), &png).data, expected, "{depth:?}");
+    }
     // Raw mode on 4-bit grey: 5 × 17 = 85.
     let raw = meta(Mode::Raw, false, 0.65, 0.196);
     assert_eq!(decode(raw, &png).data, [0, 85, -1, -1]);
