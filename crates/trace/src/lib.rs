@@ -1,0 +1,24 @@
+//! Demonstration traces (SPEC §6): what the robot saw and what it was told, step by step.
+//!
+//! A trace is an MCAP file with the ROS 2 profile: every channel CDR-encoded with its
+//! `ros2msg` schema embedded, so ROS 2 tools, Foxglove and plain Python read it as well as
+//! bfuse does. [`Recorder`] writes one as the robot runs; [`read_trace`] reads ours and any
+//! ROS 2 bag (MCAP or `.db3`) that has a LaserScan and a Twist topic, turning each scan into
+//! a [`TraceStep`] — the scan in the robot frame and the command in force.
+//!
+//! This crate touches no files: it writes to any `Write` and reads from bytes. **Primitive
+//! outputs in a trace are for viewers only; readers recompute them from the scan**, so a real
+//! robot's bag and ours are learned from in the same way. **No input bytes make
+//! [`read_trace`] panic.**
+
+mod cdr;
+mod msgs;
+mod read;
+mod record;
+
+pub use cdr::CdrError;
+pub use read::{
+    Mounting, ReadOptions, RearSource, TopicSummary, Trace, TraceError, TraceEvent, TraceStep,
+    read_trace,
+};
+pub use record::{Compression, FLUSH_INTERVAL_S, RecordError, Recorder, StepRecord, TraceHeader};

@@ -1,0 +1,754 @@
+//! Reading a trace — ours, or any ROS 2 bag with a scan and a velocity topic.
+//!
+//! Containers: MCAP (plain, zstd or lz4 chunks; a file cut short by a kill is read up to its
+//! last complete chunk, with a warning) and the sqlite3 `.db3` bags of ROS 2 Humble. Messages
+//! must be CDR (ROS 2).
+//!
+//! From the messages to [`TraceStep`]s, one per scan:
+//! - the scan is taken by angle: each reading is moved from the laser's frame into the robot
+//!   frame (mounting offset, yaw, upside-down) and sorted by angle; readings within ±90° form
+//!   the front scan; `inf` reads as the maximum range, NaN and readings below `range_min`
+//!   are dropped;
+//! - the rear: the rear sonar ring when `/sonar` has transducers behind the centre, else the
+//!   scanner's beams beyond ±90°, else none — and then ROR is *unavailable*, said in a
+//!   warning, never silently zero;
+//! - the command in force at the scan's stamp (the latest at or before it, Twist or
+//!   TwistStamped), if it is at most `max_command_age` old; scans without one are skipped and
+//!   counted in a warning;
+//! - odometry and ground truth at the scan's stamp, where recorded.
+//!
+//! The laser's mounting comes from the flags if given, else from `/tf_static` (the chain from
+//! the scan's frame up to `base_link` or `base_footprint`), else the laser is taken to sit at
+//! the centre facing forward, with a warning.
+
+use crate::cdr::CdrError;
+use crate::msgs::{self, LaserScanIn, Nanos, Pose2, TransformIn};
+use robot::{Command, Percept, Pose, Reading, Scan, SonarConfig};
+use std::collections::BTreeMap;
+use std::f64::consts::FRAC_PI_2;
+use std::fmt;
+
+/// Where the laser sits on the robot.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Mounting {
+    /// Position in the robot frame, metres.
+    pub offset: [f64; 2],
+    /// Yaw in the robot frame, radians.
+    pub yaw: f64,
+    /// Mounted upside down (beam angles mirrored).
+    pub upside_down: bool,
+}
+
+/// How to read a bag.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ReadOptions {
+    /// The LaserScan topic.
+    pub scan_topic: String,
+    /// The Twist or TwistStamped topic.
+    pub cmd_topic: String,
+    /// The laser's mounting; `None` reads it from `/tf_static`.
+    pub mounting: Option<Mounting>,
+    /// The oldest command, seconds, that still counts as in force at a scan.
+    pub max_command_age: f64,
+}
+
+impl Default for ReadOptions {
+    fn default() -> Self {
+        ReadOptions {
+            scan_topic: "/scan".to_string(),
+            cmd_topic: "/cmd_vel".to_string(),
+            mounting: None,
+            max_command_age: 0.5,
+        }
+    }
+}
+
+/// One step of a demonstration: what the robot saw and what it was told to do.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TraceStep {
+    /// Seconds since the first scan.
+    pub time: f64,
+    /// The scan (and rear readings) in the robot frame.
+    pub percept: Percept,
+    /// The command in force.
+    pub command: Command,
+    /// Odometry pose, if recorded.
+    pub odom: Option<Pose>,
+    /// Ground-truth pose, if simulated.
+    pub ground_truth: Option<Pose>,
+}
+
+/// A topic found in the file.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TopicSummary {
+    /// Topic name.
+    pub name: String,
+    /// Message type, e.g. `sensor_msgs/msg/LaserScan`.
+    pub message_type: String,
+    /// Messages on it.
+    pub messages: usize,
+}
+
+/// What covers the rear.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum RearSource {
+    /// The rear sonar ring.
+    Sonar,
+    /// The scanner's beams beyond ±90°.
+    RearBeams,
+    /// Nothing: ROR is unavailable.
+    Unavailable,
+}
+
+/// A goal event recorded on `/bfuse/events`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TraceEvent {
+    /// Seconds since the first scan.
+    pub time: f64,
+    /// The event as JSON.
+    pub json: String,
+}
+
+/// A demonstration read from a file.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Trace {
+    /// `MCAP` or `ROS 2 sqlite3 bag`, with compression.
+    pub container: String,
+    /// One step per usable scan, in time order.
+    pub steps: Vec<TraceStep>,
+    /// Goal events, in time order.
+    pub events: Vec<TraceEvent>,
+    /// Every topic in the file.
+    pub topics: Vec<TopicSummary>,
+    /// The laser's mounting used.
+    pub mounting: Mounting,
+    /// What covers the rear.
+    pub rear: RearSource,
+    /// Whether the file ended early (an interrupted recording).
+    pub truncated: bool,
+    /// Things the user should know, one sentence each.
+    pub warnings: Vec<String>,
+}
+
+impl Trace {
+    /// Seconds from the first to the last step.
+    pub fn duration(&self) -> f64 {
+        match (self.steps.first(), self.steps.last()) {
+            (Some(a), Some(b)) => b.time - a.time,
+            _ => 0.0,
+        }
+    }
+}
+
+/// Why a file could not be read as a trace.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum TraceError {
+    /// Neither MCAP nor a sqlite3 bag.
+    #[error(
+        "not a trace: expected an MCAP file or a ROS 2 .db3 bag (the file starts with {0:02x?})"
+    )]
+    UnknownFormat(Vec<u8>),
+    /// The MCAP container is broken before any message.
+    #[error("MCAP: {0}")]
+    Mcap(#[from] mcap::McapError),
+    /// The sqlite3 bag cannot be read.
+    #[error("ROS 2 bag: {0}")]
+    Bag(String),
+    /// A topic the options name is not there.
+    #[error("no topic {topic} in the file (topics: {available}); choose one with {flag}")]
+    MissingTopic {
+        /// The topic looked for.
+        topic: String,
+        /// The topics present.
+        available: String,
+        /// The flag that chooses it.
+        flag: &'static str,
+    },
+    /// A topic has another type than expected.
+    #[error("topic {topic} has type {found}, expected {expected}")]
+    WrongType {
+        /// The topic.
+        topic: String,
+        /// Its type.
+        found: String,
+        /// What would do.
+        expected: &'static str,
+    },
+    /// A topic is not CDR-encoded.
+    #[error("topic {topic} is encoded as {encoding:?}; bfuse reads ROS 2 (CDR) messages")]
+    Encoding {
+        /// The topic.
+        topic: String,
+        /// Its encoding.
+        encoding: String,
+    },
+    /// A message does not decode.
+    #[error("topic {topic}, message {index}: {error}")]
+    Decode {
+        /// The topic.
+        topic: String,
+        /// Index of the message on the topic, from 0.
+        index: usize,
+        /// What went wrong.
+        error: CdrError,
+    },
+    /// Nothing to learn from.
+    #[error("no usable steps: {0}")]
+    NoSteps(String),
+}
+
+/// One message as the containers give it.
+struct RawMessage {
+    topic: usize,
+    log_time: Nanos,
+    data: Vec<u8>,
+}
+
+/// What the container held.
+struct Raw {
+    container: String,
+    /// Per topic: name, type, encoding.
+    topics: Vec<(String, String, String)>,
+    messages: Vec<RawMessage>,
+    truncated: Option<String>,
+}
+
+const MCAP_MAGIC: &[u8] = b"\x89MCAP0\r\n";
+const SQLITE_MAGIC: &[u8] = b"SQLite format 3\0";
+
+/// Reads a trace from the bytes of an MCAP file or a `.db3` bag.
+pub fn read_trace(bytes: &[u8], options: &ReadOptions) -> Result<Trace, TraceError> {
+    let raw = if bytes.starts_with(MCAP_MAGIC) {
+        read_mcap(bytes)?
+    } else if bytes.starts_with(SQLITE_MAGIC) {
+        read_db3(bytes)?
+    } else {
+        return Err(TraceError::UnknownFormat(
+            bytes.iter().take(8).copied().collect(),
+        ));
+    };
+    assemble(raw, options)
+}
+
+fn read_mcap(bytes: &[u8]) -> Result<Raw, TraceError> {
+    let stream =
+        mcap::MessageStream::new_with_options(bytes, mcap::read::Options::IgnoreEndMagic.into())?;
+    let mut topics: Vec<(String, String, String)> = Vec::new();
+    let mut by_channel: BTreeMap<u16, usize> = BTreeMap::new();
+    let mut messages = Vec::new();
+    let mut truncated = None;
+    let mut compression = None;
+    for item in stream {
+        let message = match item {
+            Ok(m) => m,
+            Err(e) => {
+                truncated = Some(e.to_string());
+                break;
+            }
+        };
+        let channel = &message.channel;
+        let topic = *by_channel.entry(channel.id).or_insert_with(|| {
+            let type_name = channel
+                .schema
+                .as_ref()
+                .map(|s| s.name.clone())
+                .unwrap_or_default();
+            topics.push((
+                channel.topic.clone(),
+                type_name,
+                channel.message_encoding.clone(),
+            ));
+            topics.len() - 1
+        });
+        messages.push(RawMessage {
+            topic,
+            log_time: message.log_time,
+            data: message.data.into_owned(),
+        });
+    }
+    if let Ok(Some(summary)) = mcap::Summary::read(bytes) {
+        compression = summary
+            .chunk_indexes
+            .first()
+            .map(|c| c.compression.clone())
+            .filter(|c| !c.is_empty());
+    }
+    Ok(Raw {
+        container: match compression {
+            Some(c) => format!("MCAP ({c} chunks)"),
+            None => "MCAP".to_string(),
+        },
+        topics,
+        messages,
+        truncated,
+    })
+}
+
+fn read_db3(bytes: &[u8]) -> Result<Raw, TraceError> {
+    let bag = |e: rusqlite::Error| TraceError::Bag(e.to_string());
+    let mut db = rusqlite::Connection::open_in_memory().map_err(bag)?;
+    db.deserialize_read_exact(rusqlite::MAIN_DB, bytes, bytes.len(), true)
+        .map_err(bag)?;
+    let mut topics = Vec::new();
+    let mut ids = BTreeMap::new();
+    {
+        let mut query = db
+            .prepare("SELECT id, name, type, serialization_format FROM topics ORDER BY id")
+            .map_err(bag)?;
+        let rows = query
+            .query_map([], |r| {
+                Ok((
+                    r.get::<_, i64>(0)?,
+                    r.get::<_, String>(1)?,
+                    r.get::<_, String>(2)?,
+                    r.get::<_, String>(3)?,
+                ))
+            })
+            .map_err(bag)?;
+        for row in rows {
+            let (id, name, type_name, format) = row.map_err(bag)?;
+            ids.insert(id, topics.len());
+            topics.push((name, type_name, format));
+        }
+    }
+    let mut messages = Vec::new();
+    let mut query = db
+        .prepare("SELECT topic_id, timestamp, data FROM messages ORDER BY timestamp, id")
+        .map_err(bag)?;
+    let rows = query
+        .query_map([], |r| {
+            Ok((
+                r.get::<_, i64>(0)?,
+                r.get::<_, i64>(1)?,
+                r.get::<_, Vec<u8>>(2)?,
+            ))
+        })
+        .map_err(bag)?;
+    for row in rows {
+        let (topic_id, timestamp, data) = row.map_err(bag)?;
+        let Some(&topic) = ids.get(&topic_id) else {
+            return Err(TraceError::Bag(format!(
+                "a message refers to topic id {topic_id}, which the topics table lacks"
+            )));
+        };
+        messages.push(RawMessage {
+            topic,
+            log_time: timestamp.max(0) as Nanos,
+            data,
+        });
+    }
+    Ok(Raw {
+        container: "ROS 2 sqlite3 bag".to_string(),
+        topics,
+        messages,
+        truncated: None,
+    })
+}
+
+/// Type names as MCAP writes them (`pkg/msg/Type`) or as ROS 1 habits spell them
+/// (`pkg/Type`).
+fn is_type(found: &str, full: &str) -> bool {
+    found == full || found == full.replace("/msg/", "/")
+}
+
+fn decode<T>(topic: &str, index: usize, result: Result<T, CdrError>) -> Result<T, TraceError> {
+    result.map_err(|error| TraceError::Decode {
+        topic: topic.to_string(),
+        index,
+        error,
+    })
+}
+
+/// A time series of values, looked up by "latest at or before".
+struct Series<T> {
+    stamps: Vec<Nanos>,
+    values: Vec<T>,
+}
+
+impl<T: Clone> Series<T> {
+    fn new(mut items: Vec<(Nanos, T)>) -> Series<T> {
+        items.sort_by_key(|(t, _)| *t);
+        let (stamps, values) = items.into_iter().unzip();
+        Series { stamps, values }
+    }
+
+    /// The latest value at or before `t`, with its age.
+    fn at(&self, t: Nanos) -> Option<(T, Nanos)> {
+        let i = self.stamps.partition_point(|&s| s <= t);
+        (i > 0).then(|| (self.values[i - 1].clone(), t - self.stamps[i - 1]))
+    }
+}
+
+fn assemble(raw: Raw, options: &ReadOptions) -> Result<Trace, TraceError> {
+    let mut warnings = Vec::new();
+    let Raw {
+        container,
+        topics,
+        messages,
+        truncated,
+    } = raw;
+    let available = || {
+        topics
+            .iter()
+            .map(|t| t.0.as_str())
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let find = |name: &str, flag: &'static str| {
+        topics
+            .iter()
+            .position(|t| t.0 == name)
+            .ok_or_else(|| TraceError::MissingTopic {
+                topic: name.to_string(),
+                available: if topics.is_empty() {
+                    "none".to_string()
+                } else {
+                    available()
+                },
+                flag,
+            })
+    };
+    let scan_topic = find(&options.scan_topic, "--scan-topic")?;
+    let cmd_topic = find(&options.cmd_topic, "--cmd-topic")?;
+    let check_encoding = |i: usize| {
+        let (name, _, encoding) = &topics[i];
+        if encoding != "cdr" {
+            return Err(TraceError::Encoding {
+                topic: name.clone(),
+                encoding: encoding.clone(),
+            });
+        }
+        Ok(())
+    };
+    if !is_type(&topics[scan_topic].1, msgs::LASER_SCAN.name) {
+        return Err(TraceError::WrongType {
+            topic: options.scan_topic.clone(),
+            found: topics[scan_topic].1.clone(),
+            expected: "sensor_msgs/msg/LaserScan",
+        });
+    }
+    let cmd_type = &topics[cmd_topic].1;
+    let stamped = if is_type(cmd_type, "geometry_msgs/msg/TwistStamped") {
+        true
+    } else if is_type(cmd_type, msgs::TWIST_MSG.name) {
+        false
+    } else {
+        return Err(TraceError::WrongType {
+            topic: options.cmd_topic.clone(),
+            found: cmd_type.clone(),
+            expected: "geometry_msgs/msg/Twist or geometry_msgs/msg/TwistStamped",
+        });
+    };
+    check_encoding(scan_topic)?;
+    check_encoding(cmd_topic)?;
+    // Optional topics, read only when they are ROS 2 messages of the expected type.
+    let optional = |name: &str, full: &str| {
+        topics
+            .iter()
+            .position(|t| t.0 == name && is_type(&t.1, full) && t.2 == "cdr")
+    };
+    let sonar_topic = optional("/sonar", msgs::RANGE.name);
+    let odom_topic = optional("/odom", msgs::ODOMETRY.name);
+    let truth_topic = optional("/ground_truth", msgs::ODOMETRY.name);
+    let tf_static_topic = optional("/tf_static", msgs::TF_MESSAGE.name);
+    let events_topic = optional("/bfuse/events", msgs::STRING.name);
+
+    let mut counts = vec![0usize; topics.len()];
+    let mut scans = Vec::new();
+    let mut commands = Vec::new();
+    let mut sonar: BTreeMap<usize, Vec<(Nanos, f64)>> = BTreeMap::new();
+    let mut sonar_max = 5.0f64;
+    let mut odom = Vec::new();
+    let mut truth = Vec::new();
+    let mut statics: Vec<TransformIn> = Vec::new();
+    let mut events = Vec::new();
+    for m in &messages {
+        let index = counts[m.topic];
+        counts[m.topic] += 1;
+        let name = &topics[m.topic].0;
+        let stamp_or_log = |s: Nanos| if s == 0 { m.log_time } else { s };
+        if m.topic == scan_topic {
+            let scan = decode(name, index, msgs::decode_laser_scan(&m.data))?;
+            scans.push((stamp_or_log(scan.header.stamp), scan));
+        } else if m.topic == cmd_topic {
+            let (stamp, v, omega) = decode(name, index, msgs::decode_twist(&m.data, stamped))?;
+            commands.push((stamp.map_or(m.log_time, stamp_or_log), Command { v, omega }));
+        } else if Some(m.topic) == sonar_topic {
+            let r = decode(name, index, msgs::decode_range(&m.data))?;
+            if let Some(n) = r
+                .header
+                .frame
+                .strip_prefix("sonar_")
+                .and_then(|n| n.parse().ok())
+            {
+                sonar_max = r.max_range;
+                sonar
+                    .entry(n)
+                    .or_default()
+                    .push((stamp_or_log(r.header.stamp), r.range));
+            }
+        } else if Some(m.topic) == odom_topic || Some(m.topic) == truth_topic {
+            let (header, p) = decode(name, index, msgs::decode_odometry(&m.data))?;
+            let pose = Pose::new(p.x, p.y, p.yaw);
+            let series = if Some(m.topic) == odom_topic {
+                &mut odom
+            } else {
+                &mut truth
+            };
+            series.push((stamp_or_log(header.stamp), pose));
+        } else if Some(m.topic) == tf_static_topic {
+            statics.extend(decode(name, index, msgs::decode_tf(&m.data))?);
+        } else if Some(m.topic) == events_topic {
+            events.push((
+                m.log_time,
+                decode(name, index, msgs::decode_string(&m.data))?,
+            ));
+        }
+    }
+    if let Some(reason) = &truncated {
+        warnings.push(format!(
+            "the file ends early ({reason}): an interrupted recording; read up to its last complete chunk"
+        ));
+    }
+    if scans.is_empty() {
+        return Err(TraceError::NoSteps(format!(
+            "topic {} has no messages",
+            options.scan_topic
+        )));
+    }
+    scans.sort_by_key(|(t, _)| *t);
+
+    let frame = scans[0].1.header.frame.clone();
+    let mounting = match options.mounting {
+        Some(m) => m,
+        None => match mounting_from_tf(&statics, &frame) {
+            Some(m) => m,
+            None => {
+                warnings.push(format!(
+                    "no /tf_static transform for the laser frame {frame:?}: assuming the laser at the robot's centre, facing forward (set --laser-offset, --laser-yaw, --laser-upside-down)"
+                ));
+                Mounting::default()
+            }
+        },
+    };
+
+    // The rear sonar ring: transducers behind the centre, poses from /tf_static or the
+    // Pioneer layout.
+    let pioneer = SonarConfig::default();
+    let rear_sonar: Vec<(f64, Series<f64>)> = sonar
+        .into_iter()
+        .filter_map(|(n, readings)| {
+            let pose = statics
+                .iter()
+                .find(|t| t.child == format!("sonar_{n}"))
+                .map(|t| t.pose)
+                .or_else(|| {
+                    pioneer.transducers.get(n).map(|t| Pose2 {
+                        x: t.offset[0],
+                        y: t.offset[1],
+                        yaw: t.yaw,
+                    })
+                })?;
+            (pose.x < 0.0).then(|| (pose.yaw, Series::new(readings)))
+        })
+        .collect();
+    let has_rear_beams = scans
+        .iter()
+        .any(|(_, s)| beam_angles(s, &mounting).any(|a| a.abs() > FRAC_PI_2 + 1e-9));
+    let rear = if !rear_sonar.is_empty() {
+        RearSource::Sonar
+    } else if has_rear_beams {
+        RearSource::RearBeams
+    } else {
+        warnings
+            .push("ROR is unavailable: no rear sonar and no laser beams beyond ±90°".to_string());
+        RearSource::Unavailable
+    };
+
+    let commands = Series::new(commands);
+    let odom = Series::new(odom);
+    let truth = Series::new(truth);
+    let max_age = msgs::nanos(options.max_command_age);
+    let first = scans[0].0;
+    let seconds = |t: Nanos| t.saturating_sub(first) as f64 * 1e-9;
+    let mut steps = Vec::with_capacity(scans.len());
+    let mut without_command = 0usize;
+    for (stamp, scan) in &scans {
+        let Some((command, age)) = commands.at(*stamp) else {
+            without_command += 1;
+            continue;
+        };
+        if age > max_age {
+            without_command += 1;
+            continue;
+        }
+        let (front, mut rear_scan) = to_robot_frame(scan, &mounting);
+        if rear == RearSource::Sonar {
+            let readings = rear_sonar
+                .iter()
+                .filter_map(|(yaw, series)| {
+                    let (range, age) = series.at(*stamp)?;
+                    (age <= max_age).then_some(Reading { angle: *yaw, range })
+                })
+                .collect();
+            rear_scan = Some(Scan {
+                readings,
+                max_range: sonar_max,
+            });
+        }
+        steps.push(TraceStep {
+            time: seconds(*stamp),
+            percept: Percept {
+                front,
+                rear: rear_scan,
+            },
+            command,
+            odom: odom.at(*stamp).map(|(p, _)| p),
+            ground_truth: truth.at(*stamp).map(|(p, _)| p),
+        });
+    }
+    if without_command > 0 {
+        warnings.push(format!(
+            "{without_command} of {} scans had no command on {} at most {} s old and were skipped",
+            scans.len(),
+            options.cmd_topic,
+            options.max_command_age
+        ));
+    }
+    if steps.is_empty() {
+        return Err(TraceError::NoSteps(format!(
+            "no scan on {} had a command on {} at most {} s old ({} commands)",
+            options.scan_topic,
+            options.cmd_topic,
+            options.max_command_age,
+            commands.stamps.len()
+        )));
+    }
+    let events = events
+        .into_iter()
+        .map(|(t, json)| TraceEvent {
+            time: seconds(t),
+            json,
+        })
+        .collect();
+    let topics = topics
+        .into_iter()
+        .zip(counts)
+        .map(|((name, message_type, _), messages)| TopicSummary {
+            name,
+            message_type,
+            messages,
+        })
+        .collect();
+    Ok(Trace {
+        container,
+        steps,
+        events,
+        topics,
+        mounting,
+        rear,
+        truncated: truncated.is_some(),
+        warnings,
+    })
+}
+
+/// The laser frame's pose in the robot, composed along `/tf_static` up to the base frame.
+fn mounting_from_tf(statics: &[TransformIn], frame: &str) -> Option<Mounting> {
+    const BASES: [&str; 2] = ["base_link", "base_footprint"];
+    if BASES.contains(&frame) {
+        return Some(Mounting::default());
+    }
+    let mut child = frame;
+    let mut m = Mounting::default();
+    for _ in 0..statics.len() {
+        let t = statics.iter().find(|t| t.child == child)?;
+        // Express the child's mounting in the parent: p_parent = t ∘ p_child.
+        let (s, c) = t.pose.yaw.sin_cos();
+        let flip = if t.flipped { -1.0 } else { 1.0 };
+        let [x, y] = m.offset;
+        let y = flip * y;
+        m = Mounting {
+            offset: [t.pose.x + c * x - s * y, t.pose.y + s * x + c * y],
+            yaw: t.pose.yaw + flip * m.yaw,
+            upside_down: m.upside_down != t.flipped,
+        };
+        if BASES.contains(&t.parent.as_str()) {
+            return Some(m);
+        }
+        child = &t.parent;
+    }
+    None
+}
+
+/// LaserScan angles are `float32`: a beam meant to be at 0° or ±90° lands up to about
+/// 2e-7 rad off (more after 180 increments), which would move it out of its sector.
+const F32_ANGLE_SNAP: f64 = 1e-6;
+
+/// Beam directions in the robot frame, before the offset is applied; angles within
+/// [`F32_ANGLE_SNAP`] of a multiple of 90° are put exactly there.
+fn beam_angles<'a>(scan: &'a LaserScanIn, m: &'a Mounting) -> impl Iterator<Item = f64> + 'a {
+    let flip = if m.upside_down { -1.0 } else { 1.0 };
+    (0..scan.ranges.len()).map(move |i| {
+        let a =
+            robot::wrap_angle(m.yaw + flip * (scan.angle_min + i as f64 * scan.angle_increment));
+        let quarter = (a / FRAC_PI_2).round();
+        if (a - quarter * FRAC_PI_2).abs() < F32_ANGLE_SNAP {
+            quarter * FRAC_PI_2
+        } else {
+            a
+        }
+    })
+}
+
+/// The scan's readings in the robot frame, sorted by angle: the front (±90°) and, when the
+/// scanner has beams behind, the rear.
+fn to_robot_frame(scan: &LaserScanIn, m: &Mounting) -> (Scan, Option<Scan>) {
+    let max = scan.range_max;
+    let mut front = Vec::with_capacity(scan.ranges.len());
+    let mut rear = Vec::new();
+    for (angle, &r) in beam_angles(scan, m).zip(&scan.ranges) {
+        let r = f64::from(r);
+        if r.is_nan() || r < scan.range_min {
+            continue;
+        }
+        let r = r.min(max);
+        let (s, c) = angle.sin_cos();
+        let (x, y) = (m.offset[0] + r * c, m.offset[1] + r * s);
+        let reading = if m.offset == [0.0, 0.0] {
+            Reading { angle, range: r }
+        } else {
+            Reading {
+                angle: y.atan2(x),
+                range: x.hypot(y),
+            }
+        };
+        if reading.angle.abs() <= FRAC_PI_2 + 1e-9 {
+            front.push(reading);
+        } else {
+            rear.push(reading);
+        }
+    }
+    let by_angle = |a: &Reading, b: &Reading| a.angle.total_cmp(&b.angle);
+    front.sort_by(by_angle);
+    rear.sort_by(by_angle);
+    let front = Scan {
+        readings: front,
+        max_range: max,
+    };
+    let rear = (!rear.is_empty()).then_some(Scan {
+        readings: rear,
+        max_range: max,
+    });
+    (front, rear)
+}
+
+impl fmt::Display for RearSource {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            RearSource::Sonar => "rear sonar ring",
+            RearSource::RearBeams => "laser beams beyond ±90°",
+            RearSource::Unavailable => "unavailable (ROR off)",
+        })
+    }
+}

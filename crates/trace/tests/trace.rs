@@ -1,0 +1,236 @@
+//! The trace format: what is recorded reads back, a cut-off file keeps what it flushed,
+//! and no bytes make the reader panic.
+
+use proptest::prelude::*;
+use rand::SeedableRng;
+use rand_xoshiro::Xoshiro256PlusPlus;
+use robot::{Command, Pose};
+use sim::{Readings, RobotParams, RobotState, Simulator};
+use trace::{
+    Compression, ReadOptions, RearSource, Recorder, StepRecord, TraceError, TraceHeader, read_trace,
+};
+use world::{Geometry, World};
+
+/// A recorded 20-second run in the office (a gentle left curve), and its true commands and
+/// poses.
+fn recording(compression: Compression, seconds: f64) -> (Vec<u8>, Vec<Command>, Vec<Pose>) {
+    let world = World::builtin("office").unwrap();
+    let geometry = Geometry::new(&world.map, true);
+    let params = RobotParams::default();
+    let mut sim = Simulator::new(&geometry, params.clone());
+    let start = Pose::new(14.0, 0.0, std::f64::consts::PI);
+    let header = TraceHeader {
+        laser: &params.laser,
+        sonar: params.sonar.as_ref(),
+        map: Some(&world.map),
+        simulated_start: Some(start),
+        dt: params.dt,
+        compression,
+    };
+    let mut recorder = Recorder::new(Vec::new(), &header).unwrap();
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(1);
+    let mut state = RobotState::at(start);
+    let mut readings = Readings::default();
+    let (mut commands, mut poses) = (Vec::new(), Vec::new());
+    let steps = (seconds / params.dt).round() as usize;
+    for i in 0..steps {
+        sim.sense(&state.pose, &mut rng, &mut readings);
+        let command = Command {
+            v: 0.3,
+            omega: 0.05 * (i as f64 * 0.1).sin(),
+        };
+        let events = if i == 50 {
+            vec![r#"{"goal":"test"}"#.to_string()]
+        } else {
+            vec![]
+        };
+        recorder
+            .record(&StepRecord {
+                time: state.time,
+                laser: &readings.laser,
+                sonar: &readings.sonar,
+                command,
+                pose: state.pose,
+                events: &events,
+            })
+            .unwrap();
+        commands.push(command);
+        poses.push(state.pose);
+        sim.step(&mut state, command);
+    }
+    (recorder.finish().unwrap(), commands, poses)
+}
+
+mod round_trip {
+    use super::*;
+
+    #[test]
+    fn every_step_reads_back_with_its_command_pose_and_sensors() {
+        for compression in [Compression::None, Compression::Zstd, Compression::Lz4] {
+            let (bytes, commands, poses) = recording(compression, 20.0);
+            let trace = read_trace(&bytes, &ReadOptions::default()).unwrap();
+            assert_eq!(trace.steps.len(), 200, "{compression:?}");
+            assert!(!trace.truncated);
+            assert_eq!(trace.rear, RearSource::Sonar);
+            assert!(trace.warnings.is_empty(), "{:?}", trace.warnings);
+            for (i, step) in trace.steps.iter().enumerate() {
+                assert!((step.time - i as f64 * 0.1).abs() < 1e-6);
+                assert_eq!(step.command, commands[i]);
+                let gt = step.ground_truth.unwrap();
+                assert!((gt.x - poses[i].x).abs() < 1e-12 && (gt.y - poses[i].y).abs() < 1e-12);
+                assert!((gt.theta - poses[i].theta).abs() < 1e-9);
+                assert_eq!(step.percept.front.readings.len(), 181);
+                assert_eq!(step.percept.rear.as_ref().unwrap().readings.len(), 8);
+                assert!(step.odom.is_some());
+            }
+            assert_eq!(trace.events.len(), 1);
+            assert!((trace.events[0].time - 5.0).abs() < 1e-6);
+        }
+    }
+
+    #[test]
+    fn scans_read_back_within_float_precision_and_by_angle() {
+        let world = World::builtin("office").unwrap();
+        let geometry = Geometry::new(&world.map, true);
+        let params = RobotParams::default();
+        let mut sim = Simulator::new(&geometry, params.clone());
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(1);
+        let mut readings = Readings::default();
+        sim.sense(
+            &Pose::new(14.0, 0.0, std::f64::consts::PI),
+            &mut rng,
+            &mut readings,
+        );
+        let expected = sim.percept(&readings);
+        let (bytes, _, _) = recording(Compression::Zstd, 1.0);
+        let got = &read_trace(&bytes, &ReadOptions::default()).unwrap().steps[0].percept;
+        for (a, b) in got.front.readings.iter().zip(&expected.front.readings) {
+            assert!((a.angle - b.angle).abs() < 1e-6, "{a:?} {b:?}");
+            assert!((a.range - b.range).abs() < 1e-5, "{a:?} {b:?}");
+        }
+        let (ra, rb) = (got.rear.as_ref().unwrap(), expected.rear.as_ref().unwrap());
+        let mut ra = ra.readings.clone();
+        let mut rb = rb.readings.clone();
+        ra.sort_by(|a, b| a.angle.total_cmp(&b.angle));
+        rb.sort_by(|a, b| a.angle.total_cmp(&b.angle));
+        for (a, b) in ra.iter().zip(&rb) {
+            assert!((a.angle - b.angle).abs() < 1e-9 && (a.range - b.range).abs() < 1e-5);
+        }
+    }
+
+    #[test]
+    fn every_channel_of_the_format_is_present() {
+        let (bytes, _, _) = recording(Compression::Zstd, 2.0);
+        let trace = read_trace(&bytes, &ReadOptions::default()).unwrap();
+        let topic = |name: &str| trace.topics.iter().find(|t| t.name == name).unwrap();
+        assert_eq!(topic("/scan").messages, 20);
+        assert_eq!(topic("/sonar").messages, 20 * 16);
+        assert_eq!(topic("/cmd_vel").message_type, "geometry_msgs/msg/Twist");
+        assert_eq!(topic("/map").messages, 1);
+        assert_eq!(topic("/tf_static").messages, 1);
+        for name in [
+            "/odom",
+            "/tf",
+            "/clock",
+            "/ground_truth",
+            "/bfuse/behaviors",
+            "/bfuse/markers",
+        ] {
+            assert_eq!(topic(name).messages, 20, "{name}");
+        }
+        assert!(trace.container.contains("zstd"), "{}", trace.container);
+    }
+}
+
+mod interrupted {
+    use super::*;
+
+    #[test]
+    fn a_file_cut_anywhere_keeps_every_flushed_second() {
+        let (bytes, _, _) = recording(Compression::Zstd, 10.0);
+        // Cut at many points: the reader keeps all but at most the last second (10 steps)
+        // before the cut's trace time, and says the file ended early.
+        let full = read_trace(&bytes, &ReadOptions::default()).unwrap();
+        for cut in (bytes.len() / 10..bytes.len() - 1).step_by(bytes.len() / 37) {
+            match read_trace(&bytes[..cut], &ReadOptions::default()) {
+                Ok(t) if t.truncated => {
+                    assert!(!t.warnings.is_empty());
+                    assert_eq!(t.steps[..], full.steps[..t.steps.len()]);
+                }
+                // Cut inside the summary, after the last message: nothing is missing.
+                Ok(t) => assert_eq!(t.steps, full.steps),
+                Err(TraceError::NoSteps(_)) | Err(TraceError::MissingTopic { .. }) => {
+                    assert!(cut < bytes.len() / 3, "cut at {cut} lost everything");
+                }
+                Err(e) => panic!("cut at {cut}: {e}"),
+            }
+        }
+    }
+}
+
+mod bad_input {
+    use super::*;
+
+    #[test]
+    fn a_missing_topic_is_named_with_the_flag_that_fixes_it() {
+        let (bytes, _, _) = recording(Compression::None, 1.0);
+        let options = ReadOptions {
+            scan_topic: "/base_scan".to_string(),
+            ..ReadOptions::default()
+        };
+        let e = read_trace(&bytes, &options).unwrap_err().to_string();
+        assert!(
+            e.contains("/base_scan") && e.contains("--scan-topic") && e.contains("/scan"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn a_topic_of_the_wrong_type_is_refused() {
+        let (bytes, _, _) = recording(Compression::None, 1.0);
+        let options = ReadOptions {
+            cmd_topic: "/odom".to_string(),
+            ..ReadOptions::default()
+        };
+        let e = read_trace(&bytes, &options).unwrap_err().to_string();
+        assert!(
+            e.contains("/odom") && e.contains("nav_msgs/msg/Odometry"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn text_is_not_a_trace() {
+        let e = read_trace(b"hello", &ReadOptions::default()).unwrap_err();
+        assert!(matches!(e, TraceError::UnknownFormat(_)), "{e}");
+    }
+
+    proptest! {
+        #[test]
+        fn arbitrary_bytes_never_panic(bytes in proptest::collection::vec(any::<u8>(), 0..2000)) {
+            let _ = read_trace(&bytes, &ReadOptions::default());
+        }
+
+        #[test]
+        fn arbitrary_bytes_after_the_magic_never_panic(
+            tail in proptest::collection::vec(any::<u8>(), 0..2000),
+            sqlite in any::<bool>(),
+        ) {
+            let mut bytes = if sqlite { b"SQLite format 3\0".to_vec() } else { b"\x89MCAP0\r\n".to_vec() };
+            bytes.extend(tail);
+            let _ = read_trace(&bytes, &ReadOptions::default());
+        }
+
+        #[test]
+        fn corrupting_a_real_trace_never_panics(
+            flips in proptest::collection::vec((any::<prop::sample::Index>(), any::<u8>()), 1..8),
+        ) {
+            let (mut bytes, _, _) = recording(Compression::None, 0.5);
+            for (i, b) in flips {
+                let i = i.index(bytes.len());
+                bytes[i] ^= b;
+            }
+            let _ = read_trace(&bytes, &ReadOptions::default());
+        }
+    }
+}
