@@ -9,7 +9,10 @@ const START_HERE: &str = "Start here:
   bfuse sim --start south --cmd 0.4,0.05 -o run.svg
                                                 drive the robot with a constant command
   bfuse run --controller examples/left-wall.json -o run.svg --metrics m.json
-                                                a hand-written controller follows the left wall";
+                                                a hand-written controller follows the left wall
+  bfuse demo --style left --direction cw -o left-cw.mcap
+                                                the scripted teacher records a demonstration
+  bfuse trace info left-cw.mcap                 what a trace (or a ROS 2 bag) holds";
 
 /// Learn a robot's navigation policy from one demonstration, as a weighted fusion of
 /// simple innate behaviors.
@@ -52,6 +55,23 @@ pub enum Command {
     /// Example: bfuse primitives --world office --start south --types ROF,AOS,AO -o p.svg
     #[command(allow_negative_numbers = true)]
     Primitives(PrimitivesArgs),
+    /// Record a demonstration by the scripted teacher (a seeded stand-in for a person).
+    ///
+    /// Styles: left (left wall at about 1.3 m, left turns), right (right wall at about
+    /// 1.5 m, right turns), centre (corridor middle; right turns clockwise, left turns
+    /// counter-clockwise). The trace is ROS 2 MCAP (see `bfuse trace info`).
+    ///
+    /// Example: bfuse demo --style left --direction cw --world office --duration 300 --seed 1 -o left-cw.mcap
+    ///
+    /// The paper's six: bfuse demo --all -o demos/
+    #[command(allow_negative_numbers = true)]
+    Demo(DemoArgs),
+    /// Inspect traces: MCAP files of bfuse or any ROS 2 bag (MCAP or .db3) with a
+    /// LaserScan and a Twist topic.
+    Trace {
+        #[command(subcommand)]
+        command: TraceCommand,
+    },
     /// Measure speed on this machine, one core: ray casting, simulator steps, behaviors.
     Bench {
         #[command(subcommand)]
@@ -172,6 +192,102 @@ pub struct RunArgs {
     /// junction openings), fallback_share (steps run on a neighbouring BAC's weights).
     #[arg(long, value_name = "FILE.json")]
     pub metrics: Option<PathBuf>,
+    /// Record the run as a trace (ROS 2 MCAP, the format of `bfuse demo`), so a known
+    /// controller's run can be learned back.
+    #[arg(long, value_name = "FILE.mcap")]
+    pub record: Option<PathBuf>,
+}
+
+#[derive(Debug, Args)]
+pub struct DemoArgs {
+    #[command(flatten)]
+    pub world: WorldArgs,
+    /// Driving style: left, right or centre.
+    #[arg(long, default_value = "left", value_name = "left|right|centre")]
+    pub style: String,
+    /// Sense of the tour: cw (clockwise) or ccw (counter-clockwise).
+    #[arg(long, default_value = "cw", value_name = "cw|ccw")]
+    pub direction: String,
+    /// Simulated seconds to drive, in steps of 0.1 s.
+    #[arg(long, default_value_t = 300.0)]
+    pub duration: f64,
+    /// Seed of the teacher's imperfections (with --all, demonstration i uses seed + i).
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Start pose (a named start, "x,y,deg" or "random"); by default the middle of the
+    /// route's longest straight, heading along it.
+    #[arg(long, value_name = "NAME|x,y,deg|random", allow_hyphen_values = true)]
+    pub start: Option<String>,
+    /// Drive the ideal line: no lag, noise, over-correction, drift or inconsistency.
+    #[arg(long)]
+    pub perfect: bool,
+    /// How much the kept wall distance changes from one corridor to the next, 0 to 1.
+    #[arg(long, default_value_t = 0.3)]
+    pub inconsistency: f64,
+    /// Write all six demonstrations of the paper into the folder -o: {right,left,centre}-{cw,ccw}.mcap.
+    #[arg(long)]
+    pub all: bool,
+    /// The trace file (.mcap), or with --all the folder.
+    #[arg(short, long)]
+    pub output: PathBuf,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum TraceCommand {
+    /// Duration, steps, topics, the BAC histogram and warnings of a trace.
+    ///
+    /// Example: bfuse trace info left-cw.mcap
+    /// A real robot's bag: bfuse trace info run.db3 --scan-topic /base_scan --cmd-topic /teleop/cmd_vel
+    Info(TraceInfoArgs),
+    /// Draw a trace's path coloured by BAC (on its /map if it has one).
+    ///
+    /// Example: bfuse trace render left-cw.mcap -o left-cw.svg
+    Render(TraceRenderArgs),
+}
+
+/// How to read a trace or a bag.
+#[derive(Debug, Args)]
+pub struct TraceReadArgs {
+    /// The LaserScan topic.
+    #[arg(long, default_value = "/scan")]
+    pub scan_topic: String,
+    /// The velocity command topic (geometry_msgs Twist or TwistStamped).
+    #[arg(long, default_value = "/cmd_vel")]
+    pub cmd_topic: String,
+    /// Laser position on the robot "X,Y", metres (overrides /tf_static).
+    #[arg(long, value_name = "X,Y", allow_hyphen_values = true)]
+    pub laser_offset: Option<String>,
+    /// Laser yaw on the robot, degrees (overrides /tf_static).
+    #[arg(long, value_name = "DEG", allow_hyphen_values = true)]
+    pub laser_yaw: Option<f64>,
+    /// The laser is mounted upside down (its beams run clockwise).
+    #[arg(long)]
+    pub laser_upside_down: bool,
+    /// A command older than this at a scan's time no longer counts, seconds.
+    #[arg(long, default_value_t = 0.5)]
+    pub max_command_age: f64,
+}
+
+#[derive(Debug, Args)]
+pub struct TraceInfoArgs {
+    /// The trace: .mcap (bfuse or ROS 2) or a ROS 2 .db3 bag.
+    pub trace: PathBuf,
+    #[command(flatten)]
+    pub read: TraceReadArgs,
+    /// How many BACs to list.
+    #[arg(long, default_value_t = 12)]
+    pub top: usize,
+}
+
+#[derive(Debug, Args)]
+pub struct TraceRenderArgs {
+    /// The trace: .mcap (bfuse or ROS 2) or a ROS 2 .db3 bag.
+    pub trace: PathBuf,
+    #[command(flatten)]
+    pub read: TraceReadArgs,
+    /// Output picture, .svg or .png.
+    #[arg(short, long)]
+    pub output: PathBuf,
 }
 
 #[derive(Debug, Args)]

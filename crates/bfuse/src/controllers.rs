@@ -1,6 +1,7 @@
 //! `bfuse run`: a controller file driving the simulated robot.
 
 use crate::cli::{PrimitivesArgs, RunArgs};
+use crate::recording::TraceFile;
 use crate::simulate::{Scene, check_duration};
 use anyhow::{Context, Result};
 use behaviors::{BehaviorNetwork, Controller};
@@ -23,19 +24,33 @@ pub fn run(args: &RunArgs) -> Result<()> {
     let scene = Scene::load(&args.setup.world)?;
     let params = RobotParams::default();
     let heading_map = HeadingMap::for_limits(&params.limits);
-    let mut sim = Simulator::new(&scene.geometry, params);
+    let mut sim = Simulator::new(&scene.geometry, params.clone());
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(args.setup.seed);
     let start = scene.start(&sim, &args.setup.start, &mut rng)?;
-    let mut network = BehaviorNetwork::new(controller);
+    let mut pilot = experiment::NetworkPilot {
+        network: BehaviorNetwork::new(controller),
+        heading_map,
+    };
+    let mut recording = match &args.record {
+        Some(path) => Some(TraceFile::create(path, &params, &scene.world.map, start)?),
+        None => None,
+    };
     let episode = experiment::run_episode(
         &mut sim,
-        &mut network,
-        &heading_map,
+        &mut pilot,
         start,
         args.duration,
         scene.world.annotations.as_ref(),
         &mut rng,
-    );
+        |step| match &mut recording {
+            Some(file) => file.record(step),
+            None => Ok(()),
+        },
+    )?;
+    if let (Some(file), Some(path)) = (recording, &args.record) {
+        let steps = file.finish()?;
+        println!("recorded {steps} steps in {}", path.display());
+    }
     let m = &episode.metrics;
     println!(
         "{:.1} m in {:.1} s from ({:.2}, {:.2}, {:.1}°): {} stalls, {} collisions (refused moves), MLW {:.2} m, MRW {:.2} m, fallback {:.1}% of steps",

@@ -7,8 +7,12 @@
 mod bench;
 mod cli;
 mod controllers;
+mod demo;
 mod picture;
+mod progress;
+mod recording;
 mod simulate;
+mod traces;
 mod worlds;
 
 use std::process::ExitCode;
@@ -25,7 +29,7 @@ fn main() -> ExitCode {
 }
 
 fn run(cli: cli::Cli) -> anyhow::Result<()> {
-    use cli::{BenchCommand, Command, WorldCommand};
+    use cli::{BenchCommand, Command, TraceCommand, WorldCommand};
     match cli.command {
         Command::World { command } => match command {
             WorldCommand::List => worlds::list(),
@@ -35,6 +39,11 @@ fn run(cli: cli::Cli) -> anyhow::Result<()> {
         Command::Sim(args) => simulate::sim(&args),
         Command::Run(args) => controllers::run(&args),
         Command::Primitives(args) => controllers::primitives(&args),
+        Command::Demo(args) => demo::demo(&args),
+        Command::Trace { command } => match command {
+            TraceCommand::Info(args) => traces::info(&args),
+            TraceCommand::Render(args) => traces::render(&args),
+        },
         Command::Bench { command } => match command {
             BenchCommand::Raycast(args) => bench::raycast(&args),
             BenchCommand::Step(args) => bench::step(&args),

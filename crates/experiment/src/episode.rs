@@ -10,9 +10,9 @@
 
 use behaviors::{BehaviorNetwork, StepContext};
 use rand::Rng;
-use robot::{HeadingMap, Pose};
+use robot::{HeadingMap, Percept, Pose};
 use serde::Serialize;
-use sim::{Readings, RobotState, Simulator};
+use sim::{Decision, Pilot, Readings, RobotState, Simulator, StepView};
 use world::Annotations;
 
 /// What a run did, in numbers.
@@ -143,16 +143,49 @@ impl Tally {
     }
 }
 
-/// Drives `network` from `start` for `duration_s` simulated seconds.
-pub fn run_episode(
+/// A behavior network driving through the robot's heading map.
+#[derive(Debug, Clone)]
+pub struct NetworkPilot {
+    /// The network.
+    pub network: BehaviorNetwork,
+    /// Heading → command.
+    pub heading_map: HeadingMap,
+}
+
+impl Pilot for NetworkPilot {
+    fn decide(&mut self, percept: &Percept, state: &RobotState) -> Decision {
+        let context = StepContext {
+            time: state.time,
+            pose: Some(state.pose),
+        };
+        let step = self.network.step(percept, &context);
+        let events = if step.goal_met {
+            vec![
+                serde_json::json!({"time": state.time, "goal_met": true, "node": step.node})
+                    .to_string(),
+            ]
+        } else {
+            Vec::new()
+        };
+        Decision {
+            command: self.heading_map.command_for_vector(step.heading),
+            used_fallback: step.used_fallback(),
+            events,
+        }
+    }
+}
+
+/// Drives `pilot` from `start` for `duration_s` simulated seconds, showing every step to
+/// `observe` (a recorder, or nothing).
+pub fn run_episode<E>(
     sim: &mut Simulator,
-    network: &mut BehaviorNetwork,
-    heading_map: &HeadingMap,
+    pilot: &mut impl Pilot,
     start: Pose,
     duration_s: f64,
     annotations: Option<&Annotations>,
     rng: &mut impl Rng,
-) -> Episode {
+    mut observe: impl FnMut(&StepView) -> Result<(), E>,
+) -> Result<Episode, E> {
     let steps = (duration_s / sim.params().dt).round().max(0.0) as usize;
     let left = nearest_beam(sim.laser_angles(), std::f64::consts::FRAC_PI_2);
     let right = nearest_beam(sim.laser_angles(), -std::f64::consts::FRAC_PI_2);
@@ -165,33 +198,21 @@ pub fn run_episode(
         })
     };
 
-    network.reset();
-    let mut state = RobotState::at(start);
     let mut states = Vec::with_capacity(steps + 1);
-    states.push(state);
-    let mut readings = Readings::default();
+    states.push(RobotState::at(start));
     let mut tally = Tally::default();
-    for _ in 0..steps {
-        sim.sense(&state.pose, rng, &mut readings);
-        let (l, r) = (readings.laser[left], readings.laser[right]);
-        tally.sides(l, r, max_range, in_junction(&state.pose));
-        let percept = sim.percept(&readings);
-        let context = StepContext {
-            time: state.time,
-            pose: Some(state.pose),
-        };
-        let step = network.step(&percept, &context);
-        let before = state;
-        sim.step(&mut state, heading_map.command_for_vector(step.heading));
-        tally.moved(&before, &state, step.used_fallback());
-        states.push(state);
-    }
-    let metrics = tally.metrics(state.time);
-    Episode {
+    let (last, last_readings) = sim::drive(sim, pilot, start, steps, rng, |step| {
+        let (l, r) = (step.readings.laser[left], step.readings.laser[right]);
+        tally.sides(l, r, max_range, in_junction(&step.before.pose));
+        tally.moved(step.before, step.after, step.decision.used_fallback);
+        states.push(*step.after);
+        observe(step)
+    })?;
+    Ok(Episode {
         states,
-        last_readings: readings,
-        metrics,
-    }
+        last_readings,
+        metrics: tally.metrics(last.time),
+    })
 }
 
 #[cfg(test)]

@@ -9,4 +9,4 @@
 
 mod episode;
 
-pub use episode::{Episode, RunMetrics, run_episode};
+pub use episode::{Episode, NetworkPilot, RunMetrics, run_episode};

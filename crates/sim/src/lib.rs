@@ -10,9 +10,11 @@
 //! sampled on its axis (Stage's `samples 1`; more rays per cone on request); noise off. Randomness (noise, random starts) comes only from the RNG the
 //! caller passes in, so a seed fixes a run bit for bit.
 
+mod drive;
 mod noise;
 mod start;
 
+pub use drive::{Decision, Pilot, StepView, drive};
 pub use noise::Noise;
 pub use start::{Start, StartError, random_pose_on_circuit, resolve_start};
 

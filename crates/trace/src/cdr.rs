@@ -116,7 +116,7 @@ impl<'a> CdrReader<'a> {
         })
     }
 
-    fn fail(&self, reason: &'static str) -> CdrError {
+    pub(crate) fn fail(&self, reason: &'static str) -> CdrError {
         CdrError {
             offset: self.pos,
             reason,

@@ -565,3 +565,37 @@ pub(crate) fn decode_tf(data: &[u8]) -> Result<Vec<TransformIn>, CdrError> {
 pub(crate) fn decode_string(data: &[u8]) -> Result<String, CdrError> {
     CdrReader::new(data)?.string()
 }
+
+/// A decoded occupancy grid.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct GridIn {
+    pub resolution: f64,
+    pub width: usize,
+    pub height: usize,
+    pub origin: Pose2,
+    pub data: Vec<i8>,
+}
+
+pub(crate) fn decode_occupancy_grid(data: &[u8]) -> Result<GridIn, CdrError> {
+    let mut r = CdrReader::new(data)?;
+    let _header = read_header(&mut r)?;
+    let _load_time = read_time(&mut r)?;
+    let resolution = f64::from(r.f32()?);
+    let width = r.u32()? as usize;
+    let height = r.u32()? as usize;
+    let origin = read_pose(&mut r)?;
+    let n = r.len(1)?;
+    let cells: Vec<i8> = (0..n)
+        .map(|_| r.u8().map(|b| b as i8))
+        .collect::<Result<_, _>>()?;
+    if width.checked_mul(height) != Some(n) {
+        return Err(r.fail("data does not hold width × height cells"));
+    }
+    Ok(GridIn {
+        resolution,
+        width,
+        height,
+        origin,
+        data: cells,
+    })
+}

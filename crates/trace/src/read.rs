@@ -124,6 +124,8 @@ pub struct Trace {
     pub mounting: Mounting,
     /// What covers the rear.
     pub rear: RearSource,
+    /// The map recorded on `/map`, if any.
+    pub map: Option<world::OccupancyMap>,
     /// Whether the file ended early (an interrupted recording).
     pub truncated: bool,
     /// Things the user should know, one sentence each.
@@ -453,6 +455,8 @@ fn assemble(raw: Raw, options: &ReadOptions) -> Result<Trace, TraceError> {
     let truth_topic = optional("/ground_truth", msgs::ODOMETRY.name);
     let tf_static_topic = optional("/tf_static", msgs::TF_MESSAGE.name);
     let events_topic = optional("/bfuse/events", msgs::STRING.name);
+    let map_topic = optional("/map", msgs::OCCUPANCY_GRID.name);
+    let mut map = None;
 
     let mut counts = vec![0usize; topics.len()];
     let mut scans = Vec::new();
@@ -499,6 +503,9 @@ fn assemble(raw: Raw, options: &ReadOptions) -> Result<Trace, TraceError> {
             series.push((stamp_or_log(header.stamp), pose));
         } else if Some(m.topic) == tf_static_topic {
             statics.extend(decode(name, index, msgs::decode_tf(&m.data))?);
+        } else if Some(m.topic) == map_topic {
+            let g = decode(name, index, msgs::decode_occupancy_grid(&m.data))?;
+            map = grid_to_map(g);
         } else if Some(m.topic) == events_topic {
             events.push((
                 m.log_time,
@@ -648,9 +655,33 @@ fn assemble(raw: Raw, options: &ReadOptions) -> Result<Trace, TraceError> {
         topics,
         mounting,
         rear,
+        map,
         truncated: truncated.is_some(),
         warnings,
     })
+}
+
+/// A recorded grid as a map (`None` for a grid that no map can be: empty, or not a
+/// positive finite resolution).
+fn grid_to_map(g: msgs::GridIn) -> Option<world::OccupancyMap> {
+    let usable = g.width > 0
+        && g.height > 0
+        && g.width <= world::mapfile::MAX_SIDE
+        && g.height <= world::mapfile::MAX_SIDE
+        && g.resolution.is_finite()
+        && g.resolution > 0.0;
+    if !usable {
+        return None;
+    }
+    let mut map = world::OccupancyMap::from_occupancy(
+        g.width,
+        g.height,
+        g.resolution,
+        [g.origin.x, g.origin.y, g.origin.yaw],
+        &vec![false; g.width * g.height],
+    );
+    map.data = g.data;
+    Some(map)
 }
 
 /// The laser frame's pose in the robot, composed along `/tf_static` up to the base frame.

@@ -13,7 +13,7 @@ mod geometry;
 pub mod mapfile;
 mod office;
 
-pub use annotations::Annotations;
+pub use annotations::{Annotations, Circuit, Junction, Sense, TurnRule};
 pub use geometry::Geometry;
 pub use mapfile::OccupancyMap;
 

@@ -1,0 +1,149 @@
+//! `bfuse demo`: the scripted teacher drives a demonstration and records it.
+
+use crate::cli::DemoArgs;
+use crate::recording::TraceFile;
+use crate::simulate::{Scene, check_duration};
+use anyhow::{Context, Result, bail};
+use rand::SeedableRng;
+use rand_xoshiro::Xoshiro256PlusPlus;
+use robot::HeadingMap;
+use sim::{RobotParams, Simulator};
+use std::path::{Path, PathBuf};
+use teacher::{Imperfections, Style, Teacher, TeacherConfig};
+use world::Sense;
+
+/// Parses `cw` / `ccw`.
+pub fn parse_sense(text: &str) -> Result<Sense> {
+    match text.to_ascii_lowercase().as_str() {
+        "cw" | "clockwise" => Ok(Sense::Cw),
+        "ccw" | "counter-clockwise" | "counterclockwise" => Ok(Sense::Ccw),
+        _ => bail!("--direction: expected cw or ccw, got {text:?}"),
+    }
+}
+
+fn sense_name(sense: Sense) -> &'static str {
+    match sense {
+        Sense::Cw => "cw",
+        Sense::Ccw => "ccw",
+    }
+}
+
+pub fn demo(args: &DemoArgs) -> Result<()> {
+    check_duration(args.duration)?;
+    let imperfections = imperfections(args)?;
+    let scene = Scene::load(&args.world)?;
+    let jobs: Vec<(Style, Sense, PathBuf)> = if args.all {
+        std::fs::create_dir_all(&args.output)
+            .with_context(|| format!("{}", args.output.display()))?;
+        let mut jobs = Vec::new();
+        for style in Style::ALL {
+            for sense in [Sense::Cw, Sense::Ccw] {
+                let name = format!("{style}-{}.mcap", sense_name(sense));
+                jobs.push((style, sense, args.output.join(name)));
+            }
+        }
+        jobs
+    } else {
+        let style: Style = args.style.parse().context("--style")?;
+        let sense = parse_sense(&args.direction)?;
+        jobs_for_one(&args.output)?;
+        vec![(style, sense, args.output.clone())]
+    };
+    for (i, (style, sense, path)) in jobs.iter().enumerate() {
+        // Each demonstration its own seed, so --all gives six independent teachers.
+        let seed = args.seed.wrapping_add(i as u64);
+        one(&scene, *style, *sense, imperfections, args, seed, path)?;
+    }
+    Ok(())
+}
+
+fn jobs_for_one(output: &Path) -> Result<()> {
+    if output.is_dir() {
+        bail!(
+            "-o {}: is a folder; give a file name (e.g. left-cw.mcap), or use --all to write the six demonstrations into it",
+            output.display()
+        );
+    }
+    Ok(())
+}
+
+fn imperfections(args: &DemoArgs) -> Result<Imperfections> {
+    if args.perfect {
+        return Ok(Imperfections::none());
+    }
+    if !(0.0..=1.0).contains(&args.inconsistency) {
+        bail!(
+            "--inconsistency: must be between 0 and 1, got {}",
+            args.inconsistency
+        );
+    }
+    Ok(Imperfections {
+        inconsistency: args.inconsistency,
+        ..Imperfections::default()
+    })
+}
+
+fn one(
+    scene: &Scene,
+    style: Style,
+    sense: Sense,
+    imperfections: Imperfections,
+    args: &DemoArgs,
+    seed: u64,
+    path: &Path,
+) -> Result<()> {
+    let Some(annotations) = scene.world.annotations.as_ref() else {
+        bail!(
+            "--world {}: the scripted teacher needs the world's annotations (circuits); this map has none",
+            args.world.world
+        );
+    };
+    let params = RobotParams::default();
+    let config = TeacherConfig {
+        style,
+        sense,
+        imperfections,
+        heading_map: HeadingMap::for_limits(&params.limits),
+        dt: params.dt,
+        seed,
+    };
+    let mut teacher = Teacher::new(&scene.geometry, annotations, &config)
+        .with_context(|| format!("--world {}", args.world.world))?;
+    let mut sim = Simulator::new(&scene.geometry, params.clone());
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
+    let start = match &args.start {
+        Some(text) => scene.start(&sim, text, &mut rng)?,
+        None => teacher.start_pose(),
+    };
+    let mut file = TraceFile::create(path, &params, &scene.world.map, start)?;
+    let steps = (args.duration / params.dt).round() as usize;
+    let bar = crate::progress::Bar::new(steps as u64, &format!("{style}-{}", sense_name(sense)));
+    let episode = experiment::run_episode(
+        &mut sim,
+        &mut teacher,
+        start,
+        args.duration,
+        Some(annotations),
+        &mut rng,
+        |step| {
+            bar.tick(step.after.steps);
+            file.record(step)
+        },
+    )?;
+    bar.finish();
+    let recorded = file.finish()?;
+    let m = &episode.metrics;
+    println!(
+        "{style} {}: {recorded} steps, {:.1} m in {:.0} s along {} ({:.2} laps), {} stalls, MLW {:.2} m, MRW {:.2} m → {}",
+        sense_name(sense),
+        m.distance_m,
+        m.duration_s,
+        teacher.circuit().name,
+        m.distance_m / teacher.circuit().length(),
+        m.stalls,
+        m.mlw_m,
+        m.mrw_m,
+        path.display()
+    );
+    Ok(())
+}

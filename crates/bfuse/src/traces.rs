@@ -1,0 +1,261 @@
+//! `bfuse trace info` and `bfuse trace render`: what a trace holds, and its path coloured by
+//! the situation (BAC) the robot was in.
+
+use crate::cli::{TraceInfoArgs, TraceReadArgs, TraceRenderArgs};
+use anyhow::{Context, Result, bail};
+use behaviors::{Bac, Evaluator, Primitive, PrimitiveConfig, PrimitiveSet};
+use std::collections::BTreeMap;
+use std::path::Path;
+use trace::{Mounting, ReadOptions, Trace};
+
+/// Reads a trace file with the user's topic and mounting choices; warnings go to stderr.
+pub fn load(path: &Path, args: &TraceReadArgs) -> Result<Trace> {
+    let options = read_options(args)?;
+    let bytes = std::fs::read(path).with_context(|| format!("{}", path.display()))?;
+    let trace =
+        trace::read_trace(&bytes, &options).with_context(|| format!("{}", path.display()))?;
+    for w in &trace.warnings {
+        eprintln!("warning: {}: {w}", path.display());
+    }
+    Ok(trace)
+}
+
+fn read_options(args: &TraceReadArgs) -> Result<ReadOptions> {
+    if !(args.max_command_age.is_finite() && args.max_command_age > 0.0) {
+        bail!(
+            "--max-command-age: must be a positive number of seconds, got {}",
+            args.max_command_age
+        );
+    }
+    let flags_given =
+        args.laser_offset.is_some() || args.laser_yaw.is_some() || args.laser_upside_down;
+    let mounting = if flags_given {
+        let offset = match &args.laser_offset {
+            Some(text) => parse_pair(text).context("--laser-offset")?,
+            None => [0.0, 0.0],
+        };
+        let yaw = args.laser_yaw.unwrap_or(0.0);
+        if !yaw.is_finite() {
+            bail!("--laser-yaw: must be a finite number of degrees, got {yaw}");
+        }
+        Some(Mounting {
+            offset,
+            yaw: yaw.to_radians(),
+            upside_down: args.laser_upside_down,
+        })
+    } else {
+        None
+    };
+    Ok(ReadOptions {
+        scan_topic: args.scan_topic.clone(),
+        cmd_topic: args.cmd_topic.clone(),
+        mounting,
+        max_command_age: args.max_command_age,
+    })
+}
+
+fn parse_pair(text: &str) -> Result<[f64; 2]> {
+    let parts: Vec<&str> = text.split(',').collect();
+    let parsed: Vec<f64> = parts
+        .iter()
+        .filter_map(|p| p.trim().parse::<f64>().ok())
+        .filter(|v| v.is_finite())
+        .collect();
+    match parsed[..] {
+        [x, y] if parts.len() == 2 => Ok([x, y]),
+        _ => bail!("expected \"X,Y\" in metres, got {text:?}"),
+    }
+}
+
+/// The BAC over all 14 primitives at every step, recomputed from the scans.
+pub fn bacs(trace: &Trace) -> Vec<Bac> {
+    let all = PrimitiveSet::from_iter(Primitive::ALL);
+    let mut evaluator = Evaluator::new(PrimitiveConfig::default());
+    trace
+        .steps
+        .iter()
+        .map(|s| evaluator.evaluate(&s.percept).bac(all))
+        .collect()
+}
+
+/// BACs by how many steps they cover, most first.
+fn histogram(bacs: &[Bac]) -> Vec<(Bac, usize)> {
+    let mut counts: BTreeMap<String, (Bac, usize)> = BTreeMap::new();
+    for b in bacs {
+        counts.entry(b.to_string()).or_insert((*b, 0)).1 += 1;
+    }
+    let mut v: Vec<(Bac, usize)> = counts.into_values().collect();
+    v.sort_by(|a, b| {
+        b.1.cmp(&a.1)
+            .then_with(|| a.0.to_string().cmp(&b.0.to_string()))
+    });
+    v
+}
+
+pub fn info(args: &TraceInfoArgs) -> Result<()> {
+    let trace = load(&args.trace, &args.read)?;
+    let n = trace.steps.len();
+    println!("{}", args.trace.display());
+    println!("  container: {}", trace.container);
+    println!(
+        "  duration: {:.1} s, {n} steps ({:.1} Hz){}",
+        trace.duration(),
+        if trace.duration() > 0.0 {
+            (n - 1) as f64 / trace.duration()
+        } else {
+            0.0
+        },
+        if trace.truncated {
+            ", file cut short"
+        } else {
+            ""
+        }
+    );
+    let m = trace.mounting;
+    println!(
+        "  laser: {} readings per scan in front; mounted at ({:.3}, {:.3}) m, yaw {:.1}°{}",
+        trace.steps[0].percept.front.readings.len(),
+        m.offset[0],
+        m.offset[1],
+        m.yaw.to_degrees(),
+        if m.upside_down { ", upside down" } else { "" }
+    );
+    println!("  rear: {}", trace.rear);
+    let poses = if trace.steps.iter().any(|s| s.ground_truth.is_some()) {
+        "ground truth (simulated)"
+    } else if trace.steps.iter().any(|s| s.odom.is_some()) {
+        "odometry"
+    } else {
+        "none"
+    };
+    println!("  poses: {poses}; goal events: {}", trace.events.len());
+    println!("  topics:");
+    for t in &trace.topics {
+        println!(
+            "    {:<20} {:<38} {:>7}",
+            t.name, t.message_type, t.messages
+        );
+    }
+    let bacs = bacs(&trace);
+    let hist = histogram(&bacs);
+    println!(
+        "  BACs over all 14 primitives ({} distinct), by steps:",
+        hist.len()
+    );
+    for (bac, count) in hist.iter().take(args.top) {
+        println!(
+            "    {count:>6} {:>5.1}%  {bac}",
+            100.0 * *count as f64 / n as f64
+        );
+    }
+    if hist.len() > args.top {
+        let rest: usize = hist[args.top..].iter().map(|(_, c)| c).sum();
+        println!(
+            "    {rest:>6} {:>5.1}%  ({} others)",
+            100.0 * rest as f64 / n as f64,
+            hist.len() - args.top
+        );
+    }
+    if trace.warnings.is_empty() {
+        println!("  warnings: none");
+    } else {
+        println!("  warnings:");
+        for w in &trace.warnings {
+            println!("    {w}");
+        }
+    }
+    Ok(())
+}
+
+/// Distinct colours for the most frequent BACs; the rest are grey.
+const PALETTE: [draw::Colour; 10] = [
+    draw::Colour(31, 119, 180),
+    draw::Colour(255, 127, 14),
+    draw::Colour(44, 160, 44),
+    draw::Colour(214, 39, 40),
+    draw::Colour(148, 103, 189),
+    draw::Colour(140, 86, 75),
+    draw::Colour(227, 119, 194),
+    draw::Colour(188, 189, 34),
+    draw::Colour(23, 190, 207),
+    draw::Colour(255, 187, 120),
+];
+
+pub fn render(args: &TraceRenderArgs) -> Result<()> {
+    crate::picture::check_output(&args.output)?;
+    let trace = load(&args.trace, &args.read)?;
+    let poses: Vec<robot::Pose> = trace
+        .steps
+        .iter()
+        .filter_map(|s| s.ground_truth.or(s.odom))
+        .collect();
+    if poses.len() != trace.steps.len() {
+        bail!(
+            "{}: not every step has a pose (neither /ground_truth nor /odom at its time); nothing to draw the path with",
+            args.trace.display()
+        );
+    }
+    let map = match &trace.map {
+        Some(m) => m.clone(),
+        None => blank_map_around(&poses),
+    };
+    let bacs = bacs(&trace);
+    let hist = histogram(&bacs);
+    let colour_of: BTreeMap<String, draw::Colour> = hist
+        .iter()
+        .take(PALETTE.len())
+        .zip(PALETTE)
+        .map(|((b, _), c)| (b.to_string(), c))
+        .collect();
+    let grey = draw::Colour(150, 150, 150);
+    let mut pic = draw::Picture::new(&map);
+    pic.title = format!("{} — path coloured by BAC", args.trace.display());
+    // One polyline per run of steps with the same BAC, overlapping by one point.
+    let mut start = 0;
+    for i in 1..=poses.len() {
+        if i == poses.len() || bacs[i] != bacs[start] {
+            let points = poses[start..(i + 1).min(poses.len())]
+                .iter()
+                .map(|p| [p.x, p.y])
+                .collect();
+            let colour = *colour_of.get(&bacs[start].to_string()).unwrap_or(&grey);
+            pic.path(points, colour, 0.12);
+            start = i;
+        }
+    }
+    let n = bacs.len() as f64;
+    for (bac, count) in hist.iter().take(PALETTE.len()) {
+        let c = colour_of[&bac.to_string()];
+        pic.legend(c, format!("{bac} ({:.0}%)", 100.0 * *count as f64 / n));
+    }
+    if hist.len() > PALETTE.len() {
+        pic.legend(grey, format!("{} other BACs", hist.len() - PALETTE.len()));
+    }
+    crate::picture::write(&pic, &args.output)?;
+    println!("wrote {}", args.output.display());
+    Ok(())
+}
+
+/// A free map covering the poses with a 3 m margin, for traces without `/map`.
+fn blank_map_around(poses: &[robot::Pose]) -> world::OccupancyMap {
+    const RESOLUTION: f64 = 0.05;
+    const MARGIN: f64 = 3.0;
+    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+    for p in poses {
+        lo = [lo[0].min(p.x), lo[1].min(p.y)];
+        hi = [hi[0].max(p.x), hi[1].max(p.y)];
+    }
+    let side = |i: usize| {
+        (((hi[i] - lo[i]) + 2.0 * MARGIN) / RESOLUTION)
+            .ceil()
+            .min(20_000.0) as usize
+    };
+    let (w, h) = (side(0).max(1), side(1).max(1));
+    world::OccupancyMap::from_occupancy(
+        w,
+        h,
+        RESOLUTION,
+        [lo[0] - MARGIN, lo[1] - MARGIN, 0.0],
+        &vec![false; w * h],
+    )
+}

@@ -1,0 +1,405 @@
+//! The scripted teacher: a reproducible stand-in for the person at the joystick (SPEC §5,
+//! §9, §10).
+//!
+//! **It knows nothing of behavior primitives** (no dependency on the behaviors crate): it
+//! steers by its pose and the map's geometry, as a person steers by what they see, along its
+//! style's circuit of the world's annotations.
+//!
+//! Styles and routes: left-wall following keeps the left wall at [`LEFT_WALL_M`], right-wall
+//! following the right wall at [`RIGHT_WALL_M`] (the "about 1.4 m" and "about 1.7 m",
+//! calibrated), centre following the corridor's middle.
+//! Left-follow and centre counter-clockwise take the leftmost branch at every junction,
+//! right-follow and centre clockwise the rightmost; the circuit that rule traces in the
+//! demonstrated sense is the route ([`route`]).
+//!
+//! The law, each step (dt = 0.1 s): project the pose on the circuit, look
+//! [`LOOKAHEAD_M`] ahead along it, measure the walls either side of that point with the
+//! map's ray caster, place the target at the style's distance from its wall (holding the last
+//! offset across openings and door recesses), and head for the target (pure pursuit). The
+//! heading becomes a command through the robot's [`HeadingMap`] — v falls as the turn grows,
+//! exactly the form a learned controller commands in, so the learner's inverse map recovers
+//! the teacher's heading.
+//!
+//! Human imperfections ([`Imperfections`], all seeded): a reaction lag (decisions act
+//! [`Imperfections::lag_s`] late), smooth command noise, occasional over-correction (the turn
+//! exaggerated for a second), a slow drift off the line and back, and an inconsistency that
+//! re-draws the kept wall distance on every stretch between junctions.
+
+use rand::{RngExt, SeedableRng};
+use rand_distr::{Distribution, StandardNormal};
+use rand_xoshiro::Xoshiro256PlusPlus;
+use robot::{Command, HeadingMap, Percept, Pose, wrap_angle};
+use sim::{Decision, Pilot, RobotState};
+use std::collections::VecDeque;
+use std::fmt;
+use std::str::FromStr;
+use world::{Annotations, Circuit, Geometry, Sense, TurnRule};
+
+/// Left wall distance aimed at by left-wall following, metres. A calibration (SPEC §10), not
+/// evidence: with it the full-lap unfiltered MLW of the clockwise tour lands near the paper's
+/// 1.41 m (cutting inside corners pulls the mean below the aim, openings push it above).
+pub const LEFT_WALL_M: f64 = 1.3;
+/// Right wall distance aimed at by right-wall following, metres: the full-lap MRW of the
+/// two right-wall routes then averages near the paper's 1.68 m.
+pub const RIGHT_WALL_M: f64 = 1.5;
+/// How far ahead along the circuit the teacher aims, metres.
+pub const LOOKAHEAD_M: f64 = 1.5;
+/// Walls farther than this from the look-ahead point are openings, metres.
+const WALL_SEARCH_M: f64 = 3.5;
+/// The target stays this far inside the corridor's centre line at most, metres.
+const MAX_OFFSET_M: f64 = 1.3;
+
+/// A demonstrated driving style.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Style {
+    /// Follow the left wall, take left turns.
+    Left,
+    /// Follow the right wall, take right turns.
+    Right,
+    /// Keep to the corridor's centre; turn right when clockwise, left when not.
+    Centre,
+}
+
+impl Style {
+    /// All three, in the order the paper lists them.
+    pub const ALL: [Style; 3] = [Style::Right, Style::Left, Style::Centre];
+
+    /// The lower-case name used on the command line and in file names.
+    pub fn name(self) -> &'static str {
+        match self {
+            Style::Left => "left",
+            Style::Right => "right",
+            Style::Centre => "centre",
+        }
+    }
+
+    /// The branch this style takes at every junction when going round in `sense`.
+    pub fn turn_rule(self, sense: Sense) -> TurnRule {
+        match (self, sense) {
+            (Style::Left, _) | (Style::Centre, Sense::Ccw) => TurnRule::Leftmost,
+            (Style::Right, _) | (Style::Centre, Sense::Cw) => TurnRule::Rightmost,
+        }
+    }
+}
+
+impl fmt::Display for Style {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// A style name that is not one of `left`, `right`, `centre`.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("unknown style {0:?}: expected left, right or centre")]
+pub struct UnknownStyle(String);
+
+impl FromStr for Style {
+    type Err = UnknownStyle;
+    fn from_str(s: &str) -> Result<Style, UnknownStyle> {
+        match s.to_ascii_lowercase().as_str() {
+            "left" => Ok(Style::Left),
+            "right" => Ok(Style::Right),
+            "centre" | "center" => Ok(Style::Centre),
+            _ => Err(UnknownStyle(s.to_string())),
+        }
+    }
+}
+
+/// Why a teacher cannot be made.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum TeacherError {
+    /// The world's annotations have no circuit for this style and sense.
+    #[error(
+        "the world has no circuit traced by the {rule:?} rule going {sense:?}: the {style} style has no route here"
+    )]
+    NoRoute {
+        /// The style.
+        style: Style,
+        /// Its turn rule.
+        rule: TurnRule,
+        /// The sense asked for.
+        sense: Sense,
+    },
+}
+
+/// The circuit `style` drives going round in `sense`: the building's tour when the style's
+/// rule traces it, else the longest circuit that rule traces in that sense.
+pub fn route(
+    annotations: &Annotations,
+    style: Style,
+    sense: Sense,
+) -> Result<&Circuit, TeacherError> {
+    let rule = style.turn_rule(sense);
+    let candidates = annotations
+        .circuits
+        .iter()
+        .filter(|c| c.rule == rule && c.sense == sense);
+    candidates
+        .clone()
+        .find(|c| c.tour)
+        .or_else(|| candidates.max_by(|a, b| a.length().total_cmp(&b.length())))
+        .ok_or(TeacherError::NoRoute { style, rule, sense })
+}
+
+/// How human the teacher drives. [`Imperfections::none`] drives the ideal line.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Imperfections {
+    /// Reaction lag, seconds (rounded to steps).
+    pub lag_s: f64,
+    /// Standard deviation of the heading noise, degrees (smooth: correlated over ~0.5 s).
+    pub noise_deg: f64,
+    /// Over-corrections per minute: for a second the turn is exaggerated.
+    pub overcorrections_per_min: f64,
+    /// How much an over-correction exaggerates the turn (1 = not at all).
+    pub overcorrection_gain: f64,
+    /// Standard deviation of the slow drift off the line, metres (correlated over ~8 s).
+    pub drift_m: f64,
+    /// 0 = the same wall distance everywhere; 1 = re-drawn on every stretch between junctions
+    /// with a standard deviation of 0.3 m, and noise 1.5× stronger.
+    pub inconsistency: f64,
+}
+
+impl Imperfections {
+    /// A perfect driver.
+    pub fn none() -> Imperfections {
+        Imperfections {
+            lag_s: 0.0,
+            noise_deg: 0.0,
+            overcorrections_per_min: 0.0,
+            overcorrection_gain: 1.0,
+            drift_m: 0.0,
+            inconsistency: 0.0,
+        }
+    }
+}
+
+impl Default for Imperfections {
+    /// A careful person: 0.2 s lag, 3° noise, two over-corrections a minute, 0.25 m drift,
+    /// some inconsistency.
+    fn default() -> Imperfections {
+        Imperfections {
+            lag_s: 0.2,
+            noise_deg: 3.0,
+            overcorrections_per_min: 2.0,
+            overcorrection_gain: 1.8,
+            drift_m: 0.25,
+            inconsistency: 0.3,
+        }
+    }
+}
+
+/// Who the teacher is.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TeacherConfig {
+    /// The style shown.
+    pub style: Style,
+    /// The sense it goes round in.
+    pub sense: Sense,
+    /// How human it drives.
+    pub imperfections: Imperfections,
+    /// Heading → command (the robot's, as a learned controller uses it).
+    pub heading_map: HeadingMap,
+    /// Seconds per step.
+    pub dt: f64,
+    /// Seeds its randomness.
+    pub seed: u64,
+}
+
+/// The scripted teacher, driving one style along one circuit.
+#[derive(Debug, Clone)]
+pub struct Teacher<'g> {
+    geometry: &'g Geometry,
+    circuit: Circuit,
+    style: Style,
+    heading_map: HeadingMap,
+    imperfections: Imperfections,
+    dt: f64,
+    rng: Xoshiro256PlusPlus,
+    /// Headings decided but not yet acted on (the reaction lag).
+    pending: VecDeque<f64>,
+    /// The smooth heading noise, radians.
+    noise: f64,
+    /// The drift off the line, metres (positive = left).
+    drift: f64,
+    /// Seconds of over-correction left.
+    overcorrecting: f64,
+    /// The wall distance bias of this stretch, metres.
+    bias: f64,
+    /// Whether the teacher was inside a junction region at the last step.
+    in_junction: bool,
+    /// The last lateral offset of the target from the centre line, metres.
+    offset: Option<f64>,
+    junctions: Vec<([f64; 2], f64)>,
+}
+
+impl<'g> Teacher<'g> {
+    /// A teacher in a world with `geometry` and `annotations`.
+    pub fn new(
+        geometry: &'g Geometry,
+        annotations: &Annotations,
+        config: &TeacherConfig,
+    ) -> Result<Teacher<'g>, TeacherError> {
+        let circuit = route(annotations, config.style, config.sense)?.clone();
+        let imperfections = config.imperfections;
+        let lag = (imperfections.lag_s / config.dt).round().max(0.0) as usize;
+        Ok(Teacher {
+            geometry,
+            circuit,
+            style: config.style,
+            heading_map: config.heading_map,
+            imperfections,
+            dt: config.dt,
+            rng: Xoshiro256PlusPlus::seed_from_u64(config.seed),
+            pending: VecDeque::from(vec![0.0; lag]),
+            noise: 0.0,
+            drift: 0.0,
+            overcorrecting: 0.0,
+            bias: 0.0,
+            in_junction: false,
+            offset: None,
+            junctions: annotations
+                .junctions
+                .iter()
+                .map(|j| (j.centre, j.radius))
+                .collect(),
+        })
+    }
+
+    /// The circuit it drives.
+    pub fn circuit(&self) -> &Circuit {
+        &self.circuit
+    }
+
+    /// A start on the route: the middle of its longest straight, heading along it.
+    pub fn start_pose(&self) -> Pose {
+        let mut s = 0.0;
+        let mut best = (0.0, 0.0);
+        for (a, b) in self.circuit.segments() {
+            let len = (b[0] - a[0]).hypot(b[1] - a[1]);
+            if len > best.1 {
+                best = (s + len / 2.0, len);
+            }
+            s += len;
+        }
+        let (p, heading) = self.circuit.point_at(best.0);
+        Pose::new(p[0], p[1], heading)
+    }
+
+    fn gaussian(&mut self) -> f64 {
+        StandardNormal.sample(&mut self.rng)
+    }
+
+    /// The distance to the nearest wall from `p` in direction `angle`, or `None` for an
+    /// opening.
+    fn wall(&self, p: [f64; 2], angle: f64) -> Option<f64> {
+        let d = self.geometry.cast(p, angle, WALL_SEARCH_M);
+        (d < WALL_SEARCH_M).then_some(d)
+    }
+
+    /// The target's offset from the centre line at a point with travel direction `heading`:
+    /// the style's wall distance from its wall, or the corridor's middle.
+    fn style_offset(&self, c: [f64; 2], heading: f64) -> Option<f64> {
+        let left = self.wall(c, heading + std::f64::consts::FRAC_PI_2);
+        let right = self.wall(c, heading - std::f64::consts::FRAC_PI_2);
+        let keep = |d: f64| d + self.bias;
+        let offset = match self.style {
+            // A wall much farther than the kept distance is a recess or an opening: hold.
+            Style::Left => left
+                .filter(|&l| l < keep(LEFT_WALL_M) + 1.0)
+                .map(|l| l - keep(LEFT_WALL_M)),
+            Style::Right => right
+                .filter(|&r| r < keep(RIGHT_WALL_M) + 1.0)
+                .map(|r| keep(RIGHT_WALL_M) - r),
+            Style::Centre => match (left, right) {
+                (Some(l), Some(r)) if (l + r) < 5.0 => Some((l - r) / 2.0),
+                _ => None,
+            },
+        };
+        offset.map(|o| o.clamp(-MAX_OFFSET_M, MAX_OFFSET_M))
+    }
+
+    /// The heading (robot frame, radians) the teacher wants at `pose`, before imperfections.
+    ///
+    /// The target is the first point of the style's line at least [`LOOKAHEAD_M`] from the
+    /// robot, searched along the circuit from the robot's projection: on the inside of a
+    /// corner the style's line is shorter than the centre line, and a target too close makes
+    /// pure pursuit circle round it.
+    pub fn ideal_heading(&mut self, pose: &Pose) -> f64 {
+        const SEARCH_STEP_M: f64 = 0.25;
+        let (s, _) = self.circuit.project([pose.x, pose.y]);
+        let mut target = [pose.x, pose.y];
+        let mut ahead = LOOKAHEAD_M;
+        while ahead <= 4.0 * LOOKAHEAD_M {
+            let (c, heading) = self.circuit.point_at(s + ahead);
+            let o = match self.style_offset(c, heading) {
+                Some(o) => o,
+                None => self.offset.unwrap_or(0.0),
+            };
+            if ahead == LOOKAHEAD_M {
+                // Low-pass: a person does not jump to a new line at once.
+                let last = self.offset.unwrap_or(o);
+                self.offset = Some(last + 0.3 * (o - last));
+            }
+            let o = self.offset.unwrap_or(0.0) + self.drift;
+            let (sin, cos) = heading.sin_cos();
+            target = [c[0] - sin * o, c[1] + cos * o];
+            if (target[0] - pose.x).hypot(target[1] - pose.y) >= LOOKAHEAD_M {
+                break;
+            }
+            ahead += SEARCH_STEP_M;
+        }
+        wrap_angle((target[1] - pose.y).atan2(target[0] - pose.x) - pose.theta)
+    }
+
+    /// Advances the human imperfections by one step.
+    fn update_imperfections(&mut self, pose: &Pose) {
+        let imp = self.imperfections;
+        let dt = self.dt;
+        let scale = 1.0 + 0.5 * imp.inconsistency;
+        // Heading noise: AR(1) with a 0.5 s correlation time.
+        let a = (-dt / 0.5f64).exp();
+        let sigma = imp.noise_deg.to_radians() * scale;
+        self.noise = a * self.noise + sigma * (1.0 - a * a).sqrt() * self.gaussian();
+        // Drift: Ornstein–Uhlenbeck with an 8 s correlation time.
+        let b = (-dt / 8.0f64).exp();
+        self.drift = b * self.drift + imp.drift_m * (1.0 - b * b).sqrt() * self.gaussian();
+        // Over-correction episodes.
+        self.overcorrecting = (self.overcorrecting - dt).max(0.0);
+        if self.overcorrecting == 0.0
+            && self.rng.random::<f64>() < imp.overcorrections_per_min * dt / 60.0
+        {
+            self.overcorrecting = 1.0;
+        }
+        // Inconsistency: a new wall distance on leaving each junction.
+        let inside = self
+            .junctions
+            .iter()
+            .any(|(c, r)| (pose.x - c[0]).hypot(pose.y - c[1]) < *r);
+        if self.in_junction && !inside {
+            self.bias = 0.3 * imp.inconsistency * self.gaussian();
+        }
+        self.in_junction = inside;
+    }
+
+    /// The command at `pose`.
+    pub fn command(&mut self, pose: &Pose) -> Command {
+        self.update_imperfections(pose);
+        let mut heading = self.ideal_heading(pose);
+        if self.overcorrecting > 0.0 {
+            heading *= self.imperfections.overcorrection_gain;
+        }
+        heading += self.noise;
+        self.pending.push_back(heading);
+        let acted = self.pending.pop_front().unwrap_or(heading);
+        self.heading_map.command(acted)
+    }
+}
+
+impl Pilot for Teacher<'_> {
+    fn decide(&mut self, _percept: &Percept, state: &RobotState) -> Decision {
+        Decision {
+            command: self.command(&state.pose),
+            ..Decision::default()
+        }
+    }
+}
