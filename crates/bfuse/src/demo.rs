@@ -105,12 +105,15 @@ fn one(
         imperfections,
         heading_map: HeadingMap::for_limits(&params.limits),
         dt: params.dt,
-        seed,
     };
-    let mut teacher = Teacher::new(&scene.geometry, annotations, &config)
+    // The teacher's imperfections and the simulator (start, noise) draw from separate
+    // streams of the one seed, so changing one does not shift the other.
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
+    let mut teacher_rng = Xoshiro256PlusPlus::seed_from_u64(seed);
+    teacher_rng.jump();
+    let mut teacher = Teacher::new(&scene.geometry, annotations, &config, teacher_rng)
         .with_context(|| format!("--world {}", args.world.world))?;
     let mut sim = Simulator::new(&scene.geometry, params.clone());
-    let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
     let start = match &args.start {
         Some(text) => scene.start(&sim, text, &mut rng)?,
         None => teacher.start_pose(),

@@ -478,6 +478,199 @@ mod bad_input {
 }
 
 /// Checks on the code itself.
+mod demonstrations {
+    use super::*;
+
+    fn fixture(name: &str) -> String {
+        Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../trace/tests/data")
+            .join(name)
+            .to_string_lossy()
+            .into_owned()
+    }
+
+    /// The number after "duration: … s, " in `trace info`'s output.
+    fn steps_in(info: &str) -> usize {
+        let line = info.lines().find(|l| l.contains("duration:")).unwrap();
+        let after = line.split(", ").nth(1).unwrap();
+        after.split(' ').next().unwrap().parse().unwrap()
+    }
+
+    #[test]
+    fn demo_all_writes_the_six_demonstrations_of_the_paper() {
+        let dir = scratch("demo-all");
+        let out = ok(&["demo", "--all", "--duration", "20", "-o", s(&dir)]);
+        for style in ["left", "right", "centre"] {
+            for sense in ["cw", "ccw"] {
+                let file = dir.join(format!("{style}-{sense}.mcap"));
+                let info = ok(&["trace", "info", s(&file)]);
+                assert_eq!(steps_in(&info), 200, "{info}");
+                assert!(info.contains("warnings: none"), "{info}");
+            }
+        }
+        assert_eq!(out.matches(", 0 stalls").count(), 6, "{out}");
+    }
+
+    #[test]
+    fn the_same_seed_gives_the_same_demonstration() {
+        let dir = scratch("demo-seed");
+        let (a, b, c) = (dir.join("a.mcap"), dir.join("b.mcap"), dir.join("c.mcap"));
+        for (file, seed) in [(&a, "7"), (&b, "7"), (&c, "8")] {
+            ok(&[
+                "demo",
+                "--style",
+                "right",
+                "--direction",
+                "ccw",
+                "--duration",
+                "30",
+                "--seed",
+                seed,
+                "-o",
+                s(file),
+            ]);
+        }
+        let read = |p: &Path| std::fs::read(p).unwrap();
+        assert_eq!(read(&a), read(&b));
+        assert_ne!(read(&a), read(&c));
+    }
+
+    #[test]
+    fn a_recorded_run_reads_back_and_renders() {
+        let dir = scratch("record");
+        let (trace, svg) = (dir.join("run.mcap"), dir.join("run.svg"));
+        let controller =
+            Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/left-wall.json");
+        let out = ok(&[
+            "run",
+            "--controller",
+            s(&controller),
+            "--duration",
+            "30",
+            "--record",
+            s(&trace),
+        ]);
+        assert!(out.contains("recorded 300 steps"), "{out}");
+        let info = ok(&["trace", "info", s(&trace)]);
+        assert_eq!(steps_in(&info), 300, "{info}");
+        assert!(
+            info.contains("ground truth (simulated)") && info.contains("rear sonar ring"),
+            "{info}"
+        );
+        ok(&["trace", "render", s(&trace), "-o", s(&svg)]);
+        let text = std::fs::read_to_string(&svg).unwrap();
+        assert!(
+            text.contains("<svg") && text.contains("ROF"),
+            "legend names the BACs"
+        );
+    }
+
+    #[test]
+    fn a_ros2_bag_from_a_real_robot_goes_in_with_its_topics() {
+        let info = ok(&[
+            "trace",
+            "info",
+            &fixture("corridor.db3"),
+            "--scan-topic",
+            "/base_scan",
+            "--cmd-topic",
+            "/teleop/cmd_vel",
+        ]);
+        assert_eq!(steps_in(&info), 60, "{info}");
+        assert!(
+            info.contains("sqlite3") && info.contains("laser beams beyond"),
+            "{info}"
+        );
+        assert!(info.contains("mounted at (0.200, 0.000)"), "{info}");
+        // Drawn without a map: a blank canvas around the odometry-free path is refused.
+        let dir = scratch("bag-render");
+        let e = fails(&[
+            "trace",
+            "render",
+            &fixture("corridor-zstd.mcap"),
+            "-o",
+            s(&dir.join("x.svg")),
+        ]);
+        assert!(e.contains("pose"), "{e}");
+    }
+
+    #[test]
+    fn a_killed_recording_keeps_what_it_flushed() {
+        use std::process::Stdio;
+        let dir = scratch("kill");
+        let file = dir.join("killed.mcap");
+        let mut child = Command::new(env!("CARGO_BIN_EXE_bfuse"))
+            .args(["demo", "--duration", "3000", "-o", s(&file)])
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .spawn()
+            .unwrap();
+        // Wait (generously) until several seconds of trace are on disk, then kill at once.
+        let deadline = std::time::Instant::now() + std::time::Duration::from_secs(60);
+        let mut seen = Vec::new();
+        while std::time::Instant::now() < deadline {
+            let bytes = std::fs::read(&file).unwrap_or_default();
+            if bytes.len() > 400_000 {
+                seen = bytes;
+                break;
+            }
+            std::thread::yield_now();
+        }
+        child.kill().unwrap();
+        let status = child.wait().unwrap();
+        assert!(
+            !status.success(),
+            "the recording was still running when killed"
+        );
+        assert!(!seen.is_empty(), "the recording never reached 400 kB");
+        let snapshot = dir.join("snapshot.mcap");
+        std::fs::write(&snapshot, &seen).unwrap();
+        let out = bfuse(&["trace", "info", s(&file)]);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let info = String::from_utf8_lossy(&out.stdout);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            stderr.contains("warning") && stderr.contains("ends early"),
+            "{stderr}"
+        );
+        // Everything on disk before the kill is read back, and chunks close every second
+        // (10 steps), so what is lost is at most the last second.
+        let before = steps_in(&ok(&["trace", "info", s(&snapshot)]));
+        let after = steps_in(&info);
+        assert!(after >= before && before >= 10, "{before} then {after}");
+        assert_eq!(after % 10, 0, "chunks end on whole seconds: {after}");
+    }
+
+    #[test]
+    fn bad_traces_and_choices_are_one_line_errors() {
+        let dir = scratch("bad-trace");
+        let text = dir.join("notes.mcap");
+        std::fs::write(&text, "hello").unwrap();
+        let e = fails(&["trace", "info", s(&text)]);
+        assert!(e.contains("notes.mcap") && e.contains("not a trace"), "{e}");
+        let e = fails(&["trace", "info", &fixture("corridor.db3")]);
+        assert!(e.contains("/scan") && e.contains("--scan-topic"), "{e}");
+        let e = fails(&["demo", "--style", "diagonal", "-o", s(&dir.join("x.mcap"))]);
+        assert!(e.contains("--style") && e.contains("diagonal"), "{e}");
+        let e = fails(&["demo", "--direction", "up", "-o", s(&dir.join("x.mcap"))]);
+        assert!(e.contains("--direction"), "{e}");
+        let e = fails(&["demo", "-o", s(&dir)]);
+        assert!(e.contains("--all"), "{e}");
+        let e = fails(&[
+            "trace",
+            "info",
+            &fixture("corridor-zstd.mcap"),
+            "--laser-offset",
+            "1",
+        ]);
+        assert!(e.contains("--laser-offset"), "{e}");
+    }
+}
+
 mod tidy {
     use std::path::{Path, PathBuf};
 

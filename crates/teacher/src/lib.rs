@@ -25,9 +25,8 @@
 //! exaggerated for a second), a slow drift off the line and back, and an inconsistency that
 //! re-draws the kept wall distance on every stretch between junctions.
 
-use rand::{RngExt, SeedableRng};
+use rand::{Rng, RngExt};
 use rand_distr::{Distribution, StandardNormal};
-use rand_xoshiro::Xoshiro256PlusPlus;
 use robot::{Command, HeadingMap, Percept, Pose, wrap_angle};
 use sim::{Decision, Pilot, RobotState};
 use std::collections::VecDeque;
@@ -201,20 +200,19 @@ pub struct TeacherConfig {
     pub heading_map: HeadingMap,
     /// Seconds per step.
     pub dt: f64,
-    /// Seeds its randomness.
-    pub seed: u64,
 }
 
 /// The scripted teacher, driving one style along one circuit.
 #[derive(Debug, Clone)]
-pub struct Teacher<'g> {
+pub struct Teacher<'g, R> {
     geometry: &'g Geometry,
     circuit: Circuit,
     style: Style,
     heading_map: HeadingMap,
     imperfections: Imperfections,
     dt: f64,
-    rng: Xoshiro256PlusPlus,
+    /// Its randomness, owned by the caller's seed.
+    rng: R,
     /// Headings decided but not yet acted on (the reaction lag).
     pending: VecDeque<f64>,
     /// The smooth heading noise, radians.
@@ -232,13 +230,15 @@ pub struct Teacher<'g> {
     junctions: Vec<([f64; 2], f64)>,
 }
 
-impl<'g> Teacher<'g> {
-    /// A teacher in a world with `geometry` and `annotations`.
+impl<'g, R: Rng> Teacher<'g, R> {
+    /// A teacher in a world with `geometry` and `annotations`, drawing its imperfections
+    /// from `rng`.
     pub fn new(
         geometry: &'g Geometry,
         annotations: &Annotations,
         config: &TeacherConfig,
-    ) -> Result<Teacher<'g>, TeacherError> {
+        rng: R,
+    ) -> Result<Teacher<'g, R>, TeacherError> {
         let circuit = route(annotations, config.style, config.sense)?.clone();
         let imperfections = config.imperfections;
         let lag = (imperfections.lag_s / config.dt).round().max(0.0) as usize;
@@ -249,7 +249,7 @@ impl<'g> Teacher<'g> {
             heading_map: config.heading_map,
             imperfections,
             dt: config.dt,
-            rng: Xoshiro256PlusPlus::seed_from_u64(config.seed),
+            rng,
             pending: VecDeque::from(vec![0.0; lag]),
             noise: 0.0,
             drift: 0.0,
@@ -395,7 +395,7 @@ impl<'g> Teacher<'g> {
     }
 }
 
-impl Pilot for Teacher<'_> {
+impl<R: Rng> Pilot for Teacher<'_, R> {
     fn decide(&mut self, _percept: &Percept, state: &RobotState) -> Decision {
         Decision {
             command: self.command(&state.pose),

@@ -34,9 +34,10 @@ fn lap(style: Style, sense: Sense, imperfections: Imperfections, seed: u64) -> L
         imperfections,
         heading_map: HeadingMap::for_limits(&params.limits),
         dt: params.dt,
-        seed,
     };
-    let mut teacher = Teacher::new(&geometry, annotations, &config).unwrap();
+    // The teacher's imperfections and the sensors draw from separate streams.
+    let teacher_rng = Xoshiro256PlusPlus::seed_from_u64(seed ^ 0x7eac_4e12);
+    let mut teacher = Teacher::new(&geometry, annotations, &config, teacher_rng).unwrap();
     let circuit = teacher.circuit().clone();
     let start = teacher.start_pose();
     let mut sim = Simulator::new(&geometry, params);

@@ -269,6 +269,10 @@ fn read_mcap(bytes: &[u8]) -> Result<Raw, TraceError> {
             data: message.data.into_owned(),
         });
     }
+    // A recording that was killed has no footer: it may end cleanly between chunks.
+    if truncated.is_none() && (bytes.len() < 2 * MCAP_MAGIC.len() || !bytes.ends_with(MCAP_MAGIC)) {
+        truncated = Some("no footer".to_string());
+    }
     if let Ok(Some(summary)) = mcap::Summary::read(bytes) {
         compression = summary
             .chunk_indexes

@@ -97,7 +97,8 @@ pub struct Recorder<W: Write> {
     start: Pose,
     dt: f64,
     evaluator: Evaluator,
-    last_flush: f64,
+    /// Trace time at which the open chunk's first step starts.
+    chunk_start: f64,
     steps: u64,
 }
 
@@ -156,7 +157,7 @@ impl<W: Write> Recorder<W> {
             start: header.simulated_start.unwrap_or_default(),
             dt: header.dt,
             evaluator: Evaluator::new(PrimitiveConfig::default()),
-            last_flush: 0.0,
+            chunk_start: 0.0,
             steps: 0,
         };
         let statics = recorder.static_transforms(header.simulated_start);
@@ -335,9 +336,11 @@ impl<W: Write> Recorder<W> {
             self.put(events, t, &msgs::encode_string(e))?;
         }
         self.steps += 1;
-        if step.time - self.last_flush >= FLUSH_INTERVAL_S - 1e-9 {
+        // The chunk covers its steps' periods [t, t + dt): close it once they span a second.
+        let covered_until = step.time + self.dt;
+        if covered_until - self.chunk_start >= FLUSH_INTERVAL_S - 1e-9 {
             self.flush()?;
-            self.last_flush = step.time;
+            self.chunk_start = covered_until;
         }
         Ok(())
     }

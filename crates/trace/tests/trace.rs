@@ -234,3 +234,128 @@ mod bad_input {
         }
     }
 }
+
+mod foreign_bags {
+    //! Bags written by rosbags and mcap-ros2-support (see tests/data/README.md).
+    use super::*;
+    use std::f64::consts::FRAC_PI_2;
+
+    const V: f64 = 0.3;
+    const W: f64 = 0.05;
+
+    /// The robot's exact pose `t` seconds after the start.
+    fn pose_at(t: f64) -> (f64, f64, f64) {
+        let th = W * t;
+        (V / W * th.sin(), V / W * (1.0 - th.cos()), th)
+    }
+
+    /// Range from the robot's centre along robot-frame `angle` to the corridor's walls.
+    fn wall_range(t: f64, angle: f64) -> f64 {
+        let (_, y, th) = pose_at(t);
+        let dy = (th + angle).sin();
+        [2.5, -1.5]
+            .iter()
+            .map(|w| (w - y) / dy)
+            .filter(|d| *d > 0.0)
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    fn check(file: &str, options: &ReadOptions, upside_down: bool) {
+        let path = format!("{}/tests/data/{file}", env!("CARGO_MANIFEST_DIR"));
+        let bytes = std::fs::read(&path).unwrap();
+        let trace = read_trace(&bytes, options).unwrap();
+        assert_eq!(trace.steps.len(), 60, "{file}");
+        assert!(trace.warnings.is_empty(), "{file}: {:?}", trace.warnings);
+        assert_eq!(trace.rear, RearSource::RearBeams, "{file}");
+        assert!((trace.mounting.offset[0] - 0.2).abs() < 1e-9, "{file}");
+        assert_eq!(trace.mounting.upside_down, upside_down, "{file}");
+        for (i, step) in trace.steps.iter().enumerate() {
+            assert_eq!(step.command, Command { v: V, omega: W }, "{file}");
+            // Scans are taken 0.02 s after the start and every 0.1 s.
+            let t = 0.02 + i as f64 * 0.1;
+            assert!((step.time - i as f64 * 0.1).abs() < 1e-6);
+            for target in [FRAC_PI_2, -FRAC_PI_2, 0.5] {
+                let r = step
+                    .percept
+                    .front
+                    .readings
+                    .iter()
+                    .min_by(|a, b| {
+                        (a.angle - target)
+                            .abs()
+                            .total_cmp(&(b.angle - target).abs())
+                    })
+                    .unwrap();
+                let expected = wall_range(t, r.angle);
+                assert!(
+                    (r.range - expected).abs() < 2e-3,
+                    "{file} step {i} at {:.1}°: read {} expected {expected}",
+                    r.angle.to_degrees(),
+                    r.range
+                );
+            }
+            let rear = step.percept.rear.as_ref().unwrap();
+            assert!(rear.readings.iter().all(|r| r.angle.abs() > FRAC_PI_2));
+        }
+    }
+
+    #[test]
+    fn an_mcap_bag_with_zstd_chunks_reads_with_its_mounting_from_tf_static() {
+        check("corridor-zstd.mcap", &ReadOptions::default(), false);
+    }
+
+    #[test]
+    fn an_mcap_bag_written_by_rosbags_reads_the_same() {
+        check("rosbags.mcap", &ReadOptions::default(), false);
+    }
+
+    #[test]
+    fn an_upside_down_scanner_in_an_lz4_bag_is_mirrored_back() {
+        check("upside-down-lz4.mcap", &ReadOptions::default(), true);
+    }
+
+    #[test]
+    fn a_humble_db3_bag_with_twist_stamped_on_other_topics_reads() {
+        let options = ReadOptions {
+            scan_topic: "/base_scan".to_string(),
+            cmd_topic: "/teleop/cmd_vel".to_string(),
+            ..ReadOptions::default()
+        };
+        check("corridor.db3", &options, false);
+    }
+
+    #[test]
+    fn mounting_flags_override_tf_static() {
+        let path = format!(
+            "{}/tests/data/corridor-zstd.mcap",
+            env!("CARGO_MANIFEST_DIR")
+        );
+        let bytes = std::fs::read(path).unwrap();
+        let options = ReadOptions {
+            mounting: Some(trace::Mounting {
+                offset: [0.0, 0.0],
+                yaw: 0.0,
+                upside_down: true,
+            }),
+            ..ReadOptions::default()
+        };
+        let trace = read_trace(&bytes, &options).unwrap();
+        assert!(trace.mounting.upside_down && trace.mounting.offset == [0.0, 0.0]);
+    }
+
+    #[test]
+    fn commands_older_than_the_limit_leave_their_scans_out_with_a_warning() {
+        let path = format!(
+            "{}/tests/data/corridor-zstd.mcap",
+            env!("CARGO_MANIFEST_DIR")
+        );
+        let bytes = std::fs::read(path).unwrap();
+        // Commands come every 50 ms and scans 20 ms after one: with a 10 ms limit none count.
+        let options = ReadOptions {
+            max_command_age: 0.01,
+            ..ReadOptions::default()
+        };
+        let e = read_trace(&bytes, &options).unwrap_err().to_string();
+        assert!(e.contains("0.01 s"), "{e}");
+    }
+}
