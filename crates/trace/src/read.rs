@@ -151,9 +151,9 @@ pub enum TraceError {
         "not a trace: expected an MCAP file or a ROS 2 .db3 bag (the file starts with {0:02x?})"
     )]
     UnknownFormat(Vec<u8>),
-    /// The MCAP container is broken before any message.
+    /// The MCAP container is broken before any channel.
     #[error("MCAP: {0}")]
-    Mcap(#[from] mcap::McapError),
+    Mcap(String),
     /// The sqlite3 bag cannot be read.
     #[error("ROS 2 bag: {0}")]
     Bag(String),
@@ -233,52 +233,96 @@ pub fn read_trace(bytes: &[u8], options: &ReadOptions) -> Result<Trace, TraceErr
     assemble(raw, options)
 }
 
+/// The largest record (or decompressed chunk) a reader accepts, bytes: a corrupt length
+/// field must not make it allocate more. Real chunks are a few megabytes.
+const MAX_RECORD: usize = 1 << 30;
+
+/// Reads every message of an MCAP file in order with the `mcap` crate's sans-io reader,
+/// bounding every allocation by [`MAX_RECORD`]. An error after the header (a cut or corrupt
+/// file) ends the read with what came before it, said in `truncated`.
 fn read_mcap(bytes: &[u8]) -> Result<Raw, TraceError> {
-    let stream =
-        mcap::MessageStream::new_with_options(bytes, mcap::read::Options::IgnoreEndMagic.into())?;
+    use mcap::records::Record;
+    use mcap::sans_io::linear_reader::{LinearReadEvent, LinearReader, LinearReaderOptions};
+    let options = LinearReaderOptions::default()
+        .with_skip_end_magic(true)
+        .with_record_length_limit(MAX_RECORD.min(bytes.len().saturating_mul(64).max(1 << 24)));
+    let mut reader = LinearReader::new_with_options(options);
+    let mut rest = bytes;
+    let mut schemas: BTreeMap<u16, String> = BTreeMap::new();
+    let mut channels: BTreeMap<u16, usize> = BTreeMap::new();
     let mut topics: Vec<(String, String, String)> = Vec::new();
-    let mut by_channel: BTreeMap<u16, usize> = BTreeMap::new();
     let mut messages = Vec::new();
     let mut truncated = None;
     let mut compression = None;
-    for item in stream {
-        let message = match item {
-            Ok(m) => m,
+    let mut footer = false;
+    while let Some(event) = reader.next_event() {
+        let (opcode, data) = match event {
+            Ok(LinearReadEvent::ReadRequest(need)) => {
+                let n = need.min(rest.len());
+                reader.insert(n).copy_from_slice(&rest[..n]);
+                reader.notify_read(n);
+                rest = &rest[n..];
+                continue;
+            }
+            Ok(LinearReadEvent::Record { opcode, data }) => (opcode, data),
             Err(e) => {
                 truncated = Some(e.to_string());
                 break;
             }
         };
-        let channel = &message.channel;
-        let topic = *by_channel.entry(channel.id).or_insert_with(|| {
-            let type_name = channel
-                .schema
-                .as_ref()
-                .map(|s| s.name.clone())
-                .unwrap_or_default();
-            topics.push((
-                channel.topic.clone(),
-                type_name,
-                channel.message_encoding.clone(),
-            ));
-            topics.len() - 1
-        });
-        messages.push(RawMessage {
-            topic,
-            log_time: message.log_time,
-            data: message.data.into_owned(),
-        });
+        match mcap::parse_record(opcode, data) {
+            Ok(Record::Schema { header, .. }) => {
+                schemas.insert(header.id, header.name);
+            }
+            Ok(Record::Channel(c)) => {
+                let type_name = schemas.get(&c.schema_id).cloned().unwrap_or_default();
+                channels.insert(c.id, topics.len());
+                topics.push((c.topic, type_name, c.message_encoding));
+            }
+            Ok(Record::Message { header, data }) => match channels.get(&header.channel_id) {
+                Some(&topic) => messages.push(RawMessage {
+                    topic,
+                    log_time: header.log_time,
+                    data: data.into_owned(),
+                }),
+                None => {
+                    truncated = Some(format!(
+                        "a message on channel {} comes before that channel's definition",
+                        header.channel_id
+                    ));
+                    break;
+                }
+            },
+            Ok(Record::DataEnd(_)) => footer = true,
+            Ok(_) => {}
+            Err(e) => {
+                truncated = Some(e.to_string());
+                break;
+            }
+        }
+    }
+    if let (Some(reason), true) = (&truncated, topics.is_empty()) {
+        return Err(TraceError::Mcap(reason.clone()));
+    }
+    // Compression, from the first chunk's header (file-level records only, no decompressing).
+    if let Ok(records) = mcap::read::LinearReader::new_with_options(
+        bytes,
+        mcap::read::Options::IgnoreEndMagic.into(),
+    ) {
+        for record in records {
+            match record {
+                Ok(Record::Chunk { header, .. }) => {
+                    compression = Some(header.compression).filter(|c| !c.is_empty());
+                    break;
+                }
+                Ok(_) => {}
+                Err(_) => break,
+            }
+        }
     }
     // A recording that was killed has no footer: it may end cleanly between chunks.
-    if truncated.is_none() && (bytes.len() < 2 * MCAP_MAGIC.len() || !bytes.ends_with(MCAP_MAGIC)) {
+    if truncated.is_none() && !(footer && bytes.ends_with(MCAP_MAGIC)) {
         truncated = Some("no footer".to_string());
-    }
-    if let Ok(Some(summary)) = mcap::Summary::read(bytes) {
-        compression = summary
-            .chunk_indexes
-            .first()
-            .map(|c| c.compression.clone())
-            .filter(|c| !c.is_empty());
     }
     Ok(Raw {
         container: match compression {

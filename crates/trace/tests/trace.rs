@@ -200,6 +200,18 @@ mod bad_input {
     }
 
     #[test]
+    fn a_corrupt_record_length_is_an_error_not_a_huge_allocation() {
+        // Found by the fuzzer: a chunk whose inner record claims ~100 TB aborted the
+        // process in the mcap crate's reader before lengths were bounded.
+        let path = format!(
+            "{}/tests/data/fuzz-huge-record.mcap",
+            env!("CARGO_MANIFEST_DIR")
+        );
+        let bytes = std::fs::read(path).unwrap();
+        assert!(read_trace(&bytes, &ReadOptions::default()).is_err());
+    }
+
+    #[test]
     fn text_is_not_a_trace() {
         let e = read_trace(b"hello", &ReadOptions::default()).unwrap_err();
         assert!(matches!(e, TraceError::UnknownFormat(_)), "{e}");
