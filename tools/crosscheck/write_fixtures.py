@@ -122,40 +122,25 @@ def events(upside_down):
     return out
 
 
-def write_db3(path):
+def write_rosbags(path, storage, scan_topic, cmd_topic, stamped):
+    """A rosbag2 bag written by rosbags into folder `path`; returns its one storage file."""
     if path.exists():
         for f in path.iterdir():
             f.unlink()
         path.rmdir()
-    with BagWriter(path, version=8, storage_plugin=StoragePlugin.SQLITE3) as w:
+    cmd_type = "geometry_msgs/msg/TwistStamped" if stamped else "geometry_msgs/msg/Twist"
+    with BagWriter(path, version=8, storage_plugin=storage) as w:
         conns = {
             "tf": w.add_connection("/tf_static", "tf2_msgs/msg/TFMessage", typestore=TS),
-            "cmd": w.add_connection("/teleop/cmd_vel", "geometry_msgs/msg/TwistStamped", typestore=TS),
-            "scan": w.add_connection("/base_scan", "sensor_msgs/msg/LaserScan", typestore=TS),
+            "cmd": w.add_connection(cmd_topic, cmd_type, typestore=TS),
+            "scan": w.add_connection(scan_topic, "sensor_msgs/msg/LaserScan", typestore=TS),
         }
         for t, kind, msg in events(False):
-            if kind == "cmd":
+            if kind == "cmd" and stamped:
                 msg = T["geometry_msgs/msg/TwistStamped"](header=header(t, "base_link"), twist=msg)
             _, ns = stamp(t)
             w.write(conns[kind], ns, TS.serialize_cdr(msg, msg.__msgtype__))
-    return next(path.glob("*.db3"))
-
-
-def write_rosbags_mcap(path):
-    if path.exists():
-        for f in path.iterdir():
-            f.unlink()
-        path.rmdir()
-    with BagWriter(path, version=8, storage_plugin=StoragePlugin.MCAP) as w:
-        conns = {
-            "tf": w.add_connection("/tf_static", "tf2_msgs/msg/TFMessage", typestore=TS),
-            "cmd": w.add_connection("/cmd_vel", "geometry_msgs/msg/Twist", typestore=TS),
-            "scan": w.add_connection("/scan", "sensor_msgs/msg/LaserScan", typestore=TS),
-        }
-        for t, kind, msg in events(False):
-            _, ns = stamp(t)
-            w.write(conns[kind], ns, TS.serialize_cdr(msg, msg.__msgtype__))
-    return next(path.glob("*.mcap"))
+    return next(f for f in path.iterdir() if f.suffix in (".db3", ".mcap"))
 
 
 def to_dict(msg):
@@ -189,11 +174,11 @@ def write_mcap(path, compression, upside_down, cmd_topic="/cmd_vel"):
 def main():
     out = Path(sys.argv[1])
     out.mkdir(parents=True, exist_ok=True)
-    db3 = write_db3(out / "corridor-bag")
+    db3 = write_rosbags(out / "corridor-bag", StoragePlugin.SQLITE3, "/base_scan", "/teleop/cmd_vel", True)
     db3.replace(out / "corridor.db3")
     write_mcap(out / "corridor-zstd.mcap", CompressionType.ZSTD, False)
     write_mcap(out / "upside-down-lz4.mcap", CompressionType.LZ4, True)
-    m = write_rosbags_mcap(out / "rosbags-bag")
+    m = write_rosbags(out / "rosbags-bag", StoragePlugin.MCAP, "/scan", "/cmd_vel", False)
     m.replace(out / "rosbags.mcap")
     for d in ("corridor-bag", "rosbags-bag"):
         for f in (out / d).iterdir():
