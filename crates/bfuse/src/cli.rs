@@ -66,6 +66,15 @@ pub enum Command {
     /// The paper's six: bfuse demo --all -o demos/
     #[command(allow_negative_numbers = true)]
     Demo(DemoArgs),
+    /// Drive the simulated robot yourself from the keyboard, in real time, and record it.
+    ///
+    /// ←/→ or A/D steer (the heading ramps while held and relaxes when let go), ↑/W go,
+    /// ↓/S or space stop, q (or Esc, Ctrl-C) saves and quits. The live view shows the map,
+    /// the laser and each active primitive's proposal.
+    ///
+    /// Example: bfuse teleop --world office --start south -o mine.mcap
+    #[command(allow_negative_numbers = true)]
+    Teleop(crate::teleop::TeleopArgs),
     /// Inspect traces: MCAP files of bfuse or any ROS 2 bag (MCAP or .db3) with a
     /// LaserScan and a Twist topic.
     Trace {

@@ -12,6 +12,7 @@ mod picture;
 mod progress;
 mod recording;
 mod simulate;
+mod teleop;
 mod traces;
 mod worlds;
 
@@ -40,6 +41,7 @@ fn run(cli: cli::Cli) -> anyhow::Result<()> {
         Command::Run(args) => controllers::run(&args),
         Command::Primitives(args) => controllers::primitives(&args),
         Command::Demo(args) => demo::demo(&args),
+        Command::Teleop(args) => teleop::teleop(&args),
         Command::Trace { command } => match command {
             TraceCommand::Info(args) => traces::info(&args),
             TraceCommand::Render(args) => traces::render(&args),

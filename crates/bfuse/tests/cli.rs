@@ -646,6 +646,62 @@ mod demonstrations {
     }
 
     #[test]
+    fn a_person_driven_demonstration_is_a_good_trace_with_analog_commands() {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/person-left-cw.mcap");
+        let info = ok(&["trace", "info", s(&path)]);
+        assert!(
+            steps_in(&info) > 500 && info.contains("warnings: none"),
+            "{info}"
+        );
+        let bytes = std::fs::read(&path).unwrap();
+        let trace = trace::read_trace(&bytes, &trace::ReadOptions::default()).unwrap();
+        // Keys were ramped into headings: many distinct turn rates, and headings between
+        // the three a bang-bang keyboard would give (0°, ±90°).
+        let heading_map = robot::HeadingMap::for_limits(&robot::DriveLimits::default());
+        let headings: Vec<f64> = trace
+            .steps
+            .iter()
+            .map(|s| {
+                heading_map
+                    .heading_from_omega(s.command.omega)
+                    .to_degrees()
+                    .abs()
+            })
+            .collect();
+        let between = headings.iter().filter(|h| **h > 5.0 && **h < 85.0).count();
+        let mut distinct: Vec<u64> = trace
+            .steps
+            .iter()
+            .map(|s| s.command.omega.to_bits())
+            .collect();
+        distinct.sort_unstable();
+        distinct.dedup();
+        assert!(
+            between >= 30 && distinct.len() >= 30,
+            "{between} in between, {} distinct",
+            distinct.len()
+        );
+        // The person kept the left wall nearer than the right one.
+        let first = trace.steps.first().unwrap().ground_truth.unwrap();
+        let last = trace.steps.last().unwrap().ground_truth.unwrap();
+        assert!(
+            first.x > 10.0 && last.y > 5.0,
+            "drove west, then north: {first:?} → {last:?}"
+        );
+    }
+
+    #[test]
+    fn teleop_needs_a_terminal_and_says_so() {
+        let dir = scratch("teleop");
+        let e = fails(&["teleop", "-o", s(&dir.join("t.mcap"))]);
+        assert!(e.contains("terminal"), "{e}");
+        assert!(
+            !dir.join("t.mcap").exists(),
+            "a refused start leaves no file"
+        );
+    }
+
+    #[test]
     fn bad_traces_and_choices_are_one_line_errors() {
         let dir = scratch("bad-trace");
         let text = dir.join("notes.mcap");

@@ -274,7 +274,8 @@ fn read_mcap(bytes: &[u8]) -> Result<Raw, TraceError> {
             Ok(Record::Schema { header, .. }) => {
                 schemas.insert(header.id, header.name);
             }
-            Ok(Record::Channel(c)) => {
+            // The summary section repeats every channel: keep the first.
+            Ok(Record::Channel(c)) if !channels.contains_key(&c.id) => {
                 let type_name = schemas.get(&c.schema_id).cloned().unwrap_or_default();
                 channels.insert(c.id, topics.len());
                 topics.push((c.topic, type_name, c.message_encoding));

@@ -123,6 +123,10 @@ mod round_trip {
         let (bytes, _, _) = recording(Compression::Zstd, 2.0);
         let trace = read_trace(&bytes, &ReadOptions::default()).unwrap();
         let topic = |name: &str| trace.topics.iter().find(|t| t.name == name).unwrap();
+        let mut names: Vec<&str> = trace.topics.iter().map(|t| t.name.as_str()).collect();
+        names.sort_unstable();
+        names.dedup();
+        assert_eq!(names.len(), trace.topics.len(), "each topic listed once");
         assert_eq!(topic("/scan").messages, 20);
         assert_eq!(topic("/sonar").messages, 20 * 16);
         assert_eq!(topic("/cmd_vel").message_type, "geometry_msgs/msg/Twist");
