@@ -137,24 +137,31 @@ pub struct ExportArgs {
     pub output: PathBuf,
 }
 
+/// Where a run starts, and the seed of every random choice.
+#[derive(Debug, Args, Clone)]
+pub struct StartArgs {
+    /// Start pose: a named start of the world, "x,y,deg" (metres, metres, degrees), or
+    /// "random": a random point of one of the world's circuits, heading along it ± 30° (on a
+    /// map without annotations: a random cell 0.6 m or more from any obstacle, any heading).
+    #[arg(
+        long = "start",
+        default_value = "random",
+        value_name = "NAME|x,y,deg|random",
+        allow_hyphen_values = true
+    )]
+    pub pose: String,
+    /// Seed of every random choice (start pose, sensor noise).
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+}
+
 /// Where and how a simulated run starts, and where its picture goes.
 #[derive(Debug, Args)]
 pub struct RunSetup {
     #[command(flatten)]
     pub world: WorldArgs,
-    /// Start pose: a named start of the world, "x,y,deg" (metres, metres, degrees), or
-    /// "random": a random point of one of the world's circuits, heading along it ± 30° (on a
-    /// map without annotations: a random cell 0.6 m or more from any obstacle, any heading).
-    #[arg(
-        long,
-        default_value = "random",
-        value_name = "NAME|x,y,deg|random",
-        allow_hyphen_values = true
-    )]
-    pub start: String,
-    /// Seed of every random choice (start pose, sensor noise).
-    #[arg(long, default_value_t = 1)]
-    pub seed: u64,
+    #[command(flatten)]
+    pub start: StartArgs,
     /// Picture of the run (map, trajectory, final scan); .svg or .png.
     #[arg(short, long)]
     pub output: Option<PathBuf>,

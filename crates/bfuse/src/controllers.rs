@@ -5,8 +5,6 @@ use crate::recording::TraceFile;
 use crate::simulate::{Scene, check_duration};
 use anyhow::{Context, Result};
 use behaviors::{BehaviorNetwork, Controller};
-use rand::SeedableRng;
-use rand_xoshiro::Xoshiro256PlusPlus;
 use robot::HeadingMap;
 use sim::{RobotParams, Simulator};
 use std::path::Path;
@@ -25,8 +23,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
     let params = RobotParams::default();
     let heading_map = HeadingMap::for_limits(&params.limits);
     let mut sim = Simulator::new(&scene.geometry, params.clone());
-    let mut rng = Xoshiro256PlusPlus::seed_from_u64(args.setup.seed);
-    let start = scene.start(&sim, &args.setup.start, &mut rng)?;
+    let (start, mut rng) = scene.place(&sim, &args.setup.start)?;
     let mut pilot = experiment::NetworkPilot {
         network: BehaviorNetwork::new(controller),
         heading_map,
@@ -90,8 +87,7 @@ pub fn primitives(args: &PrimitivesArgs) -> Result<()> {
     crate::simulate::check_outputs(args.setup.output.as_deref(), &[])?;
     let scene = Scene::load(&args.setup.world)?;
     let mut sim = Simulator::new(&scene.geometry, RobotParams::default());
-    let mut rng = Xoshiro256PlusPlus::seed_from_u64(args.setup.seed);
-    let pose = scene.start(&sim, &args.setup.start, &mut rng)?;
+    let (pose, mut rng) = scene.place(&sim, &args.setup.start)?;
     let mut readings = sim::Readings::default();
     sim.sense(&pose, &mut rng, &mut readings);
     let config = behaviors::PrimitiveConfig {

@@ -1,6 +1,6 @@
 //! `bfuse sim`: a constant command from a start pose, drawn and logged.
 
-use crate::cli::{SimArgs, WorldArgs};
+use crate::cli::{SimArgs, StartArgs, WorldArgs};
 use anyhow::{Context, Result, bail};
 use rand::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
@@ -22,7 +22,15 @@ impl Scene {
         Ok(Scene { world, geometry })
     }
 
-    /// The start pose the user asked for, checked against the map.
+    /// The start pose the user asked for, checked against the map, and the generator of
+    /// the run's random choices after drawing it.
+    pub fn place(&self, sim: &Simulator, args: &StartArgs) -> Result<(Pose, Xoshiro256PlusPlus)> {
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(args.seed);
+        let start = self.start(sim, &args.pose, &mut rng)?;
+        Ok((start, rng))
+    }
+
+    /// The start pose `text` names, checked against the map.
     pub fn start(&self, sim: &Simulator, text: &str, rng: &mut Xoshiro256PlusPlus) -> Result<Pose> {
         let start: Start = text.parse()?;
         sim::resolve_start(
@@ -37,7 +45,7 @@ impl Scene {
 }
 
 /// Parses "A,B" or "A,B,C" into finite numbers, naming the flag on error.
-fn numbers<const N: usize>(flag: &str, text: &str) -> Result<[f64; N]> {
+pub fn numbers<const N: usize>(flag: &str, text: &str) -> Result<[f64; N]> {
     let parts: Vec<&str> = text.split(',').collect();
     let values: Option<Vec<f64>> = parts
         .iter()
@@ -103,8 +111,7 @@ pub fn sim(args: &SimArgs) -> Result<()> {
     }
     let scene = Scene::load(&args.setup.world)?;
     let mut sim = Simulator::new(&scene.geometry, params);
-    let mut rng = Xoshiro256PlusPlus::seed_from_u64(args.setup.seed);
-    let start = scene.start(&sim, &args.setup.start, &mut rng)?;
+    let (start, mut rng) = scene.place(&sim, &args.setup.start)?;
 
     let mut state = RobotState::at(start);
     let steps = (args.duration / sim.params().dt).round() as usize;

@@ -50,7 +50,6 @@ use crate::recording::TraceFile;
 use crate::simulate::{Scene, check_duration};
 use anyhow::{Context, Result, anyhow, bail};
 use behaviors::{Evaluator, Outputs, Primitive, PrimitiveConfig, PrimitiveSet, PrimitiveType};
-use rand::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
 use ratatui::Terminal;
 use ratatui::backend::CrosstermBackend;
@@ -85,19 +84,8 @@ pub struct TeleopArgs {
     /// The world to drive in.
     #[command(flatten)]
     pub world: WorldArgs,
-    /// Start pose: a named start of the world, "x,y,deg" (metres, metres, degrees), or
-    /// "random": a random point of one of the world's circuits, heading along it ± 30° (on a
-    /// map without annotations: a random cell 0.6 m or more from any obstacle).
-    #[arg(
-        long,
-        default_value = "random",
-        value_name = "NAME|x,y,deg|random",
-        allow_hyphen_values = true
-    )]
-    pub start: String,
-    /// Seed of the random start pose.
-    #[arg(long, default_value_t = 1)]
-    pub seed: u64,
+    #[command(flatten)]
+    pub start: crate::cli::StartArgs,
     /// The demonstration trace to write (MCAP; `bfuse trace info FILE` reads it).
     #[arg(short, long, value_name = "FILE.mcap")]
     pub output: PathBuf,
@@ -116,8 +104,7 @@ pub fn teleop(args: &TeleopArgs) -> Result<()> {
     let scene = Scene::load(&args.world)?;
     let params = RobotParams::default();
     let mut sim = Simulator::new(&scene.geometry, params.clone());
-    let mut rng = Xoshiro256PlusPlus::seed_from_u64(args.seed);
-    let start = scene.start(&sim, &args.start, &mut rng)?;
+    let (start, mut rng) = scene.place(&sim, &args.start)?;
     check_terminal(args)?;
     let mut file = TraceFile::create(&args.output, &params, &scene.world.map, start)?;
     let ending = drive_session(args, &scene, &mut sim, start, &mut rng, &mut file);

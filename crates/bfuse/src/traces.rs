@@ -31,7 +31,7 @@ fn read_options(args: &TraceReadArgs) -> Result<ReadOptions> {
         args.laser_offset.is_some() || args.laser_yaw.is_some() || args.laser_upside_down;
     let mounting = if flags_given {
         let offset = match &args.laser_offset {
-            Some(text) => parse_pair(text).context("--laser-offset")?,
+            Some(text) => crate::simulate::numbers::<2>("--laser-offset", text)?,
             None => [0.0, 0.0],
         };
         let yaw = args.laser_yaw.unwrap_or(0.0);
@@ -52,19 +52,6 @@ fn read_options(args: &TraceReadArgs) -> Result<ReadOptions> {
         mounting,
         max_command_age: args.max_command_age,
     })
-}
-
-fn parse_pair(text: &str) -> Result<[f64; 2]> {
-    let parts: Vec<&str> = text.split(',').collect();
-    let parsed: Vec<f64> = parts
-        .iter()
-        .filter_map(|p| p.trim().parse::<f64>().ok())
-        .filter(|v| v.is_finite())
-        .collect();
-    match parsed[..] {
-        [x, y] if parts.len() == 2 => Ok([x, y]),
-        _ => bail!("expected \"X,Y\" in metres, got {text:?}"),
-    }
 }
 
 /// The BAC over all 14 primitives at every step, recomputed from the scans.
