@@ -3,7 +3,7 @@
 mcap + mcap-ros2-support (using the schemas embedded in the file) and rosbags (using its own
 ROS 2 Humble type store), and checks that every message is well formed and agrees.
 
-Usage: decode_trace.py TRACE.mcap EXPECTED_STEPS
+Usage: decode_trace.py TRACE.mcap EXPECTED_STEPS [EXPECTED_GOAL_EVENTS]
 Exits non-zero with a message on the first problem; prints a per-topic summary otherwise.
 """
 
@@ -76,6 +76,10 @@ def check_message(topic, m, counts):
             n = math.hypot(*p["vector"])
             if not (abs(n - 1.0) < 1e-9 or n == 0.0):
                 fail(f"/bfuse/behaviors: {p['name']} vector length {n}")
+    elif topic == "/bfuse/events":
+        j = json.loads(m.data)
+        if j.get("goal_met") is not True or not isinstance(j.get("node"), int):
+            fail(f"/bfuse/events: {m.data}")
     elif topic == "/bfuse/markers":
         if len(m.markers) != 14:
             fail(f"/bfuse/markers: {len(m.markers)} markers")
@@ -84,6 +88,7 @@ def check_message(topic, m, counts):
 
 def main():
     path, steps = sys.argv[1], int(sys.argv[2])
+    goal_events = int(sys.argv[3]) if len(sys.argv) > 3 else 0
     counts = Counter()
     with open(path, "rb") as f:
         reader = make_reader(f, decoder_factories=[DecoderFactory()])
@@ -107,6 +112,8 @@ def main():
     for topic in per_step:
         if counts[topic] != steps:
             fail(f"{topic}: {counts[topic]} messages, expected {steps}")
+    if counts["/bfuse/events"] != goal_events:
+        fail(f"/bfuse/events: {counts['/bfuse/events']} messages, expected {goal_events}")
     if counts["/sonar"] != 16 * steps or counts["/map"] != 1 or counts["/tf_static"] != 1:
         fail(f"counts {dict(counts)}")
 

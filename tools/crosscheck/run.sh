@@ -23,9 +23,9 @@ trap 'rm -rf "$out"' EXIT
 echo "-- bfuse writes, Python reads"
 "$bfuse" demo --style left --direction cw --duration 60 --seed 1 -o "$out/left-cw.mcap" >/dev/null
 "$py" tools/crosscheck/decode_trace.py "$out/left-cw.mcap" 600
-"$bfuse" run --controller examples/left-wall.json --duration 30 --record "$out/run.mcap" >/dev/null
-"$py" tools/crosscheck/decode_trace.py "$out/run.mcap" 300 >/dev/null
-echo "run.mcap: every channel decoded"
+"$bfuse" run --controller examples/left-then-right.json --start south --duration 30 --record "$out/run.mcap" >/dev/null
+"$py" tools/crosscheck/decode_trace.py "$out/run.mcap" 300 1 >/dev/null
+echo "run.mcap (a two-node controller): every channel decoded, one goal event"
 
 echo "-- Python writes, bfuse reads"
 "$py" tools/crosscheck/write_fixtures.py "$out/fixtures" >/dev/null

@@ -566,6 +566,27 @@ mod demonstrations {
     }
 
     #[test]
+    fn a_network_hand_over_is_recorded_as_a_goal_event() {
+        let dir = scratch("goal-event");
+        let trace = dir.join("lr.mcap");
+        let controller =
+            Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/left-then-right.json");
+        ok(&[
+            "run",
+            "--controller",
+            s(&controller),
+            "--start",
+            "south",
+            "--duration",
+            "30",
+            "--record",
+            s(&trace),
+        ]);
+        let info = ok(&["trace", "info", s(&trace)]);
+        assert!(info.contains("goal events: 1"), "{info}");
+    }
+
+    #[test]
     fn a_ros2_bag_from_a_real_robot_goes_in_with_its_topics() {
         let info = ok(&[
             "trace",
