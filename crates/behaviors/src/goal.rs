@@ -103,6 +103,12 @@ impl Goal {
         }
     }
 
+    /// The goal as JSON, in the form of a controller file's `goal` object (read back by
+    /// [`parse_goal`](crate::parse_goal)).
+    pub fn to_json(&self) -> String {
+        crate::controller::goal_json(self)
+    }
+
     /// Whether the goal is met, given what the robot senses, its pose if known, and how
     /// long its node has been active.
     pub fn is_met(&self, percept: &Percept, pose: Option<Pose>, seconds_in_node: f64) -> bool {

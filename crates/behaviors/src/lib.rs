@@ -31,6 +31,7 @@ mod vector;
 pub use bac::{Bac, BacKeyError, EMPTY_BAC_KEY};
 pub use controller::{
     CONTROLLER_FORMAT, Controller, ControllerError, ControllerErrorKind, parse_controller,
+    parse_goal,
 };
 pub use evaluator::{Evaluator, Outputs, PrimitiveConfig, PrimitiveOutput};
 pub use fusion::{

@@ -158,14 +158,17 @@ impl Pilot for NetworkPilot {
             time: state.time,
             pose: Some(state.pose),
         };
+        let before = self.network.node();
         let step = self.network.step(percept, &context);
-        let events = if step.goal_met {
-            vec![
-                serde_json::json!({"time": state.time, "goal_met": true, "node": step.node})
-                    .to_string(),
-            ]
-        } else {
-            Vec::new()
+        let events = match self.network.controller().nodes()[before].goal() {
+            // The event names the node whose goal was met and the goal itself, so a learner
+            // can rebuild the network from the trace.
+            Some(goal) if step.goal_met => vec![format!(
+                "{{\"time\": {}, \"goal_met\": true, \"node\": {before}, \"goal\": {}}}",
+                state.time,
+                goal.to_json()
+            )],
+            _ => Vec::new(),
         };
         Decision {
             command: self.heading_map.command_for_vector(step.heading),

@@ -15,7 +15,8 @@
 mod read;
 mod write;
 
-pub use read::parse_controller;
+pub use read::{parse_controller, parse_goal};
+pub(crate) use write::goal_json;
 
 use crate::bac::BacKeyError;
 use crate::evaluator::PrimitiveConfig;

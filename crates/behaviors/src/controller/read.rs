@@ -37,20 +37,36 @@ const FRONT_BLOCKED_KEYS: &[&str] = &["kind", "distance_m", "half_width_deg"];
 const REGION_KEYS: &[&str] = &["kind", "x_m", "y_m", "radius_m"];
 const TIME_KEYS: &[&str] = &["kind", "seconds"];
 
-/// Reads a controller file (see `docs/controller-format.md`).
-pub fn parse_controller(bytes: &[u8]) -> Result<Controller, ControllerError> {
-    let root: Json = serde_json::from_slice(bytes).map_err(|e| {
-        let message = e.to_string();
-        let suffix = format!(" at line {} column {}", e.line(), e.column());
-        let message = message
-            .strip_suffix(&suffix)
-            .unwrap_or(&message)
-            .to_string();
+/// A JSON syntax error, placed by line and column.
+fn syntax(e: serde_json::Error) -> ControllerError {
+    let message = e.to_string();
+    let suffix = format!(" at line {} column {}", e.line(), e.column());
+    let message = message
+        .strip_suffix(&suffix)
+        .unwrap_or(&message)
+        .to_string();
+    ControllerError::new(
+        format!("line {}, column {}", e.line(), e.column()),
+        ControllerErrorKind::Syntax(message),
+    )
+}
+
+/// Reads one goal object as a node's `goal` is written (goal events in traces carry one).
+pub fn parse_goal(bytes: &[u8]) -> Result<Goal, ControllerError> {
+    let root: Json = serde_json::from_slice(bytes).map_err(syntax)?;
+    let goal = goal(&root, &Place::root().field("goal"))?;
+    goal.check().map_err(|invalid| {
         ControllerError::new(
-            format!("line {}, column {}", e.line(), e.column()),
-            ControllerErrorKind::Syntax(message),
+            format!("goal.{}", invalid.field),
+            ControllerErrorKind::Goal(invalid),
         )
     })?;
+    Ok(goal)
+}
+
+/// Reads a controller file (see `docs/controller-format.md`).
+pub fn parse_controller(bytes: &[u8]) -> Result<Controller, ControllerError> {
+    let root: Json = serde_json::from_slice(bytes).map_err(syntax)?;
     // The format first: a file of another version (maybe with other keys) should say so
     // before anything else.
     if let Json::Object(entries) = &root

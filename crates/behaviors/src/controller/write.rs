@@ -62,7 +62,8 @@ fn node_json(node: &FusionPrimitive) -> String {
     format!("    {{\n      \"goal\": {goal},\n      \"bacs\": {bacs}\n    }}")
 }
 
-fn goal_json(goal: &Goal) -> String {
+/// A goal as a node's `goal` object is written.
+pub(crate) fn goal_json(goal: &Goal) -> String {
     let (kind, params): (&str, Vec<(&str, f64)>) = match *goal {
         Goal::Opening {
             side,

@@ -360,6 +360,22 @@ fn any_controller() -> impl Strategy<Value = Controller> {
 
 proptest! {
     #[test]
+    fn a_goal_reads_back_from_its_json(goal in any_goal()) {
+        if let Some(goal) = goal {
+            prop_assert_eq!(behaviors::parse_goal(goal.to_json().as_bytes()).unwrap(), goal);
+        }
+    }
+}
+
+#[test]
+fn a_bad_goal_names_its_field() {
+    let e = behaviors::parse_goal(br#"{"kind": "time", "seconds": -1}"#).unwrap_err();
+    assert!(e.place().starts_with("goal"), "{e}");
+    assert!(behaviors::parse_goal(b"{").is_err());
+}
+
+proptest! {
+    #[test]
     fn json_round_trips(controller in any_controller()) {
         let json = controller.to_json();
         let back = parse_controller(json.as_bytes());
