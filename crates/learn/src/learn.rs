@@ -1,0 +1,300 @@
+//! From a trace to a controller: segment, estimate every (segment, BAC), assemble the
+//! network, and report what was learned and how well it fits.
+
+use crate::data::{self, BacData, DataConfig, DataError, Segment};
+use crate::estimator::{Estimate, Estimator};
+use crate::score;
+use behaviors::{Controller, ControllerError, FusionPrimitive, Primitive, WeightsFrom};
+use rand::{Rng, SeedableRng};
+use rand_xoshiro::Xoshiro256PlusPlus;
+use serde::Serialize;
+use trace::Trace;
+
+/// How to learn.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LearnConfig {
+    /// Which primitives, their parameters, and the heading map.
+    pub data: DataConfig,
+    /// BACs seen for fewer steps fall back to a neighbour at run time (SPEC §4).
+    pub min_steps: u64,
+    /// Threads for estimating BACs in parallel; the result does not depend on it.
+    pub threads: usize,
+}
+
+/// Why learning failed.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum LearnError {
+    /// The trace could not be read into learning data.
+    #[error(transparent)]
+    Data(#[from] DataError),
+    /// No step had the robot moving.
+    #[error("the trace has no step where the demonstrator drove (all {0} steps idle)")]
+    NothingToLearn(usize),
+    /// The learned weights did not make a valid controller (a bug, reported plainly).
+    #[error("assembling the controller: {0}")]
+    Controller(#[from] ControllerError),
+}
+
+/// One primitive's learned weight.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct WeightReport {
+    /// The primitive.
+    pub primitive: String,
+    /// Its weight (the largest of the BAC is 1).
+    pub weight: f64,
+    /// Its uncertainty on the same scale (null when the estimator has none).
+    pub spread: Option<f64>,
+}
+
+/// What was learned for one BAC of one node.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct BacReport {
+    /// The BAC's key, e.g. `ROF+AOS_L+AO_L`.
+    pub bac: String,
+    /// Training steps in this BAC.
+    pub steps: usize,
+    /// Separate runs (sub-segments) they came from.
+    pub visits: usize,
+    /// The weights (empty when no primitive is active).
+    pub weights: Vec<WeightReport>,
+    /// Median heading error between demonstrated and fused heading, degrees, on these steps
+    /// with the weights the controller will use.
+    pub heading_error_median_deg: f64,
+    /// Its 90th percentile, degrees.
+    pub heading_error_p90_deg: f64,
+    /// The BAC whose weights are used instead, when this one has too few steps.
+    pub falls_back_to: Option<String>,
+    /// Anything else to know.
+    pub note: Option<String>,
+}
+
+/// One node (segment) of the learned network.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct NodeReport {
+    /// Its index in the network.
+    pub node: usize,
+    /// The goal that ends it, as JSON (null: the last node).
+    pub goal: Option<serde_json::Value>,
+    /// Sub-segments (runs of one BAC) in the segment.
+    pub subsegments: usize,
+    /// Steps in the segment.
+    pub steps: usize,
+    /// Its BACs, most steps first.
+    pub bacs: Vec<BacReport>,
+}
+
+/// The learning report.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Report {
+    /// The estimator and its settings.
+    pub estimator: String,
+    /// The primitives in use.
+    pub primitives: Vec<String>,
+    /// Steps used.
+    pub steps: usize,
+    /// Steps left out because the demonstrator stood still.
+    pub idle_steps: usize,
+    /// The nodes, in network order.
+    pub nodes: Vec<NodeReport>,
+}
+
+/// A learned controller and its report.
+#[derive(Debug, Clone)]
+pub struct Learned {
+    /// The controller (format of the behaviors crate).
+    pub controller: Controller,
+    /// What was learned and how well it fits.
+    pub report: Report,
+}
+
+/// One job: a BAC of a node with at least two active primitives.
+struct Job<'a> {
+    node: usize,
+    data: &'a BacData,
+    seed: u64,
+}
+
+/// Runs the estimator on every job, on up to `threads` threads, in a result order (and
+/// with random streams) independent of the thread count.
+fn estimate_all(jobs: &[Job], estimator: &dyn Estimator, threads: usize) -> Vec<Estimate> {
+    let run = |job: &Job| {
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(job.seed);
+        estimator.estimate(job.data, &mut rng)
+    };
+    let threads = threads.clamp(1, jobs.len().max(1));
+    if threads == 1 {
+        return jobs.iter().map(run).collect();
+    }
+    let chunk = jobs.len().div_ceil(threads);
+    std::thread::scope(|scope| {
+        let handles: Vec<_> = jobs
+            .chunks(chunk)
+            .map(|part| scope.spawn(move || part.iter().map(run).collect::<Vec<_>>()))
+            .collect();
+        handles
+            .into_iter()
+            .flat_map(|h| h.join().expect("an estimator thread panicked"))
+            .collect()
+    })
+}
+
+/// Learns a controller from `trace` with `estimator`, drawing randomness from `rng`.
+pub fn learn(
+    trace: &Trace,
+    config: &LearnConfig,
+    estimator: &dyn Estimator,
+    rng: &mut impl Rng,
+) -> Result<Learned, LearnError> {
+    let (segments, idle) = data::segments(trace, &config.data)?;
+    let steps: usize = segments
+        .iter()
+        .flat_map(|s| &s.bacs)
+        .map(|b| b.samples.len())
+        .sum();
+    if steps == 0 {
+        return Err(LearnError::NothingToLearn(idle));
+    }
+    // One seed per job, drawn in a fixed order before any thread starts.
+    let jobs: Vec<Job> = segments
+        .iter()
+        .enumerate()
+        .flat_map(|(node, s)| s.bacs.iter().map(move |data| (node, data)))
+        .filter(|(_, data)| data.bac.active().len() >= 2)
+        .map(|(node, data)| Job {
+            node,
+            data,
+            seed: rng.next_u64(),
+        })
+        .collect();
+    let estimates = estimate_all(&jobs, estimator, config.threads);
+
+    let mut nodes = Vec::with_capacity(segments.len());
+    let mut reports = Vec::with_capacity(segments.len());
+    for (index, segment) in segments.iter().enumerate() {
+        let mut fp =
+            FusionPrimitive::new(config.data.primitives, config.min_steps).with_goal(segment.goal);
+        let mut notes = Vec::new();
+        for data in &segment.bacs {
+            let k = data.bac.active().len();
+            let estimate = match k {
+                0 => None,
+                1 => Some(Estimate {
+                    weights: vec![1.0],
+                    spread: vec![f64::NAN],
+                    note: Some(
+                        "one active primitive: its weight cannot change the heading".to_string(),
+                    ),
+                }),
+                _ => {
+                    let at = jobs
+                        .iter()
+                        .position(|j| j.node == index && std::ptr::eq(j.data, data))
+                        .expect("every BAC with two or more primitives has a job");
+                    Some(estimates[at].clone())
+                }
+            };
+            if let Some(e) = &estimate {
+                fp.insert(data.bac, e.weights.clone(), Some(data.samples.len() as u64))
+                    .expect("estimates are finite, non-negative and one per active primitive");
+            }
+            notes.push(estimate);
+        }
+        reports.push(node_report(index, segment, &fp, &notes));
+        nodes.push(fp);
+    }
+    let controller =
+        Controller::new(config.data.primitive_config, nodes)?.with_description(format!(
+            "Learned by bfuse from a demonstration of {:.0} s ({steps} steps), {}.",
+            trace.duration(),
+            estimator.name()
+        ));
+    Ok(Learned {
+        controller,
+        report: Report {
+            estimator: estimator.name(),
+            primitives: config
+                .data
+                .primitives
+                .iter()
+                .map(|p| p.name().to_string())
+                .collect(),
+            steps,
+            idle_steps: idle,
+            nodes: reports,
+        },
+    })
+}
+
+/// The report of one node, judged with the weights the controller will actually use.
+fn node_report(
+    index: usize,
+    segment: &Segment,
+    fp: &FusionPrimitive,
+    estimates: &[Option<Estimate>],
+) -> NodeReport {
+    let mut bacs: Vec<BacReport> = segment
+        .bacs
+        .iter()
+        .zip(estimates)
+        .map(|(data, estimate)| {
+            let resolved = fp.resolve(data.bac);
+            let used: Vec<f64> = data
+                .bac
+                .active()
+                .iter()
+                .map(|p| resolved.weights[p.index()])
+                .collect();
+            let errors: Vec<f64> = data
+                .samples
+                .iter()
+                .map(|s| score::heading_error_deg(&used, s))
+                .collect();
+            let weights = match estimate {
+                Some(e) => data
+                    .bac
+                    .active()
+                    .iter()
+                    .zip(e.weights.iter().zip(&e.spread))
+                    .map(|(p, (w, s))| weight_report(p, *w, *s))
+                    .collect(),
+                None => Vec::new(),
+            };
+            BacReport {
+                bac: data.bac.to_string(),
+                steps: data.samples.len(),
+                visits: data.visits,
+                weights,
+                heading_error_median_deg: score::quantile(&errors, 0.5),
+                heading_error_p90_deg: score::quantile(&errors, 0.9),
+                falls_back_to: match resolved.from {
+                    WeightsFrom::Neighbour(b) => Some(b.to_string()),
+                    _ => None,
+                },
+                note: match (data.bac.active().len(), estimate) {
+                    (0, _) => Some("no active primitive: the robot goes straight on".to_string()),
+                    (_, Some(e)) => e.note.clone(),
+                    _ => None,
+                },
+            }
+        })
+        .collect();
+    bacs.sort_by(|a, b| b.steps.cmp(&a.steps).then_with(|| a.bac.cmp(&b.bac)));
+    NodeReport {
+        node: index,
+        goal: segment
+            .goal
+            .map(|g| serde_json::from_str(&g.to_json()).expect("a goal writes valid JSON")),
+        subsegments: segment.subsegments,
+        steps: segment.bacs.iter().map(|b| b.samples.len()).sum(),
+        bacs,
+    }
+}
+
+fn weight_report(p: Primitive, weight: f64, spread: f64) -> WeightReport {
+    WeightReport {
+        primitive: p.name().to_string(),
+        weight,
+        spread: spread.is_finite().then_some(spread),
+    }
+}
