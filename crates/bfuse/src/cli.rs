@@ -75,6 +75,14 @@ pub enum Command {
     /// Example: bfuse teleop --world office --start south -o mine.mcap
     #[command(allow_negative_numbers = true)]
     Teleop(crate::teleop::TeleopArgs),
+    /// Learn a controller from a demonstration: the fusion weights of every situation (BAC),
+    /// per segment between goal events, and a report of how well they fit.
+    ///
+    /// Example: bfuse learn left-cw.mcap --types ROF,AOS,AO --estimator pf --seed 1 -o left-cw.json
+    ///
+    /// A real robot's bag: bfuse learn robot.db3 --scan-topic /base_scan --types AOS,AO,ROT -o mine.json
+    #[command(allow_negative_numbers = true)]
+    Learn(LearnArgs),
     /// Inspect traces: MCAP files of bfuse or any ROS 2 bag (MCAP or .db3) with a
     /// LaserScan and a Twist topic.
     Trace {
@@ -246,6 +254,68 @@ pub struct DemoArgs {
     /// The trace file (.mcap), or with --all the folder.
     #[arg(short, long)]
     pub output: PathBuf,
+}
+
+#[derive(Debug, Args)]
+pub struct LearnArgs {
+    /// The demonstration: .mcap (bfuse or ROS 2) or a ROS 2 .db3 bag.
+    pub trace: PathBuf,
+    #[command(flatten)]
+    pub read: TraceReadArgs,
+    /// Behavior types to use, comma-separated, from ROF, ROR, AOS, AO, ROT, RONT, RON, AON
+    /// (each brings its left and right versions).
+    #[arg(
+        long,
+        default_value = "ROF,ROR,AOS,AO,ROT,RONT,RON,AON",
+        value_name = "TYPES"
+    )]
+    pub types: String,
+    /// pf (the paper's particle filter), ls (least squares) or nm (Nelder–Mead).
+    #[arg(long, default_value = "pf", value_name = "pf|ls|nm")]
+    pub estimator: String,
+    /// Seed of every random choice of the estimator.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// The controller file to write (JSON, bfuse-controller/1).
+    #[arg(short, long, value_name = "FILE.json")]
+    pub output: PathBuf,
+    /// The learning report as JSON too.
+    #[arg(long, value_name = "FILE.json")]
+    pub report: Option<PathBuf>,
+    /// BACs seen for fewer steps fall back to their nearest well-learned neighbour.
+    #[arg(long, default_value_t = 10)]
+    pub min_steps: u64,
+    /// Near/far threshold of the preconditions, metres.
+    #[arg(long, default_value_t = 2.0)]
+    pub dmax: f64,
+    /// Threads (default: all cores); the result does not depend on it.
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// pf: number of particles.
+    #[arg(long, default_value_t = 300)]
+    pub particles: usize,
+    /// pf: systematic, stratified, multinomial or residual.
+    #[arg(long, default_value = "systematic")]
+    pub resampling: String,
+    /// pf: resample only when the effective sample size is below this share of the
+    /// particles (1 = at every step).
+    #[arg(long, default_value_t = 1.0)]
+    pub ess_threshold: f64,
+    /// pf: the paper's α = (2 − D)/2, or gaussian exp(−D²/2σ²).
+    #[arg(long, default_value = "paper", value_name = "paper|gaussian")]
+    pub likelihood: String,
+    /// pf: σ of the Gaussian likelihood (D is a distance between unit vectors).
+    #[arg(long, default_value_t = 0.1)]
+    pub likelihood_sigma: f64,
+    /// pf: noise at the start (it anneals to 0.002 unless --plain).
+    #[arg(long, default_value_t = 0.1)]
+    pub sigma: f64,
+    /// pf: the paper's plain form: fixed noise, one pass, the last posterior mean.
+    #[arg(long)]
+    pub plain: bool,
+    /// ls: unconstrained, negative weights clipped to 0 (default: non-negative).
+    #[arg(long)]
+    pub unconstrained: bool,
 }
 
 #[derive(Debug, Subcommand)]

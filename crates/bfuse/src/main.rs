@@ -8,6 +8,7 @@ mod bench;
 mod cli;
 mod controllers;
 mod demo;
+mod learning;
 mod picture;
 mod progress;
 mod recording;
@@ -42,6 +43,7 @@ fn run(cli: cli::Cli) -> anyhow::Result<()> {
         Command::Primitives(args) => controllers::primitives(&args),
         Command::Demo(args) => demo::demo(&args),
         Command::Teleop(args) => teleop::teleop(&args),
+        Command::Learn(args) => learning::learn(&args),
         Command::Trace { command } => match command {
             TraceCommand::Info(args) => traces::info(&args),
             TraceCommand::Render(args) => traces::render(&args),

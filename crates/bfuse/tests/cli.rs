@@ -748,6 +748,121 @@ mod demonstrations {
     }
 }
 
+mod learning {
+    use super::*;
+
+    #[test]
+    fn a_demonstration_learns_into_a_controller_that_runs() {
+        let dir = scratch("learn");
+        let (demo, controller, report) = (
+            dir.join("left.mcap"),
+            dir.join("left.json"),
+            dir.join("report.json"),
+        );
+        ok(&[
+            "demo",
+            "--style",
+            "left",
+            "--direction",
+            "cw",
+            "--duration",
+            "120",
+            "-o",
+            s(&demo),
+        ]);
+        let out = ok(&[
+            "learn",
+            s(&demo),
+            "--types",
+            "ROF,AOS,AO",
+            "--estimator",
+            "pf",
+            "--seed",
+            "1",
+            "-o",
+            s(&controller),
+            "--report",
+            s(&report),
+        ]);
+        assert!(
+            out.contains("particle filter") && out.contains("ROF+AOS_L+AOS_R+AO_L"),
+            "{out}"
+        );
+        let json: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(&report).unwrap()).unwrap();
+        let bac = &json["nodes"][0]["bacs"][0];
+        assert!(bac["steps"].as_u64().unwrap() > 100, "{json}");
+        assert!(
+            bac["heading_error_median_deg"].as_f64().unwrap() < 10.0,
+            "{json}"
+        );
+        assert!(
+            bac["weights"][0]["spread"].as_f64().is_some(),
+            "the filter reports its spread"
+        );
+        let run = ok(&[
+            "run",
+            "--controller",
+            s(&controller),
+            "--duration",
+            "60",
+            "--start",
+            "south",
+        ]);
+        assert!(run.contains(" 0 stalls"), "{run}");
+        for estimator in ["ls", "nm"] {
+            let out = ok(&[
+                "learn",
+                s(&demo),
+                "--types",
+                "AOS,AO",
+                "--estimator",
+                estimator,
+                "-o",
+                s(&controller),
+            ]);
+            assert!(out.contains("wrote"), "{out}");
+        }
+    }
+
+    #[test]
+    fn a_real_robot_bag_learns_with_its_topics() {
+        let dir = scratch("learn-bag");
+        let bag = Path::new(env!("CARGO_MANIFEST_DIR")).join("../trace/tests/data/corridor.db3");
+        let out = ok(&[
+            "learn",
+            s(&bag),
+            "--scan-topic",
+            "/base_scan",
+            "--cmd-topic",
+            "/teleop/cmd_vel",
+            "--types",
+            "AOS,ROT",
+            "-o",
+            s(&dir.join("c.json")),
+        ]);
+        assert!(out.contains("60 steps learned from"), "{out}");
+    }
+
+    #[test]
+    fn bad_learning_choices_are_one_line_errors() {
+        let dir = scratch("learn-bad");
+        let bag =
+            Path::new(env!("CARGO_MANIFEST_DIR")).join("../trace/tests/data/corridor-zstd.mcap");
+        let out = dir.join("c.json");
+        for (flag, value, needle) in [
+            ("--types", "ROF,XYZ", "XYZ"),
+            ("--estimator", "magic", "--estimator"),
+            ("--particles", "0", "--particles"),
+            ("--sigma", "-1", "--sigma"),
+            ("--resampling", "lottery", "--resampling"),
+        ] {
+            let e = fails(&["learn", s(&bag), flag, value, "-o", s(&out)]);
+            assert!(e.contains(needle), "{flag} {value}: {e}");
+        }
+    }
+}
+
 mod tidy {
     use std::path::{Path, PathBuf};
 
