@@ -150,11 +150,12 @@ pub struct ExportArgs {
 pub struct StartArgs {
     /// Start pose: a named start of the world, "x,y,deg" (metres, metres, degrees), or
     /// "random": a random point of one of the world's circuits, heading along it ± 30° (on a
-    /// map without annotations: a random cell 0.6 m or more from any obstacle, any heading).
+    /// map without annotations: a random cell 0.6 m or more from any obstacle, any heading);
+    /// "random-cw" / "random-ccw": the same on the circuits going round in that sense.
     #[arg(
         long = "start",
         default_value = "random",
-        value_name = "NAME|x,y,deg|random",
+        value_name = "NAME|x,y,deg|random[-cw|-ccw]",
         allow_hyphen_values = true
     )]
     pub pose: String,

@@ -20,6 +20,7 @@ mod worlds;
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
+    quiet_on_closed_pipe();
     let cli = <cli::Cli as clap::Parser>::parse();
     match run(cli) {
         Ok(()) => ExitCode::SUCCESS,
@@ -54,4 +55,23 @@ fn run(cli: cli::Cli) -> anyhow::Result<()> {
             BenchCommand::Behaviors(args) => bench::behaviors(&args),
         },
     }
+}
+
+/// `bfuse trace info x.mcap | head` closes the pipe early; printing then fails, and Rust's
+/// `println!` panics. That is not an error of bfuse: stop quietly with the status a shell
+/// expects of a process whose reader went away (128 + SIGPIPE).
+fn quiet_on_closed_pipe() {
+    let default = std::panic::take_hook();
+    std::panic::set_hook(Box::new(move |info| {
+        let message = info
+            .payload()
+            .downcast_ref::<String>()
+            .map(String::as_str)
+            .or_else(|| info.payload().downcast_ref::<&str>().copied())
+            .unwrap_or("");
+        if message.contains("failed printing to stdout") && message.contains("Broken pipe") {
+            std::process::exit(141);
+        }
+        default(info);
+    }));
 }

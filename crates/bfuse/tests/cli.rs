@@ -723,6 +723,23 @@ mod demonstrations {
     }
 
     #[test]
+    fn a_reader_that_stops_early_is_not_a_crash() {
+        use std::process::Stdio;
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/person-left-cw.mcap");
+        let mut child = Command::new(env!("CARGO_BIN_EXE_bfuse"))
+            .args(["trace", "info", s(&path)])
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        // Close the pipe before bfuse has read the trace, as `| head -c 0` would.
+        drop(child.stdout.take());
+        let out = child.wait_with_output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(!err.contains("panicked"), "{err}");
+    }
+
+    #[test]
     fn bad_traces_and_choices_are_one_line_errors() {
         let dir = scratch("bad-trace");
         let text = dir.join("notes.mcap");

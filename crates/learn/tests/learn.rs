@@ -40,7 +40,7 @@ fn recorded_run(controller: &Controller, starts: u64, seconds: f64) -> Trace {
         let mut sim = Simulator::new(&geometry, params.clone());
         let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
         let start = sim::resolve_start(
-            &sim::Start::Random,
+            &sim::Start::Random(None),
             &geometry,
             world.annotations.as_ref(),
             |p| sim.collides(p),

@@ -1,16 +1,17 @@
 //! Where a run starts: a named start region, an explicit pose, or a random corridor pose.
 //!
 //! Text form (`--start`): `NAME` (a start region of the world's annotations), `x,y,deg`
-//! (metres, metres, degrees), or `random`. A random start lies on one of the world's
-//! circuits (a random point, heading along it ± 30°, SPEC §10) when the world has
-//! annotations, else on a random cell at least 0.6 m from any obstacle with a random
-//! heading. Every start is checked against the map: a pose inside a wall is refused.
+//! (metres, metres, degrees), `random`, `random-cw` or `random-ccw`. A random start lies on
+//! one of the world's circuits (a random point, heading along it ± 30°, SPEC §10) when the
+//! world has annotations — with `-cw` / `-ccw` only the circuits going round in that sense,
+//! the demonstrated direction of a style — else on a random cell at least 0.6 m from any
+//! obstacle with a random heading. Every start is checked against the map: a pose inside a wall is refused.
 
 use rand::{Rng, RngExt};
 use robot::Pose;
 use std::str::FromStr;
 use world::annotations::Circuit;
-use world::{Annotations, Geometry};
+use world::{Annotations, Geometry, Sense};
 
 /// Largest deviation of a random start's heading from the circuit's direction, radians.
 const HEADING_SPREAD: f64 = 30.0 * std::f64::consts::PI / 180.0;
@@ -26,8 +27,8 @@ pub enum Start {
     Named(String),
     /// An explicit pose.
     Pose(Pose),
-    /// A random corridor pose.
-    Random,
+    /// A random corridor pose, on any circuit or on those of one sense.
+    Random(Option<Sense>),
 }
 
 /// Why a start could not be used.
@@ -35,7 +36,7 @@ pub enum Start {
 #[non_exhaustive]
 pub enum StartError {
     /// `x,y,deg` with a part that is not a finite number.
-    #[error("start: expected NAME, x,y,deg or random, got \"{0}\"")]
+    #[error("start: expected NAME, x,y,deg, random, random-cw or random-ccw, got \"{0}\"")]
     Syntax(String),
     /// No start region of that name.
     #[error("start: no start region \"{name}\" in this world (known: {known})")]
@@ -65,8 +66,11 @@ impl FromStr for Start {
 
     fn from_str(s: &str) -> Result<Start, StartError> {
         let s = s.trim();
-        if s == "random" {
-            return Ok(Start::Random);
+        match s {
+            "random" => return Ok(Start::Random(None)),
+            "random-cw" => return Ok(Start::Random(Some(Sense::Cw))),
+            "random-ccw" => return Ok(Start::Random(Some(Sense::Ccw))),
+            _ => {}
         }
         if s.contains(',') {
             let parts: Vec<f64> = s
@@ -129,9 +133,14 @@ pub fn resolve_start(
                 region.heading_deg.to_radians(),
             ))
         }
-        Start::Random => {
+        Start::Random(sense) => {
             let circuits: Vec<&Circuit> = annotations
-                .map(|a| a.circuits.iter().collect())
+                .map(|a| {
+                    a.circuits
+                        .iter()
+                        .filter(|c| sense.is_none_or(|s| c.sense == s))
+                        .collect()
+                })
                 .unwrap_or_default();
             if !circuits.is_empty() {
                 let c = circuits[rng.random_range(0..circuits.len())];
@@ -179,7 +188,11 @@ mod tests {
 
     #[test]
     fn parses_the_three_forms() {
-        assert_eq!("random".parse::<Start>(), Ok(Start::Random));
+        assert_eq!("random".parse::<Start>(), Ok(Start::Random(None)));
+        assert_eq!(
+            "random-ccw".parse::<Start>(),
+            Ok(Start::Random(Some(Sense::Ccw)))
+        );
         assert_eq!("south".parse::<Start>(), Ok(Start::Named("south".into())));
         match "1.5, -2, 90".parse::<Start>() {
             Ok(Start::Pose(p)) => {

@@ -19,7 +19,7 @@ fn run_bits(geometry: &Geometry, world: &World, seed: u64) -> Vec<u64> {
     let mut sim = Simulator::new(geometry, params);
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
     let start = sim::resolve_start(
-        &Start::Random,
+        &Start::Random(None),
         geometry,
         world.annotations.as_ref(),
         |p| sim.collides(p),
