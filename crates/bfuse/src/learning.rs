@@ -117,6 +117,12 @@ fn print_report(report: &Report) {
         report.steps,
         report.idle_steps
     );
+    if report.invalid_readings + report.no_return_readings > 0 {
+        println!(
+            "laser readings: {} with no return (taken as the maximum range), {} invalid (NaN or below range_min, left out)",
+            report.no_return_readings, report.invalid_readings
+        );
+    }
     for node in &report.nodes {
         let goal = node
             .goal

@@ -95,6 +95,10 @@ pub struct Report {
     pub steps: usize,
     /// Steps left out because the demonstrator stood still.
     pub idle_steps: usize,
+    /// Laser readings left out of the trace (NaN, below the scanner's minimum range).
+    pub invalid_readings: usize,
+    /// Laser readings with no return (infinite), taken as the maximum range.
+    pub no_return_readings: usize,
     /// The nodes, in network order.
     pub nodes: Vec<NodeReport>,
 }
@@ -221,6 +225,8 @@ pub fn learn(
                 .collect(),
             steps,
             idle_steps: idle,
+            invalid_readings: trace.invalid_readings,
+            no_return_readings: trace.no_return_readings,
             nodes: reports,
         },
     })

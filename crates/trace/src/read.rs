@@ -128,6 +128,11 @@ pub struct Trace {
     pub map: Option<world::OccupancyMap>,
     /// Whether the file ended early (an interrupted recording).
     pub truncated: bool,
+    /// Laser readings dropped: NaN, or below the scanner's `range_min`.
+    pub invalid_readings: usize,
+    /// Laser readings with no return (infinite or beyond `range_max`), read as the
+    /// maximum range.
+    pub no_return_readings: usize,
     /// Things the user should know, one sentence each.
     pub warnings: Vec<String>,
 }
@@ -630,6 +635,7 @@ fn assemble(raw: Raw, options: &ReadOptions) -> Result<Trace, TraceError> {
     let seconds = |t: Nanos| t.saturating_sub(first) as f64 * 1e-9;
     let mut steps = Vec::with_capacity(scans.len());
     let mut without_command = 0usize;
+    let mut counts_of_readings = ReadingCounts::default();
     for (stamp, scan) in &scans {
         let Some((command, age)) = commands.at(*stamp) else {
             without_command += 1;
@@ -639,7 +645,7 @@ fn assemble(raw: Raw, options: &ReadOptions) -> Result<Trace, TraceError> {
             without_command += 1;
             continue;
         }
-        let (front, mut rear_scan) = to_robot_frame(scan, &mounting);
+        let (front, mut rear_scan) = to_robot_frame(scan, &mounting, &mut counts_of_readings);
         if rear == RearSource::Sonar {
             let readings = rear_sonar
                 .iter()
@@ -670,6 +676,12 @@ fn assemble(raw: Raw, options: &ReadOptions) -> Result<Trace, TraceError> {
             scans.len(),
             options.cmd_topic,
             options.max_command_age
+        ));
+    }
+    let ReadingCounts { invalid, no_return } = counts_of_readings;
+    if invalid > 0 {
+        warnings.push(format!(
+            "{invalid} laser readings were NaN or below range_min and were left out"
         ));
     }
     if steps.is_empty() {
@@ -706,6 +718,8 @@ fn assemble(raw: Raw, options: &ReadOptions) -> Result<Trace, TraceError> {
         rear,
         map,
         truncated: truncated.is_some(),
+        invalid_readings: invalid,
+        no_return_readings: no_return,
         warnings,
     })
 }
@@ -781,16 +795,33 @@ fn beam_angles<'a>(scan: &'a LaserScanIn, m: &'a Mounting) -> impl Iterator<Item
     })
 }
 
+/// Readings that were not plain ranges.
+#[derive(Debug, Default, Clone, Copy)]
+struct ReadingCounts {
+    /// NaN or below `range_min`: dropped.
+    invalid: usize,
+    /// Infinite or beyond `range_max`: read as the maximum range.
+    no_return: usize,
+}
+
 /// The scan's readings in the robot frame, sorted by angle: the front (±90°) and, when the
 /// scanner has beams behind, the rear.
-fn to_robot_frame(scan: &LaserScanIn, m: &Mounting) -> (Scan, Option<Scan>) {
+fn to_robot_frame(
+    scan: &LaserScanIn,
+    m: &Mounting,
+    counts: &mut ReadingCounts,
+) -> (Scan, Option<Scan>) {
     let max = scan.range_max;
     let mut front = Vec::with_capacity(scan.ranges.len());
     let mut rear = Vec::new();
     for (angle, &r) in beam_angles(scan, m).zip(&scan.ranges) {
         let r = f64::from(r);
         if r.is_nan() || r < scan.range_min {
+            counts.invalid += 1;
             continue;
+        }
+        if r > max {
+            counts.no_return += 1;
         }
         let r = r.min(max);
         let (s, c) = angle.sin_cos();

@@ -190,6 +190,51 @@ mod bad_input {
     }
 
     #[test]
+    fn nan_readings_are_left_out_counted_and_warned_about() {
+        let params = RobotParams::default();
+        let header = TraceHeader {
+            laser: &params.laser,
+            sonar: None,
+            map: None,
+            simulated_start: None,
+            dt: params.dt,
+            compression: Compression::None,
+        };
+        let mut recorder = Recorder::new(Vec::new(), &header).unwrap();
+        let mut laser = vec![3.0; 181];
+        laser[10] = f64::NAN;
+        laser[20] = f64::NAN;
+        for i in 0..5 {
+            recorder
+                .record(&StepRecord {
+                    time: i as f64 * 0.1,
+                    laser: &laser,
+                    sonar: &[],
+                    command: Command { v: 0.2, omega: 0.0 },
+                    pose: Pose::default(),
+                    events: &[],
+                })
+                .unwrap();
+        }
+        let trace = read_trace(&recorder.finish().unwrap(), &ReadOptions::default()).unwrap();
+        assert_eq!(trace.invalid_readings, 10);
+        assert!(
+            trace
+                .warnings
+                .iter()
+                .any(|w| w.contains("10 laser readings")),
+            "{:?}",
+            trace.warnings
+        );
+        assert_eq!(trace.steps[0].percept.front.readings.len(), 179);
+        assert_eq!(
+            trace.rear,
+            RearSource::Unavailable,
+            "no sonar, no rear beams"
+        );
+    }
+
+    #[test]
     fn a_topic_of_the_wrong_type_is_refused() {
         let (bytes, _, _) = recording(Compression::None, 1.0);
         let options = ReadOptions {
@@ -338,6 +383,27 @@ mod foreign_bags {
             ..ReadOptions::default()
         };
         check("corridor.db3", &options, false);
+    }
+
+    #[test]
+    fn readings_without_a_return_are_counted_and_read_as_the_maximum() {
+        let path = format!(
+            "{}/tests/data/corridor-zstd.mcap",
+            env!("CARGO_MANIFEST_DIR")
+        );
+        let trace = read_trace(&std::fs::read(path).unwrap(), &ReadOptions::default()).unwrap();
+        // Along the corridor, beams near 0° and ±180° see no wall within 10 m.
+        assert!(trace.no_return_readings > 0 && trace.invalid_readings == 0);
+        let max = trace.steps[0].percept.front.max_range;
+        // Moved from the laser (0.2 m ahead) to the centre, a no-return beam reads about max.
+        assert!(
+            trace.steps[0]
+                .percept
+                .front
+                .readings
+                .iter()
+                .any(|r| (r.range - max).abs() < 0.21)
+        );
     }
 
     #[test]
