@@ -1,10 +1,10 @@
 //! `bfuse bench`: speed of the simulator's own code paths, on one core.
 //!
 //! Each benchmark prints the method, the memory of any precomputed structure, and one
-//! figure line (ending in `rays/s`, `steps/s` or `µs per scan`). Inputs are generated
+//! figure line (ending in `rays/s`, `steps/s`, `µs per scan` or `ms per filter`). Inputs are generated
 //! before timing starts; the best of several repetitions is reported, as range_libc does.
 
-use crate::cli::{BehaviorsArgs, RaycastArgs, StepArgs, WorldArgs};
+use crate::cli::{BehaviorsArgs, LearnBenchArgs, RaycastArgs, StepArgs, WorldArgs};
 use crate::simulate::Scene;
 use anyhow::{Result, bail};
 use rand::{RngExt, SeedableRng};
@@ -220,5 +220,164 @@ pub fn behaviors(args: &BehaviorsArgs) -> Result<()> {
         active as f64 / (percepts.len() * args.repeat) as f64
     );
     println!("{:.3} µs per scan", best / percepts.len() as f64 * 1e6);
+    Ok(())
+}
+
+/// A BAC with all 14 primitives active and `steps` samples of random directions, whose
+/// demonstrated heading is the fusion of known weights.
+fn synthetic_bac(steps: usize, rng: &mut Xoshiro256PlusPlus) -> learn::BacData {
+    use behaviors::{Bac, Primitive, PrimitiveSet};
+    let truth: Vec<f64> = (0..Primitive::COUNT)
+        .map(|_| rng.random_range(0.1..1.0))
+        .collect();
+    let samples = (0..steps)
+        .map(|i| {
+            let vectors: Vec<[f64; 2]> = (0..Primitive::COUNT)
+                .map(|_| {
+                    let a: f64 = rng.random_range(-std::f64::consts::PI..std::f64::consts::PI);
+                    [a.cos(), a.sin()]
+                })
+                .collect();
+            let target = learn::fused(&truth, &vectors).unwrap_or([1.0, 0.0]);
+            learn::Sample {
+                time: i as f64 * 0.1,
+                vectors,
+                target,
+            }
+        })
+        .collect();
+    learn::BacData {
+        bac: Bac::new(PrimitiveSet::from_iter(Primitive::ALL)),
+        samples,
+        visits: 1,
+    }
+}
+
+pub fn learn(args: &LearnBenchArgs) -> Result<()> {
+    use learn::Estimator;
+    positive("repeat", args.repeat)?;
+    positive("threads", args.threads)?;
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(42);
+    let data = synthetic_bac(3000, &mut rng);
+    let pf = learn::ParticleFilter {
+        particles: 500,
+        ..learn::ParticleFilter::default()
+    };
+    println!(
+        "method: {}; one BAC of 3000 steps with all 14 primitives active",
+        pf.name()
+    );
+    let mut best = f64::INFINITY;
+    for _ in 0..args.repeat {
+        let mut run_rng = Xoshiro256PlusPlus::seed_from_u64(1);
+        let t = Instant::now();
+        black_box(pf.estimate(black_box(&data), &mut run_rng));
+        best = best.min(t.elapsed().as_secs_f64());
+    }
+    println!("{:.1} ms per filter", best * 1e3);
+    if args.filter_only {
+        return Ok(());
+    }
+    // Every type subset of a 5-minute scripted left-wall demonstration.
+    let world = world::World::builtin("office").expect("the office is built in");
+    let annotations = world
+        .annotations
+        .as_ref()
+        .expect("the office has annotations");
+    let geometry = Geometry::new(&world.map, true);
+    let params = RobotParams::default();
+    let config = teacher::TeacherConfig {
+        style: teacher::Style::Left,
+        sense: world::Sense::Cw,
+        imperfections: teacher::Imperfections::default(),
+        heading_map: robot::HeadingMap::for_limits(&params.limits),
+        dt: params.dt,
+    };
+    let mut teacher = teacher::Teacher::new(
+        &geometry,
+        annotations,
+        &config,
+        Xoshiro256PlusPlus::seed_from_u64(1),
+    )?;
+    let start = teacher.start_pose();
+    let mut sim = Simulator::new(&geometry, params.clone());
+    let mut steps = Vec::new();
+    sim::drive(&mut sim, &mut teacher, start, 3000, &mut rng, |step| {
+        steps.push(trace::TraceStep {
+            time: step.before.time,
+            percept: step.percept.clone(),
+            command: step.decision.command,
+            odom: None,
+            ground_truth: None,
+        });
+        Ok::<(), std::convert::Infallible>(())
+    })
+    .unwrap_or_else(|never| match never {});
+    let demo = trace::Trace {
+        container: "memory".to_string(),
+        steps,
+        events: Vec::new(),
+        topics: Vec::new(),
+        mounting: trace::Mounting::default(),
+        rear: trace::RearSource::Sonar,
+        map: None,
+        truncated: false,
+        invalid_readings: 0,
+        no_return_readings: 0,
+        warnings: Vec::new(),
+    };
+    let subsets: Vec<behaviors::PrimitiveSet> = (1u32..256)
+        .map(|bits| {
+            behaviors::PrimitiveSet::from_types(
+                behaviors::PrimitiveType::ALL
+                    .into_iter()
+                    .enumerate()
+                    .filter(|(i, _)| bits >> i & 1 == 1)
+                    .map(|(_, t)| t),
+            )
+        })
+        .collect();
+    let estimator = learn::ParticleFilter::default();
+    let t = Instant::now();
+    let chunk = subsets.len().div_ceil(args.threads);
+    let bacs: usize = std::thread::scope(|scope| {
+        let handles: Vec<_> = subsets
+            .chunks(chunk)
+            .map(|part| {
+                let (demo, estimator) = (&demo, &estimator);
+                scope.spawn(move || {
+                    part.iter()
+                        .map(|&primitives| {
+                            let config = learn::LearnConfig {
+                                data: learn::DataConfig {
+                                    primitives,
+                                    primitive_config: behaviors::PrimitiveConfig::default(),
+                                    heading_map: robot::HeadingMap::for_limits(
+                                        &robot::DriveLimits::default(),
+                                    ),
+                                },
+                                min_steps: 10,
+                                threads: 1,
+                            };
+                            let mut rng = Xoshiro256PlusPlus::seed_from_u64(1);
+                            let learned = learn::learn(demo, &config, estimator, &mut rng)
+                                .expect("the demonstration learns");
+                            learned.report.nodes[0].bacs.len()
+                        })
+                        .sum::<usize>()
+                })
+            })
+            .collect();
+        handles
+            .into_iter()
+            .map(|h| h.join().expect("a learning thread panicked"))
+            .sum()
+    });
+    let elapsed = t.elapsed().as_secs_f64();
+    println!(
+        "255 type subsets of a 300 s left-wall demonstration ({bacs} BACs in all), {}, {} threads: {elapsed:.2} s",
+        estimator.name(),
+        args.threads
+    );
     Ok(())
 }

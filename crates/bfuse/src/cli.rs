@@ -406,6 +406,22 @@ pub enum BenchCommand {
     /// Time of all 14 primitives + BAC + fusion on one 181-beam scan (scans recorded in
     /// the office first, then timed).
     Behaviors(BehaviorsArgs),
+    /// Time of the particle filter (500 particles, a 3000-step BAC, all 14 primitives
+    /// active) and of learning all 255 type subsets of a 5-minute demonstration.
+    Learn(LearnBenchArgs),
+}
+
+#[derive(Debug, Args)]
+pub struct LearnBenchArgs {
+    /// Timed repetitions of the single filter; the best is reported.
+    #[arg(long, default_value_t = 5)]
+    pub repeat: usize,
+    /// Threads for the 255 subsets.
+    #[arg(long, default_value_t = 2)]
+    pub threads: usize,
+    /// Skip the 255-subset part.
+    #[arg(long)]
+    pub filter_only: bool,
 }
 
 #[derive(Debug, Args)]

@@ -53,6 +53,7 @@ fn run(cli: cli::Cli) -> anyhow::Result<()> {
             BenchCommand::Raycast(args) => bench::raycast(&args),
             BenchCommand::Step(args) => bench::step(&args),
             BenchCommand::Behaviors(args) => bench::behaviors(&args),
+            BenchCommand::Learn(args) => bench::learn(&args),
         },
     }
 }

@@ -25,7 +25,6 @@ use crate::data::{BacData, Sample};
 use crate::estimator::{Estimate, Estimator};
 use crate::score;
 use rand::RngExt;
-use rand_distr::{Distribution, StandardNormal};
 use rand_xoshiro::Xoshiro256PlusPlus;
 
 /// How particles are drawn by weight.
@@ -75,6 +74,9 @@ pub struct ParticleFilter {
     pub burn_in: f64,
     /// The paper's plain form: fixed σ, one pass, the last posterior mean.
     pub plain: bool,
+    /// Keep particle weights as logarithms between resamplings (else as plain numbers,
+    /// renormalised every step; both are safe from underflow).
+    pub log_weights: bool,
 }
 
 impl Default for ParticleFilter {
@@ -89,23 +91,52 @@ impl Default for ParticleFilter {
             min_updates: 1500,
             burn_in: 0.5,
             plain: false,
+            log_weights: false,
         }
     }
 }
 
-/// Folds x into [0, 1] by reflection at both ends.
+/// Folds x into [0, 1] by reflection at both ends, however far outside it is.
 fn reflect(x: f64) -> f64 {
     let y = x.rem_euclid(2.0);
     if y > 1.0 { 2.0 - y } else { y }
 }
 
 impl ParticleFilter {
-    fn log_likelihood(&self, weights: &[f64], sample: &Sample) -> f64 {
+    /// The likelihood of every particle (coordinate-major, `n` of them) for one sample:
+    /// D = |V_r − normalise(Σ wᵢ vᵢ)| (D = 1 when the sum is zero, SPEC §4), then α or the
+    /// Gaussian. The same arithmetic as `score::distance`, batched over particles.
+    fn likelihoods(
+        &self,
+        particles: &[f64],
+        n: usize,
+        sample: &Sample,
+        (fx, fy): (&mut [f64], &mut [f64]),
+        out: &mut [f64],
+    ) {
+        fx.fill(0.0);
+        fy.fill(0.0);
+        for (column, v) in particles.chunks_exact(n).zip(&sample.vectors) {
+            for ((x, y), w) in fx.iter_mut().zip(fy.iter_mut()).zip(column) {
+                *x += w * v[0];
+                *y += w * v[1];
+            }
+        }
+        let [tx, ty] = sample.target;
+        // Branch-free, so that it runs in vector registers: a zero sum divides by a tiny
+        // number and the select below throws the result away.
+        for ((l, x), y) in out.iter_mut().zip(fx.iter()).zip(fy.iter()) {
+            let norm = (x * x + y * y).sqrt();
+            let inv = 1.0 / norm.max(f64::MIN_POSITIVE);
+            let (dx, dy) = (x * inv - tx, y * inv - ty);
+            let d = (dx * dx + dy * dy).sqrt();
+            *l = if norm > 1e-12 { d } else { 1.0 };
+        }
         match self.likelihood {
-            Likelihood::Paper => score::alpha(weights, sample).max(1e-300).ln(),
+            Likelihood::Paper => out.iter_mut().for_each(|d| *d = 1.0 - 0.5 * *d),
             Likelihood::Gaussian { sigma } => {
-                let d = score::distance(weights, sample);
-                -d * d / (2.0 * sigma * sigma)
+                let scale = -1.0 / (2.0 * sigma * sigma);
+                out.iter_mut().for_each(|d| *d = (*d * *d * scale).exp());
             }
         }
     }
@@ -182,14 +213,21 @@ impl ParticleFilter {
         } else {
             samples.len() * self.min_updates.div_ceil(samples.len().max(1)).max(1)
         };
-        let mut particles: Vec<Vec<f64>> = (0..n)
-            .map(|_| (0..k).map(|_| rng.random::<f64>()).collect())
-            .collect();
-        let mut log_w = vec![0.0; n];
+        // Particles coordinate-major (weight i of particle p at i·n + p), so that the fused
+        // vectors of all particles are computed primitive by primitive in vector registers;
+        // a second buffer receives the resampled ones.
+        let mut particles: Vec<f64> = (0..n * k).map(|_| rng.random::<f64>()).collect();
+        let mut likelihood = vec![0.0; n];
+        let (mut fx, mut fy) = (vec![0.0; n], vec![0.0; n]);
+        let mut drawn_particles = vec![0.0; n * k];
+        // Gaussian noise: one table of draws, read from a fresh random offset each update.
+        let mut noise = vec![0.0; (n * k).max(NOISE_TABLE)];
+        fill_gaussian(&gaussian_table(), rng, &mut noise);
+        let noise_max = noise.iter().fold(0.0f64, |m, e| m.max(e.abs()));
         let mut w = vec![1.0 / n as f64; n];
+        let mut log_w = vec![0.0; n];
         let burn_in = ((updates as f64) * self.burn_in) as usize;
         let (mut mean_sum, mut var_sum, mut averaged) = (vec![0.0; k], vec![0.0; k], 0usize);
-        let mut last_mean = vec![0.0; k];
         let mut drawn = Vec::with_capacity(n);
         for t in 0..updates {
             let sample = &samples[t % samples.len()];
@@ -200,26 +238,49 @@ impl ParticleFilter {
                 let progress = t as f64 / (updates - 1) as f64;
                 self.sigma * (self.sigma_min / self.sigma).powf(progress)
             };
-            for p in particles.iter_mut() {
-                for x in p.iter_mut() {
-                    let noise: f64 = StandardNormal.sample(rng);
-                    *x = reflect(*x + sigma * noise);
+            let offset = rng.random_range(0..=noise.len() - n * k);
+            let noise = &noise[offset..];
+            if sigma * noise_max <= 1.0 {
+                // No step leaves [−1, 2]: one reflection at each end, without branches, so
+                // the loop runs in vector registers.
+                for (x, e) in particles.iter_mut().zip(noise) {
+                    *x = 1.0 - (1.0 - (*x + sigma * e).abs()).abs();
+                }
+            } else {
+                for (x, e) in particles.iter_mut().zip(noise) {
+                    *x = reflect(*x + sigma * e);
                 }
             }
-            // 2. update, in log space
-            for (lw, p) in log_w.iter_mut().zip(&particles) {
-                *lw += self.log_likelihood(p, sample);
-            }
-            let max = log_w.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
-            for (wi, lw) in w.iter_mut().zip(&log_w) {
-                *wi = (lw - max).exp();
+            // 2. update: weights scaled by their maximum every step, so they never underflow
+            // (or, with log_weights, kept as logarithms).
+            self.likelihoods(&particles, n, sample, (&mut fx, &mut fy), &mut likelihood);
+            if self.log_weights {
+                let mut max_log = f64::NEG_INFINITY;
+                for (lw, l) in log_w.iter_mut().zip(&likelihood) {
+                    *lw += l.max(1e-300).ln();
+                    max_log = max_log.max(*lw);
+                }
+                for (wi, lw) in w.iter_mut().zip(&log_w) {
+                    *wi = (lw - max_log).exp();
+                }
+            } else {
+                for (wi, l) in w.iter_mut().zip(&likelihood) {
+                    *wi *= l.max(1e-300);
+                }
             }
             let total: f64 = w.iter().sum();
             w.iter_mut().for_each(|wi| *wi /= total);
-            // The posterior mean and spread of the scale-free weights.
-            let (mean, var) = posterior(&particles, &w, k);
-            last_mean.clone_from(&mean);
-            if t >= burn_in {
+            // The posterior of the scale-free weights: the last one (plain), or sampled every
+            // few updates after the burn-in (it changes slowly, and computing it at every
+            // update costs as much as the filter).
+            let last = t + 1 == updates;
+            if self.plain {
+                if last {
+                    (mean_sum, var_sum) = posterior(&particles, &w, k, n);
+                    averaged = 1;
+                }
+            } else if t >= burn_in && ((t - burn_in).is_multiple_of(POSTERIOR_EVERY) || last) {
+                let (mean, var) = posterior(&particles, &w, k, n);
                 for j in 0..k {
                     mean_sum[j] += mean[j];
                     var_sum[j] += var[j];
@@ -228,54 +289,142 @@ impl ParticleFilter {
             }
             // 3. resample
             let ess = 1.0 / w.iter().map(|x| x * x).sum::<f64>();
-            if ess < self.ess_threshold * n as f64 || self.ess_threshold >= 1.0 {
+            if self.ess_threshold >= 1.0 || ess < self.ess_threshold * n as f64 {
                 self.resample(&w, rng, &mut drawn);
-                particles = drawn.iter().map(|&i| particles[i].clone()).collect();
-                log_w.iter_mut().for_each(|lw| *lw = 0.0);
+                for (to, from) in drawn_particles
+                    .chunks_exact_mut(n)
+                    .zip(particles.chunks_exact(n))
+                {
+                    for (slot, &i) in to.iter_mut().zip(&drawn) {
+                        *slot = from[i];
+                    }
+                }
+                std::mem::swap(&mut particles, &mut drawn_particles);
                 w.iter_mut().for_each(|wi| *wi = 1.0 / n as f64);
+                log_w.iter_mut().for_each(|lw| *lw = 0.0);
             }
         }
-        let (mean, spread): (Vec<f64>, Vec<f64>) = if self.plain || averaged == 0 {
-            let (_, var) = posterior(&particles, &w, k);
-            (
-                last_mean,
-                var.iter().map(|v| v.sqrt()).collect::<Vec<f64>>(),
-            )
-        } else {
-            let a = averaged as f64;
-            (
-                mean_sum.iter().map(|m| m / a).collect::<Vec<_>>(),
-                var_sum.iter().map(|v| (v / a).sqrt()).collect(),
-            )
-        };
+        let a = averaged.max(1) as f64;
+        let mean: Vec<f64> = mean_sum.iter().map(|m| m / a).collect();
         let max = mean.iter().cloned().fold(0.0, f64::max);
-        let weights = score::normalised(&mean);
-        let spread = spread
+        let spread = var_sum
             .iter()
-            .map(|s| if max > 0.0 { s / max } else { *s })
+            .map(|v| (v / a).sqrt())
+            .map(|s| if max > 0.0 { s / max } else { s })
             .collect();
         (
             Estimate {
-                weights,
+                weights: score::normalised(&mean),
                 spread,
                 note: None,
             },
-            particles,
+            (0..n)
+                .map(|p| (0..k).map(|i| particles[i * n + p]).collect())
+                .collect(),
             w,
         )
     }
 }
 
-/// Weighted mean and variance of the particles, each scaled so its largest weight is 1.
-fn posterior(particles: &[Vec<f64>], w: &[f64], k: usize) -> (Vec<f64>, Vec<f64>) {
+/// Draws in the noise table (at least this many; more when one update needs more). An
+/// update reads n·k consecutive draws from a random offset: the draws of one update are
+/// independent, and those of different updates overlap only at random shifts.
+const NOISE_TABLE: usize = 1 << 16;
+
+/// The posterior is averaged over every this-many updates after the burn-in.
+const POSTERIOR_EVERY: usize = 8;
+
+/// Levels of the tabulated standard normal.
+const GAUSSIAN_LEVELS: usize = 1 << 12;
+
+/// The standard normal's quantiles at the centres of 4096 equal-probability bins: drawing a
+/// bin uniformly draws a (finely discretised) Gaussian by a table look-up, an order of
+/// magnitude cheaper than a ziggurat draw — the filter needs k × N of them per update.
+fn gaussian_table() -> Vec<f64> {
+    (0..GAUSSIAN_LEVELS)
+        .map(|i| inverse_normal_cdf((i as f64 + 0.5) / GAUSSIAN_LEVELS as f64))
+        .collect()
+}
+
+/// Fills `out` with standard normal draws from `table`, five 12-bit indices per random word.
+fn fill_gaussian(table: &[f64], rng: &mut Xoshiro256PlusPlus, out: &mut [f64]) {
+    for chunk in out.chunks_mut(5) {
+        let mut bits: u64 = rng.random();
+        for x in chunk {
+            *x = table[(bits & (GAUSSIAN_LEVELS as u64 - 1)) as usize];
+            bits >>= 12;
+        }
+    }
+}
+
+/// Φ⁻¹(p) for p in (0, 1): Acklam's rational approximation (relative error below 1.2e-9,
+/// far finer than the table's bins).
+fn inverse_normal_cdf(p: f64) -> f64 {
+    const A: [f64; 6] = [
+        -3.969683028665376e+01,
+        2.209460984245205e+02,
+        -2.759285104469687e+02,
+        1.38357751867269e+02,
+        -3.066479806614716e+01,
+        2.506628277459239e+00,
+    ];
+    const B: [f64; 5] = [
+        -5.447609879822406e+01,
+        1.615858368580409e+02,
+        -1.556989798598866e+02,
+        6.680131188771972e+01,
+        -1.328068155288572e+01,
+    ];
+    const C: [f64; 6] = [
+        -7.784894002430293e-03,
+        -3.223964580411365e-01,
+        -2.400758277161838e+00,
+        -2.549732539343734e+00,
+        4.374664141464968e+00,
+        2.938163982698783e+00,
+    ];
+    const D: [f64; 4] = [
+        7.784695709041462e-03,
+        3.224671290700398e-01,
+        2.445134137142996e+00,
+        3.754408661907416e+00,
+    ];
+    let tail = |q: f64| {
+        (((((C[0] * q + C[1]) * q + C[2]) * q + C[3]) * q + C[4]) * q + C[5])
+            / ((((D[0] * q + D[1]) * q + D[2]) * q + D[3]) * q + 1.0)
+    };
+    if p < 0.02425 {
+        tail((-2.0 * p.ln()).sqrt())
+    } else if p > 1.0 - 0.02425 {
+        -tail((-2.0 * (1.0 - p).ln()).sqrt())
+    } else {
+        let q = p - 0.5;
+        let r = q * q;
+        (((((A[0] * r + A[1]) * r + A[2]) * r + A[3]) * r + A[4]) * r + A[5]) * q
+            / (((((B[0] * r + B[1]) * r + B[2]) * r + B[3]) * r + B[4]) * r + 1.0)
+    }
+}
+
+/// Weighted mean and variance of the `n` particles (coordinate-major, `k` weights each),
+/// each particle scaled so its largest weight is 1.
+fn posterior(particles: &[f64], w: &[f64], k: usize, n: usize) -> (Vec<f64>, Vec<f64>) {
+    let mut max = vec![0.0f64; n];
+    for column in particles.chunks_exact(n) {
+        for (m, x) in max.iter_mut().zip(column) {
+            *m = m.max(*x);
+        }
+    }
     let mut mean = vec![0.0; k];
     let mut sq = vec![0.0; k];
-    for (p, wi) in particles.iter().zip(w) {
-        let max = p.iter().cloned().fold(0.0, f64::max);
-        for j in 0..k {
-            let x = if max > 0.0 { p[j] / max } else { 1.0 };
-            mean[j] += wi * x;
-            sq[j] += wi * x * x;
+    for ((m, s), column) in mean
+        .iter_mut()
+        .zip(sq.iter_mut())
+        .zip(particles.chunks_exact(n))
+    {
+        for ((x, wi), top) in column.iter().zip(w).zip(&max) {
+            let x = if *top > 0.0 { x / top } else { 1.0 };
+            *m += wi * x;
+            *s += wi * x * x;
         }
     }
     let var = mean
@@ -327,6 +476,19 @@ impl Estimator for ParticleFilter {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_noise_table_is_a_standard_normal() {
+        assert!((inverse_normal_cdf(0.975) - 1.959_963_985).abs() < 1e-8);
+        assert!((inverse_normal_cdf(0.001) + 3.090_232_306).abs() < 1e-8);
+        let t = gaussian_table();
+        let mean = t.iter().sum::<f64>() / t.len() as f64;
+        let var = t.iter().map(|x| x * x).sum::<f64>() / t.len() as f64;
+        assert!(
+            mean.abs() < 1e-12 && (var - 1.0).abs() < 0.01,
+            "{mean} {var}"
+        );
+    }
 
     #[test]
     fn reflection_folds_into_the_unit_interval() {

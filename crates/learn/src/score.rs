@@ -11,7 +11,8 @@ pub fn fused(weights: &[f64], vectors: &[[f64; 2]]) -> Option<[f64; 2]> {
         x += w * v[0];
         y += w * v[1];
     }
-    let n = x.hypot(y);
+    // Not hypot: these sums are small, and this runs for every particle at every update.
+    let n = (x * x + y * y).sqrt();
     (n > 1e-12).then(|| [x / n, y / n])
 }
 
@@ -19,7 +20,10 @@ pub fn fused(weights: &[f64], vectors: &[[f64; 2]]) -> Option<[f64; 2]> {
 /// scores D = 1 (SPEC §4), so cancelling primitives cannot win.
 pub fn distance(weights: &[f64], sample: &Sample) -> f64 {
     match fused(weights, &sample.vectors) {
-        Some(f) => (f[0] - sample.target[0]).hypot(f[1] - sample.target[1]),
+        Some(f) => {
+            let (dx, dy) = (f[0] - sample.target[0], f[1] - sample.target[1]);
+            (dx * dx + dy * dy).sqrt()
+        }
         None => 1.0,
     }
 }
