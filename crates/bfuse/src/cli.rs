@@ -314,6 +314,12 @@ pub struct LearnArgs {
     /// pf: the paper's plain form: fixed noise, one pass, the last posterior mean.
     #[arg(long)]
     pub plain: bool,
+    /// pf: share of the updates before the posterior mean is averaged (0 to 1).
+    #[arg(long, default_value_t = 0.5)]
+    pub burn_in: f64,
+    /// pf: the fewest updates (a BAC's steps are taken in passes until this many).
+    #[arg(long, default_value_t = 1500)]
+    pub min_updates: usize,
     /// ls: unconstrained, negative weights clipped to 0 (default: non-negative).
     #[arg(long)]
     pub unconstrained: bool,

@@ -47,6 +47,9 @@ fn estimator(args: &LearnArgs) -> Result<Box<dyn Estimator>> {
                     args.ess_threshold
                 );
             }
+            if !(0.0..1.0).contains(&args.burn_in) {
+                bail!("--burn-in: must be a share in [0, 1), got {}", args.burn_in);
+            }
             let defaults = ParticleFilter::default();
             Box::new(ParticleFilter {
                 particles: args.particles,
@@ -56,6 +59,8 @@ fn estimator(args: &LearnArgs) -> Result<Box<dyn Estimator>> {
                 sigma: positive("--sigma", args.sigma)?,
                 sigma_min: defaults.sigma_min.min(args.sigma),
                 plain: args.plain,
+                burn_in: args.burn_in,
+                min_updates: args.min_updates.max(1),
                 ..defaults
             })
         }
