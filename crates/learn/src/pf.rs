@@ -114,9 +114,14 @@ impl ParticleFilter {
         (fx, fy): (&mut [f64], &mut [f64]),
         out: &mut [f64],
     ) {
-        fx.fill(0.0);
-        fy.fill(0.0);
-        for (column, v) in particles.chunks_exact(n).zip(&sample.vectors) {
+        let mut columns = particles.chunks_exact(n).zip(&sample.vectors);
+        if let Some((column, v)) = columns.next() {
+            for ((x, y), w) in fx.iter_mut().zip(fy.iter_mut()).zip(column) {
+                *x = w * v[0];
+                *y = w * v[1];
+            }
+        }
+        for (column, v) in columns {
             for ((x, y), w) in fx.iter_mut().zip(fy.iter_mut()).zip(column) {
                 *x += w * v[0];
                 *y += w * v[1];
@@ -229,6 +234,7 @@ impl ParticleFilter {
         let burn_in = ((updates as f64) * self.burn_in) as usize;
         let (mut mean_sum, mut var_sum, mut averaged) = (vec![0.0; k], vec![0.0; k], 0usize);
         let mut drawn = Vec::with_capacity(n);
+        let mut runs: Vec<(usize, usize, usize)> = Vec::with_capacity(n);
         for t in 0..updates {
             let sample = &samples[t % samples.len()];
             // 1. predict
@@ -288,20 +294,34 @@ impl ParticleFilter {
                 averaged += 1;
             }
             // 3. resample
-            let ess = 1.0 / w.iter().map(|x| x * x).sum::<f64>();
-            if self.ess_threshold >= 1.0 || ess < self.ess_threshold * n as f64 {
+            let resample_now = self.ess_threshold >= 1.0 || {
+                let ess = 1.0 / w.iter().map(|x| x * x).sum::<f64>();
+                ess < self.ess_threshold * n as f64
+            };
+            if resample_now {
                 self.resample(&w, rng, &mut drawn);
+                // Survivors come in runs of consecutive indices (most particles survive once
+                // when the weights are nearly even): copy each run as one slice.
+                runs.clear();
+                for (j, &i) in drawn.iter().enumerate() {
+                    match runs.last_mut() {
+                        Some((to, from, len)) if *to + *len == j && *from + *len == i => *len += 1,
+                        _ => runs.push((j, i, 1)),
+                    }
+                }
                 for (to, from) in drawn_particles
                     .chunks_exact_mut(n)
                     .zip(particles.chunks_exact(n))
                 {
-                    for (slot, &i) in to.iter_mut().zip(&drawn) {
-                        *slot = from[i];
+                    for &(t, f, len) in &runs {
+                        to[t..t + len].copy_from_slice(&from[f..f + len]);
                     }
                 }
                 std::mem::swap(&mut particles, &mut drawn_particles);
                 w.iter_mut().for_each(|wi| *wi = 1.0 / n as f64);
-                log_w.iter_mut().for_each(|lw| *lw = 0.0);
+                if self.log_weights {
+                    log_w.iter_mut().for_each(|lw| *lw = 0.0);
+                }
             }
         }
         let a = averaged.max(1) as f64;
