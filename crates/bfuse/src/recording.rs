@@ -44,16 +44,8 @@ impl TraceFile {
 
     /// Records one simulated step.
     pub fn record(&mut self, step: &StepView) -> Result<()> {
-        let record = StepRecord {
-            time: step.before.time,
-            laser: &step.readings.laser,
-            sonar: &step.readings.sonar,
-            command: step.decision.command,
-            pose: step.before.pose,
-            events: &step.decision.events,
-        };
         self.recorder
-            .record(&record)
+            .record(&StepRecord::from(step))
             .with_context(|| format!("{}", self.path.display()))
     }
 

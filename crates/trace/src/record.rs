@@ -67,6 +67,20 @@ pub struct StepRecord<'a> {
     pub events: &'a [String],
 }
 
+impl<'a> From<&'a sim::StepView<'a>> for StepRecord<'a> {
+    /// A simulated step as recorded: the readings at its start, the command decided there.
+    fn from(step: &'a sim::StepView<'a>) -> StepRecord<'a> {
+        StepRecord {
+            time: step.before.time,
+            laser: &step.readings.laser,
+            sonar: &step.readings.sonar,
+            command: step.decision.command,
+            pose: step.before.pose,
+            events: &step.decision.events,
+        }
+    }
+}
+
 /// Why a trace could not be written.
 #[derive(Debug, thiserror::Error)]
 #[error("writing the trace: {0}")]
