@@ -234,7 +234,6 @@ impl ParticleFilter {
         let burn_in = ((updates as f64) * self.burn_in) as usize;
         let (mut mean_sum, mut var_sum, mut averaged) = (vec![0.0; k], vec![0.0; k], 0usize);
         let mut drawn = Vec::with_capacity(n);
-        let mut runs: Vec<(usize, usize, usize)> = Vec::with_capacity(n);
         for t in 0..updates {
             let sample = &samples[t % samples.len()];
             // 1. predict
@@ -300,21 +299,12 @@ impl ParticleFilter {
             };
             if resample_now {
                 self.resample(&w, rng, &mut drawn);
-                // Survivors come in runs of consecutive indices (most particles survive once
-                // when the weights are nearly even): copy each run as one slice.
-                runs.clear();
-                for (j, &i) in drawn.iter().enumerate() {
-                    match runs.last_mut() {
-                        Some((to, from, len)) if *to + *len == j && *from + *len == i => *len += 1,
-                        _ => runs.push((j, i, 1)),
-                    }
-                }
                 for (to, from) in drawn_particles
                     .chunks_exact_mut(n)
                     .zip(particles.chunks_exact(n))
                 {
-                    for &(t, f, len) in &runs {
-                        to[t..t + len].copy_from_slice(&from[f..f + len]);
+                    for (slot, &i) in to.iter_mut().zip(&drawn) {
+                        *slot = from[i];
                     }
                 }
                 std::mem::swap(&mut particles, &mut drawn_particles);
