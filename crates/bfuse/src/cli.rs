@@ -12,7 +12,11 @@ const START_HERE: &str = "Start here:
                                                 a hand-written controller follows the left wall
   bfuse demo --style left --direction cw -o left-cw.mcap
                                                 the scripted teacher records a demonstration
-  bfuse trace info left-cw.mcap                 what a trace (or a ROS 2 bag) holds";
+  bfuse trace info left-cw.mcap                 what a trace (or a ROS 2 bag) holds
+  bfuse learn left-cw.mcap --types ROF,AOS,AO -o learned.json
+                                                learn the controller the demonstration shows
+  bfuse run --controller learned.json --start random-cw -o learned.svg
+                                                watch it drive";
 
 /// Learn a robot's navigation policy from one demonstration, as a weighted fusion of
 /// simple innate behaviors.
@@ -89,7 +93,7 @@ pub enum Command {
         #[command(subcommand)]
         command: TraceCommand,
     },
-    /// Measure speed on this machine, one core: ray casting, simulator steps, behaviors.
+    /// Measure speed on this machine: ray casting, simulator steps, behaviors, learning.
     Bench {
         #[command(subcommand)]
         command: BenchCommand,
