@@ -245,8 +245,49 @@ const MAX_RECORD: usize = 1 << 30;
 /// Reads every message of an MCAP file in order with the `mcap` crate's sans-io reader,
 /// bounding every allocation by [`MAX_RECORD`]. An error after the header (a cut or corrupt
 /// file) ends the read with what came before it, said in `truncated`.
+/// Where the first uncompressed chunk whose inner records overrun it starts, if one does.
+/// The `mcap` crate's reader subtracts such a record's length from what is left of the chunk
+/// without checking (an overflow panic in debug builds, garbage in release): the file is read
+/// as if it ended there.
+fn first_overrunning_chunk(bytes: &[u8]) -> Option<usize> {
+    const CHUNK: u8 = 0x06;
+    let u64_at = |b: &[u8], at: usize| -> Option<u64> {
+        Some(u64::from_le_bytes(b.get(at..at + 8)?.try_into().ok()?))
+    };
+    let mut pos = MCAP_MAGIC.len();
+    while pos + 9 <= bytes.len() {
+        let opcode = bytes[pos];
+        let len = usize::try_from(u64_at(bytes, pos + 1)?).ok()?;
+        let body = bytes.get(pos + 9..pos + 9usize.checked_add(len)?)?;
+        if opcode == CHUNK {
+            // start, end, uncompressed size (8 each), crc (4), compression (4 + n), size (8).
+            let name_len = u32::from_le_bytes(body.get(28..32)?.try_into().ok()?) as usize;
+            let compression = body.get(32..32 + name_len)?;
+            let records_len = usize::try_from(u64_at(body, 32 + name_len)?).ok()?;
+            let start = 40 + name_len;
+            let records = body.get(start..start.checked_add(records_len)?)?;
+            if compression.is_empty() {
+                let mut at = 0;
+                while at < records.len() {
+                    let inner = u64_at(records, at + 1).and_then(|l| usize::try_from(l).ok());
+                    match inner.and_then(|l| l.checked_add(9)) {
+                        Some(size) if size <= records.len() - at => at += size,
+                        _ => return Some(pos),
+                    }
+                }
+            }
+        }
+        pos += 9 + len;
+    }
+    None
+}
+
 fn read_mcap(bytes: &[u8]) -> Result<Raw, TraceError> {
     use mcap::records::Record;
+    let bytes = match first_overrunning_chunk(bytes) {
+        Some(cut) => &bytes[..cut],
+        None => bytes,
+    };
     use mcap::sans_io::linear_reader::{LinearReadEvent, LinearReader, LinearReaderOptions};
     let options = LinearReaderOptions::default()
         .with_skip_end_magic(true)

@@ -266,6 +266,19 @@ mod bad_input {
         assert!(matches!(e, TraceError::UnknownFormat(_)), "{e}");
     }
 
+    #[test]
+    fn bytes_flipped_all_over_an_uncompressed_trace_never_panic() {
+        // Found by the property test below: a flipped record length inside an uncompressed
+        // chunk made the mcap crate's reader underflow a counter.
+        let (bytes, _, _) = recording(Compression::None, 0.5);
+        // Every 97th byte: all record kinds are hit, and the test stays a few seconds long.
+        for i in (0..bytes.len()).step_by(97) {
+            let mut bad = bytes.clone();
+            bad[i] ^= 176;
+            let _ = read_trace(&bad, &ReadOptions::default());
+        }
+    }
+
     proptest! {
         #[test]
         fn arbitrary_bytes_never_panic(bytes in proptest::collection::vec(any::<u8>(), 0..2000)) {
