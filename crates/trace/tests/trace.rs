@@ -295,6 +295,16 @@ mod bad_input {
             let _ = read_trace(&bytes, &ReadOptions::default());
         }
 
+    }
+
+    proptest! {
+        // A fixed seed: the same 256 corruptions in every run, so CI does not depend on luck
+        // (random exploration is the fuzz target's job).
+        #![proptest_config(ProptestConfig {
+            rng_seed: proptest::test_runner::RngSeed::Fixed(20261214),
+            ..ProptestConfig::default()
+        })]
+
         #[test]
         fn corrupting_a_real_trace_never_panics(
             flips in proptest::collection::vec((any::<prop::sample::Index>(), any::<u8>()), 1..8),
