@@ -286,13 +286,12 @@ pub fn learn(args: &LearnBenchArgs) -> Result<()> {
         .expect("the office has annotations");
     let geometry = Geometry::new(&world.map, true);
     let params = RobotParams::default();
-    let config = teacher::TeacherConfig {
-        style: teacher::Style::Left,
-        sense: world::Sense::Cw,
-        imperfections: teacher::Imperfections::default(),
-        heading_map: robot::HeadingMap::for_limits(&params.limits),
-        dt: params.dt,
-    };
+    let config = teacher::TeacherConfig::new(
+        teacher::Style::Left,
+        world::Sense::Cw,
+        teacher::Imperfections::default(),
+        &params,
+    );
     let mut teacher = teacher::Teacher::new(
         &geometry,
         annotations,

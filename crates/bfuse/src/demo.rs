@@ -6,7 +6,6 @@ use crate::simulate::{Scene, check_duration};
 use anyhow::{Context, Result, bail};
 use rand::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
-use robot::HeadingMap;
 use sim::{RobotParams, Simulator};
 use std::path::{Path, PathBuf};
 use teacher::{Imperfections, Style, Teacher, TeacherConfig};
@@ -99,13 +98,7 @@ fn one(
         );
     };
     let params = RobotParams::default();
-    let config = TeacherConfig {
-        style,
-        sense,
-        imperfections,
-        heading_map: HeadingMap::for_limits(&params.limits),
-        dt: params.dt,
-    };
+    let config = TeacherConfig::new(style, sense, imperfections, &params);
     // The teacher's imperfections and the simulator (start, noise) draw from separate
     // streams of the one seed, so changing one does not shift the other.
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);

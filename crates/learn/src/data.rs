@@ -141,9 +141,8 @@ pub fn segments(trace: &Trace, config: &DataConfig) -> Result<(Vec<Segment>, usi
             continue;
         }
         let bac = outputs.bac(config.primitives);
-        if last_bac != Some(bac) {
-            subsegments += 1;
-        }
+        let new_run = last_bac != Some(bac);
+        subsegments += usize::from(new_run);
         let phi = config.heading_map.heading_from_omega(step.command.omega);
         let sample = Sample {
             time: step.time,
@@ -157,9 +156,7 @@ pub fn segments(trace: &Trace, config: &DataConfig) -> Result<(Vec<Segment>, usi
                 samples: Vec::new(),
                 visits: 0,
             });
-        if last_bac != Some(bac) {
-            entry.visits += 1;
-        }
+        entry.visits += usize::from(new_run);
         entry.samples.push(sample);
         last_bac = Some(bac);
     }

@@ -114,7 +114,6 @@ pub struct Learned {
 
 /// One job: a BAC of a node with at least two active primitives.
 struct Job<'a> {
-    node: usize,
     data: &'a BacData,
     seed: u64,
 }
@@ -162,16 +161,14 @@ pub fn learn(
     // One seed per job, drawn in a fixed order before any thread starts.
     let jobs: Vec<Job> = segments
         .iter()
-        .enumerate()
-        .flat_map(|(node, s)| s.bacs.iter().map(move |data| (node, data)))
-        .filter(|(_, data)| data.bac.active().len() >= 2)
-        .map(|(node, data)| Job {
-            node,
+        .flat_map(|s| &s.bacs)
+        .filter(|data| data.bac.active().len() >= 2)
+        .map(|data| Job {
             data,
             seed: rng.next_u64(),
         })
         .collect();
-    let estimates = estimate_all(&jobs, estimator, config.threads);
+    let mut estimates = estimate_all(&jobs, estimator, config.threads).into_iter();
 
     let mut nodes = Vec::with_capacity(segments.len());
     let mut reports = Vec::with_capacity(segments.len());
@@ -190,13 +187,8 @@ pub fn learn(
                         "one active primitive: its weight cannot change the heading".to_string(),
                     ),
                 }),
-                _ => {
-                    let at = jobs
-                        .iter()
-                        .position(|j| j.node == index && std::ptr::eq(j.data, data))
-                        .expect("every BAC with two or more primitives has a job");
-                    Some(estimates[at].clone())
-                }
+                // Jobs were made in this same order, one per BAC of two or more primitives.
+                _ => estimates.next(),
             };
             if let Some(e) = &estimate {
                 fp.insert(data.bac, e.weights.clone(), Some(data.samples.len() as u64))

@@ -67,16 +67,7 @@ fn recorded_run(controller: &Controller, starts: u64, seconds: f64) -> Trace {
             seconds,
             None,
             &mut rng,
-            |step| {
-                recorder.record(&StepRecord {
-                    time: step.before.time,
-                    laser: &step.readings.laser,
-                    sonar: &step.readings.sonar,
-                    command: step.decision.command,
-                    pose: step.before.pose,
-                    events: &step.decision.events,
-                })
-            },
+            |step| recorder.record(&StepRecord::from(step)),
         )
         .unwrap();
         let bytes = recorder.finish().unwrap();

@@ -202,6 +202,25 @@ pub struct TeacherConfig {
     pub dt: f64,
 }
 
+impl TeacherConfig {
+    /// A teacher of `style` going round `sense` for the robot of `params` (its heading map
+    /// and step).
+    pub fn new(
+        style: Style,
+        sense: Sense,
+        imperfections: Imperfections,
+        params: &sim::RobotParams,
+    ) -> TeacherConfig {
+        TeacherConfig {
+            style,
+            sense,
+            imperfections,
+            heading_map: HeadingMap::for_limits(&params.limits),
+            dt: params.dt,
+        }
+    }
+}
+
 /// The scripted teacher, driving one style along one circuit.
 #[derive(Debug, Clone)]
 pub struct Teacher<'g, R> {

@@ -3,7 +3,6 @@
 
 use rand::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
-use robot::HeadingMap;
 use sim::{RobotParams, Simulator};
 use teacher::{Imperfections, Style, Teacher, TeacherConfig};
 use world::{Geometry, Sense, TurnRule, World};
@@ -28,13 +27,7 @@ fn lap(style: Style, sense: Sense, imperfections: Imperfections, seed: u64) -> L
     let annotations = world.annotations.as_ref().unwrap();
     let geometry = Geometry::new(&world.map, true);
     let params = RobotParams::default();
-    let config = TeacherConfig {
-        style,
-        sense,
-        imperfections,
-        heading_map: HeadingMap::for_limits(&params.limits),
-        dt: params.dt,
-    };
+    let config = TeacherConfig::new(style, sense, imperfections, &params);
     // The teacher's imperfections and the sensors draw from separate streams.
     let teacher_rng = Xoshiro256PlusPlus::seed_from_u64(seed ^ 0x7eac_4e12);
     let mut teacher = Teacher::new(&geometry, annotations, &config, teacher_rng).unwrap();

@@ -655,19 +655,6 @@ fn assemble(raw: Raw, options: &ReadOptions) -> Result<Trace, TraceError> {
             (pose.x < 0.0).then(|| (pose.yaw, Series::new(readings)))
         })
         .collect();
-    let has_rear_beams = scans
-        .iter()
-        .any(|(_, s)| beam_angles(s, &mounting).any(|a| a.abs() > FRAC_PI_2 + 1e-9));
-    let rear = if !rear_sonar.is_empty() {
-        RearSource::Sonar
-    } else if has_rear_beams {
-        RearSource::RearBeams
-    } else {
-        warnings
-            .push("ROR is unavailable: no rear sonar and no laser beams beyond ±90°".to_string());
-        RearSource::Unavailable
-    };
-
     let commands = Series::new(commands);
     let odom = Series::new(odom);
     let truth = Series::new(truth);
@@ -677,6 +664,7 @@ fn assemble(raw: Raw, options: &ReadOptions) -> Result<Trace, TraceError> {
     let mut steps = Vec::with_capacity(scans.len());
     let mut without_command = 0usize;
     let mut counts_of_readings = ReadingCounts::default();
+    let mut any_rear_beams = false;
     for (stamp, scan) in &scans {
         let Some((command, age)) = commands.at(*stamp) else {
             without_command += 1;
@@ -687,7 +675,8 @@ fn assemble(raw: Raw, options: &ReadOptions) -> Result<Trace, TraceError> {
             continue;
         }
         let (front, mut rear_scan) = to_robot_frame(scan, &mounting, &mut counts_of_readings);
-        if rear == RearSource::Sonar {
+        any_rear_beams |= rear_scan.is_some();
+        if !rear_sonar.is_empty() {
             let readings = rear_sonar
                 .iter()
                 .filter_map(|(yaw, series)| {
@@ -711,6 +700,16 @@ fn assemble(raw: Raw, options: &ReadOptions) -> Result<Trace, TraceError> {
             ground_truth: truth.at(*stamp).map(|(p, _)| p),
         });
     }
+    // The rear ring when there is one, else the scanner's beams behind, else nothing.
+    let rear = if !rear_sonar.is_empty() {
+        RearSource::Sonar
+    } else if any_rear_beams {
+        RearSource::RearBeams
+    } else {
+        warnings
+            .push("ROR is unavailable: no rear sonar and no laser beams beyond ±90°".to_string());
+        RearSource::Unavailable
+    };
     if without_command > 0 {
         warnings.push(format!(
             "{without_command} of {} scans had no command on {} at most {} s old and were skipped",
