@@ -82,9 +82,39 @@ fn nearest_beam(angles: &[f64], target: f64) -> usize {
         .map_or(0, |(i, _)| i)
 }
 
+/// The laser beams nearest ±90° and the laser's range: where the wall means come from.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct SideBeams {
+    left: usize,
+    right: usize,
+    max_range: f64,
+}
+
+impl SideBeams {
+    pub(crate) fn new(laser_angles: &[f64], max_range: f64) -> SideBeams {
+        SideBeams {
+            left: nearest_beam(laser_angles, std::f64::consts::FRAC_PI_2),
+            right: nearest_beam(laser_angles, -std::f64::consts::FRAC_PI_2),
+            max_range,
+        }
+    }
+
+    /// Adds a step's side readings to `tally`, and gives them (left, right).
+    pub(crate) fn tally(
+        &self,
+        tally: &mut Tally,
+        readings: &Readings,
+        in_junction: bool,
+    ) -> (f64, f64) {
+        let (l, r) = (readings.laser[self.left], readings.laser[self.right]);
+        tally.sides(l, r, self.max_range, in_junction);
+        (l, r)
+    }
+}
+
 /// What a run's metrics are made of, gathered step by step.
 #[derive(Debug, Default)]
-struct Tally {
+pub(crate) struct Tally {
     steps: usize,
     distance: f64,
     collisions: usize,
@@ -113,7 +143,7 @@ impl Tally {
     }
 
     /// A step's move: a refused move is a collision, and a run of them one stall.
-    fn moved(&mut self, before: &RobotState, after: &RobotState, used_fallback: bool) {
+    pub(crate) fn moved(&mut self, before: &RobotState, after: &RobotState, used_fallback: bool) {
         self.steps += 1;
         self.fallbacks += usize::from(used_fallback);
         if after.stalled {
@@ -123,7 +153,7 @@ impl Tally {
         self.distance += (after.pose.x - before.pose.x).hypot(after.pose.y - before.pose.y);
     }
 
-    fn metrics(&self, duration_s: f64) -> RunMetrics {
+    pub(crate) fn metrics(&self, duration_s: f64) -> RunMetrics {
         RunMetrics {
             duration_s,
             steps: self.steps,
@@ -190,9 +220,7 @@ pub fn run_episode<E>(
     mut observe: impl FnMut(&StepView) -> Result<(), E>,
 ) -> Result<Episode, E> {
     let steps = (duration_s / sim.params().dt).round().max(0.0) as usize;
-    let left = nearest_beam(sim.laser_angles(), std::f64::consts::FRAC_PI_2);
-    let right = nearest_beam(sim.laser_angles(), -std::f64::consts::FRAC_PI_2);
-    let max_range = sim.params().laser.max_range;
+    let beams = SideBeams::new(sim.laser_angles(), sim.params().laser.max_range);
     let in_junction = |p: &Pose| {
         annotations.is_some_and(|a| {
             a.junctions
@@ -205,8 +233,7 @@ pub fn run_episode<E>(
     states.push(RobotState::at(start));
     let mut tally = Tally::default();
     let (last, last_readings) = sim::drive(sim, pilot, start, steps, rng, |step| {
-        let (l, r) = (step.readings.laser[left], step.readings.laser[right]);
-        tally.sides(l, r, max_range, in_junction(&step.before.pose));
+        beams.tally(&mut tally, step.readings, in_junction(&step.before.pose));
         tally.moved(step.before, step.after, step.decision.used_fallback);
         states.push(*step.after);
         observe(step)

@@ -8,5 +8,9 @@
 //! This crate reads no files and draws nothing; the binary does both.
 
 mod episode;
+pub mod judge;
 
 pub use episode::{Episode, NetworkPilot, RunMetrics, run_episode};
+pub use judge::{
+    Demonstrated, Failure, Judge, Judgement, JunctionPass, RunUntil, Turn, judged_run, shown_style,
+};

@@ -1,0 +1,521 @@
+//! The judge: did a run drive the way the demonstration did? (SPEC §9)
+//!
+//! A [`Judge`] watches a run step by step and keeps, beside the [`RunMetrics`], the signed
+//! progress along the demonstrated route, the turn taken at every annotated junction, the
+//! turn-rate sign changes, and windows for traps and spins. [`Judge::finish`] gives the
+//! [`Judgement`]: the style shown and every reason the run failed.
+//!
+//! Thresholds, and why:
+//! - **Stall**: any refused move fails the run (the paper: no collision).
+//! - **Corner trap**: the robot is less than [`TRAP_DISPLACEMENT_M`] from where it was
+//!   [`TRAP_WINDOW_S`] earlier (the "no progress for 20 s"; a follower at the
+//!   Pioneer's speed covers ten metres in that time).
+//! - **Spin**: the heading turns through a full circle within [`SPIN_WINDOW_S`]: a follower
+//!   turns 90° at a corner and at most 180° round a block end in that time.
+//! - **Oscillation**: more than [`MAX_OSCILLATIONS_PER_MIN`] sign changes of the turn rate per
+//!   minute, counted with a hysteresis of ±[`OSCILLATION_RATE`] so that steady driving with
+//!   small noise does not count (the scripted teacher, with its human noise, stays well below).
+//! - **Wrong turn**: at a junction the robot leaves by another branch than the demonstrated
+//!   rule picks (the leftmost or rightmost, seen from the branch it came in by).
+//! - **Too little progress**: less than [`MIN_PROGRESS_SPEED`] × duration along the route in
+//!   the demonstrated sense (20 m in 2 minutes: more than a block side, so the run passed at
+//!   least one junction — they are at most 15 m apart — and circulated the right way round).
+//! - **Wrong style**: the style shown differs from the demonstrated one. The style shown comes
+//!   from the median of left − right (±90° beams) over the steps outside junctions where both
+//!   walls of one corridor are in view (left + right < [`CORRIDOR_VIEW_M`]): left when the
+//!   left wall is closer by more than [`STYLE_MARGIN_M`], right when the right wall is,
+//!   centre otherwise; none without such steps. Wall *means* are not used for this: at every
+//!   corner one beam reads across the corner, which skews the mean of a centre follower that
+//!   always turns the same way by half a metre.
+//!
+//! Stall, trap, spin and wrong turn cannot be undone: a run stops there ([`Judge::decided`]).
+
+use crate::episode::Tally;
+use rand::Rng;
+use robot::Pose;
+use serde::Serialize;
+use sim::{Pilot, Simulator, StepView};
+use std::collections::VecDeque;
+use std::f64::consts::{PI, TAU};
+use teacher::Style;
+use world::{Annotations, Circuit, TurnRule};
+
+/// A trap: displacement below this over [`TRAP_WINDOW_S`], metres.
+pub const TRAP_DISPLACEMENT_M: f64 = 1.0;
+/// The trap window, seconds.
+pub const TRAP_WINDOW_S: f64 = 20.0;
+/// A spin: a full turn within this many seconds.
+pub const SPIN_WINDOW_S: f64 = 10.0;
+/// Turn rate beyond which its sign counts, rad/s.
+pub const OSCILLATION_RATE: f64 = 0.3;
+/// Sign changes of the turn rate per minute above which a run oscillates.
+pub const MAX_OSCILLATIONS_PER_MIN: f64 = 20.0;
+/// Least progress along the route per second of run, m/s.
+pub const MIN_PROGRESS_SPEED: f64 = 1.0 / 6.0;
+/// Side readings summing to less than this see both walls of one corridor, metres.
+pub const CORRIDOR_VIEW_M: f64 = 5.0;
+/// How much closer one wall must be for the run to show that wall's style, metres.
+pub const STYLE_MARGIN_M: f64 = 0.5;
+/// A pass counts when the robot came this close to a junction's centre (half a corridor),
+/// metres: a run in a neighbouring corridor that skims the region's edge did not pass it.
+const PASS_DEPTH_M: f64 = 2.0;
+/// A junction is left this far outside its radius (so a run skimming the edge is one pass).
+const JUNCTION_HYSTERESIS_M: f64 = 0.3;
+
+/// How the robot entered a junction.
+#[derive(Debug, Clone, Copy)]
+struct Entry {
+    /// Where; none for a run that started inside (its way in is unknown: not judged).
+    point: Option<[f64; 2]>,
+    /// The closest it has come to the centre, metres.
+    closest: f64,
+}
+
+/// Which way the robot left a junction, relative to the way it came in.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Turn {
+    /// More than 30° to the left.
+    Left,
+    /// More than 30° to the right.
+    Right,
+    /// Within 30° of straight on.
+    Straight,
+    /// Back by the branch it came in by.
+    Back,
+}
+
+/// One pass through a junction.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct JunctionPass {
+    /// The junction's name.
+    pub junction: String,
+    /// When the robot left it, seconds.
+    pub time: f64,
+    /// The turn it took.
+    pub taken: Turn,
+    /// The turn the demonstrated rule takes there.
+    pub expected: Turn,
+}
+
+impl JunctionPass {
+    /// Whether the robot took the demonstrated branch.
+    pub fn correct(&self) -> bool {
+        self.taken == self.expected
+    }
+}
+
+/// A reason a run failed.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(tag = "reason", rename_all = "snake_case")]
+pub enum Failure {
+    /// A move was refused.
+    Stall {
+        /// When, seconds.
+        time: f64,
+    },
+    /// No progress for [`TRAP_WINDOW_S`].
+    Trap {
+        /// When it was detected, seconds.
+        time: f64,
+    },
+    /// A full turn within [`SPIN_WINDOW_S`].
+    Spin {
+        /// When it was detected, seconds.
+        time: f64,
+    },
+    /// Another branch than the demonstrated rule's.
+    WrongTurn {
+        /// The junction.
+        junction: String,
+        /// When, seconds.
+        time: f64,
+    },
+    /// Too many turn-rate sign changes.
+    Oscillation {
+        /// Sign changes per minute.
+        per_min: f64,
+    },
+    /// Not far enough along the route in the demonstrated sense.
+    LittleProgress {
+        /// Signed progress, metres.
+        progress_m: f64,
+    },
+    /// Another style than the demonstrated one.
+    WrongStyle {
+        /// The style the run showed, if any.
+        shown: Option<String>,
+    },
+}
+
+/// The verdict on one run.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Judgement {
+    /// Distances, stalls and wall means.
+    pub metrics: crate::RunMetrics,
+    /// Signed progress along the route in the demonstrated sense, metres.
+    pub progress_m: f64,
+    /// Whether the progress reached a full lap of the route.
+    pub lap_closed: bool,
+    /// Every junction pass, in order.
+    pub passes: Vec<JunctionPass>,
+    /// Turn-rate sign changes per minute.
+    pub oscillations_per_min: f64,
+    /// The style shown (left / right / centre), if both walls were measured.
+    pub shown: Option<String>,
+    /// Every reason the run failed; empty for a success.
+    pub failures: Vec<Failure>,
+    /// Whether the run stopped before its time because its verdict could no longer change.
+    pub stopped_early: bool,
+}
+
+impl Judgement {
+    /// Whether the run succeeded.
+    pub fn success(&self) -> bool {
+        self.failures.is_empty()
+    }
+}
+
+/// What a run is judged against: the demonstration's style, its rule and its route.
+#[derive(Debug, Clone, Copy)]
+pub struct Demonstrated<'a> {
+    /// The style.
+    pub style: Style,
+    /// The turn rule at junctions.
+    pub rule: TurnRule,
+    /// The route, going round in the demonstrated sense.
+    pub route: &'a Circuit,
+}
+
+/// Watches a run and judges it.
+#[derive(Debug)]
+pub struct Judge<'a> {
+    demonstrated: Demonstrated<'a>,
+    annotations: &'a Annotations,
+    beams: crate::episode::SideBeams,
+    dt: f64,
+    tally: Tally,
+    progress: f64,
+    last_s: Option<f64>,
+    /// Positions over the trap window, oldest first.
+    positions: VecDeque<[f64; 2]>,
+    /// Heading changes over the spin window, oldest first, and their sum.
+    turns: VecDeque<f64>,
+    turned: f64,
+    last_sign: i8,
+    sign_changes: usize,
+    /// Per junction: how the robot entered it, while it is inside.
+    inside: Vec<Option<Entry>>,
+    passes: Vec<JunctionPass>,
+    decisive: Option<Failure>,
+    time: f64,
+    /// Left − right where both walls of a corridor are in view, metres.
+    side_differences: Vec<f64>,
+}
+
+impl<'a> Judge<'a> {
+    /// A judge for runs of the robot whose laser has `laser_angles` (radians) and
+    /// `max_range`, stepped every `dt` seconds.
+    pub fn new(
+        demonstrated: Demonstrated<'a>,
+        annotations: &'a Annotations,
+        laser_angles: &[f64],
+        max_range: f64,
+        dt: f64,
+    ) -> Judge<'a> {
+        Judge {
+            demonstrated,
+            annotations,
+            beams: crate::episode::SideBeams::new(laser_angles, max_range),
+            dt,
+            tally: Tally::default(),
+            progress: 0.0,
+            last_s: None,
+            positions: VecDeque::new(),
+            turns: VecDeque::new(),
+            turned: 0.0,
+            last_sign: 0,
+            sign_changes: 0,
+            inside: vec![None; annotations.junctions.len()],
+            passes: Vec::new(),
+            decisive: None,
+            time: 0.0,
+            side_differences: Vec::new(),
+        }
+    }
+
+    /// The failure that decided the run already, if any.
+    pub fn decided(&self) -> Option<&Failure> {
+        self.decisive.as_ref()
+    }
+
+    /// Signed progress along the route so far, metres.
+    pub fn progress_m(&self) -> f64 {
+        self.progress
+    }
+
+    /// Takes in one step.
+    pub fn observe(&mut self, step: &StepView) {
+        let (before, after) = (step.before.pose, step.after.pose);
+        let time = step.after.time;
+        self.time = time;
+        let in_junction = self.junction_at([before.x, before.y], 0.0).is_some();
+        let (left, right) = self
+            .beams
+            .tally(&mut self.tally, step.readings, in_junction);
+        if !in_junction && left + right < CORRIDOR_VIEW_M {
+            self.side_differences.push(left - right);
+        }
+        self.tally
+            .moved(step.before, step.after, step.decision.used_fallback);
+        if step.after.stalled {
+            self.decide(Failure::Stall { time });
+        }
+
+        // Progress along the route: the wrapped change of the projection's arc length.
+        let route = self.demonstrated.route;
+        let (s, _) = route.project([after.x, after.y]);
+        if let Some(last) = self.last_s {
+            let length = route.length();
+            let mut ds = s - last;
+            if ds > length / 2.0 {
+                ds -= length;
+            } else if ds < -length / 2.0 {
+                ds += length;
+            }
+            self.progress += ds;
+        }
+        self.last_s = Some(s);
+
+        // Trap: the displacement over the trap window.
+        let window = (TRAP_WINDOW_S / self.dt).round() as usize;
+        self.positions.push_back([after.x, after.y]);
+        if self.positions.len() > window {
+            let old = self.positions.pop_front().unwrap_or([after.x, after.y]);
+            if (after.x - old[0]).hypot(after.y - old[1]) < TRAP_DISPLACEMENT_M {
+                self.decide(Failure::Trap { time });
+            }
+        }
+
+        // Spin: the net turn over the spin window.
+        let turn = robot::wrap_angle(after.theta - before.theta);
+        self.turns.push_back(turn);
+        self.turned += turn;
+        if self.turns.len() > (SPIN_WINDOW_S / self.dt).round() as usize {
+            self.turned -= self.turns.pop_front().unwrap_or(0.0);
+        }
+        if self.turned.abs() >= TAU {
+            self.decide(Failure::Spin { time });
+        }
+
+        // Oscillation: sign changes of the turn rate beyond the hysteresis.
+        let rate = turn / self.dt;
+        let sign = if rate > OSCILLATION_RATE {
+            1
+        } else if rate < -OSCILLATION_RATE {
+            -1
+        } else {
+            0
+        };
+        if sign != 0 {
+            self.sign_changes += usize::from(self.last_sign == -sign);
+            self.last_sign = sign;
+        }
+
+        self.junction_step([after.x, after.y], time);
+    }
+
+    /// The junction whose region (grown by `margin`) holds `p`.
+    fn junction_at(&self, p: [f64; 2], margin: f64) -> Option<usize> {
+        self.annotations
+            .junctions
+            .iter()
+            .position(|j| (p[0] - j.centre[0]).hypot(p[1] - j.centre[1]) < j.radius + margin)
+    }
+
+    /// Junction passes, junction by junction: regions may overlap (a Y junction beside a
+    /// crossing), so each keeps its own entry.
+    fn junction_step(&mut self, p: [f64; 2], time: f64) {
+        let first_step = self.positions.len() == 1;
+        for j in 0..self.annotations.junctions.len() {
+            let junction = &self.annotations.junctions[j];
+            let from_centre = (p[0] - junction.centre[0]).hypot(p[1] - junction.centre[1]);
+            match &mut self.inside[j] {
+                None if from_centre < junction.radius => {
+                    self.inside[j] = Some(Entry {
+                        point: (!first_step).then_some(p),
+                        closest: from_centre,
+                    });
+                }
+                None => {}
+                Some(entry) if from_centre < junction.radius + JUNCTION_HYSTERESIS_M => {
+                    entry.closest = entry.closest.min(from_centre);
+                }
+                Some(entry) => {
+                    let entry = *entry;
+                    self.inside[j] = None;
+                    if let Some(point) = entry.point
+                        && entry.closest < PASS_DEPTH_M
+                    {
+                        self.passed(j, point, p, time);
+                    }
+                }
+            }
+        }
+    }
+
+    /// The robot came into junction `j` at `entry` and left it at `exit`.
+    fn passed(&mut self, j: usize, entry: [f64; 2], exit: [f64; 2], time: f64) {
+        let junction = &self.annotations.junctions[j];
+        let c = junction.centre;
+        let branches: Vec<f64> = junction
+            .branches_deg
+            .iter()
+            .map(|d| d.to_radians())
+            .collect();
+        if branches.len() < 2 {
+            return;
+        }
+        let direction = |q: [f64; 2]| (q[1] - c[1]).atan2(q[0] - c[0]);
+        let nearest = |a: f64| {
+            (0..branches.len())
+                .min_by(|&x, &y| {
+                    robot::wrap_angle(branches[x] - a)
+                        .abs()
+                        .total_cmp(&robot::wrap_angle(branches[y] - a).abs())
+                })
+                .unwrap_or(0)
+        };
+        let came_in = nearest(direction(entry));
+        let went_out = nearest(direction(exit));
+        // Angles relative to the direction of travel into the junction, left positive.
+        let travel = branches[came_in] + PI;
+        let relative = |b: usize| robot::wrap_angle(branches[b] - travel);
+        let others = (0..branches.len()).filter(|&b| b != came_in);
+        let expected = match self.demonstrated.rule {
+            TurnRule::Leftmost => others.max_by(|&x, &y| relative(x).total_cmp(&relative(y))),
+            TurnRule::Rightmost => others.min_by(|&x, &y| relative(x).total_cmp(&relative(y))),
+        }
+        .unwrap_or(came_in);
+        let classify = |b: usize| {
+            if b == came_in {
+                Turn::Back
+            } else if relative(b) > 30f64.to_radians() {
+                Turn::Left
+            } else if relative(b) < -30f64.to_radians() {
+                Turn::Right
+            } else {
+                Turn::Straight
+            }
+        };
+        let pass = JunctionPass {
+            junction: junction.name.clone(),
+            time,
+            taken: classify(went_out),
+            expected: classify(expected),
+        };
+        if went_out != expected {
+            self.decide(Failure::WrongTurn {
+                junction: pass.junction.clone(),
+                time,
+            });
+        }
+        self.passes.push(pass);
+    }
+
+    fn decide(&mut self, failure: Failure) {
+        if self.decisive.is_none() {
+            self.decisive = Some(failure);
+        }
+    }
+
+    /// The verdict. `full_duration_s` is the time the run was given (progress is asked for
+    /// over all of it, even when the run stopped early).
+    pub fn finish(mut self, full_duration_s: f64) -> Judgement {
+        let metrics = self.tally.metrics(self.time);
+        let stopped_early = self.time + self.dt / 2.0 < full_duration_s;
+        let minutes = (self.time / 60.0).max(f64::MIN_POSITIVE);
+        let oscillations_per_min = self.sign_changes as f64 / minutes;
+        let shown = shown_style(&mut self.side_differences);
+        let mut failures: Vec<Failure> = self.decisive.into_iter().collect();
+        if oscillations_per_min > MAX_OSCILLATIONS_PER_MIN {
+            failures.push(Failure::Oscillation {
+                per_min: oscillations_per_min,
+            });
+        }
+        if self.progress < MIN_PROGRESS_SPEED * full_duration_s {
+            failures.push(Failure::LittleProgress {
+                progress_m: self.progress,
+            });
+        }
+        if shown != Some(self.demonstrated.style) {
+            failures.push(Failure::WrongStyle {
+                shown: shown.map(|s| s.name().to_string()),
+            });
+        }
+        Judgement {
+            metrics,
+            progress_m: self.progress,
+            lap_closed: self.progress >= self.demonstrated.route.length(),
+            passes: self.passes,
+            oscillations_per_min,
+            shown: shown.map(|s| s.name().to_string()),
+            failures,
+            stopped_early,
+        }
+    }
+}
+
+/// The style that the differences left − right between the side readings show (metres,
+/// taken where both walls of one corridor are in view; reordered in place).
+pub fn shown_style(side_differences: &mut [f64]) -> Option<Style> {
+    if side_differences.is_empty() {
+        return None;
+    }
+    let middle = side_differences.len() / 2;
+    let (_, &mut median, _) = side_differences.select_nth_unstable_by(middle, f64::total_cmp);
+    Some(if median < -STYLE_MARGIN_M {
+        Style::Left
+    } else if median > STYLE_MARGIN_M {
+        Style::Right
+    } else {
+        Style::Centre
+    })
+}
+
+/// When a judged run ends before its time.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum RunUntil {
+    /// As soon as the verdict can no longer change.
+    Decided,
+    /// As soon as the verdict can no longer change or the route's lap is closed (the paper's
+    /// full-lap wall means).
+    LapClosed,
+}
+
+/// Drives `pilot` from `start` for at most `duration_s` simulated seconds under `judge`,
+/// stopping as `until` says, and gives the verdict.
+pub fn judged_run(
+    sim: &mut Simulator,
+    pilot: &mut impl Pilot,
+    start: Pose,
+    duration_s: f64,
+    mut judge: Judge<'_>,
+    until: RunUntil,
+    rng: &mut impl Rng,
+) -> Judgement {
+    /// Ends the drive loop; not an error.
+    struct Stop;
+    let steps = (duration_s / sim.params().dt).round().max(0.0) as usize;
+    let lap = judge.demonstrated.route.length();
+    let _ = sim::drive(sim, pilot, start, steps, rng, |step| {
+        judge.observe(step);
+        let lap_closed = until == RunUntil::LapClosed && judge.progress >= lap;
+        if judge.decided().is_some() || lap_closed {
+            Err(Stop)
+        } else {
+            Ok(())
+        }
+    });
+    judge.finish(duration_s)
+}

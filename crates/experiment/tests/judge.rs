@@ -1,0 +1,222 @@
+//! The judge is valid: the scripted teacher's own runs pass in their own style, and each
+//! kind of bad driving is rejected for its own reason.
+
+use experiment::judge::{Demonstrated, Failure, Judge, Judgement, RunUntil, Turn, judged_run};
+use rand::SeedableRng;
+use rand_xoshiro::Xoshiro256PlusPlus;
+use robot::{Command, Percept};
+use sim::{Decision, Pilot, RobotParams, RobotState, Simulator};
+use teacher::{Imperfections, Style, Teacher, TeacherConfig};
+use world::{Geometry, Sense, TurnRule, World};
+
+const STYLES: [(Style, Sense); 6] = [
+    (Style::Left, Sense::Cw),
+    (Style::Left, Sense::Ccw),
+    (Style::Right, Sense::Cw),
+    (Style::Right, Sense::Ccw),
+    (Style::Centre, Sense::Cw),
+    (Style::Centre, Sense::Ccw),
+];
+
+struct Office {
+    world: World,
+    geometry: Geometry,
+}
+
+impl Office {
+    fn new() -> Office {
+        let world = World::builtin("office").unwrap();
+        let geometry = Geometry::new(&world.map, true);
+        Office { world, geometry }
+    }
+
+    /// Judges `pilot` from a random start on the route of (`style`, `sense`), against that
+    /// demonstration.
+    fn judge(
+        &self,
+        style: Style,
+        sense: Sense,
+        seed: u64,
+        pilot: &mut impl Pilot,
+        duration_s: f64,
+    ) -> Judgement {
+        let route = teacher::route(self.annotations(), style, sense).unwrap();
+        let demonstrated = Demonstrated {
+            style,
+            rule: style.turn_rule(sense),
+            route,
+        };
+        self.judge_against(demonstrated, seed, pilot, duration_s)
+    }
+
+    fn annotations(&self) -> &world::Annotations {
+        self.world.annotations.as_ref().unwrap()
+    }
+
+    /// Judges `pilot` from a random start on the demonstrated route.
+    fn judge_against(
+        &self,
+        demonstrated: Demonstrated<'_>,
+        seed: u64,
+        pilot: &mut impl Pilot,
+        duration_s: f64,
+    ) -> Judgement {
+        let annotations = self.annotations();
+        let mut sim = Simulator::new(&self.geometry, RobotParams::default());
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
+        let start =
+            sim::random_pose_on_circuit(demonstrated.route, |p| sim.collides(p), &mut rng).unwrap();
+        let judge = Judge::new(
+            demonstrated,
+            annotations,
+            sim.laser_angles(),
+            sim.params().laser.max_range,
+            sim.params().dt,
+        );
+        judged_run(
+            &mut sim,
+            pilot,
+            start,
+            duration_s,
+            judge,
+            RunUntil::Decided,
+            &mut rng,
+        )
+    }
+
+    fn teacher(&self, style: Style, sense: Sense, seed: u64) -> Teacher<'_, Xoshiro256PlusPlus> {
+        let config = TeacherConfig::new(
+            style,
+            sense,
+            Imperfections::default(),
+            &RobotParams::default(),
+        );
+        Teacher::new(
+            &self.geometry,
+            self.world.annotations.as_ref().unwrap(),
+            &config,
+            Xoshiro256PlusPlus::seed_from_u64(seed ^ 0x5eed),
+        )
+        .unwrap()
+    }
+}
+
+#[test]
+fn the_teacher_s_own_runs_pass_in_their_own_style() {
+    let office = Office::new();
+    for (style, sense) in STYLES {
+        for seed in 1..=20 {
+            let mut teacher = office.teacher(style, sense, seed);
+            let j = office.judge(style, sense, seed, &mut teacher, 120.0);
+            assert!(j.success(), "{style} {sense:?} seed {seed}: {j:?}");
+            assert_eq!(j.shown.as_deref(), Some(style.name()));
+            assert!(j.passes.iter().all(|p| p.correct()) && !j.passes.is_empty());
+        }
+    }
+}
+
+/// Always the same command.
+struct Fixed(Command);
+
+impl Pilot for Fixed {
+    fn decide(&mut self, _: &Percept, _: &RobotState) -> Decision {
+        Decision {
+            command: self.0,
+            ..Decision::default()
+        }
+    }
+}
+
+/// A good driver whose turn rate is pushed left and right in turn, a second each way.
+struct Wobbly<P>(P);
+
+impl<P: Pilot> Pilot for Wobbly<P> {
+    fn decide(&mut self, percept: &Percept, state: &RobotState) -> Decision {
+        let mut decision = self.0.decide(percept, state);
+        let side = if state.steps / 10 % 2 == 0 { 1.0 } else { -1.0 };
+        decision.command.omega += side * 0.8;
+        decision
+    }
+}
+
+fn reasons(j: &Judgement) -> Vec<&'static str> {
+    j.failures
+        .iter()
+        .map(|f| match f {
+            Failure::Stall { .. } => "stall",
+            Failure::Trap { .. } => "trap",
+            Failure::Spin { .. } => "spin",
+            Failure::WrongTurn { .. } => "wrong turn",
+            Failure::Oscillation { .. } => "oscillation",
+            Failure::LittleProgress { .. } => "little progress",
+            Failure::WrongStyle { .. } => "wrong style",
+        })
+        .collect()
+}
+
+#[test]
+fn a_controller_that_drives_into_a_wall_is_rejected_for_its_stall_and_stopped_there() {
+    let office = Office::new();
+    let mut straight = Fixed(Command { v: 0.5, omega: 0.0 });
+    let j = office.judge(Style::Left, Sense::Cw, 3, &mut straight, 120.0);
+    assert_eq!(reasons(&j).first(), Some(&"stall"), "{j:?}");
+    assert!(j.stopped_early && j.metrics.duration_s < 60.0, "{j:?}");
+}
+
+#[test]
+fn a_controller_spinning_in_place_is_rejected() {
+    let office = Office::new();
+    let mut spin = Fixed(Command { v: 0.0, omega: 1.0 });
+    let j = office.judge(Style::Left, Sense::Cw, 1, &mut spin, 120.0);
+    assert_eq!(reasons(&j).first(), Some(&"spin"), "{j:?}");
+    assert!(
+        j.metrics.duration_s <= 10.0,
+        "stopped at the first full turn: {j:?}"
+    );
+}
+
+#[test]
+fn a_controller_that_stands_still_is_rejected_as_trapped() {
+    let office = Office::new();
+    let mut still = Fixed(Command { v: 0.0, omega: 0.0 });
+    let j = office.judge(Style::Left, Sense::Cw, 1, &mut still, 120.0);
+    assert_eq!(reasons(&j).first(), Some(&"trap"), "{j:?}");
+}
+
+#[test]
+fn an_oscillating_controller_is_rejected_though_it_keeps_its_route() {
+    let office = Office::new();
+    let mut wobbly = Wobbly(office.teacher(Style::Left, Sense::Cw, 1));
+    let j = office.judge(Style::Left, Sense::Cw, 1, &mut wobbly, 120.0);
+    assert!(reasons(&j).contains(&"oscillation"), "{j:?}");
+    assert!(j.oscillations_per_min > 40.0, "{j:?}");
+}
+
+#[test]
+fn a_centre_follower_is_rejected_as_a_left_wall_follower_on_the_same_route() {
+    // Centre counter-clockwise and left-follow counter-clockwise take the same turns.
+    let office = Office::new();
+    let mut centre = office.teacher(Style::Centre, Sense::Ccw, 1);
+    let j = office.judge(Style::Left, Sense::Ccw, 1, &mut centre, 120.0);
+    assert_eq!(reasons(&j), ["wrong style"], "{j:?}");
+    assert_eq!(j.shown.as_deref(), Some("centre"));
+}
+
+#[test]
+fn a_controller_taking_the_other_branch_is_rejected_at_that_junction() {
+    // The centre-clockwise teacher takes the rightmost branch; judged against the leftmost
+    // rule on its own route, its first junction that offers a choice is a wrong turn.
+    let office = Office::new();
+    let mut centre = office.teacher(Style::Centre, Sense::Cw, 1);
+    let route = teacher::route(office.annotations(), Style::Centre, Sense::Cw).unwrap();
+    let demonstrated = Demonstrated {
+        style: Style::Centre,
+        rule: TurnRule::Leftmost,
+        route,
+    };
+    let j = office.judge_against(demonstrated, 1, &mut centre, 120.0);
+    assert_eq!(reasons(&j).first(), Some(&"wrong turn"), "{j:?}");
+    let wrong = j.passes.iter().find(|p| !p.correct()).unwrap();
+    assert_eq!(wrong.taken, Turn::Right, "{j:?}");
+    assert!(j.stopped_early);
+}
