@@ -133,7 +133,7 @@ struct Wobbly<P>(P);
 impl<P: Pilot> Pilot for Wobbly<P> {
     fn decide(&mut self, percept: &Percept, state: &RobotState) -> Decision {
         let mut decision = self.0.decide(percept, state);
-        let side = if state.steps / 10 % 2 == 0 { 1.0 } else { -1.0 };
+        let side = if (state.steps / 10).is_multiple_of(2) { 1.0 } else { -1.0 };
         decision.command.omega += side * 0.8;
         decision
     }
