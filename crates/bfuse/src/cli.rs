@@ -87,6 +87,28 @@ pub enum Command {
     /// A real robot's bag: bfuse learn robot.db3 --scan-topic /base_scan --types AOS,AO,ROT -o mine.json
     #[command(allow_negative_numbers = true)]
     Learn(LearnArgs),
+    /// The paper's experiment, judged automatically: learn every subset of the 8 behavior
+    /// types from each of the six demonstrations and judge each controller from 5 random
+    /// starts on the demonstrated route (2 simulated minutes each).
+    ///
+    /// Results go to DIR/results.jsonl, one line per controller as it finishes; a rerun
+    /// skips what is there (so an interrupted sweep resumes). Split the work across machines
+    /// with --shard K/N (K = 1…N; e.g. a Slurm array or Kubernetes indexed job runs one
+    /// shard each) and combine the shards with `bfuse merge`.
+    ///
+    /// Example: bfuse sweep -o results/ --shard 1/4
+    Sweep(SweepArgs),
+    /// Combine the results of sweep shards into one results folder.
+    ///
+    /// Example: bfuse merge shard1/ shard2/ shard3/ shard4/ -o results/
+    Merge(MergeArgs),
+    /// Rerun the paper's whole experiment and write its report (report.md, index.html,
+    /// results.csv, results.json, the trajectory figure), our numbers beside the paper's.
+    ///
+    /// Results are cached in DIR/results (delete it to start cold).
+    ///
+    /// Example: bfuse reproduce -o report/
+    Reproduce(ReproduceArgs),
     /// Inspect traces: MCAP files of bfuse or any ROS 2 bag (MCAP or .db3) with a
     /// LaserScan and a Twist topic.
     Trace {
@@ -402,6 +424,54 @@ pub struct PrimitivesArgs {
     /// Near/far threshold of the preconditions, metres.
     #[arg(long, default_value_t = 2.0)]
     pub dmax: f64,
+}
+
+/// What every experiment command shares.
+#[derive(Debug, Args)]
+pub struct ExperimentArgs {
+    /// Seed of the demonstrations (as `bfuse demo --seed`), of learning (as `bfuse learn
+    /// --seed`) and of the random starts.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// The quick subset: the left-wall clockwise demonstration and one other (centre
+    /// clockwise) with every subset of up to three types and the full set, judged from 5
+    /// starts for 1 simulated minute.
+    #[arg(long)]
+    pub quick: bool,
+    /// Threads (default: all cores); results do not depend on it.
+    #[arg(long)]
+    pub threads: Option<usize>,
+}
+
+#[derive(Debug, Args)]
+pub struct SweepArgs {
+    #[command(flatten)]
+    pub experiment: ExperimentArgs,
+    /// Only shard K of N (K = 1…N): every N-th controller.
+    #[arg(long, value_name = "K/N")]
+    pub shard: Option<String>,
+    /// The results folder (created if missing).
+    #[arg(short, long, value_name = "DIR", default_value = "results")]
+    pub output: PathBuf,
+}
+
+#[derive(Debug, Args)]
+pub struct MergeArgs {
+    /// Results folders written by `bfuse sweep` (the shards).
+    #[arg(required = true, value_name = "DIR")]
+    pub shards: Vec<PathBuf>,
+    /// The folder to write the combined results into.
+    #[arg(short, long, value_name = "DIR")]
+    pub output: PathBuf,
+}
+
+#[derive(Debug, Args)]
+pub struct ReproduceArgs {
+    #[command(flatten)]
+    pub experiment: ExperimentArgs,
+    /// The report folder (created if missing).
+    #[arg(short, long, value_name = "DIR", default_value = "report")]
+    pub output: PathBuf,
 }
 
 #[derive(Debug, Subcommand)]

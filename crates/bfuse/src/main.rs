@@ -12,7 +12,9 @@ mod learning;
 mod picture;
 mod progress;
 mod recording;
+mod reproduce;
 mod simulate;
+mod sweeping;
 mod teleop;
 mod traces;
 mod worlds;
@@ -45,6 +47,9 @@ fn run(cli: cli::Cli) -> anyhow::Result<()> {
         Command::Demo(args) => demo::demo(&args),
         Command::Teleop(args) => teleop::teleop(&args),
         Command::Learn(args) => learning::learn(&args),
+        Command::Sweep(args) => sweeping::sweep(&args),
+        Command::Merge(args) => sweeping::merge(&args),
+        Command::Reproduce(args) => reproduce::reproduce(&args),
         Command::Trace { command } => match command {
             TraceCommand::Info(args) => traces::info(&args),
             TraceCommand::Render(args) => traces::render(&args),

@@ -64,6 +64,18 @@ pub enum Shape {
     },
 }
 
+/// Several pictures as one SVG figure, `columns` to a row (at least 1), each with its
+/// title and legend.
+pub fn panels_svg(pictures: &[Picture], columns: usize) -> String {
+    svg::render_panels(pictures, columns.max(1))
+}
+
+/// Several pictures as one PNG figure, `columns` to a row (at least 1), `pixels_per_cell`
+/// pixels per map cell; no text, as [`Picture::to_png`].
+pub fn panels_png(pictures: &[Picture], columns: usize, pixels_per_cell: usize) -> Vec<u8> {
+    raster::render_panels(pictures, columns.max(1), pixels_per_cell.max(1))
+}
+
 /// A map with shapes on it and a legend.
 #[derive(Debug, Clone)]
 pub struct Picture<'m> {

@@ -66,6 +66,41 @@ impl Canvas {
 }
 
 pub(crate) fn render(p: &Picture, k: usize) -> Vec<u8> {
+    let canvas = paint(p, k);
+    encode_png(
+        canvas.width,
+        canvas.height,
+        png::ColorType::Rgb,
+        &canvas.rgb,
+    )
+}
+
+/// Pictures side by side, `columns` to a row, on a white ground with a gap between them.
+pub(crate) fn render_panels(pictures: &[Picture], columns: usize, k: usize) -> Vec<u8> {
+    const GAP: usize = 8;
+    let canvases: Vec<Canvas> = pictures.iter().map(|p| paint(p, k)).collect();
+    let cell_w = canvases.iter().map(|c| c.width).max().unwrap_or(0);
+    let cell_h = canvases.iter().map(|c| c.height).max().unwrap_or(0);
+    let rows = canvases.len().div_ceil(columns);
+    let width = columns * cell_w + (columns - 1) * GAP;
+    let height = (rows * cell_h + rows.saturating_sub(1) * GAP).max(1);
+    let mut rgb = vec![255u8; width * height * 3];
+    for (i, c) in canvases.iter().enumerate() {
+        let (x0, y0) = (
+            (i % columns) * (cell_w + GAP),
+            (i / columns) * (cell_h + GAP),
+        );
+        for y in 0..c.height {
+            let from = &c.rgb[y * c.width * 3..(y + 1) * c.width * 3];
+            let at = ((y0 + y) * width + x0) * 3;
+            rgb[at..at + from.len()].copy_from_slice(from);
+        }
+    }
+    encode_png(width.max(1), height, png::ColorType::Rgb, &rgb)
+}
+
+/// The picture rasterised, `k` pixels per map cell.
+fn paint(p: &Picture, k: usize) -> Canvas {
     let (w, h, grey) = p.map_image();
     let mut canvas = Canvas {
         width: w * k,
@@ -131,10 +166,5 @@ pub(crate) fn render(p: &Picture, k: usize) -> Vec<u8> {
             }
         }
     }
-    encode_png(
-        canvas.width,
-        canvas.height,
-        png::ColorType::Rgb,
-        &canvas.rgb,
-    )
+    canvas
 }

@@ -4,6 +4,44 @@ use crate::{Colour, Picture, Shape, encode_png};
 use std::fmt::Write;
 
 pub(crate) fn render(p: &Picture) -> String {
+    element(p, None).0
+}
+
+/// Pictures side by side, `columns` to a row, as nested `<svg>` elements of one document.
+pub(crate) fn render_panels(pictures: &[Picture], columns: usize) -> String {
+    const GAP: f64 = 8.0;
+    let sizes: Vec<(f64, f64)> = pictures
+        .iter()
+        .map(|p| {
+            let (_, w, h) = element(p, Some([0.0, 0.0]));
+            (w, h)
+        })
+        .collect();
+    let cell_w = sizes.iter().map(|s| s.0).fold(0.0, f64::max);
+    let cell_h = sizes.iter().map(|s| s.1).fold(0.0, f64::max);
+    let rows = pictures.len().div_ceil(columns);
+    let width = columns as f64 * (cell_w + GAP) - GAP;
+    let height = (rows as f64 * (cell_h + GAP) - GAP).max(0.0);
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        r#"<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 {width:.0} {height:.0}" width="{width:.0}" height="{height:.0}">"#
+    );
+    let _ = writeln!(s, r#"<rect width="100%" height="100%" fill="white"/>"#);
+    for (i, p) in pictures.iter().enumerate() {
+        let at = [
+            (i % columns) as f64 * (cell_w + GAP),
+            (i / columns) as f64 * (cell_h + GAP),
+        ];
+        s.push_str(&element(p, Some(at)).0);
+    }
+    s.push_str("</svg>\n");
+    s
+}
+
+/// The picture as an `<svg>` element: a whole document, or (`at` given) one nested at that
+/// offset; with its width and height.
+fn element(p: &Picture, at: Option<[f64; 2]>) -> (String, f64, f64) {
     let (w, h, grey) = p.map_image();
     let png = encode_png(w, h, png::ColorType::Grayscale, &grey);
     let res = p.map.meta.resolution;
@@ -26,9 +64,13 @@ pub(crate) fn render(p: &Picture) -> String {
     };
     let total = h as f64 + band;
     let mut s = String::new();
+    let place = match at {
+        None => r#"xmlns="http://www.w3.org/2000/svg""#.to_string(),
+        Some([x, y]) => format!(r#"x="{x:.0}" y="{y:.0}""#),
+    };
     let _ = writeln!(
         s,
-        r#"<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 {w} {total:.0}" width="{w}" height="{total:.0}">"#
+        r#"<svg {place} viewBox="0 0 {w} {total:.0}" width="{w}" height="{total:.0}">"#
     );
     if !p.title.is_empty() {
         let _ = writeln!(s, "<title>{}</title>", escape(&p.title));
@@ -116,7 +158,7 @@ pub(crate) fn render(p: &Picture) -> String {
         y += font * 1.3;
     }
     s.push_str("</svg>\n");
-    s
+    (s, w as f64, total)
 }
 
 fn points_attr(p: &Picture, points: &[[f64; 2]]) -> String {

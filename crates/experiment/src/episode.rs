@@ -99,6 +99,11 @@ impl SideBeams {
         }
     }
 
+    /// The beams' indices, left then right.
+    pub(crate) fn indices(&self) -> [usize; 2] {
+        [self.left, self.right]
+    }
+
     /// Adds a step's side readings to `tally`, and gives them (left, right).
     pub(crate) fn tally(
         &self,

@@ -148,6 +148,21 @@ pub enum Failure {
     },
 }
 
+impl Failure {
+    /// The reason's name, as results files write it (`stall`, `wrong_turn`, …).
+    pub fn reason(&self) -> &'static str {
+        match self {
+            Failure::Stall { .. } => "stall",
+            Failure::Trap { .. } => "trap",
+            Failure::Spin { .. } => "spin",
+            Failure::WrongTurn { .. } => "wrong_turn",
+            Failure::Oscillation { .. } => "oscillation",
+            Failure::LittleProgress { .. } => "little_progress",
+            Failure::WrongStyle { .. } => "wrong_style",
+        }
+    }
+}
+
 /// The verdict on one run.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Judgement {
@@ -481,6 +496,17 @@ pub fn shown_style(side_differences: &mut [f64]) -> Option<Style> {
     } else {
         Style::Centre
     })
+}
+
+/// The sensing horizon under which judged runs of controllers with `primitive_config` come
+/// out exactly as with full-range sensing (see [`sim::Horizon`]): rays cast half a metre past
+/// the behaviors' near/far threshold, the ±90° beams of the wall means in full.
+pub fn horizon(sim: &Simulator, primitive_config: &behaviors::PrimitiveConfig) -> sim::Horizon {
+    let beams = crate::episode::SideBeams::new(sim.laser_angles(), sim.params().laser.max_range);
+    sim::Horizon {
+        range_m: primitive_config.dmax + primitive_config.hysteresis.abs() + 0.5,
+        full_range_beams: beams.indices().to_vec(),
+    }
 }
 
 /// When a judged run ends before its time.

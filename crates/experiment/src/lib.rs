@@ -9,6 +9,7 @@
 
 mod episode;
 pub mod judge;
+pub mod sweep;
 
 pub use episode::{Episode, NetworkPilot, RunMetrics, run_episode};
 pub use judge::{

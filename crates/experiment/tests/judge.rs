@@ -133,25 +133,18 @@ struct Wobbly<P>(P);
 impl<P: Pilot> Pilot for Wobbly<P> {
     fn decide(&mut self, percept: &Percept, state: &RobotState) -> Decision {
         let mut decision = self.0.decide(percept, state);
-        let side = if (state.steps / 10).is_multiple_of(2) { 1.0 } else { -1.0 };
+        let side = if (state.steps / 10).is_multiple_of(2) {
+            1.0
+        } else {
+            -1.0
+        };
         decision.command.omega += side * 0.8;
         decision
     }
 }
 
 fn reasons(j: &Judgement) -> Vec<&'static str> {
-    j.failures
-        .iter()
-        .map(|f| match f {
-            Failure::Stall { .. } => "stall",
-            Failure::Trap { .. } => "trap",
-            Failure::Spin { .. } => "spin",
-            Failure::WrongTurn { .. } => "wrong turn",
-            Failure::Oscillation { .. } => "oscillation",
-            Failure::LittleProgress { .. } => "little progress",
-            Failure::WrongStyle { .. } => "wrong style",
-        })
-        .collect()
+    j.failures.iter().map(Failure::reason).collect()
 }
 
 #[test]
@@ -198,7 +191,7 @@ fn a_centre_follower_is_rejected_as_a_left_wall_follower_on_the_same_route() {
     let office = Office::new();
     let mut centre = office.teacher(Style::Centre, Sense::Ccw, 1);
     let j = office.judge(Style::Left, Sense::Ccw, 1, &mut centre, 120.0);
-    assert_eq!(reasons(&j), ["wrong style"], "{j:?}");
+    assert_eq!(reasons(&j), ["wrong_style"], "{j:?}");
     assert_eq!(j.shown.as_deref(), Some("centre"));
 }
 
@@ -215,7 +208,7 @@ fn a_controller_taking_the_other_branch_is_rejected_at_that_junction() {
         route,
     };
     let j = office.judge_against(demonstrated, 1, &mut centre, 120.0);
-    assert_eq!(reasons(&j).first(), Some(&"wrong turn"), "{j:?}");
+    assert_eq!(reasons(&j).first(), Some(&"wrong_turn"), "{j:?}");
     let wrong = j.passes.iter().find(|p| !p.correct()).unwrap();
     assert_eq!(wrong.taken, Turn::Right, "{j:?}");
     assert!(j.stopped_early);

@@ -15,6 +15,7 @@ mod noise;
 mod start;
 
 pub use drive::{Decision, Pilot, StepView, drive};
+
 pub use noise::Noise;
 pub use start::{Start, StartError, random_pose_on_circuit, resolve_start};
 
@@ -102,6 +103,34 @@ pub struct Simulator<'w> {
     jittered: Vec<[f64; 2]>,
     /// Ranges of one sonar cone's rays, reused between transducers.
     cone: Vec<f64>,
+    /// How far rays are cast, when not to the sensors' full range.
+    horizon: Option<Horizon>,
+}
+
+/// Casting rays only as far as the behaviors look, for speed ([`Simulator::with_horizon`]).
+///
+/// Rays are cast to `range_m`; a reading beyond it comes out as the sensor's maximum range
+/// (no return). The behavior primitives compute exactly the same outputs as long as
+/// `range_m` exceeds their `dmax` plus hysteresis: they only tell near from far and use the
+/// hit points of near beams (SPEC §3). The laser beams in `full_range_beams` are cast in
+/// full (e.g. the ±90° beams of the wall means), and the sonar transducers that the behaviors
+/// do not read (all but the rear ring) are not cast at all: they read their maximum. Used
+/// only while sensor noise is off (noise can carry a far reading below `dmax`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Horizon {
+    /// How far rays are cast, metres.
+    pub range_m: f64,
+    /// Indices of laser beams cast to the laser's full range.
+    pub full_range_beams: Vec<usize>,
+}
+
+/// Readings that reached `cast` (no return within it) become `max_range`.
+fn beyond_horizon(readings: &mut [f64], cast: f64, max_range: f64) {
+    for r in readings {
+        if *r >= cast {
+            *r = max_range;
+        }
+    }
 }
 
 /// Casts a sensor's beams from one point, jittering their directions when noise asks.
@@ -168,7 +197,14 @@ impl<'w> Simulator<'w> {
             sonar_dirs,
             jittered: Vec::new(),
             cone: Vec::new(),
+            horizon: None,
         }
+    }
+
+    /// The same simulator casting rays only to `horizon` (see [`Horizon`]).
+    pub fn with_horizon(mut self, horizon: Horizon) -> Self {
+        self.horizon = Some(horizon);
+        self
     }
 
     /// The robot's parameters.
@@ -212,6 +248,8 @@ impl<'w> Simulator<'w> {
     /// Reads laser and sonar at the robot's pose into `out` (buffers are reused).
     pub fn sense(&mut self, pose: &Pose, rng: &mut impl Rng, out: &mut Readings) {
         let noise = self.params.noise;
+        let horizon = self.horizon.as_ref().filter(|_| noise == Noise::default());
+        let reach = |max_range: f64| horizon.map_or(max_range, |h| h.range_m.min(max_range));
         let laser = &self.params.laser;
         out.laser.resize(self.laser_dirs.len(), 0.0);
         let fan = Fan {
@@ -219,34 +257,53 @@ impl<'w> Simulator<'w> {
             noise,
             heading: pose.theta,
         };
+        let origin = pose.transform(laser.offset);
+        let cast = reach(laser.max_range);
         fan.cast(
-            pose.transform(laser.offset),
+            origin,
             &self.laser_dirs,
-            laser.max_range,
+            cast,
             &mut self.jittered,
             rng,
             &mut out.laser,
         );
+        if let Some(h) = horizon {
+            beyond_horizon(&mut out.laser, cast, laser.max_range);
+            let beams = out.laser.len();
+            for &i in h.full_range_beams.iter().filter(|&&i| i < beams) {
+                // One beam through the same fan arithmetic: bit for bit the full cast's.
+                fan.cast(
+                    origin,
+                    &self.laser_dirs[i..=i],
+                    laser.max_range,
+                    &mut self.jittered,
+                    rng,
+                    &mut out.laser[i..=i],
+                );
+            }
+        }
         noise.perturb_ranges(rng, &mut out.laser, laser.max_range);
 
         out.sonar.clear();
         if let Some(sonar) = &self.params.sonar {
             // One rotation for all transducers: their origins in the world frame.
             let (sin, cos) = pose.theta.sin_cos();
-            for (t, dirs) in sonar.transducers.iter().zip(&self.sonar_dirs) {
+            let cast = reach(sonar.max_range);
+            for (i, (t, dirs)) in sonar.transducers.iter().zip(&self.sonar_dirs).enumerate() {
+                if horizon.is_some() && !sonar.rear.contains(&i) {
+                    out.sonar.push(sonar.max_range);
+                    continue;
+                }
                 let [ox, oy] = t.offset;
                 let origin = [pose.x + cos * ox - sin * oy, pose.y + sin * ox + cos * oy];
                 self.cone.resize(dirs.len(), 0.0);
-                fan.cast(
-                    origin,
-                    dirs,
-                    sonar.max_range,
-                    &mut self.jittered,
-                    rng,
-                    &mut self.cone,
-                );
-                out.sonar
-                    .push(self.cone.iter().cloned().fold(sonar.max_range, f64::min));
+                fan.cast(origin, dirs, cast, &mut self.jittered, rng, &mut self.cone);
+                let nearest = self.cone.iter().cloned().fold(sonar.max_range, f64::min);
+                out.sonar.push(if nearest >= cast {
+                    sonar.max_range
+                } else {
+                    nearest
+                });
             }
             noise.perturb_ranges(rng, &mut out.sonar, sonar.max_range);
         }

@@ -1,0 +1,403 @@
+//! `bfuse sweep` and `bfuse merge`: the experiment's results folder.
+//!
+//! A results folder holds `sweep.json` (what was swept: seed, quick or full, version) and
+//! `results.jsonl`, one controller per line, appended and flushed as each finishes. A rerun
+//! reads the lines, drops a last line cut short by a kill, and runs only what is missing.
+
+use crate::cli::{ExperimentArgs, MergeArgs, SweepArgs};
+use crate::progress::Bar;
+use anyhow::{Context, Result, bail};
+use experiment::sweep::{
+    self, ControllerResult, DEMONSTRATIONS, Demonstration, Job, JobError, Scene, SweepConfig,
+};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use std::collections::HashSet;
+use std::fs::{File, OpenOptions};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+use std::time::Instant;
+use teacher::Style;
+use world::Sense;
+
+/// What a results folder was swept with; a rerun must match it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SweepMeta {
+    /// Always `bfuse-sweep/1`.
+    pub format: String,
+    /// bfuse's version.
+    pub version: String,
+    /// The seed.
+    pub seed: u64,
+    /// Whether it is the quick subset.
+    pub quick: bool,
+}
+
+const META: &str = "sweep.json";
+const RESULTS: &str = "results.jsonl";
+const FORMAT: &str = "bfuse-sweep/1";
+
+/// What to sweep.
+pub struct Plan {
+    pub config: SweepConfig,
+    pub demos: Vec<(Style, Sense)>,
+    pub subsets: Vec<u8>,
+    pub meta: SweepMeta,
+}
+
+/// The full experiment, or its quick subset.
+pub fn plan(args: &ExperimentArgs) -> Plan {
+    let mut config = SweepConfig {
+        demo_seed: args.seed,
+        learn_seed: args.seed,
+        eval_seed: args.seed,
+        ..SweepConfig::default()
+    };
+    let (demos, subsets) = if args.quick {
+        config.run_duration_s = 60.0;
+        let demos = vec![DEMONSTRATIONS[0], DEMONSTRATIONS[4]];
+        let subsets = sweep::SUBSETS
+            .filter(|b| b.count_ones() <= 3 || *b == 255)
+            .collect();
+        (demos, subsets)
+    } else {
+        (DEMONSTRATIONS.to_vec(), sweep::SUBSETS.collect())
+    };
+    Plan {
+        config,
+        demos,
+        subsets,
+        meta: SweepMeta {
+            format: FORMAT.to_string(),
+            version: env!("CARGO_PKG_VERSION").to_string(),
+            seed: args.seed,
+            quick: args.quick,
+        },
+    }
+}
+
+/// A sweep's results and its demonstrations.
+pub struct Swept {
+    pub demos: Vec<Demonstration>,
+    pub results: Vec<ControllerResult>,
+    /// Controllers run now (the rest were in the folder already).
+    pub ran: usize,
+    /// Simulated steps of the controllers run now, and how many of their runs stopped early.
+    pub steps: u64,
+    pub runs: usize,
+    pub stopped_early: usize,
+    pub seconds: f64,
+}
+
+/// `K/N` with 1 ≤ K ≤ N.
+fn parse_shard(text: &str) -> Result<(usize, usize)> {
+    let parsed = text
+        .split_once('/')
+        .and_then(|(k, n)| Some((k.trim().parse().ok()?, n.trim().parse().ok()?)));
+    match parsed {
+        Some((k, n)) if (1..=n).contains(&k) => Ok((k, n)),
+        _ => bail!("--shard: expected K/N with 1 ≤ K ≤ N (e.g. 2/4), got {text:?}"),
+    }
+}
+
+/// Reads a results folder's lines; a last line cut short (a killed sweep) is dropped and
+/// the file truncated to the whole lines, so appending goes on cleanly.
+fn read_results(dir: &Path) -> Result<Vec<ControllerResult>> {
+    let path = dir.join(RESULTS);
+    let text = match std::fs::read_to_string(&path) {
+        Ok(text) => text,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(Vec::new()),
+        Err(e) => return Err(e).with_context(|| format!("{}", path.display())),
+    };
+    let mut results = Vec::new();
+    let mut whole = 0;
+    for (i, line) in text.split_inclusive('\n').enumerate() {
+        if !line.ends_with('\n') {
+            break; // cut short
+        }
+        let result: ControllerResult = serde_json::from_str(line)
+            .with_context(|| format!("{}: line {}", path.display(), i + 1))?;
+        results.push(result);
+        whole += line.len();
+    }
+    if whole < text.len() {
+        let file = OpenOptions::new()
+            .write(true)
+            .open(&path)
+            .with_context(|| format!("{}", path.display()))?;
+        file.set_len(whole as u64)
+            .with_context(|| format!("{}", path.display()))?;
+    }
+    Ok(results)
+}
+
+fn read_meta(dir: &Path) -> Result<Option<SweepMeta>> {
+    let path = dir.join(META);
+    match std::fs::read(&path) {
+        Ok(bytes) => {
+            let meta: SweepMeta = serde_json::from_slice(&bytes)
+                .with_context(|| format!("{}: not a bfuse sweep description", path.display()))?;
+            if meta.format != FORMAT {
+                bail!(
+                    "{}: format {:?}, expected {FORMAT:?}",
+                    path.display(),
+                    meta.format
+                );
+            }
+            Ok(Some(meta))
+        }
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
+        Err(e) => Err(e).with_context(|| format!("{}", path.display())),
+    }
+}
+
+/// Makes `dir` a results folder of `meta`, or checks that it is one.
+fn prepare(dir: &Path, meta: &SweepMeta) -> Result<()> {
+    std::fs::create_dir_all(dir).with_context(|| format!("{}", dir.display()))?;
+    match read_meta(dir)? {
+        Some(found) if found == *meta => Ok(()),
+        Some(found) => bail!(
+            "{}: holds the results of another sweep (seed {}, {}, bfuse {}); use another folder or delete it",
+            dir.display(),
+            found.seed,
+            if found.quick { "quick" } else { "full" },
+            found.version
+        ),
+        None => {
+            let json = serde_json::to_string_pretty(meta).context("sweep description")?;
+            crate::worlds::write_file(&dir.join(META), json.as_bytes())
+        }
+    }
+}
+
+fn thread_pool(threads: Option<usize>) -> Result<rayon::ThreadPool> {
+    if threads == Some(0) {
+        bail!("--threads: must be at least 1");
+    }
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads.unwrap_or(0))
+        .build()
+        .context("starting the worker threads")
+}
+
+/// Runs the plan's missing controllers (of one shard) into `dir`.
+pub fn run(
+    scene: &Scene,
+    plan: &Plan,
+    dir: &Path,
+    shard: Option<(usize, usize)>,
+    threads: Option<usize>,
+) -> Result<Swept> {
+    let started = Instant::now();
+    prepare(dir, &plan.meta)?;
+    let mut results = read_results(dir)?;
+    let pool = thread_pool(threads)?;
+    let demos: Vec<Demonstration> = pool.install(|| {
+        plan.demos
+            .par_iter()
+            .map(|&(style, sense)| sweep::demonstrate(scene, style, sense, &plan.config))
+            .collect::<Result<_, _>>()
+    })?;
+    let done: HashSet<(String, u8)> = results.iter().map(|r| (r.demo.clone(), r.bits)).collect();
+    let all: Vec<Job> = (0..demos.len())
+        .flat_map(|demo| plan.subsets.iter().map(move |&bits| Job { demo, bits }))
+        .collect();
+    let mine = match shard {
+        Some((k, n)) => sweep::shard(&all, k, n),
+        None => all,
+    };
+    let todo: Vec<Job> = mine
+        .into_iter()
+        .filter(|j| !done.contains(&(demos[j.demo].name.clone(), j.bits)))
+        .collect();
+    let path = dir.join(RESULTS);
+    let file = OpenOptions::new()
+        .create(true)
+        .append(true)
+        .open(&path)
+        .with_context(|| format!("{}", path.display()))?;
+    let bar = Bar::new(todo.len() as u64, "controllers");
+    let sink = Mutex::new((file, Vec::new(), bar));
+    let outcome = pool.install(|| {
+        sweep::run_jobs(scene, &demos, &todo, &plan.config, |result| {
+            let mut line = serde_json::to_string(&result).map_err(anyhow::Error::new)?;
+            line.push('\n');
+            let mut sink = sink.lock().unwrap_or_else(|e| e.into_inner());
+            let (file, fresh, bar): &mut (File, Vec<ControllerResult>, Bar) = &mut sink;
+            // One write per line: a kill leaves whole lines and at most one cut short.
+            file.write_all(line.as_bytes())
+                .with_context(|| format!("{}", path.display()))?;
+            fresh.push(result);
+            bar.tick(fresh.len() as u64);
+            Ok::<(), anyhow::Error>(())
+        })
+    });
+    let (_, fresh, bar) = sink.into_inner().unwrap_or_else(|e| e.into_inner());
+    bar.finish();
+    match outcome {
+        Ok(()) => {}
+        Err(JobError::Sweep(e)) => return Err(e.into()),
+        Err(JobError::Done(e)) => return Err(e),
+    }
+    let runs = fresh.iter().map(|r| r.runs.len()).sum();
+    let stopped_early = fresh
+        .iter()
+        .flat_map(|r| &r.runs)
+        .filter(|r| r.stopped_early)
+        .count();
+    let steps = fresh.iter().map(ControllerResult::steps).sum();
+    let ran = fresh.len();
+    results.extend(fresh);
+    results.sort_by_key(|r| (order(&demos, &r.demo), r.bits));
+    Ok(Swept {
+        demos,
+        results,
+        ran,
+        steps,
+        runs,
+        stopped_early,
+        seconds: started.elapsed().as_secs_f64(),
+    })
+}
+
+/// A demonstration's place in the report's order.
+fn order(demos: &[Demonstration], name: &str) -> usize {
+    demos
+        .iter()
+        .position(|d| d.name == name)
+        .unwrap_or(usize::MAX)
+}
+
+/// Prints what a sweep did.
+pub fn summary(swept: &Swept, plan: &Plan) {
+    let total = swept.demos.len() * plan.subsets.len();
+    println!(
+        "{} controllers run now, {} of {total} in the folder; {:.1} s",
+        swept.ran,
+        swept.results.len(),
+        swept.seconds
+    );
+    if swept.runs > 0 {
+        println!(
+            "simulated {} steps in {} judged runs; {:.0}% of runs stopped early (verdict decided: stall, trap, spin or wrong turn)",
+            swept.steps,
+            swept.runs,
+            100.0 * swept.stopped_early as f64 / swept.runs as f64
+        );
+    }
+    for demo in &swept.demos {
+        let of_demo: Vec<_> = swept
+            .results
+            .iter()
+            .filter(|r| r.demo == demo.name)
+            .collect();
+        let ok = of_demo.iter().filter(|r| r.success).count();
+        println!(
+            "  {:<11} {ok:>3} of {:>3} subsets succeed",
+            demo.name,
+            of_demo.len()
+        );
+    }
+}
+
+fn scene_of(world: &crate::simulate::Scene) -> Result<Scene<'_>> {
+    let Some(annotations) = world.world.annotations.as_ref() else {
+        bail!("the experiment needs a world with annotations (junctions and circuits)");
+    };
+    Ok(Scene {
+        geometry: &world.geometry,
+        map: &world.world.map,
+        annotations,
+    })
+}
+
+/// The built-in office, where the paper's experiment runs.
+pub fn office() -> Result<crate::simulate::Scene> {
+    crate::simulate::Scene::load(&crate::cli::WorldArgs {
+        world: "office".to_string(),
+        unknown_free: false,
+    })
+}
+
+/// Runs the experiment into a results folder, printing its summary.
+pub fn sweep_into(
+    args: &ExperimentArgs,
+    dir: &Path,
+    shard: Option<(usize, usize)>,
+) -> Result<(Plan, Swept)> {
+    let world = office()?;
+    let scene = scene_of(&world)?;
+    let plan = plan(args);
+    let swept = run(&scene, &plan, dir, shard, args.threads)?;
+    summary(&swept, &plan);
+    Ok((plan, swept))
+}
+
+pub fn sweep(args: &SweepArgs) -> Result<()> {
+    let shard = args.shard.as_deref().map(parse_shard).transpose()?;
+    sweep_into(&args.experiment, &args.output, shard)?;
+    println!("results in {}", args.output.join(RESULTS).display());
+    Ok(())
+}
+
+pub fn merge(args: &MergeArgs) -> Result<()> {
+    let mut meta: Option<(SweepMeta, PathBuf)> = None;
+    let mut merged: Vec<ControllerResult> = Vec::new();
+    let mut seen = HashSet::new();
+    for dir in &args.shards {
+        let Some(found) = read_meta(dir)? else {
+            bail!("{}: not a results folder (no {META})", dir.display());
+        };
+        match &meta {
+            Some((first, from)) if *first != found => bail!(
+                "{}: swept with other settings than {} (seed {} vs {}, quick {} vs {})",
+                dir.display(),
+                from.display(),
+                found.seed,
+                first.seed,
+                found.quick,
+                first.quick
+            ),
+            Some(_) => {}
+            None => meta = Some((found, dir.clone())),
+        }
+        for r in read_results(dir)? {
+            if seen.insert((r.demo.clone(), r.bits)) {
+                merged.push(r);
+            }
+        }
+    }
+    let Some((meta, _)) = meta else {
+        bail!("no results folders given");
+    };
+    prepare(&args.output, &meta)?;
+    let already: HashSet<(String, u8)> = read_results(&args.output)?
+        .into_iter()
+        .map(|r| (r.demo, r.bits))
+        .collect();
+    let path = args.output.join(RESULTS);
+    let mut file = OpenOptions::new()
+        .create(true)
+        .append(true)
+        .open(&path)
+        .with_context(|| format!("{}", path.display()))?;
+    let mut added = 0;
+    for r in merged
+        .iter()
+        .filter(|r| !already.contains(&(r.demo.clone(), r.bits)))
+    {
+        let mut line = serde_json::to_string(r).context("a result")?;
+        line.push('\n');
+        file.write_all(line.as_bytes())
+            .with_context(|| format!("{}", path.display()))?;
+        added += 1;
+    }
+    println!(
+        "{} controllers from {} folders ({added} new) → {}",
+        merged.len(),
+        args.shards.len(),
+        path.display()
+    );
+    Ok(())
+}

@@ -1,0 +1,502 @@
+//! The paper's experiment (SPEC §9): six demonstrations, and for each the 255 subsets of the
+//! eight behavior types, each learned and judged from the same random starts on the
+//! demonstrated route.
+//!
+//! A demonstration is recorded into an in-memory trace file and read back, so the learner
+//! sees the very bytes `bfuse demo` would write, and `bfuse learn` on such a file with the
+//! sweep's seed gives the sweep's controller. Every controller is one job: learn (one thread)
+//! → five judged runs → a full lap for the successful ones. Jobs run in parallel on rayon's
+//! pool; each draws its randomness from seeds fixed before any job runs, so results do not
+//! depend on the thread count or on which jobs ran before (shards, resumed sweeps).
+
+use crate::judge::{Demonstrated, Judge, Judgement, RunUntil, judged_run};
+use crate::{NetworkPilot, RunMetrics};
+use behaviors::{BehaviorNetwork, PrimitiveConfig, PrimitiveSet, PrimitiveType};
+use rand::SeedableRng;
+use rand_xoshiro::Xoshiro256PlusPlus;
+use rayon::prelude::*;
+use robot::{HeadingMap, Pose};
+use serde::{Deserialize, Serialize};
+use sim::{RobotParams, Simulator};
+use teacher::{Imperfections, Style, Teacher, TeacherConfig};
+use trace::{Compression, Recorder, StepRecord, Trace, TraceHeader};
+use world::{Annotations, Circuit, Geometry, OccupancyMap, Sense};
+
+/// The six demonstrations, in the report's order.
+pub const DEMONSTRATIONS: [(Style, Sense); 6] = [
+    (Style::Left, Sense::Cw),
+    (Style::Left, Sense::Ccw),
+    (Style::Right, Sense::Cw),
+    (Style::Right, Sense::Ccw),
+    (Style::Centre, Sense::Cw),
+    (Style::Centre, Sense::Ccw),
+];
+
+/// Every subset of the eight types, as bit masks over [`PrimitiveType::ALL`] (bit i = type i).
+pub const SUBSETS: std::ops::RangeInclusive<u8> = 1..=255;
+
+/// A demonstration's short name, e.g. `left-cw`.
+pub fn demo_name(style: Style, sense: Sense) -> String {
+    let sense = match sense {
+        Sense::Cw => "cw",
+        Sense::Ccw => "ccw",
+    };
+    format!("{}-{sense}", style.name())
+}
+
+/// The types of a subset mask.
+pub fn subset_types(bits: u8) -> impl Iterator<Item = PrimitiveType> {
+    PrimitiveType::ALL
+        .into_iter()
+        .enumerate()
+        .filter(move |(i, _)| bits >> i & 1 == 1)
+        .map(|(_, t)| t)
+}
+
+/// A subset mask's types as the command line writes them, e.g. `ROF,AOS,AO`.
+pub fn subset_name(bits: u8) -> String {
+    subset_types(bits)
+        .map(|t| t.name())
+        .collect::<Vec<_>>()
+        .join(",")
+}
+
+/// Why the experiment could not go on.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum SweepError {
+    /// The teacher cannot drive this world.
+    #[error(transparent)]
+    Teacher(#[from] teacher::TeacherError),
+    /// Recording the demonstration failed.
+    #[error("recording the demonstration: {0}")]
+    Record(#[from] trace::RecordError),
+    /// Reading the demonstration back failed.
+    #[error("reading the demonstration back: {0}")]
+    Read(#[from] trace::TraceError),
+    /// Learning failed.
+    #[error("learning {types} from {demo}: {source}")]
+    Learn {
+        /// The demonstration.
+        demo: String,
+        /// The subset.
+        types: String,
+        /// Why.
+        source: learn::LearnError,
+    },
+    /// No random start on the route is free.
+    #[error(transparent)]
+    Start(#[from] sim::StartError),
+}
+
+/// The world an experiment runs in.
+#[derive(Debug, Clone, Copy)]
+pub struct Scene<'a> {
+    /// The map's geometry.
+    pub geometry: &'a Geometry,
+    /// The map itself (written into demonstrations).
+    pub map: &'a OccupancyMap,
+    /// Junctions and circuits.
+    pub annotations: &'a Annotations,
+}
+
+/// The experiment's settings.
+#[derive(Debug, Clone)]
+pub struct SweepConfig {
+    /// Seed of the teacher's imperfections (as `bfuse demo --seed`).
+    pub demo_seed: u64,
+    /// Length of each demonstration, simulated seconds.
+    pub demo_duration_s: f64,
+    /// Seed of the estimator (as `bfuse learn --seed`).
+    pub learn_seed: u64,
+    /// Seed of the random starts.
+    pub eval_seed: u64,
+    /// Judged runs per controller.
+    pub starts: usize,
+    /// Length of each judged run, simulated seconds.
+    pub run_duration_s: f64,
+    /// Longest full lap for the paper's wall means, simulated seconds.
+    pub lap_limit_s: f64,
+    /// The estimator.
+    pub estimator: learn::ParticleFilter,
+    /// BACs seen for fewer steps fall back to a neighbour (as `bfuse learn --min-steps`).
+    pub min_steps: u64,
+}
+
+impl Default for SweepConfig {
+    fn default() -> Self {
+        SweepConfig {
+            demo_seed: 1,
+            demo_duration_s: 300.0,
+            learn_seed: 1,
+            eval_seed: 1,
+            starts: 5,
+            run_duration_s: 120.0,
+            lap_limit_s: 600.0,
+            estimator: learn::ParticleFilter::default(),
+            min_steps: 10,
+        }
+    }
+}
+
+impl SweepConfig {
+    /// Successful runs a controller needs: four of five, in proportion for other counts.
+    pub fn needed(&self) -> usize {
+        (self.starts * 4).div_ceil(5)
+    }
+}
+
+/// One recorded demonstration, with the starts its controllers are judged from.
+#[derive(Debug, Clone)]
+pub struct Demonstration {
+    /// Its style.
+    pub style: Style,
+    /// Its sense.
+    pub sense: Sense,
+    /// E.g. `left-cw`.
+    pub name: String,
+    /// The route the teacher drove.
+    pub route: Circuit,
+    /// The trace the learner reads.
+    pub trace: Trace,
+    /// What the teacher's own run measured.
+    pub metrics: RunMetrics,
+    /// The teacher's own run, judged like a controller's.
+    pub teacher_judgement: Judgement,
+    /// The random starts of the judged runs.
+    pub starts: Vec<Pose>,
+}
+
+/// Records the demonstration of (`style`, `sense`) as `bfuse demo` does and reads it back.
+pub fn demonstrate(
+    scene: &Scene,
+    style: Style,
+    sense: Sense,
+    config: &SweepConfig,
+) -> Result<Demonstration, SweepError> {
+    let params = RobotParams::default();
+    let teacher_config = TeacherConfig::new(style, sense, Imperfections::default(), &params);
+    // The same streams as `bfuse demo --seed`: the simulator's, and the teacher's jumped.
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(config.demo_seed);
+    let mut teacher_rng = Xoshiro256PlusPlus::seed_from_u64(config.demo_seed);
+    teacher_rng.jump();
+    let mut teacher = Teacher::new(
+        scene.geometry,
+        scene.annotations,
+        &teacher_config,
+        teacher_rng,
+    )?;
+    let route = teacher.circuit().clone();
+    let start = teacher.start_pose();
+    let mut sim = Simulator::new(scene.geometry, params.clone());
+    let header = TraceHeader {
+        laser: &params.laser,
+        sonar: params.sonar.as_ref(),
+        map: Some(scene.map),
+        simulated_start: Some(start),
+        dt: params.dt,
+        compression: Compression::None,
+    };
+    let mut recorder = Recorder::new(Vec::new(), &header)?;
+    let demonstrated = Demonstrated {
+        style,
+        rule: style.turn_rule(sense),
+        route: &route,
+    };
+    let mut judge = new_judge(demonstrated, scene, &sim);
+    let episode = crate::run_episode(
+        &mut sim,
+        &mut teacher,
+        start,
+        config.demo_duration_s,
+        Some(scene.annotations),
+        &mut rng,
+        |step| {
+            judge.observe(step);
+            recorder.record(&StepRecord::from(step))
+        },
+    )?;
+    let bytes = recorder.finish()?;
+    let trace = trace::read_trace(&bytes, &trace::ReadOptions::default())?;
+    let starts = random_starts(&route, config, &sim)?;
+    Ok(Demonstration {
+        style,
+        sense,
+        name: demo_name(style, sense),
+        trace,
+        metrics: episode.metrics,
+        teacher_judgement: judge.finish(config.demo_duration_s),
+        route,
+        starts,
+    })
+}
+
+/// The judged runs' starts: random poses on the route heading along it (SPEC §10), drawn
+/// from the evaluation seed and the route alone, so every subset meets the same starts.
+fn random_starts(
+    route: &Circuit,
+    config: &SweepConfig,
+    sim: &Simulator,
+) -> Result<Vec<Pose>, SweepError> {
+    let name_hash = route.name.bytes().fold(0xcbf2_9ce4_8422_2325u64, |h, b| {
+        (h ^ u64::from(b)).wrapping_mul(0x100_0000_01b3)
+    });
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(config.eval_seed ^ name_hash);
+    (0..config.starts)
+        .map(|_| {
+            Ok(sim::random_pose_on_circuit(
+                route,
+                |p| sim.collides(p),
+                &mut rng,
+            )?)
+        })
+        .collect()
+}
+
+fn new_judge<'a>(demonstrated: Demonstrated<'a>, scene: &Scene<'a>, sim: &Simulator) -> Judge<'a> {
+    Judge::new(
+        demonstrated,
+        scene.annotations,
+        sim.laser_angles(),
+        sim.params().laser.max_range,
+        sim.params().dt,
+    )
+}
+
+/// One judged run, as the results keep it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RunResult {
+    /// Whether it succeeded.
+    pub success: bool,
+    /// Why it failed (the judge's reasons, e.g. `stall`, `wrong_turn`).
+    pub reasons: Vec<String>,
+    /// Signed progress along the route, metres.
+    pub progress_m: f64,
+    /// Path length, metres.
+    pub distance_m: f64,
+    /// Simulated seconds run.
+    pub seconds: f64,
+    /// Simulated steps.
+    pub steps: u64,
+    /// Whether it stopped before its time (its verdict could no longer change).
+    pub stopped_early: bool,
+    /// Junctions passed, and how many of them the demonstrated way.
+    pub junctions: usize,
+    /// Junctions passed the demonstrated way.
+    pub junctions_correct: usize,
+    /// The style shown, if any.
+    pub shown: Option<String>,
+    /// Share of steps run on a neighbouring BAC's weights.
+    pub fallback_share: f64,
+}
+
+impl From<&Judgement> for RunResult {
+    fn from(j: &Judgement) -> RunResult {
+        RunResult {
+            success: j.success(),
+            reasons: j.failures.iter().map(|f| f.reason().to_string()).collect(),
+            progress_m: j.progress_m,
+            distance_m: j.metrics.distance_m,
+            seconds: j.metrics.duration_s,
+            steps: j.metrics.steps as u64,
+            stopped_early: j.stopped_early,
+            junctions: j.passes.len(),
+            junctions_correct: j.passes.iter().filter(|p| p.correct()).count(),
+            shown: j.shown.clone(),
+            fallback_share: j.metrics.fallback_share,
+        }
+    }
+}
+
+/// A full lap's wall means (the paper's MLW / MRW), metres; `None` where never measured.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LapResult {
+    /// Whether the lap closed within the limit.
+    pub closed: bool,
+    /// Simulated seconds.
+    pub seconds: f64,
+    /// Mean left wall distance, every reading kept.
+    pub mlw_m: Option<f64>,
+    /// Mean right wall distance, every reading kept.
+    pub mrw_m: Option<f64>,
+    /// Mean left wall distance without openings.
+    pub mlw_filtered_m: Option<f64>,
+    /// Mean right wall distance without openings.
+    pub mrw_filtered_m: Option<f64>,
+}
+
+fn finite(x: f64) -> Option<f64> {
+    x.is_finite().then_some(x)
+}
+
+impl From<&Judgement> for LapResult {
+    fn from(j: &Judgement) -> LapResult {
+        let m = &j.metrics;
+        LapResult {
+            closed: j.lap_closed,
+            seconds: m.duration_s,
+            mlw_m: finite(m.mlw_m),
+            mrw_m: finite(m.mrw_m),
+            mlw_filtered_m: finite(m.mlw_filtered_m),
+            mrw_filtered_m: finite(m.mrw_filtered_m),
+        }
+    }
+}
+
+/// What one controller (a demonstration and a type subset) did.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ControllerResult {
+    /// The demonstration, e.g. `left-cw`.
+    pub demo: String,
+    /// The subset's mask over the eight types (bit i = `PrimitiveType::ALL[i]`).
+    pub bits: u8,
+    /// The subset's types, e.g. `ROF,AOS,AO`.
+    pub types: String,
+    /// Whether enough of its runs succeeded.
+    pub success: bool,
+    /// How many did.
+    pub successes: usize,
+    /// Each judged run.
+    pub runs: Vec<RunResult>,
+    /// The full lap of a successful controller.
+    pub lap: Option<LapResult>,
+    /// BACs learned.
+    pub bacs: usize,
+}
+
+impl ControllerResult {
+    /// Simulated steps of its judged runs and lap.
+    pub fn steps(&self) -> u64 {
+        self.runs.iter().map(|r| r.steps).sum()
+    }
+}
+
+/// One controller to learn and judge.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct Job {
+    /// Index into the demonstrations.
+    pub demo: usize,
+    /// The subset mask.
+    pub bits: u8,
+}
+
+/// Learns the controller of `bits` from `demo` and judges it.
+pub fn evaluate(
+    scene: &Scene,
+    demo: &Demonstration,
+    bits: u8,
+    config: &SweepConfig,
+) -> Result<ControllerResult, SweepError> {
+    let params = RobotParams::default();
+    let heading_map = HeadingMap::for_limits(&params.limits);
+    let learn_config = learn::LearnConfig {
+        data: learn::DataConfig {
+            primitives: PrimitiveSet::from_types(subset_types(bits)),
+            primitive_config: PrimitiveConfig::default(),
+            heading_map,
+        },
+        min_steps: config.min_steps,
+        threads: 1,
+    };
+    // The seed of `bfuse learn --seed`, so one controller of the sweep is one command.
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(config.learn_seed);
+    let learned = learn::learn(&demo.trace, &learn_config, &config.estimator, &mut rng).map_err(
+        |source| SweepError::Learn {
+            demo: demo.name.clone(),
+            types: subset_name(bits),
+            source,
+        },
+    )?;
+    let bacs = learned.report.nodes.iter().map(|n| n.bacs.len()).sum();
+    let demonstrated = Demonstrated {
+        style: demo.style,
+        rule: demo.style.turn_rule(demo.sense),
+        route: &demo.route,
+    };
+    let sim = Simulator::new(scene.geometry, params);
+    let horizon = crate::judge::horizon(&sim, &learn_config.data.primitive_config);
+    let mut sim = sim.with_horizon(horizon);
+    let mut judged = |start: Pose, run: usize, duration_s: f64, until: RunUntil| {
+        let mut pilot = NetworkPilot {
+            network: BehaviorNetwork::new(learned.controller.clone()),
+            heading_map,
+        };
+        // Sensor noise is off; the stream is still per run so that turning it on stays
+        // independent of the order of runs.
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(config.eval_seed.wrapping_add(run as u64));
+        let judge = new_judge(demonstrated, scene, &sim);
+        judged_run(
+            &mut sim, &mut pilot, start, duration_s, judge, until, &mut rng,
+        )
+    };
+    let runs: Vec<RunResult> = demo
+        .starts
+        .iter()
+        .enumerate()
+        .map(|(i, &start)| {
+            RunResult::from(&judged(start, i, config.run_duration_s, RunUntil::Decided))
+        })
+        .collect();
+    let successes = runs.iter().filter(|r| r.success).count();
+    let success = successes >= config.needed();
+    let lap = match demo.starts.first() {
+        Some(&start) if success => Some(LapResult::from(&judged(
+            start,
+            demo.starts.len(),
+            config.lap_limit_s,
+            RunUntil::LapClosed,
+        ))),
+        _ => None,
+    };
+    Ok(ControllerResult {
+        demo: demo.name.clone(),
+        bits,
+        types: subset_name(bits),
+        success,
+        successes,
+        runs,
+        lap,
+        bacs,
+    })
+}
+
+/// Learns and judges every job in parallel, handing each result to `done` as it finishes
+/// (in no particular order). Stops at the first error, or when `done` returns an error.
+pub fn run_jobs<E: Send>(
+    scene: &Scene,
+    demos: &[Demonstration],
+    jobs: &[Job],
+    config: &SweepConfig,
+    done: impl Fn(ControllerResult) -> Result<(), E> + Sync,
+) -> Result<(), JobError<E>> {
+    jobs.par_iter().try_for_each(|job| {
+        let result =
+            evaluate(scene, &demos[job.demo], job.bits, config).map_err(JobError::Sweep)?;
+        done(result).map_err(JobError::Done)
+    })
+}
+
+/// Why [`run_jobs`] stopped.
+#[derive(Debug)]
+pub enum JobError<E> {
+    /// A job failed.
+    Sweep(SweepError),
+    /// The consumer of results failed.
+    Done(E),
+}
+
+/// The jobs of shard `k` of `n` (1-based, SPEC §10): every n-th job of the full list.
+pub fn shard(jobs: &[Job], k: usize, n: usize) -> Vec<Job> {
+    jobs.iter()
+        .enumerate()
+        .filter(|(i, _)| n > 0 && i % n == k.wrapping_sub(1))
+        .map(|(_, &j)| j)
+        .collect()
+}
+
+/// Every job of the experiment: each demonstration with each subset.
+pub fn all_jobs(demos: usize) -> Vec<Job> {
+    (0..demos)
+        .flat_map(|demo| SUBSETS.map(move |bits| Job { demo, bits }))
+        .collect()
+}
