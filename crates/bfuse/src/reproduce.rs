@@ -1,10 +1,568 @@
 //! `bfuse reproduce`: the paper's experiment rerun, and its report.
+//!
+//! The report is built once as a list of blocks (headings, paragraphs, tables, figures) and
+//! written twice, as Markdown and as HTML, so both always say the same.
 
 use crate::cli::ReproduceArgs;
-use anyhow::Result;
+use crate::sweeping::{Plan, Swept};
+use anyhow::{Context, Result};
+use behaviors::PrimitiveType;
+use experiment::analysis::{self, Outcomes};
+use experiment::sweep::{self, ControllerResult};
+use rand::SeedableRng;
+use rand_xoshiro::Xoshiro256PlusPlus;
+use std::fmt::Write;
+use std::path::Path;
+
+/// The paper's figures (SPEC §9), for the report to set ours beside.
+mod paper {
+    /// Table I: two-type and three-type subsets that learned left-follow clockwise, and the
+    /// "14 others of 4 or more".
+    pub const PAIRS: usize = 2;
+    pub const TRIPLES: usize = 3;
+    pub const FOUR_OR_MORE: usize = 14;
+    /// Agreement of the other five demonstrations with left-follow clockwise.
+    pub const AGREEMENT: f64 = 0.95;
+    /// MLW / MRW by demonstration (clockwise and counter-clockwise are not told apart for the
+    /// wall-followers; centre-right is centre clockwise).
+    pub fn walls(demo: &str) -> Option<(f64, f64)> {
+        match demo {
+            "centre-cw" => Some((1.99, 2.13)),
+            "centre-ccw" => Some((1.80, 2.03)),
+            "right-cw" | "right-ccw" => Some((2.81, 1.68)),
+            "left-cw" | "left-ccw" => Some((1.41, 3.13)),
+            _ => None,
+        }
+    }
+}
+
+enum Block {
+    Heading(String),
+    Para(String),
+    Table {
+        head: Vec<String>,
+        rows: Vec<Vec<String>>,
+    },
+    Figure {
+        svg: String,
+        png: String,
+        caption: String,
+    },
+    Code(String),
+}
+
+fn table(head: &[&str], rows: Vec<Vec<String>>) -> Block {
+    Block::Table {
+        head: head.iter().map(|h| h.to_string()).collect(),
+        rows,
+    }
+}
+
+fn metres(x: Option<f64>) -> String {
+    x.map_or("–".to_string(), |v| format!("{v:.2}"))
+}
+
+fn share(a: usize, n: usize) -> String {
+    if n == 0 {
+        "–".to_string()
+    } else {
+        format!("{a}/{n} ({:.0}%)", 100.0 * a as f64 / n as f64)
+    }
+}
+
+fn markdown(blocks: &[Block]) -> String {
+    let mut s = String::new();
+    for b in blocks {
+        match b {
+            Block::Heading(t) => {
+                let _ = writeln!(s, "## {t}\n");
+            }
+            Block::Para(t) => {
+                let _ = writeln!(s, "{t}\n");
+            }
+            Block::Table { head, rows } => {
+                let _ = writeln!(s, "| {} |", head.join(" | "));
+                let _ = writeln!(s, "|{}", "---|".repeat(head.len()));
+                for r in rows {
+                    let _ = writeln!(s, "| {} |", r.join(" | "));
+                }
+                s.push('\n');
+            }
+            Block::Figure { svg, png, caption } => {
+                let _ = writeln!(
+                    s,
+                    "![{caption}]({svg})\n\n*{caption}* (also [{png}]({png}))\n"
+                );
+            }
+            Block::Code(t) => {
+                let _ = writeln!(s, "```sh\n{t}\n```\n");
+            }
+        }
+    }
+    s
+}
+
+fn escape(t: &str) -> String {
+    t.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+}
+
+/// Markdown's inline `code` and **bold** as HTML, the rest escaped.
+fn inline(t: &str) -> String {
+    let mut out = String::new();
+    for (i, part) in escape(t).split('`').enumerate() {
+        if i % 2 == 1 {
+            let _ = write!(out, "<code>{part}</code>");
+        } else {
+            for (j, p) in part.split("**").enumerate() {
+                if j % 2 == 1 {
+                    let _ = write!(out, "<strong>{p}</strong>");
+                } else {
+                    out.push_str(p);
+                }
+            }
+        }
+    }
+    out
+}
+
+fn html(title: &str, blocks: &[Block]) -> String {
+    let mut s = format!(
+        "<!doctype html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>{}</title>\n<style>body{{font-family:sans-serif;max-width:60em;margin:2em auto;padding:0 1em;line-height:1.4}}table{{border-collapse:collapse;margin:1em 0}}td,th{{border:1px solid #ccc;padding:.2em .6em;text-align:left}}img{{max-width:100%}}pre{{background:#f4f4f4;padding:.6em}}</style></head><body>\n<h1>{}</h1>\n",
+        escape(title),
+        escape(title)
+    );
+    for b in blocks {
+        match b {
+            Block::Heading(t) => {
+                let _ = writeln!(s, "<h2>{}</h2>", inline(t));
+            }
+            Block::Para(t) => {
+                let _ = writeln!(s, "<p>{}</p>", inline(t));
+            }
+            Block::Table { head, rows } => {
+                s.push_str("<table><tr>");
+                for h in head {
+                    let _ = write!(s, "<th>{}</th>", inline(h));
+                }
+                s.push_str("</tr>\n");
+                for r in rows {
+                    s.push_str("<tr>");
+                    for c in r {
+                        let _ = write!(s, "<td>{}</td>", inline(c));
+                    }
+                    s.push_str("</tr>\n");
+                }
+                s.push_str("</table>\n");
+            }
+            Block::Figure { svg, png, caption } => {
+                let _ = writeln!(
+                    s,
+                    "<figure><img src=\"{svg}\" alt=\"{c}\"><figcaption>{c} (also <a href=\"{png}\">{png}</a>)</figcaption></figure>",
+                    c = inline(caption)
+                );
+            }
+            Block::Code(t) => {
+                let _ = writeln!(s, "<pre><code>{}</code></pre>", escape(t));
+            }
+        }
+    }
+    s.push_str("</body></html>\n");
+    s
+}
+
+/// The successful controller a figure panel shows: the full set if it succeeded, else the
+/// one with the most successful runs, then the most types.
+fn showcase(results: &[ControllerResult], demo: &str) -> Option<u8> {
+    results
+        .iter()
+        .filter(|r| r.demo == demo && r.success)
+        .max_by_key(|r| (r.bits == 255, r.successes, r.bits.count_ones(), r.bits))
+        .map(|r| r.bits)
+}
+
+/// The paper's Fig. 4: centre clockwise, centre counter-clockwise, right and left.
+fn figure(
+    dir: &Path,
+    swept: &Swept,
+    plan: &Plan,
+    world: &crate::simulate::Scene,
+) -> Result<Option<Block>> {
+    let scene = crate::sweeping::scene_of(world)?;
+    let mut pictures = Vec::new();
+    let mut shown = Vec::new();
+    for name in ["centre-cw", "centre-ccw", "right-cw", "left-cw"] {
+        let Some(demo) = swept.demos.iter().find(|d| d.name == name) else {
+            continue;
+        };
+        let mut picture = draw::Picture::new(&world.world.map);
+        match showcase(&swept.results, name) {
+            Some(bits) => {
+                let poses = sweep::trajectory(
+                    &scene,
+                    demo,
+                    bits,
+                    &plan.config,
+                    plan.config.run_duration_s,
+                )?;
+                let path: Vec<[f64; 2]> = poses.iter().map(|p| [p.x, p.y]).collect();
+                if let Some(&start) = path.first() {
+                    picture.push(draw::Shape::Circle {
+                        centre: start,
+                        radius: 0.5,
+                        colour: draw::Colour::RED,
+                        filled: true,
+                    });
+                }
+                picture.path(path, draw::Colour::RED, 0.12);
+                picture.title = format!("{name}: {}", sweep::subset_name(bits));
+                shown.push(format!("{name} learned with {}", sweep::subset_name(bits)));
+            }
+            None => {
+                picture.title = format!("{name}: no successful controller");
+                shown.push(format!("{name}: no successful controller to show"));
+            }
+        }
+        pictures.push(picture);
+    }
+    if pictures.is_empty() {
+        return Ok(None);
+    }
+    crate::worlds::write_file(
+        &dir.join("trajectories.svg"),
+        draw::panels_svg(&pictures, 2).as_bytes(),
+    )?;
+    crate::worlds::write_file(
+        &dir.join("trajectories.png"),
+        &draw::panels_png(&pictures, 2, 2),
+    )?;
+    Ok(Some(Block::Figure {
+        svg: "trajectories.svg".into(),
+        png: "trajectories.png".into(),
+        caption: format!(
+            "Trajectories of learned controllers over one judged run ({:.0} simulated seconds) from a random start (red disc) on each demonstration's route, as the paper's Fig. 4: {}.",
+            plan.config.run_duration_s,
+            shown.join("; ")
+        ),
+    }))
+}
+
+fn results_csv(results: &[ControllerResult]) -> String {
+    let mut s = String::from(
+        "demo,types,size,success,successful_runs,runs,mean_progress_m,lap_closed,lap_mlw_m,lap_mrw_m,lap_mlw_filtered_m,lap_mrw_filtered_m,bacs,reasons\n",
+    );
+    for r in results {
+        let progress =
+            r.runs.iter().map(|x| x.progress_m).sum::<f64>() / r.runs.len().max(1) as f64;
+        let lap = r.lap.as_ref();
+        let opt = |x: Option<f64>| x.map_or(String::new(), |v| format!("{v:.3}"));
+        let mut reasons: Vec<&str> = r
+            .runs
+            .iter()
+            .flat_map(|x| x.reasons.iter().map(String::as_str))
+            .collect();
+        reasons.sort_unstable();
+        reasons.dedup();
+        let _ = writeln!(
+            s,
+            "{},\"{}\",{},{},{},{},{progress:.2},{},{},{},{},{},{},{}",
+            r.demo,
+            r.types,
+            r.bits.count_ones(),
+            r.success,
+            r.successes,
+            r.runs.len(),
+            lap.is_some_and(|l| l.closed),
+            opt(lap.and_then(|l| l.mlw_m)),
+            opt(lap.and_then(|l| l.mrw_m)),
+            opt(lap.and_then(|l| l.mlw_filtered_m)),
+            opt(lap.and_then(|l| l.mrw_filtered_m)),
+            r.bacs,
+            reasons.join(" ")
+        );
+    }
+    s
+}
+
+fn blocks(args: &ReproduceArgs, plan: &Plan, swept: &Swept, figure: Option<Block>) -> Vec<Block> {
+    let mut b = Vec::new();
+    let reference = "left-cw";
+    let outcomes: Vec<(String, Outcomes)> = swept
+        .demos
+        .iter()
+        .map(|d| (d.name.clone(), Outcomes::of(&swept.results, &d.name)))
+        .collect();
+    let left = outcomes
+        .iter()
+        .find(|(n, _)| n == reference)
+        .map(|(_, o)| o);
+    let c = &plan.config;
+    b.push(Block::Para(format!(
+        "Each of {} demonstrations ({} simulated seconds of the scripted teacher, seed {}) was learned with {} type subsets by the particle filter ({} particles, seed {}); each controller was judged from {} random starts on the demonstrated route for {} simulated seconds, and succeeds when at least {} of its runs do. {}",
+        swept.demos.len(),
+        c.demo_duration_s,
+        c.demo_seed,
+        plan.subsets.len(),
+        c.estimator.particles,
+        c.learn_seed,
+        c.starts,
+        c.run_duration_s,
+        c.needed(),
+        if plan.meta.quick {
+            "**This is the quick subset** (`--quick`): two demonstrations, the subsets of up to three types and the full set, one-minute runs; counts over all 255 subsets need the full run."
+        } else {
+            "This is the full experiment."
+        }
+    )));
+    let mut rerun = format!(
+        "bfuse reproduce -o {} --seed {}",
+        args.output.display(),
+        args.experiment.seed
+    );
+    if args.experiment.quick {
+        rerun.push_str(" --quick");
+    }
+    b.push(Block::Para(format!(
+        "bfuse {}; to rerun exactly (the result does not depend on the thread count):",
+        env!("CARGO_PKG_VERSION")
+    )));
+    b.push(Block::Code(rerun));
+
+    b.push(Block::Heading("Success per demonstration".into()));
+    let rows = swept
+        .demos
+        .iter()
+        .zip(&outcomes)
+        .map(|(d, (_, o))| {
+            let single = o.successes_of_size(1);
+            vec![
+                d.name.clone(),
+                share(o.successes().len(), o.len()),
+                if single.is_empty() {
+                    "none".to_string()
+                } else {
+                    single
+                        .into_iter()
+                        .map(sweep::subset_name)
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                },
+                if d.teacher_judgement.success() {
+                    "yes".to_string()
+                } else {
+                    format!(
+                        "no ({})",
+                        d.teacher_judgement
+                            .failures
+                            .iter()
+                            .map(|f| f.reason())
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    )
+                },
+            ]
+        })
+        .collect();
+    b.push(table(
+        &[
+            "demonstration",
+            "successful subsets",
+            "single types that succeed (the paper: none)",
+            "the teacher's own run judged a success",
+        ],
+        rows,
+    ));
+
+    if let Some(o) = left {
+        let t = analysis::table_one(o);
+        b.push(Block::Heading("Table I: left-follow clockwise".into()));
+        b.push(table(
+            &["", "ours", "the paper's"],
+            vec![
+                vec![
+                    "two-type subsets".into(),
+                    format!("{}: {}", t.pairs.len(), t.pairs.join("; ")),
+                    paper::PAIRS.to_string(),
+                ],
+                vec![
+                    "three-type subsets".into(),
+                    format!("{}: {}", t.triples.len(), t.triples.join("; ")),
+                    paper::TRIPLES.to_string(),
+                ],
+                vec![
+                    "four or more, supersets of the above left out".into(),
+                    t.four_or_more_minimal.to_string(),
+                    format!(
+                        "{} (including the full set, which contradicts the rule)",
+                        paper::FOUR_OR_MORE
+                    ),
+                ],
+                vec![
+                    "four or more, all".into(),
+                    t.four_or_more_total.to_string(),
+                    "–".into(),
+                ],
+                vec![
+                    "the full set succeeds".into(),
+                    if t.full_set { "yes" } else { "no" }.into(),
+                    "yes".into(),
+                ],
+            ],
+        ));
+    }
+
+    if let Some(reference_outcomes) = left {
+        b.push(Block::Heading(
+            "Agreement with left-follow clockwise".into(),
+        ));
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(plan.config.eval_seed);
+        let rows = outcomes
+            .iter()
+            .filter(|(n, _)| n != reference)
+            .map(|(n, o)| {
+                let a = analysis::agreement(reference_outcomes, o, n, &mut rng);
+                vec![
+                    n.clone(),
+                    share(a.sampled.0, a.sampled.1),
+                    share(a.all.0, a.all.1),
+                    a.kappa.map_or("–".into(), |k| format!("{k:.2}")),
+                ]
+            })
+            .collect();
+        b.push(Block::Para(format!(
+            "Subset by subset, does the controller learned from another demonstration succeed (in that demonstration's own style) exactly when left-follow clockwise's does? The paper's figure, about {:.0}%, was taken over left-follow clockwise's successes plus a random sample of its failures; ours is computed the same way (as many failures as successes, drawn with the seed), over all subsets, and as Cohen's kappa (agreement beyond chance).",
+            paper::AGREEMENT * 100.0
+        )));
+        b.push(table(
+            &[
+                "demonstration",
+                "paper's sampling",
+                "all subsets",
+                "Cohen's kappa",
+            ],
+            rows,
+        ));
+    }
+
+    b.push(Block::Heading("Wall distances (MLW / MRW)".into()));
+    b.push(Block::Para(
+        "Mean distance to the left / right wall from the ±90° laser beams over one full lap of the route by each successful controller (at most 10 simulated minutes), every reading kept as the paper did (junction openings read up to 8 m), and filtered (openings left out). The teacher's row is its own 300 s demonstration."
+            .into(),
+    ));
+    let rows = swept
+        .demos
+        .iter()
+        .map(|d| {
+            let w = analysis::wall_means(&swept.results, &d.name);
+            let paper = paper::walls(&d.name);
+            vec![
+                d.name.clone(),
+                w.laps.to_string(),
+                format!("{} / {}", metres(w.mlw_m), metres(w.mrw_m)),
+                format!(
+                    "{} / {}",
+                    metres(w.mlw_filtered_m),
+                    metres(w.mrw_filtered_m)
+                ),
+                format!("{:.2} / {:.2}", d.metrics.mlw_m, d.metrics.mrw_m),
+                paper.map_or("–".into(), |(l, r)| format!("{l:.2} / {r:.2}")),
+            ]
+        })
+        .collect();
+    b.push(table(
+        &[
+            "demonstration",
+            "laps",
+            "MLW / MRW, m",
+            "filtered, m",
+            "teacher, m",
+            "the paper's, m",
+        ],
+        rows,
+    ));
+
+    if let Some(fig) = figure {
+        b.push(Block::Heading("Trajectories (the paper's Fig. 4)".into()));
+        b.push(fig);
+    }
+
+    if let Some(o) = left {
+        b.push(Block::Heading(
+            "Behavior correlations (left-follow clockwise)".into(),
+        ));
+        let given = [PrimitiveType::Rot, PrimitiveType::Ront];
+        let rows = [PrimitiveType::Ron, PrimitiveType::Aon, PrimitiveType::Ror]
+            .into_iter()
+            .map(|t| {
+                let (same, pairs) = analysis::unchanged_by(o, t, &given);
+                vec![t.name().to_string(), share(same, pairs)]
+            })
+            .collect();
+        b.push(Block::Para(
+            "The paper saw that once ROT and RONT are in, RON, AON and ROR do not change success. Ours: the share of subsets holding ROT and RONT whose success stays the same when the type is added."
+                .into(),
+        ));
+        b.push(table(
+            &["type", "success unchanged by adding it, given ROT and RONT"],
+            rows,
+        ));
+        let found = analysis::indifferences(o);
+        let list = if found.is_empty() {
+            "none".to_string()
+        } else {
+            found
+                .iter()
+                .map(|f| format!("{} given {} ({} pairs)", f.kind, f.given.join("+"), f.pairs))
+                .collect::<Vec<_>>()
+                .join("; ")
+        };
+        b.push(Block::Para(format!(
+            "Every type whose presence never changes success once one or two other types are in (smallest contexts only): {list}."
+        )));
+        b.push(Block::Para(
+            "Some of this follows from the primitives' definitions (SPEC §3), not from learning: RON ≡ −AON, so with non-negative weights a subset holding one of them can express the other only through the pair; RONT is AO turned by 90° (same activation); where only one side has near beams, ROF ≡ −AO of that side; and a single active primitive's weight never changes the heading, so single-type controllers follow that primitive alone.".into(),
+        ));
+    }
+
+    b.push(Block::Heading("How the runs ended".into()));
+    b.push(Block::Para(format!(
+        "{} controllers were run now ({} found in the results folder); {} simulated steps in {} judged runs, {:.0}% of them stopped early once their verdict could no longer change; {:.1} s wall. Every controller's runs are in `results.csv` and `results.json`.",
+        swept.ran,
+        swept.results.len() - swept.ran,
+        swept.steps,
+        swept.runs,
+        if swept.runs == 0 { 0.0 } else { 100.0 * swept.stopped_early as f64 / swept.runs as f64 },
+        swept.seconds
+    )));
+    b
+}
 
 pub fn reproduce(args: &ReproduceArgs) -> Result<()> {
-    let dir = args.output.join("results");
-    let (_plan, _swept) = crate::sweeping::sweep_into(&args.experiment, &dir, None)?;
+    let started = std::time::Instant::now();
+    let dir = &args.output;
+    std::fs::create_dir_all(dir).with_context(|| format!("{}", dir.display()))?;
+    let world = crate::sweeping::office()?;
+    let (plan, swept) =
+        crate::sweeping::sweep_into(&args.experiment, &dir.join("results"), None, &world)?;
+    let fig = figure(dir, &swept, &plan, &world)?;
+    let blocks = blocks(args, &plan, &swept, fig);
+    let title = "bfuse: the paper's experiment, rerun";
+    crate::worlds::write_file(
+        &dir.join("report.md"),
+        format!("# {title}\n\n{}", markdown(&blocks)).as_bytes(),
+    )?;
+    crate::worlds::write_file(&dir.join("index.html"), html(title, &blocks).as_bytes())?;
+    crate::worlds::write_file(
+        &dir.join("results.csv"),
+        results_csv(&swept.results).as_bytes(),
+    )?;
+    let json = serde_json::to_string_pretty(&swept.results).context("results")?;
+    crate::worlds::write_file(&dir.join("results.json"), json.as_bytes())?;
+    println!(
+        "report in {} (report.md, index.html, results.csv, results.json, trajectories.svg/.png); {:.1} s",
+        dir.display(),
+        started.elapsed().as_secs_f64()
+    );
     Ok(())
 }

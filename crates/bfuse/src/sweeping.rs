@@ -301,7 +301,7 @@ pub fn summary(swept: &Swept, plan: &Plan) {
     }
 }
 
-fn scene_of(world: &crate::simulate::Scene) -> Result<Scene<'_>> {
+pub fn scene_of(world: &crate::simulate::Scene) -> Result<Scene<'_>> {
     let Some(annotations) = world.world.annotations.as_ref() else {
         bail!("the experiment needs a world with annotations (junctions and circuits)");
     };
@@ -325,9 +325,9 @@ pub fn sweep_into(
     args: &ExperimentArgs,
     dir: &Path,
     shard: Option<(usize, usize)>,
+    world: &crate::simulate::Scene,
 ) -> Result<(Plan, Swept)> {
-    let world = office()?;
-    let scene = scene_of(&world)?;
+    let scene = scene_of(world)?;
     let plan = plan(args);
     let swept = run(&scene, &plan, dir, shard, args.threads)?;
     summary(&swept, &plan);
@@ -336,7 +336,7 @@ pub fn sweep_into(
 
 pub fn sweep(args: &SweepArgs) -> Result<()> {
     let shard = args.shard.as_deref().map(parse_shard).transpose()?;
-    sweep_into(&args.experiment, &args.output, shard)?;
+    sweep_into(&args.experiment, &args.output, shard, &office()?)?;
     println!("results in {}", args.output.join(RESULTS).display());
     Ok(())
 }

@@ -882,6 +882,134 @@ mod learning {
     }
 }
 
+mod experiment {
+    use super::*;
+
+    fn lines(path: &Path) -> Vec<String> {
+        std::fs::read_to_string(path)
+            .unwrap()
+            .lines()
+            .map(str::to_string)
+            .collect()
+    }
+
+    #[test]
+    fn reproduce_quick_writes_the_report_with_the_paper_s_figures_beside_ours() {
+        let dir = scratch("reproduce");
+        let out = ok(&["reproduce", "--quick", "-o", s(&dir)]);
+        assert!(out.contains("186 controllers run now"), "{out}");
+        for f in [
+            "report.md",
+            "index.html",
+            "results.csv",
+            "results.json",
+            "trajectories.svg",
+            "trajectories.png",
+        ] {
+            assert!(dir.join(f).exists(), "{f} missing");
+        }
+        let report = std::fs::read_to_string(dir.join("report.md")).unwrap();
+        for needle in [
+            "Table I",
+            "Cohen's kappa",
+            "the paper's",
+            "1.41 / 3.13",
+            "quick subset",
+            "bfuse reproduce -o",
+        ] {
+            assert!(report.contains(needle), "{needle} missing from the report");
+        }
+        let html = std::fs::read_to_string(dir.join("index.html")).unwrap();
+        assert!(html.starts_with("<!doctype html>") && html.contains("<table>"));
+        assert!(
+            std::fs::read_to_string(dir.join("trajectories.svg"))
+                .unwrap()
+                .starts_with("<svg")
+        );
+        assert_eq!(
+            &std::fs::read(dir.join("trajectories.png")).unwrap()[..4],
+            b"\x89PNG"
+        );
+        let csv = lines(&dir.join("results.csv"));
+        assert_eq!(csv.len(), 1 + 186);
+        let json: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(dir.join("results.json")).unwrap()).unwrap();
+        assert_eq!(json.as_array().unwrap().len(), 186);
+        // The left-wall teacher's own demonstration passes its judge, and some subset learns it.
+        assert!(
+            report.contains("| left-cw |") && report.contains("| yes |"),
+            "{report}"
+        );
+        // A rerun finds everything cached and reports the same results.
+        let again = ok(&["reproduce", "--quick", "-o", s(&dir)]);
+        assert!(again.contains("0 controllers run now"), "{again}");
+        assert_eq!(lines(&dir.join("results.csv")), csv);
+    }
+
+    #[test]
+    fn shards_resume_after_a_kill_and_merge_into_the_whole_sweep() {
+        let dir = scratch("shards");
+        let (a, b, merged) = (dir.join("a"), dir.join("b"), dir.join("all"));
+        ok(&["sweep", "--quick", "--shard", "1/2", "-o", s(&a)]);
+        ok(&["sweep", "--quick", "--shard", "2/2", "-o", s(&b)]);
+        let first = lines(&a.join("results.jsonl"));
+        assert_eq!(first.len(), 93);
+        // A kill: ten whole lines lost and the next one cut in half.
+        let mut kept: String = first[..80].iter().map(|l| format!("{l}\n")).collect();
+        kept.push_str(&first[80][..first[80].len() / 2]);
+        std::fs::write(a.join("results.jsonl"), kept).unwrap();
+        let out = ok(&[
+            "sweep",
+            "--quick",
+            "--shard",
+            "1/2",
+            "-o",
+            s(&a),
+            "--threads",
+            "1",
+        ]);
+        assert!(out.contains("13 controllers run now"), "{out}");
+        let mut resumed = lines(&a.join("results.jsonl"));
+        let mut expected = first.clone();
+        resumed.sort();
+        expected.sort();
+        assert_eq!(
+            resumed, expected,
+            "the same results, whatever the order and thread count"
+        );
+        ok(&["merge", s(&a), s(&b), "-o", s(&merged)]);
+        let all = lines(&merged.join("results.jsonl"));
+        assert_eq!(all.len(), 186);
+        let keys: std::collections::HashSet<(String, u64)> = all
+            .iter()
+            .map(|l| {
+                let v: serde_json::Value = serde_json::from_str(l).unwrap();
+                (
+                    v["demo"].as_str().unwrap().to_string(),
+                    v["bits"].as_u64().unwrap(),
+                )
+            })
+            .collect();
+        assert_eq!(keys.len(), 186);
+    }
+
+    #[test]
+    fn bad_experiment_input_is_one_line_naming_it() {
+        let dir = scratch("bad-sweep");
+        assert!(fails(&["sweep", "--quick", "--shard", "3/2", "-o", s(&dir)]).contains("--shard"));
+        assert!(fails(&["sweep", "--quick", "--shard", "x", "-o", s(&dir)]).contains("--shard"));
+        assert!(
+            fails(&["merge", s(&dir), "-o", s(&dir.join("m"))]).contains("not a results folder")
+        );
+        std::fs::write(
+            dir.join("sweep.json"),
+            r#"{"format":"bfuse-sweep/1","version":"0.1.0","seed":7,"quick":true}"#,
+        )
+        .unwrap();
+        assert!(fails(&["sweep", "--quick", "-o", s(&dir)]).contains("another sweep (seed 7"));
+    }
+}
+
 mod tidy {
     use std::path::{Path, PathBuf};
 

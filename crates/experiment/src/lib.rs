@@ -7,6 +7,7 @@
 //!
 //! This crate reads no files and draws nothing; the binary does both.
 
+pub mod analysis;
 mod episode;
 pub mod judge;
 pub mod sweep;

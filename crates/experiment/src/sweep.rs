@@ -380,25 +380,22 @@ pub struct Job {
     pub bits: u8,
 }
 
-/// Learns the controller of `bits` from `demo` and judges it.
-pub fn evaluate(
-    scene: &Scene,
+/// Learns the controller of `bits` from `demo` as `bfuse learn --types … --seed` does; with
+/// the number of BACs learned.
+pub fn learn_controller(
     demo: &Demonstration,
     bits: u8,
     config: &SweepConfig,
-) -> Result<ControllerResult, SweepError> {
-    let params = RobotParams::default();
-    let heading_map = HeadingMap::for_limits(&params.limits);
+) -> Result<(behaviors::Controller, usize), SweepError> {
     let learn_config = learn::LearnConfig {
         data: learn::DataConfig {
             primitives: PrimitiveSet::from_types(subset_types(bits)),
             primitive_config: PrimitiveConfig::default(),
-            heading_map,
+            heading_map: HeadingMap::for_limits(&RobotParams::default().limits),
         },
         min_steps: config.min_steps,
         threads: 1,
     };
-    // The seed of `bfuse learn --seed`, so one controller of the sweep is one command.
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(config.learn_seed);
     let learned = learn::learn(&demo.trace, &learn_config, &config.estimator, &mut rng).map_err(
         |source| SweepError::Learn {
@@ -408,17 +405,61 @@ pub fn evaluate(
         },
     )?;
     let bacs = learned.report.nodes.iter().map(|n| n.bacs.len()).sum();
+    Ok((learned.controller, bacs))
+}
+
+/// The poses of the controller of `bits` driving from the demonstration's first start for
+/// `duration_s` (the report's trajectory figure).
+pub fn trajectory(
+    scene: &Scene,
+    demo: &Demonstration,
+    bits: u8,
+    config: &SweepConfig,
+    duration_s: f64,
+) -> Result<Vec<Pose>, SweepError> {
+    let (controller, _) = learn_controller(demo, bits, config)?;
+    let params = RobotParams::default();
+    let mut pilot = NetworkPilot {
+        network: BehaviorNetwork::new(controller),
+        heading_map: HeadingMap::for_limits(&params.limits),
+    };
+    let mut sim = Simulator::new(scene.geometry, params);
+    let start = demo.starts.first().copied().unwrap_or_default();
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(config.eval_seed);
+    let episode = crate::run_episode(
+        &mut sim,
+        &mut pilot,
+        start,
+        duration_s,
+        Some(scene.annotations),
+        &mut rng,
+        |_| Ok::<(), std::convert::Infallible>(()),
+    )
+    .unwrap_or_else(|never| match never {});
+    Ok(episode.states.iter().map(|s| s.pose).collect())
+}
+
+/// Learns the controller of `bits` from `demo` and judges it.
+pub fn evaluate(
+    scene: &Scene,
+    demo: &Demonstration,
+    bits: u8,
+    config: &SweepConfig,
+) -> Result<ControllerResult, SweepError> {
+    let params = RobotParams::default();
+    let heading_map = HeadingMap::for_limits(&params.limits);
+    let (controller, bacs) = learn_controller(demo, bits, config)?;
     let demonstrated = Demonstrated {
         style: demo.style,
         rule: demo.style.turn_rule(demo.sense),
         route: &demo.route,
     };
     let sim = Simulator::new(scene.geometry, params);
-    let horizon = crate::judge::horizon(&sim, &learn_config.data.primitive_config);
+    let horizon = crate::judge::horizon(&sim, &controller.config());
     let mut sim = sim.with_horizon(horizon);
     let mut judged = |start: Pose, run: usize, duration_s: f64, until: RunUntil| {
         let mut pilot = NetworkPilot {
-            network: BehaviorNetwork::new(learned.controller.clone()),
+            network: BehaviorNetwork::new(controller.clone()),
             heading_map,
         };
         // Sensor noise is off; the stream is still per run so that turning it on stays
