@@ -525,6 +525,50 @@ fn blocks(args: &ReproduceArgs, plan: &Plan, swept: &Swept, figure: Option<Block
         ));
     }
 
+    b.push(Block::Heading("Why controllers failed".into()));
+    b.push(Block::Para(
+        "Where our counts differ from the paper's, the failures say why: the judge's reasons over every judged run of every subset (a run can fail for several). The paper judged by eye; here every threshold is written down (the judge's documentation in `crates/experiment/src/judge.rs`)."
+            .into(),
+    ));
+    let rows = swept
+        .demos
+        .iter()
+        .map(|d| {
+            let mut counts: Vec<(String, usize)> = Vec::new();
+            let runs: Vec<_> = swept
+                .results
+                .iter()
+                .filter(|r| r.demo == d.name)
+                .flat_map(|r| &r.runs)
+                .collect();
+            for reason in runs.iter().flat_map(|r| &r.reasons) {
+                match counts.iter_mut().find(|(n, _)| n == reason) {
+                    Some((_, c)) => *c += 1,
+                    None => counts.push((reason.clone(), 1)),
+                }
+            }
+            counts.sort_by(|a, b| b.1.cmp(&a.1).then(a.0.cmp(&b.0)));
+            let ok = runs.iter().filter(|r| r.success).count();
+            vec![
+                d.name.clone(),
+                share(ok, runs.len()),
+                counts
+                    .iter()
+                    .map(|(n, c)| format!("{n} {c}"))
+                    .collect::<Vec<_>>()
+                    .join(", "),
+            ]
+        })
+        .collect();
+    b.push(table(
+        &[
+            "demonstration",
+            "successful runs",
+            "reasons of the failed runs",
+        ],
+        rows,
+    ));
+
     b.push(Block::Heading("How the runs ended".into()));
     b.push(Block::Para(format!(
         "{} controllers were run now ({} found in the results folder); {} simulated steps in {} judged runs, {:.0}% of them stopped early once their verdict could no longer change; {:.1} s wall. Every controller's runs are in `results.csv` and `results.json`.",

@@ -213,3 +213,60 @@ fn a_controller_taking_the_other_branch_is_rejected_at_that_junction() {
     assert_eq!(wrong.taken, Turn::Right, "{j:?}");
     assert!(j.stopped_early);
 }
+
+#[test]
+fn runs_under_the_sensing_horizon_are_bit_for_bit_the_full_range_runs() {
+    let office = Office::new();
+    let controller =
+        behaviors::parse_controller(include_bytes!("../../../examples/left-wall.json")).unwrap();
+    let params = RobotParams::default();
+    for seed in 1..=3 {
+        let run = |horizon: bool| {
+            let sim = Simulator::new(&office.geometry, params.clone());
+            let h = experiment::judge::horizon(&sim, &controller.config());
+            let mut sim = if horizon { sim.with_horizon(h) } else { sim };
+            let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
+            let route = office.annotations().tour(Sense::Cw).unwrap();
+            let start = sim::random_pose_on_circuit(route, |p| sim.collides(p), &mut rng).unwrap();
+            let mut pilot = experiment::NetworkPilot {
+                network: behaviors::BehaviorNetwork::new(controller.clone()),
+                heading_map: robot::HeadingMap::for_limits(&params.limits),
+            };
+            let mut outputs = Vec::new();
+            let episode = experiment::run_episode(
+                &mut sim,
+                &mut pilot,
+                start,
+                60.0,
+                Some(office.annotations()),
+                &mut rng,
+                |step| {
+                    outputs.push(step.decision.command);
+                    Ok::<(), ()>(())
+                },
+            )
+            .unwrap();
+            (episode, outputs)
+        };
+        let (full, full_commands) = run(false);
+        let (short, short_commands) = run(true);
+        assert_eq!(full_commands, short_commands, "seed {seed}");
+        let bits = |e: &experiment::Episode| -> Vec<[u64; 3]> {
+            e.states
+                .iter()
+                .map(|s| {
+                    [
+                        s.pose.x.to_bits(),
+                        s.pose.y.to_bits(),
+                        s.pose.theta.to_bits(),
+                    ]
+                })
+                .collect()
+        };
+        assert_eq!(bits(&full), bits(&short), "seed {seed}");
+        // The wall means come from full-range side beams in both.
+        assert_eq!(full.metrics.mlw_m.to_bits(), short.metrics.mlw_m.to_bits());
+        assert_eq!(full.metrics.mrw_m.to_bits(), short.metrics.mrw_m.to_bits());
+        assert!(full.metrics.distance_m > 20.0, "{:?}", full.metrics);
+    }
+}
