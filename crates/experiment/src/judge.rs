@@ -452,18 +452,20 @@ impl<'a> Judge<'a> {
         let minutes = (self.time / 60.0).max(f64::MIN_POSITIVE);
         let oscillations_per_min = self.sign_changes as f64 / minutes;
         let shown = shown_style(&mut self.side_differences);
+        // A run stopped by its decisive failure has no say on rhythm, progress or style.
+        let decided = stopped_early && self.decisive.is_some();
         let mut failures: Vec<Failure> = self.decisive.into_iter().collect();
-        if oscillations_per_min > MAX_OSCILLATIONS_PER_MIN {
+        if !decided && oscillations_per_min > MAX_OSCILLATIONS_PER_MIN {
             failures.push(Failure::Oscillation {
                 per_min: oscillations_per_min,
             });
         }
-        if self.progress < MIN_PROGRESS_SPEED * full_duration_s {
+        if !decided && self.progress < MIN_PROGRESS_SPEED * full_duration_s {
             failures.push(Failure::LittleProgress {
                 progress_m: self.progress,
             });
         }
-        if shown != Some(self.demonstrated.style) {
+        if !decided && shown != Some(self.demonstrated.style) {
             failures.push(Failure::WrongStyle {
                 shown: shown.map(|s| s.name().to_string()),
             });

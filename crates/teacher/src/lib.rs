@@ -22,8 +22,12 @@
 //!
 //! Human imperfections ([`Imperfections`], all seeded): a reaction lag (decisions act
 //! [`Imperfections::lag_s`] late), smooth command noise, occasional over-correction (the turn
-//! exaggerated for a second), a slow drift off the line and back, and an inconsistency that
-//! re-draws the kept wall distance on every stretch between junctions.
+//! exaggerated for a second), a slow drift off the line and back, an inconsistency that
+//! re-draws the kept wall distance on every stretch between junctions, and corners noticed
+//! late: at some of the corners where its wall is on the outside, the teacher keeps straight
+//! on until the wall ahead is [`LATE_WALL_M`] away and then turns hard. That last one matters
+//! for learning: a controller from a random start meets a wall ahead closer than a smooth
+//! demonstration ever does, and it can only know what to do there if the teacher showed it.
 
 use rand::{Rng, RngExt};
 use rand_distr::{Distribution, StandardNormal};
@@ -43,6 +47,10 @@ pub const LEFT_WALL_M: f64 = 1.3;
 pub const RIGHT_WALL_M: f64 = 1.5;
 /// How far ahead along the circuit the teacher aims, metres.
 pub const LOOKAHEAD_M: f64 = 1.5;
+/// A corner noticed late is turned at when the wall ahead is this close, metres.
+pub const LATE_WALL_M: f64 = 1.8;
+/// Corners (turns of the route of more than 45°) are noticed, or not, this far ahead, metres.
+const CORNER_AHEAD_M: f64 = 3.0;
 /// Walls farther than this from the look-ahead point are openings, metres.
 const WALL_SEARCH_M: f64 = 3.5;
 /// The target stays this far inside the corridor's centre line at most, metres.
@@ -140,6 +148,30 @@ pub fn route(
         .ok_or(TeacherError::NoRoute { style, rule, sense })
 }
 
+/// The route's corners (turns of more than 45° at a waypoint) where the style's wall is on the
+/// outside (a wall-follower meets a wall ahead there; on the inside its wall just ends): arc
+/// length and the direction of travel into each, radians.
+fn corners(circuit: &Circuit, style: Style) -> Vec<(f64, f64)> {
+    let segments: Vec<([f64; 2], [f64; 2])> = circuit.segments().collect();
+    let direction = |(a, b): ([f64; 2], [f64; 2])| (b[1] - a[1]).atan2(b[0] - a[0]);
+    let mut s = 0.0;
+    let mut out = Vec::new();
+    for (i, &seg) in segments.iter().enumerate() {
+        s += (seg.1[0] - seg.0[0]).hypot(seg.1[1] - seg.0[1]);
+        let next = segments[(i + 1) % segments.len()];
+        let turn = wrap_angle(direction(next) - direction(seg));
+        let outside = match style {
+            Style::Left => turn < 0.0,
+            Style::Right => turn > 0.0,
+            Style::Centre => true,
+        };
+        if turn.abs() > std::f64::consts::FRAC_PI_4 && outside {
+            out.push((s, direction(seg)));
+        }
+    }
+    out
+}
+
 /// How human the teacher drives. [`Imperfections::none`] drives the ideal line.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Imperfections {
@@ -156,6 +188,10 @@ pub struct Imperfections {
     /// 0 = the same wall distance everywhere; 1 = re-drawn on every stretch between junctions
     /// with a standard deviation of 0.3 m, and noise 1.5× stronger.
     pub inconsistency: f64,
+    /// Share of corners noticed late: the teacher keeps straight on until the wall ahead is
+    /// [`LATE_WALL_M`] away, then turns hard (so the demonstration shows what to do close to a
+    /// wall ahead, where a learned controller that turns a little late will find itself).
+    pub late_corners: f64,
 }
 
 impl Imperfections {
@@ -168,13 +204,14 @@ impl Imperfections {
             overcorrection_gain: 1.0,
             drift_m: 0.0,
             inconsistency: 0.0,
+            late_corners: 0.0,
         }
     }
 }
 
 impl Default for Imperfections {
     /// A careful person: 0.2 s lag, 3° noise, two over-corrections a minute, 0.25 m drift,
-    /// some inconsistency.
+    /// some inconsistency, one corner in three noticed late.
     fn default() -> Imperfections {
         Imperfections {
             lag_s: 0.2,
@@ -183,6 +220,7 @@ impl Default for Imperfections {
             overcorrection_gain: 1.8,
             drift_m: 0.25,
             inconsistency: 0.3,
+            late_corners: 0.5,
         }
     }
 }
@@ -247,6 +285,12 @@ pub struct Teacher<'g, R> {
     /// The last lateral offset of the target from the centre line, metres.
     offset: Option<f64>,
     junctions: Vec<([f64; 2], f64)>,
+    /// Arc lengths of the route's outside corners and the direction of travel into each.
+    corners: Vec<(f64, f64)>,
+    /// The corner last decided on (noticed in time or late).
+    decided_corner: Option<usize>,
+    /// While a late corner is being approached: the heading kept, world frame.
+    holding: Option<f64>,
 }
 
 impl<'g, R: Rng> Teacher<'g, R> {
@@ -263,7 +307,6 @@ impl<'g, R: Rng> Teacher<'g, R> {
         let lag = (imperfections.lag_s / config.dt).round().max(0.0) as usize;
         Ok(Teacher {
             geometry,
-            circuit,
             style: config.style,
             heading_map: config.heading_map,
             imperfections,
@@ -281,6 +324,10 @@ impl<'g, R: Rng> Teacher<'g, R> {
                 .iter()
                 .map(|j| (j.centre, j.radius))
                 .collect(),
+            corners: corners(&circuit, config.style),
+            circuit,
+            decided_corner: None,
+            holding: None,
         })
     }
 
@@ -400,10 +447,41 @@ impl<'g, R: Rng> Teacher<'g, R> {
         self.in_junction = inside;
     }
 
+    /// A late corner: on nearing a corner, decides whether it is noticed late; while one is,
+    /// the heading to keep (world frame), until the wall ahead is near or the corner passed.
+    fn late_corner(&mut self, pose: &Pose) -> Option<f64> {
+        let length = self.circuit.length();
+        let (s, _) = self.circuit.project([pose.x, pose.y]);
+        let ahead = |c: f64| (c - s).rem_euclid(length);
+        let next = (0..self.corners.len())
+            .min_by(|&a, &b| ahead(self.corners[a].0).total_cmp(&ahead(self.corners[b].0)))?;
+        let (corner_s, heading_in) = self.corners[next];
+        if ahead(corner_s) < CORNER_AHEAD_M && self.decided_corner != Some(next) {
+            self.decided_corner = Some(next);
+            let late = self.rng.random::<f64>() < self.imperfections.late_corners;
+            // Only where a wall closes the way straight on: at a junction whose way straight
+            // on is open, keeping straight would take the wrong branch.
+            let reach = ahead(corner_s) + CORNER_AHEAD_M;
+            let closed = self.geometry.cast([pose.x, pose.y], heading_in, reach) < reach;
+            self.holding = (late && closed).then_some(heading_in);
+        }
+        let wall_ahead = self
+            .geometry
+            .cast([pose.x, pose.y], pose.theta, LATE_WALL_M);
+        let passed = ahead(corner_s) > CORNER_AHEAD_M;
+        if wall_ahead < LATE_WALL_M || passed {
+            self.holding = None;
+        }
+        self.holding
+    }
+
     /// The command at `pose`.
     pub fn command(&mut self, pose: &Pose) -> Command {
         self.update_imperfections(pose);
-        let mut heading = self.ideal_heading(pose);
+        let mut heading = match self.late_corner(pose) {
+            Some(kept) => wrap_angle(kept - pose.theta),
+            None => self.ideal_heading(pose),
+        };
         if self.overcorrecting > 0.0 {
             heading *= self.imperfections.overcorrection_gain;
         }
