@@ -344,7 +344,7 @@ pub struct LearnArgs {
     #[arg(long, default_value_t = 0.5)]
     pub burn_in: f64,
     /// pf: the fewest updates (a BAC's steps are taken in passes until this many).
-    #[arg(long, default_value_t = 1500)]
+    #[arg(long, default_value_t = 600)]
     pub min_updates: usize,
     /// ls: unconstrained, negative weights clipped to 0 (default: non-negative).
     #[arg(long)]

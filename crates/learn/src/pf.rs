@@ -18,7 +18,7 @@
 //! spread is the posterior standard deviation averaged likewise. `plain` is the paper's form:
 //! fixed σ, one pass, the last update's posterior mean.
 //!
-//! Defaults: 300 particles, σ 0.1 → 0.002, at least 1500 updates, burn-in 50 %, systematic
+//! Defaults: 300 particles, σ 0.1 → 0.002, at least 600 updates, burn-in 50 %, systematic
 //! resampling at every step, the paper's likelihood.
 
 use crate::data::{BacData, Sample};
@@ -88,7 +88,7 @@ impl Default for ParticleFilter {
             likelihood: Likelihood::Paper,
             sigma: 0.1,
             sigma_min: 0.002,
-            min_updates: 1500,
+            min_updates: 600,
             burn_in: 0.5,
             plain: false,
             log_weights: false,
