@@ -5,6 +5,7 @@ use std::path::PathBuf;
 
 /// Shown under the top-level help.
 const START_HERE: &str = "Start here:
+  bfuse reproduce -o report/                    the paper's whole experiment and its report
   bfuse world show office -o office.png         a picture of the built-in office world
   bfuse sim --start south --cmd 0.4,0.05 -o run.svg
                                                 drive the robot with a constant command
