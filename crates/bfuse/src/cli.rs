@@ -110,6 +110,15 @@ pub enum Command {
     ///
     /// Example: bfuse reproduce -o report/
     Reproduce(ReproduceArgs),
+    /// The web app: drive the robot from a browser (keys or a gamepad), see what every
+    /// primitive proposes live, record a demonstration, learn from it and watch the learned
+    /// controller drive.
+    ///
+    /// Listens on 127.0.0.1:8080 (this machine only) unless --bind says otherwise; the page
+    /// is built in (works offline). Recordings and learned controllers go to --dir.
+    ///
+    /// Example: bfuse serve --world office --world my_map.yaml --dir recordings/
+    Serve(ServeArgs),
     /// Inspect traces: MCAP files of bfuse or any ROS 2 bag (MCAP or .db3) with a
     /// LaserScan and a Twist topic.
     Trace {
@@ -464,6 +473,24 @@ pub struct MergeArgs {
     /// The folder to write the combined results into.
     #[arg(short, long, value_name = "DIR")]
     pub output: PathBuf,
+}
+
+#[derive(Debug, Args)]
+pub struct ServeArgs {
+    /// Worlds to offer (built-in names or ROS map YAML files); repeat for several; the first
+    /// is where a page starts.
+    #[arg(long, default_value = "office", value_name = "NAME|FILE.yaml")]
+    pub world: Vec<String>,
+    /// Treat unknown map cells as free space (by default they are obstacles).
+    #[arg(long)]
+    pub unknown_free: bool,
+    /// Address and port to listen on; anything but a loopback address lets other machines
+    /// drive the robot and write into --dir.
+    #[arg(long, default_value = "127.0.0.1:8080", value_name = "ADDR:PORT")]
+    pub bind: String,
+    /// Folder for recordings (demo-*.mcap) and learned controllers (created if missing).
+    #[arg(long, default_value = "recordings", value_name = "DIR")]
+    pub dir: PathBuf,
 }
 
 #[derive(Debug, Args)]

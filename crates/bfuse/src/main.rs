@@ -17,6 +17,7 @@ mod simulate;
 mod sweeping;
 mod teleop;
 mod traces;
+mod web;
 mod worlds;
 
 use std::process::ExitCode;
@@ -50,6 +51,7 @@ fn run(cli: cli::Cli) -> anyhow::Result<()> {
         Command::Sweep(args) => sweeping::sweep(&args),
         Command::Merge(args) => sweeping::merge(&args),
         Command::Reproduce(args) => reproduce::reproduce(&args),
+        Command::Serve(args) => web::serve(&args),
         Command::Trace { command } => match command {
             TraceCommand::Info(args) => traces::info(&args),
             TraceCommand::Render(args) => traces::render(&args),

@@ -4,7 +4,7 @@ use anyhow::{Result, bail};
 use std::path::Path;
 
 /// Pixels per map cell in PNG output: maps at 5 cm or finer are drawn one pixel per cell.
-fn pixels_per_cell(resolution: f64) -> usize {
+pub fn pixels_per_cell(resolution: f64) -> usize {
     (resolution / 0.05).round().clamp(1.0, 4.0) as usize
 }
 

@@ -52,18 +52,31 @@ pub fn drive<E>(
     let mut state = RobotState::at(start);
     let mut readings = Readings::default();
     for _ in 0..steps {
-        sim.sense(&state.pose, rng, &mut readings);
-        let percept = sim.percept(&readings);
-        let decision = pilot.decide(&percept, &state);
-        let before = state;
-        sim.step(&mut state, decision.command);
-        observe(&StepView {
-            before: &before,
-            readings: &readings,
-            percept: &percept,
-            decision: &decision,
-            after: &state,
-        })?;
+        step_pilot(sim, pilot, &mut state, &mut readings, rng, &mut observe)?;
     }
     Ok((state, readings))
+}
+
+/// One step of the loop of [`drive`] from `state` (advanced in place; `readings` is reused),
+/// for callers that step at their own pace (a live session). Returns what `observe` returns.
+pub fn step_pilot<T>(
+    sim: &mut Simulator,
+    pilot: &mut impl Pilot,
+    state: &mut RobotState,
+    readings: &mut Readings,
+    rng: &mut impl Rng,
+    observe: impl FnOnce(&StepView) -> T,
+) -> T {
+    sim.sense(&state.pose, rng, readings);
+    let percept = sim.percept(readings);
+    let decision = pilot.decide(&percept, state);
+    let before = *state;
+    sim.step(state, decision.command);
+    observe(&StepView {
+        before: &before,
+        readings,
+        percept: &percept,
+        decision: &decision,
+        after: state,
+    })
 }

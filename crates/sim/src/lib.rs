@@ -14,7 +14,7 @@ mod drive;
 mod noise;
 mod start;
 
-pub use drive::{Decision, Pilot, StepView, drive};
+pub use drive::{Decision, Pilot, StepView, drive, step_pilot};
 
 pub use noise::Noise;
 pub use start::{Start, StartError, random_pose_on_circuit, resolve_start};

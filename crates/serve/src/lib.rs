@@ -1,0 +1,136 @@
+//! The bfuse web app: drive the simulated robot from a browser, see live what every behavior
+//! primitive proposes, record a demonstration, learn from it, and watch the learned
+//! controller drive.
+//!
+//! [`serve`] answers on one listener: `/` is the page (embedded in the binary: no CDN, works
+//! offline), `/map/N.png` the picture of world N, `/ws` the WebSocket of one [`Session`] per
+//! tab. No other path exists: nothing on disk is served. The session's loop steps the robot
+//! at 10 Hz in real time (one simulator step of 0.1 s each tick) and sends its state; the
+//! page's messages
+//! are checked ([`protocol`]) and a bad one is answered with an error and ignored.
+//!
+//! With the binary, this crate is the edge: it alone (beside the binary) touches the
+//! network, and it writes recordings and learned controllers into the folder it is given.
+
+pub mod protocol;
+mod session;
+
+pub use session::{Session, World};
+
+use axum::Router;
+use axum::extract::ws::{Message, WebSocket, WebSocketUpgrade};
+use axum::extract::{Path as UrlPath, State};
+use axum::http::{StatusCode, header};
+use axum::response::{Html, IntoResponse, Response};
+use axum::routing::get;
+use protocol::{ClientMessage, ServerMessage};
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::time::Duration;
+
+/// The page: HTML, style and script in one file.
+const PAGE: &str = include_str!("../assets/index.html");
+
+/// The WebSocket frames a page may send are capped here (beside the message check).
+const MAX_FRAME_BYTES: usize = 16 * 1024;
+
+/// How the app runs.
+#[derive(Debug, Clone)]
+pub struct Options {
+    /// Where recordings and learned controllers go.
+    pub dir: PathBuf,
+    /// Wall time per simulated step: 0.1 s (the simulator's `dt`) is real time; tests step
+    /// faster.
+    pub tick: Duration,
+}
+
+/// What every connection shares.
+struct Shared {
+    worlds: &'static [World],
+    options: Options,
+    next_session: AtomicU64,
+}
+
+/// Serves the app on `listener` until the process ends: worlds from `worlds`, recordings
+/// and learned controllers into `options.dir`.
+pub async fn serve(
+    listener: tokio::net::TcpListener,
+    worlds: &'static [World],
+    options: Options,
+) -> std::io::Result<()> {
+    let shared = Arc::new(Shared {
+        worlds,
+        options,
+        next_session: AtomicU64::new(1),
+    });
+    let app = Router::new()
+        .route("/", get(|| async { Html(PAGE) }))
+        .route("/map/{file}", get(map_picture))
+        .route("/ws", get(upgrade))
+        .fallback(|| async { (StatusCode::NOT_FOUND, "not found") })
+        .with_state(shared);
+    axum::serve(listener, app).await
+}
+
+async fn map_picture(
+    State(shared): State<Arc<Shared>>,
+    UrlPath(file): UrlPath<String>,
+) -> Response {
+    let world = file
+        .strip_suffix(".png")
+        .and_then(|n| n.parse::<usize>().ok())
+        .and_then(|n| shared.worlds.get(n));
+    match world {
+        Some(w) => ([(header::CONTENT_TYPE, "image/png")], w.picture.clone()).into_response(),
+        None => (StatusCode::NOT_FOUND, "not found").into_response(),
+    }
+}
+
+async fn upgrade(ws: WebSocketUpgrade, State(shared): State<Arc<Shared>>) -> Response {
+    ws.max_message_size(MAX_FRAME_BYTES)
+        .max_frame_size(MAX_FRAME_BYTES)
+        .on_upgrade(move |socket| connection(socket, shared))
+}
+
+async fn send(socket: &mut WebSocket, message: &ServerMessage) -> bool {
+    match serde_json::to_string(message) {
+        Ok(text) => socket.send(Message::Text(text.into())).await.is_ok(),
+        Err(_) => false,
+    }
+}
+
+/// One tab: its session, stepped at 10 Hz, and its messages.
+async fn connection(mut socket: WebSocket, shared: Arc<Shared>) {
+    let id = shared.next_session.fetch_add(1, Ordering::Relaxed);
+    let mut session = Session::new(shared.worlds, &shared.options.dir, id);
+    if !send(&mut socket, &session.hello()).await || !send(&mut socket, &session.recordings()).await
+    {
+        return;
+    }
+    let mut ticker = tokio::time::interval(shared.options.tick);
+    ticker.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Delay);
+    loop {
+        let replies = tokio::select! {
+            _ = ticker.tick() => tokio::task::block_in_place(|| session.tick()),
+            incoming = socket.recv() => match incoming {
+                Some(Ok(Message::Text(text))) => match ClientMessage::parse(text.as_str()) {
+                    // Learning takes a while: off the async workers' hands.
+                    Ok(message) => tokio::task::block_in_place(|| session.handle(message)),
+                    Err(e) => vec![ServerMessage::Error { message: e.to_string() }],
+                },
+                Some(Ok(Message::Binary(_))) => vec![ServerMessage::Error {
+                    message: "messages are JSON text".to_string(),
+                }],
+                Some(Ok(_)) => Vec::new(),
+                // Closed or broken: the session ends, closing any recording.
+                _ => break,
+            },
+        };
+        for reply in &replies {
+            if !send(&mut socket, reply).await {
+                return;
+            }
+        }
+    }
+}

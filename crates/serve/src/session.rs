@@ -1,0 +1,466 @@
+//! One browser tab's robot: its simulator, who drives, its recording, its learned controller.
+//!
+//! A session is stepped by its connection's loop ([`Session::tick`], one 0.1 s step at
+//! 10 Hz, the simulator's `dt`) and told what the page wants ([`Session::handle`]). Each
+//! session records into files of its own name (`demo-<session>-<n>.mcap`), so several tabs
+//! never mix their recordings; a session dropped mid-recording (the tab closed) finishes the
+//! file, so it is closed and readable.
+
+use crate::protocol::{ClientMessage, PrimitiveView, ServerMessage};
+use behaviors::{BehaviorNetwork, Controller, Evaluator, Primitive, PrimitiveConfig, PrimitiveSet};
+use rand::SeedableRng;
+use rand_xoshiro::Xoshiro256PlusPlus;
+use robot::{Command, HeadingMap, Percept, Pose};
+use sim::{Decision, Pilot, Readings, RobotParams, RobotState, Simulator};
+use std::fs::File;
+use std::io::BufWriter;
+use std::path::{Path, PathBuf};
+use trace::{Compression, Recorder, StepRecord, TraceHeader};
+use world::{Geometry, OccupancyMap};
+
+/// Laser beams sent to the page: every this many.
+const RAY_STRIDE: usize = 4;
+
+/// A world the server offers.
+#[derive(Debug)]
+pub struct World {
+    /// Its name (`office`, or a map file's stem).
+    pub name: String,
+    /// The map.
+    pub map: OccupancyMap,
+    /// Its geometry.
+    pub geometry: Geometry,
+    /// Where sessions start in it.
+    pub start: Pose,
+    /// The map as a PNG, for the page.
+    pub picture: Vec<u8>,
+}
+
+impl World {
+    /// A world to offer: its map and geometry, a start (its first named start, else a random
+    /// free pose drawn with seed 1) and its picture (`pixels_per_cell` pixels per cell).
+    pub fn new(
+        world: world::World,
+        geometry: Geometry,
+        pixels_per_cell: usize,
+    ) -> Result<World, sim::StartError> {
+        let sim = Simulator::new(&geometry, RobotParams::default());
+        let start = match world.annotations.as_ref().and_then(|a| a.starts.first()) {
+            Some(named) => sim::Start::Named(named.name.clone()),
+            None => sim::Start::Random(None),
+        };
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(1);
+        let start = sim::resolve_start(
+            &start,
+            &geometry,
+            world.annotations.as_ref(),
+            |p| sim.collides(p),
+            &mut rng,
+        )?;
+        let picture = draw::Picture::new(&world.map).to_png(pixels_per_cell);
+        Ok(World {
+            name: world.name,
+            map: world.map,
+            geometry,
+            start,
+            picture,
+        })
+    }
+}
+
+/// Who drives.
+enum Driver {
+    /// The person at the page: axes → command.
+    Person,
+    /// The learned controller.
+    Controller(Box<experiment::NetworkPilot>),
+}
+
+/// The person's axes as a pilot: the turn axis is a heading (± 90°) through the robot's
+/// heading map, so a demonstration reads back as the heading the person meant; the forward
+/// axis scales the speed.
+struct Axes {
+    forward: f64,
+    turn: f64,
+    heading_map: HeadingMap,
+}
+
+impl Pilot for Axes {
+    fn decide(&mut self, _: &Percept, _: &RobotState) -> Decision {
+        let command = self
+            .heading_map
+            .command(self.turn * std::f64::consts::FRAC_PI_2);
+        Decision {
+            command: Command {
+                v: command.v * self.forward,
+                omega: command.omega,
+            },
+            ..Decision::default()
+        }
+    }
+}
+
+/// A recording being written.
+struct Recording {
+    recorder: Recorder<BufWriter<File>>,
+    file: String,
+}
+
+/// One tab's robot.
+pub struct Session<'w> {
+    worlds: &'w [World],
+    world: usize,
+    dir: PathBuf,
+    id: u64,
+    params: RobotParams,
+    sim: Simulator<'w>,
+    state: RobotState,
+    readings: Readings,
+    rng: Xoshiro256PlusPlus,
+    evaluator: Evaluator,
+    axes: Axes,
+    driver: Driver,
+    recording: Option<Recording>,
+    recordings_made: usize,
+    learned: Option<Controller>,
+}
+
+fn problem(message: impl Into<String>) -> ServerMessage {
+    ServerMessage::Error {
+        message: message.into(),
+    }
+}
+
+impl<'w> Session<'w> {
+    /// A session in `worlds[0]`, recording into `dir`, numbered `id` (unique per server).
+    pub fn new(worlds: &'w [World], dir: &Path, id: u64) -> Session<'w> {
+        let params = RobotParams::default();
+        let heading_map = HeadingMap::for_limits(&params.limits);
+        let world = &worlds[0];
+        Session {
+            worlds,
+            world: 0,
+            dir: dir.to_path_buf(),
+            id,
+            sim: Simulator::new(&world.geometry, params.clone()),
+            state: RobotState::at(world.start),
+            readings: Readings::default(),
+            rng: Xoshiro256PlusPlus::seed_from_u64(id),
+            evaluator: Evaluator::new(PrimitiveConfig::default()),
+            axes: Axes {
+                forward: 0.0,
+                turn: 0.0,
+                heading_map,
+            },
+            driver: Driver::Person,
+            recording: None,
+            recordings_made: 0,
+            learned: None,
+            params,
+        }
+    }
+
+    /// What the page needs on connecting or after switching worlds.
+    pub fn hello(&self) -> ServerMessage {
+        let w = &self.worlds[self.world];
+        let meta = &w.map.meta;
+        ServerMessage::Hello {
+            worlds: self.worlds.iter().map(|w| w.name.clone()).collect(),
+            world: w.name.clone(),
+            map_url: format!("/map/{}.png", self.world),
+            size: [
+                w.map.width as f64 * meta.resolution,
+                w.map.height as f64 * meta.resolution,
+            ],
+            origin: [meta.origin[0], meta.origin[1]],
+        }
+    }
+
+    /// The recordings in the folder, oldest name first.
+    pub fn recordings(&self) -> ServerMessage {
+        let mut files: Vec<String> = std::fs::read_dir(&self.dir)
+            .into_iter()
+            .flatten()
+            .flatten()
+            .filter_map(|e| e.file_name().into_string().ok())
+            .filter(|n| n.ends_with(".mcap"))
+            .collect();
+        files.sort();
+        ServerMessage::Recordings { files }
+    }
+
+    /// Acts on a message from the page; returns the replies.
+    pub fn handle(&mut self, message: ClientMessage) -> Vec<ServerMessage> {
+        match message {
+            ClientMessage::Drive { forward, turn } => {
+                self.axes.forward = forward;
+                self.axes.turn = turn;
+                Vec::new()
+            }
+            ClientMessage::Record { on: true } if self.recording.is_some() => {
+                vec![problem("already recording")]
+            }
+            ClientMessage::Record { on: true } => match self.start_recording() {
+                Ok(()) => Vec::new(),
+                Err(e) => vec![problem(e)],
+            },
+            ClientMessage::Record { on: false } => match self.finish_recording() {
+                Some(Err(e)) => vec![problem(e)],
+                _ => vec![self.recordings()],
+            },
+            ClientMessage::Learn {
+                file,
+                types,
+                estimator,
+            } => match self.learn(&file, &types, &estimator) {
+                Ok(reply) => vec![reply],
+                Err(e) => vec![problem(e)],
+            },
+            ClientMessage::Run {} => match &self.learned {
+                Some(c) => {
+                    self.driver = Driver::Controller(Box::new(experiment::NetworkPilot {
+                        network: BehaviorNetwork::new(c.clone()),
+                        heading_map: self.axes.heading_map,
+                    }));
+                    self.reset();
+                    Vec::new()
+                }
+                None => vec![problem("nothing learned yet: record, then learn")],
+            },
+            ClientMessage::Stop {} => {
+                self.driver = Driver::Person;
+                Vec::new()
+            }
+            ClientMessage::World { name } => {
+                match self.worlds.iter().position(|w| w.name == name) {
+                    Some(i) => {
+                        // A recording belongs to one world: finish it first.
+                        let finished = self.finish_recording();
+                        self.world = i;
+                        self.sim = Simulator::new(&self.worlds[i].geometry, self.params.clone());
+                        self.driver = Driver::Person;
+                        self.reset();
+                        let mut replies = vec![self.hello()];
+                        if let Some(Err(e)) = finished {
+                            replies.push(problem(e));
+                        }
+                        replies
+                    }
+                    None => vec![problem(format!("world: no world named {name:?}"))],
+                }
+            }
+            ClientMessage::Reset {} => {
+                self.reset();
+                Vec::new()
+            }
+        }
+    }
+
+    fn reset(&mut self) {
+        self.state = RobotState::at(self.worlds[self.world].start);
+        self.evaluator.reset();
+        if let Driver::Controller(pilot) = &mut self.driver {
+            pilot.network.reset();
+        }
+    }
+
+    fn start_recording(&mut self) -> Result<(), String> {
+        let file = format!("demo-{}-{}.mcap", self.id, self.recordings_made + 1);
+        let path = self.dir.join(&file);
+        let out = File::create(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+        let world = &self.worlds[self.world];
+        let header = TraceHeader {
+            laser: &self.params.laser,
+            sonar: self.params.sonar.as_ref(),
+            map: Some(&world.map),
+            simulated_start: Some(self.state.pose),
+            dt: self.params.dt,
+            compression: Compression::Zstd,
+        };
+        let recorder = Recorder::new(BufWriter::new(out), &header)
+            .map_err(|e| format!("{}: {e}", path.display()))?;
+        self.recordings_made += 1;
+        self.recording = Some(Recording { recorder, file });
+        Ok(())
+    }
+
+    /// Closes the recording, if one runs: the file's name, or why it failed.
+    fn finish_recording(&mut self) -> Option<Result<String, String>> {
+        let recording = self.recording.take()?;
+        let file = recording.file;
+        Some(
+            recording
+                .recorder
+                .finish()
+                .map_err(|e| e.to_string())
+                .and_then(|out| out.into_inner().map_err(|e| e.error().to_string()))
+                .map(|_| file.clone())
+                .map_err(|e| format!("{file}: {e}")),
+        )
+    }
+
+    fn learn(&mut self, file: &str, types: &str, estimator: &str) -> Result<ServerMessage, String> {
+        // Only a listed recording: a name, never a path.
+        let ServerMessage::Recordings { files } = self.recordings() else {
+            unreachable!("recordings() lists recordings")
+        };
+        if !files.iter().any(|f| f == file) {
+            return Err(format!("learn: no recording named {file:?}"));
+        }
+        let primitives = if types.trim().is_empty() {
+            PrimitiveSet::ALL
+        } else {
+            PrimitiveSet::parse_types(types).map_err(|e| format!("types: {e}"))?
+        };
+        let estimator: Box<dyn learn::Estimator> = match estimator {
+            "pf" => Box::new(learn::ParticleFilter::default()),
+            "ls" => Box::new(learn::LeastSquares::default()),
+            "nm" => Box::new(learn::NelderMead::default()),
+            other => return Err(format!("estimator: expected pf, ls or nm, got {other:?}")),
+        };
+        let path = self.dir.join(file);
+        let bytes = std::fs::read(&path).map_err(|e| format!("{file}: {e}"))?;
+        let trace = trace::read_trace(&bytes, &trace::ReadOptions::default())
+            .map_err(|e| format!("{file}: {e}"))?;
+        let config = learn::LearnConfig {
+            data: learn::DataConfig {
+                primitives,
+                primitive_config: PrimitiveConfig::default(),
+                heading_map: self.axes.heading_map,
+            },
+            min_steps: 10,
+            threads: 1,
+        };
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(1);
+        let learned = learn::learn(&trace, &config, &*estimator, &mut rng)
+            .map_err(|e| format!("{file}: {e}"))?;
+        let stem = file.trim_end_matches(".mcap");
+        let controller = format!("{stem}-learned.json");
+        let out = self.dir.join(&controller);
+        std::fs::write(&out, learned.controller.to_json())
+            .map_err(|e| format!("{}: {e}", out.display()))?;
+        let summary = learned
+            .report
+            .nodes
+            .iter()
+            .flat_map(|n| &n.bacs)
+            .map(|b| {
+                format!(
+                    "{} steps, median error {:.1}°: {}",
+                    b.steps, b.heading_error_median_deg, b.bac
+                )
+            })
+            .collect();
+        self.learned = Some(learned.controller);
+        Ok(ServerMessage::Learned {
+            file: file.to_string(),
+            controller,
+            summary,
+        })
+    }
+
+    /// One simulated step; the state to show (and a problem, if the recording failed).
+    pub fn tick(&mut self) -> Vec<ServerMessage> {
+        let recording = &mut self.recording;
+        let heading_map = self.axes.heading_map;
+        // What the page shows as the fused heading: the command turned back into the heading
+        // it stands for, for the person and the controller alike.
+        let observe = |step: &sim::StepView| {
+            let heading = heading_map.heading_from_omega(step.decision.command.omega);
+            (record(recording, step), [heading.cos(), heading.sin()])
+        };
+        let (written, fused, outputs) = match &mut self.driver {
+            Driver::Person => {
+                let (written, fused) = sim::step_pilot(
+                    &mut self.sim,
+                    &mut self.axes,
+                    &mut self.state,
+                    &mut self.readings,
+                    &mut self.rng,
+                    observe,
+                );
+                let outputs = *self.evaluator.evaluate(&self.sim.percept(&self.readings));
+                (written, fused, outputs)
+            }
+            Driver::Controller(pilot) => {
+                let (written, fused) = sim::step_pilot(
+                    &mut self.sim,
+                    pilot.as_mut(),
+                    &mut self.state,
+                    &mut self.readings,
+                    &mut self.rng,
+                    observe,
+                );
+                (written, fused, *pilot.network.outputs())
+            }
+        };
+        let mut replies = vec![self.state_view(&outputs, fused)];
+        if let Err(e) = written {
+            let file = self.recording.take().map(|r| r.file).unwrap_or_default();
+            replies.push(problem(format!("{file}: recording stopped: {e}")));
+        }
+        replies
+    }
+
+    fn state_view(&self, outputs: &behaviors::Outputs, fused: [f64; 2]) -> ServerMessage {
+        let pose = self.state.pose;
+        let angles = self.sim.laser_angles();
+        let origin = pose.transform(self.params.laser.offset);
+        let rays = self
+            .readings
+            .laser
+            .iter()
+            .zip(angles)
+            .step_by(RAY_STRIDE)
+            .map(|(r, a)| {
+                let (s, c) = (pose.theta + a).sin_cos();
+                [origin[0] + r * c, origin[1] + r * s]
+            })
+            .collect();
+        let primitives = Primitive::ALL
+            .iter()
+            .map(|&p| PrimitiveView {
+                name: p.name(),
+                active: outputs.is_active(p),
+                vector: outputs.vector(p),
+            })
+            .collect();
+        let bac = Primitive::ALL
+            .iter()
+            .map(|&p| if outputs.is_active(p) { '1' } else { '0' })
+            .collect();
+        ServerMessage::State {
+            time: self.state.time,
+            pose: [pose.x, pose.y, pose.theta],
+            rays,
+            primitives,
+            fused,
+            bac,
+            mode: match self.driver {
+                Driver::Person => "teleop",
+                Driver::Controller(_) => "controller",
+            },
+            axes: [self.axes.forward, self.axes.turn],
+            recording: self.recording.as_ref().map(|r| r.recorder.steps()),
+            stalled: self.state.stalled,
+        }
+    }
+}
+
+/// Writes a step into the recording, if one runs.
+fn record(recording: &mut Option<Recording>, step: &sim::StepView) -> Result<(), String> {
+    match recording {
+        Some(r) => r
+            .recorder
+            .record(&StepRecord::from(step))
+            .map_err(|e| e.to_string()),
+        None => Ok(()),
+    }
+}
+
+impl Drop for Session<'_> {
+    /// A tab closed mid-recording leaves a closed, readable file.
+    fn drop(&mut self) {
+        let _ = self.finish_recording();
+    }
+}

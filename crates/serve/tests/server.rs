@@ -1,0 +1,277 @@
+//! The web app over a real socket: the page and the map are served and nothing else; a tab
+//! drives, records, learns and watches its controller; bad messages are refused; tabs keep
+//! their recordings apart; a tab closed mid-recording leaves a readable file.
+
+use futures_util::{SinkExt, StreamExt};
+use serde_json::{Value, json};
+use std::path::{Path, PathBuf};
+use std::time::Duration;
+use tokio::io::{AsyncReadExt, AsyncWriteExt};
+use tokio_tungstenite::tungstenite::Message;
+
+type Socket =
+    tokio_tungstenite::WebSocketStream<tokio_tungstenite::MaybeTlsStream<tokio::net::TcpStream>>;
+
+/// Every wait is bounded: a broken server fails the test instead of hanging it.
+const PATIENCE: Duration = Duration::from_secs(60);
+
+fn worlds() -> &'static [serve::World] {
+    static WORLDS: std::sync::OnceLock<Vec<serve::World>> = std::sync::OnceLock::new();
+    WORLDS.get_or_init(|| {
+        let world = world::World::builtin("office").unwrap();
+        let geometry = world::Geometry::new(&world.map, true);
+        vec![serve::World::new(world, geometry, 1).unwrap()]
+    })
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("bfuse-serve-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// Starts a server (stepping every 2 ms) and returns its address.
+async fn start(dir: &Path) -> std::net::SocketAddr {
+    let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();
+    let address = listener.local_addr().unwrap();
+    let options = serve::Options {
+        dir: dir.to_path_buf(),
+        tick: Duration::from_millis(2),
+    };
+    tokio::spawn(serve::serve(listener, worlds(), options));
+    address
+}
+
+async fn connect(address: std::net::SocketAddr) -> Socket {
+    let (socket, _) = tokio_tungstenite::connect_async(format!("ws://{address}/ws"))
+        .await
+        .unwrap();
+    socket
+}
+
+async fn send(socket: &mut Socket, message: Value) {
+    socket
+        .send(Message::text(message.to_string()))
+        .await
+        .unwrap();
+}
+
+/// The next message of `kind`, skipping others.
+async fn next_of(socket: &mut Socket, kind: &str) -> Value {
+    tokio::time::timeout(PATIENCE, async {
+        loop {
+            let frame = socket.next().await.expect("connection open").unwrap();
+            if let Message::Text(text) = frame {
+                let value: Value = serde_json::from_str(text.as_str()).unwrap();
+                if value["type"] == kind {
+                    return value;
+                }
+            }
+        }
+    })
+    .await
+    .unwrap_or_else(|_| panic!("no {kind} message"))
+}
+
+/// Drives with the axes for `states` steps once the server has taken them (states still
+/// queued from before are skipped), and returns the state after them.
+async fn drive(socket: &mut Socket, forward: f64, turn: f64, states: usize) -> Value {
+    send(
+        socket,
+        json!({"type": "drive", "forward": forward, "turn": turn}),
+    )
+    .await;
+    let mut first = next_of(socket, "state").await;
+    while first["axes"] != json!([forward, turn]) {
+        first = next_of(socket, "state").await;
+    }
+    let mut last = first;
+    for _ in 1..states {
+        last = next_of(socket, "state").await;
+    }
+    last
+}
+
+async fn http_get(address: std::net::SocketAddr, path: &str) -> String {
+    let mut stream = tokio::net::TcpStream::connect(address).await.unwrap();
+    let request = format!("GET {path} HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n");
+    stream.write_all(request.as_bytes()).await.unwrap();
+    let mut response = Vec::new();
+    stream.read_to_end(&mut response).await.unwrap();
+    String::from_utf8_lossy(&response).into_owned()
+}
+
+fn distance(a: &Value, b: &Value) -> f64 {
+    let (ax, ay) = (
+        a["pose"][0].as_f64().unwrap(),
+        a["pose"][1].as_f64().unwrap(),
+    );
+    let (bx, by) = (
+        b["pose"][0].as_f64().unwrap(),
+        b["pose"][1].as_f64().unwrap(),
+    );
+    (ax - bx).hypot(ay - by)
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn the_page_and_the_map_are_served_and_no_other_path() {
+    let address = start(&scratch("static")).await;
+    let page = http_get(address, "/").await;
+    assert!(
+        page.starts_with("HTTP/1.1 200") && page.contains("<canvas"),
+        "{page:.200}"
+    );
+    let map = http_get(address, "/map/0.png").await;
+    assert!(map.contains("image/png"), "{map:.200}");
+    for path in [
+        "/../Cargo.toml",
+        "/map/1.png",
+        "/map/..%2F..%2FCargo.toml",
+        "/assets/index.html",
+        "/etc/passwd",
+    ] {
+        let response = http_get(address, path).await;
+        assert!(
+            response.starts_with("HTTP/1.1 404"),
+            "{path}: {response:.200}"
+        );
+    }
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_tab_drives_records_learns_and_watches_its_controller() {
+    let dir = scratch("flow");
+    let address = start(&dir).await;
+    let mut tab = connect(address).await;
+    let hello = next_of(&mut tab, "hello").await;
+    assert_eq!(hello["worlds"], json!(["office"]));
+    let first = next_of(&mut tab, "state").await;
+    assert_eq!(first["primitives"].as_array().unwrap().len(), 14);
+    assert_eq!(first["bac"].as_str().unwrap().len(), 14);
+
+    send(&mut tab, json!({"type": "record", "on": true})).await;
+    // Along the south corridor, weaving a little so that turns are seen too.
+    let mut last = first.clone();
+    for (turn, states) in [(0.0, 40), (0.15, 15), (-0.15, 30), (0.15, 15), (0.0, 40)] {
+        last = drive(&mut tab, 1.0, turn, states).await;
+    }
+    assert_eq!(last["stalled"], false, "{last}");
+    assert!(last["recording"].as_u64().unwrap() >= 130, "{last}");
+    assert!(distance(&first, &last) > 5.0, "the robot moved: {last}");
+    send(&mut tab, json!({"type": "record", "on": false})).await;
+    let listed = next_of(&mut tab, "recordings").await;
+    let file = listed["files"][0].as_str().unwrap().to_string();
+    assert!(dir.join(&file).exists());
+
+    send(
+        &mut tab,
+        json!({"type": "learn", "file": file, "types": "ROF,AOS,AO", "estimator": "ls"}),
+    )
+    .await;
+    let learned = next_of(&mut tab, "learned").await;
+    let controller = learned["controller"].as_str().unwrap();
+    let bytes = std::fs::read(dir.join(controller)).unwrap();
+    behaviors::parse_controller(&bytes).expect("a valid controller file");
+
+    send(&mut tab, json!({"type": "run"})).await;
+    let start = next_of(&mut tab, "state").await;
+    let end = drive(&mut tab, 0.0, 0.0, 100).await;
+    assert_eq!(end["mode"], "controller");
+    assert!(
+        distance(&start, &end) > 2.0,
+        "the learned controller drove: {end}"
+    );
+    // Stopped, the person drives again (states queued before the stop still say controller).
+    send(&mut tab, json!({"type": "stop"})).await;
+    while next_of(&mut tab, "state").await["mode"] != "teleop" {}
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn bad_messages_are_answered_with_an_error_and_ignored() {
+    let address = start(&scratch("bad")).await;
+    let mut tab = connect(address).await;
+    next_of(&mut tab, "hello").await;
+    for (text, says) in [
+        ("{not json".to_string(), "bad message"),
+        (json!({"type": "teleport"}).to_string(), "bad message"),
+        (
+            json!({"type": "drive", "forward": 5, "turn": 0}).to_string(),
+            "forward",
+        ),
+        (
+            json!({"type": "world", "name": "nowhere"}).to_string(),
+            "no world",
+        ),
+        (
+            json!({"type": "learn", "file": "../../etc/passwd", "types": "", "estimator": "pf"})
+                .to_string(),
+            "no recording",
+        ),
+        (json!({"type": "run"}).to_string(), "nothing learned"),
+        (
+            format!(r#"{{"type":"world","name":"{}"}}"#, "x".repeat(5000)),
+            "at most",
+        ),
+    ] {
+        tab.send(Message::text(text.clone())).await.unwrap();
+        let error = next_of(&mut tab, "error").await;
+        assert!(
+            error["message"].as_str().unwrap().contains(says),
+            "{text:.60}: {error}"
+        );
+    }
+    // Still alive and driving.
+    let before = next_of(&mut tab, "state").await;
+    let after = drive(&mut tab, 1.0, 0.0, 40).await;
+    assert!(distance(&before, &after) > 1.0, "{before} {after}");
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn tabs_keep_their_recordings_apart_and_a_closed_tab_leaves_a_readable_file() {
+    let dir = scratch("tabs");
+    let address = start(&dir).await;
+    let (mut a, mut b) = (connect(address).await, connect(address).await);
+    for tab in [&mut a, &mut b] {
+        next_of(tab, "hello").await;
+        send(tab, json!({"type": "record", "on": true})).await;
+    }
+    drive(&mut a, 1.0, 0.0, 30).await;
+    drive(&mut b, 0.5, 0.2, 50).await;
+    // Tab a closes mid-recording, without a word.
+    drop(a);
+    send(&mut b, json!({"type": "record", "on": false})).await;
+    let listed = next_of(&mut b, "recordings").await;
+    let files: Vec<&str> = listed["files"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|f| f.as_str().unwrap())
+        .collect();
+    // Both files exist under different names; a's is closed by the time it is read (poll).
+    let read = |name: &str| {
+        let bytes = std::fs::read(dir.join(name)).ok()?;
+        trace::read_trace(&bytes, &trace::ReadOptions::default()).ok()
+    };
+    let deadline = std::time::Instant::now() + PATIENCE;
+    let names: Vec<String> = loop {
+        let mut names: Vec<String> = std::fs::read_dir(&dir)
+            .unwrap()
+            .filter_map(|e| e.ok()?.file_name().into_string().ok())
+            .filter(|n| n.ends_with(".mcap"))
+            .collect();
+        names.sort();
+        if names.len() == 2 && names.iter().all(|n| read(n).is_some_and(|t| !t.truncated)) {
+            break names;
+        }
+        assert!(std::time::Instant::now() < deadline, "files: {names:?}");
+        tokio::time::sleep(Duration::from_millis(20)).await;
+    };
+    assert!(
+        files.iter().all(|f| names.iter().any(|n| n == f)),
+        "{files:?} {names:?}"
+    );
+    let steps: Vec<usize> = names.iter().map(|n| read(n).unwrap().steps.len()).collect();
+    assert!(steps.iter().all(|&s| s >= 25), "{steps:?}");
+    assert_ne!(names[0], names[1]);
+}
