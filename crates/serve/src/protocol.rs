@@ -175,6 +175,24 @@ pub enum ServerMessage {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        /// The fuzz target's property in the normal run: any text is refused or accepted in
+        /// range, never a panic.
+        #[test]
+        fn any_text_is_refused_or_accepted_in_range(text in any::<String>(), forward in -2.0..2.0f64, turn in -2.0..2.0f64) {
+            let _ = ClientMessage::parse(&text);
+            let drive = format!(r#"{{"type":"drive","forward":{forward},"turn":{turn}}}"#);
+            match ClientMessage::parse(&drive) {
+                Ok(ClientMessage::Drive { forward: f, turn: t }) => {
+                    prop_assert!((0.0..=1.0).contains(&f) && (-1.0..=1.0).contains(&t));
+                }
+                Ok(other) => prop_assert!(false, "{other:?}"),
+                Err(_) => prop_assert!(!(0.0..=1.0).contains(&forward) || !(-1.0..=1.0).contains(&turn)),
+            }
+        }
+    }
 
     #[test]
     fn good_messages_parse() {
