@@ -92,6 +92,8 @@ pub enum Command {
     /// types from each of the six demonstrations and judge each controller from 5 random
     /// starts on the demonstrated route (2 simulated minutes each).
     ///
+    /// Without --quick this is the full experiment: 6 × 255 = 1530 controllers.
+    ///
     /// Results go to DIR/results.jsonl, one line per controller as it finishes; a rerun
     /// skips what is there (so an interrupted sweep resumes). Split the work across machines
     /// with --shard K/N (K = 1…N; e.g. a Slurm array or Kubernetes indexed job runs one
@@ -101,12 +103,19 @@ pub enum Command {
     Sweep(SweepArgs),
     /// Combine the results of sweep shards into one results folder.
     ///
+    /// The folders must come from sweeps with the same --seed and the same --quick. A
+    /// controller found in several is taken once (results are deterministic, so they agree).
+    /// -o may be a new folder or one of the same sweep: what it lacks is added. It says
+    /// whether the combined folder is complete.
+    ///
     /// Example: bfuse merge shard1/ shard2/ shard3/ shard4/ -o results/
     Merge(MergeArgs),
     /// Rerun the paper's whole experiment and write its report (report.md, index.html,
     /// results.csv, results.json, the trajectory figure), our numbers beside the paper's.
     ///
-    /// Results are cached in DIR/results (delete it to start cold).
+    /// Results are cached in DIR/results: a rerun reuses them (delete the folder to start
+    /// cold), and shards combined by `bfuse merge -o DIR/results` are used as they are. A
+    /// folder swept with other settings is refused.
     ///
     /// Example: bfuse reproduce -o report/
     Reproduce(ReproduceArgs),

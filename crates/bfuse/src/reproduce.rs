@@ -70,6 +70,11 @@ fn share(a: usize, n: usize) -> String {
     }
 }
 
+/// A judge's reason as words: `wrong_turn` → `wrong turn`.
+fn readable(reason: &str) -> String {
+    reason.replace('_', " ")
+}
+
 fn markdown(blocks: &[Block]) -> String {
     let mut s = String::new();
     for b in blocks {
@@ -241,7 +246,7 @@ fn figure(
         svg: "trajectories.svg".into(),
         png: "trajectories.png".into(),
         caption: format!(
-            "Trajectories of learned controllers over one judged run ({:.0} simulated seconds) from a random start (red disc) on each demonstration's route, as the paper's Fig. 4: {}.",
+            "Trajectories of learned controllers over one judged run ({:.0} simulated seconds) from a random start (red disc) on each demonstration's route, as the paper's Fig. 4 (panels left to right, top to bottom): {}.",
             plan.config.run_duration_s,
             shown.join("; ")
         ),
@@ -417,6 +422,8 @@ fn blocks(args: &ReproduceArgs, plan: &Plan, swept: &Swept, figure: Option<Block
             "Agreement with left-follow clockwise".into(),
         ));
         let mut rng = Xoshiro256PlusPlus::seed_from_u64(plan.config.eval_seed);
+        let reference_successes = reference_outcomes.successes().len();
+        let reference_failures = reference_outcomes.len() - reference_successes;
         let rows = outcomes
             .iter()
             .filter(|(n, _)| n != reference)
@@ -434,6 +441,11 @@ fn blocks(args: &ReproduceArgs, plan: &Plan, swept: &Swept, figure: Option<Block
             "Subset by subset, does the controller learned from another demonstration succeed (in that demonstration's own style) exactly when left-follow clockwise's does? The paper's figure, about {:.0}%, was taken over left-follow clockwise's successes plus a random sample of its failures; ours is computed the same way (as many failures as successes, drawn with the seed), over all subsets, and as Cohen's kappa (agreement beyond chance).",
             paper::AGREEMENT * 100.0
         )));
+        if reference_failures <= reference_successes {
+            b.push(Block::Para(format!(
+                "Here left-follow clockwise has {reference_successes} successes and only {reference_failures} failures, so the paper's sample takes every failure: its column equals the one over all subsets."
+            )));
+        }
         b.push(table(
             &[
                 "demonstration",
@@ -447,7 +459,7 @@ fn blocks(args: &ReproduceArgs, plan: &Plan, swept: &Swept, figure: Option<Block
 
     b.push(Block::Heading("Wall distances (MLW / MRW)".into()));
     b.push(Block::Para(
-        "Mean distance to the left / right wall from the ±90° laser beams over one full lap of the route by each successful controller (at most 10 simulated minutes), every reading kept as the paper did (junction openings read up to 8 m), and filtered (openings left out). The teacher's row is its own 300 s demonstration."
+        "Mean distance to the left / right wall from the ±90° laser beams over one full lap of the route by each successful controller (at most 10 simulated minutes), every reading kept as the paper did (junction openings read up to 8 m), and filtered (openings left out); only laps that closed count. A successful controller's lap can still end early: its judged runs were 2 minutes from 5 starts, a lap is longer and starts elsewhere. The teacher's row is its own 300 s demonstration. The paper gives one pair per style, not per direction."
             .into(),
     ));
     let rows = swept
@@ -456,9 +468,45 @@ fn blocks(args: &ReproduceArgs, plan: &Plan, swept: &Swept, figure: Option<Block
         .map(|d| {
             let w = analysis::wall_means(&swept.results, &d.name);
             let paper = paper::walls(&d.name);
+            let laps: Vec<_> = swept
+                .results
+                .iter()
+                .filter(|r| r.demo == d.name)
+                .filter_map(|r| r.lap.as_ref())
+                .collect();
+            let mut ended: Vec<String> = laps
+                .iter()
+                .filter(|l| !l.closed)
+                .map(|l| {
+                    l.reasons
+                        .first()
+                        .map_or("time limit".to_string(), |r| readable(r))
+                })
+                .collect();
+            ended.sort();
+            let mut why = Vec::new();
+            for reason in &ended {
+                match why
+                    .iter_mut()
+                    .find(|(r, _): &&mut (String, usize)| r == reason)
+                {
+                    Some((_, n)) => *n += 1,
+                    None => why.push((reason.clone(), 1)),
+                }
+            }
+            let why: Vec<String> = why.iter().map(|(r, n)| format!("{n} {r}")).collect();
             vec![
                 d.name.clone(),
-                w.laps.to_string(),
+                if why.is_empty() {
+                    format!("{} of {}", w.laps, laps.len())
+                } else {
+                    format!(
+                        "{} of {} (the rest: {})",
+                        w.laps,
+                        laps.len(),
+                        why.join(", ")
+                    )
+                },
                 format!("{} / {}", metres(w.mlw_m), metres(w.mrw_m)),
                 format!(
                     "{} / {}",
@@ -473,7 +521,7 @@ fn blocks(args: &ReproduceArgs, plan: &Plan, swept: &Swept, figure: Option<Block
     b.push(table(
         &[
             "demonstration",
-            "laps",
+            "closed laps of the successful controllers",
             "MLW / MRW, m",
             "filtered, m",
             "teacher, m",
@@ -496,7 +544,12 @@ fn blocks(args: &ReproduceArgs, plan: &Plan, swept: &Swept, figure: Option<Block
             .into_iter()
             .map(|t| {
                 let (same, pairs) = analysis::unchanged_by(o, t, &given);
-                vec![t.name().to_string(), share(same, pairs)]
+                let cell = if pairs < analysis::MIN_PAIRS {
+                    format!("too few subsets swept ({pairs})")
+                } else {
+                    share(same, pairs)
+                };
+                vec![t.name().to_string(), cell]
             })
             .collect();
         b.push(Block::Para(
@@ -509,7 +562,7 @@ fn blocks(args: &ReproduceArgs, plan: &Plan, swept: &Swept, figure: Option<Block
         ));
         let found = analysis::indifferences(o);
         let list = if found.is_empty() {
-            "none".to_string()
+            "no type is indifferent in any such context".to_string()
         } else {
             found
                 .iter()
@@ -518,7 +571,8 @@ fn blocks(args: &ReproduceArgs, plan: &Plan, swept: &Swept, figure: Option<Block
                 .join("; ")
         };
         b.push(Block::Para(format!(
-            "Every type whose presence never changes success once one or two other types are in (smallest contexts only): {list}."
+            "Searching every context of one or two other types (tested on at least {} subset pairs; the smallest context only): {list}.",
+            analysis::MIN_PAIRS
         )));
         b.push(Block::Para(
             "Some of this follows from the primitives' definitions (SPEC §3), not from learning: RON ≡ −AON, so with non-negative weights a subset holding one of them can express the other only through the pair; RONT is AO turned by 90° (same activation); where only one side has near beams, ROF ≡ −AO of that side; and a single active primitive's weight never changes the heading, so single-type controllers follow that primitive alone.".into(),
@@ -554,7 +608,7 @@ fn blocks(args: &ReproduceArgs, plan: &Plan, swept: &Swept, figure: Option<Block
                 share(ok, runs.len()),
                 counts
                     .iter()
-                    .map(|(n, c)| format!("{n} {c}"))
+                    .map(|(n, c)| format!("{} {c}", readable(n)))
                     .collect::<Vec<_>>()
                     .join(", "),
             ]
@@ -570,13 +624,17 @@ fn blocks(args: &ReproduceArgs, plan: &Plan, swept: &Swept, figure: Option<Block
     ));
 
     b.push(Block::Heading("How the runs ended".into()));
+    let runs: Vec<_> = swept.results.iter().flat_map(|r| &r.runs).collect();
+    let early = runs.iter().filter(|r| r.stopped_early).count();
+    let steps: u64 = runs.iter().map(|r| r.steps).sum();
     b.push(Block::Para(format!(
-        "{} controllers were run now ({} found in the results folder); {} simulated steps in {} judged runs, {:.0}% of them stopped early once their verdict could no longer change; {:.1} s wall. Every controller's runs are in `results.csv` and `results.json`.",
+        "{} controllers: {} simulated steps in {} judged runs, {:.0}% of them stopped early once their verdict could no longer change. This report ran {} of them now ({} were in the results folder) in {:.1} s wall. Every controller's runs are in `results.csv` and `results.json`.",
+        swept.results.len(),
+        steps,
+        runs.len(),
+        if runs.is_empty() { 0.0 } else { 100.0 * early as f64 / runs.len() as f64 },
         swept.ran,
         swept.results.len() - swept.ran,
-        swept.steps,
-        swept.runs,
-        if swept.runs == 0 { 0.0 } else { 100.0 * swept.stopped_early as f64 / swept.runs as f64 },
         swept.seconds
     )));
     b
@@ -585,7 +643,7 @@ fn blocks(args: &ReproduceArgs, plan: &Plan, swept: &Swept, figure: Option<Block
 pub fn reproduce(args: &ReproduceArgs) -> Result<()> {
     let started = std::time::Instant::now();
     let dir = &args.output;
-    std::fs::create_dir_all(dir).with_context(|| format!("{}", dir.display()))?;
+    crate::sweeping::create_folder(dir)?;
     let world = crate::sweeping::office()?;
     let (plan, swept) =
         crate::sweeping::sweep_into(&args.experiment, &dir.join("results"), None, &world)?;

@@ -153,8 +153,16 @@ fn read_meta(dir: &Path) -> Result<Option<SweepMeta>> {
 }
 
 /// Makes `dir` a results folder of `meta`, or checks that it is one.
+/// Creates the folder `dir` (and its parents) unless it exists; a file in the way is named.
+pub fn create_folder(dir: &Path) -> Result<()> {
+    if let Some(file) = dir.ancestors().find(|a| a.is_file()) {
+        bail!("{}: is a file, not a folder", file.display());
+    }
+    std::fs::create_dir_all(dir).with_context(|| format!("{}", dir.display()))
+}
+
 fn prepare(dir: &Path, meta: &SweepMeta) -> Result<()> {
-    std::fs::create_dir_all(dir).with_context(|| format!("{}", dir.display()))?;
+    create_folder(dir)?;
     match read_meta(dir)? {
         Some(found) if found == *meta => Ok(()),
         Some(found) => bail!(
@@ -171,9 +179,17 @@ fn prepare(dir: &Path, meta: &SweepMeta) -> Result<()> {
     }
 }
 
+/// More threads than this is a typing error, not a machine.
+const MAX_THREADS: usize = 1024;
+
 fn thread_pool(threads: Option<usize>) -> Result<rayon::ThreadPool> {
-    if threads == Some(0) {
-        bail!("--threads: must be at least 1");
+    match threads {
+        Some(0) => bail!("--threads: must be at least 1"),
+        Some(n) if n > MAX_THREADS => bail!(
+            "--threads: {n} is more than {MAX_THREADS} (this machine has {} cores)",
+            std::thread::available_parallelism().map_or(1, |n| n.get())
+        ),
+        _ => {}
     }
     rayon::ThreadPoolBuilder::new()
         .num_threads(threads.unwrap_or(0))
@@ -346,6 +362,9 @@ pub fn merge(args: &MergeArgs) -> Result<()> {
     let mut merged: Vec<ControllerResult> = Vec::new();
     let mut seen = HashSet::new();
     for dir in &args.shards {
+        if !dir.is_dir() {
+            bail!("{}: no such folder", dir.display());
+        }
         let Some(found) = read_meta(dir)? else {
             bail!("{}: not a results folder (no {META})", dir.display());
         };
@@ -393,11 +412,30 @@ pub fn merge(args: &MergeArgs) -> Result<()> {
             .with_context(|| format!("{}", path.display()))?;
         added += 1;
     }
+    let expected = {
+        let quick = ExperimentArgs {
+            seed: meta.seed,
+            quick: meta.quick,
+            threads: None,
+        };
+        let plan = plan(&quick);
+        plan.demos.len() * plan.subsets.len()
+    };
+    let total = already.len() + added;
     println!(
-        "{} controllers from {} folders ({added} new) → {}",
+        "{} controllers from {} folder{} ({added} new) → {}: {}",
         merged.len(),
         args.shards.len(),
-        path.display()
+        if args.shards.len() == 1 { "" } else { "s" },
+        path.display(),
+        if total >= expected {
+            format!("complete ({total} of {expected})")
+        } else {
+            format!(
+                "{total} of {expected}: {} still to sweep (any missing shard; `bfuse sweep` on this folder runs them)",
+                expected - total
+            )
+        }
     );
     Ok(())
 }

@@ -313,6 +313,10 @@ impl From<&Judgement> for RunResult {
 pub struct LapResult {
     /// Whether the lap closed within the limit.
     pub closed: bool,
+    /// Why a lap that did not close ended (the judge's reasons; none: the time limit).
+    /// Absent in results written before it existed.
+    #[serde(default)]
+    pub reasons: Vec<String>,
     /// Simulated seconds.
     pub seconds: f64,
     /// Mean left wall distance, every reading kept.
@@ -334,6 +338,7 @@ impl From<&Judgement> for LapResult {
         let m = &j.metrics;
         LapResult {
             closed: j.lap_closed,
+            reasons: j.failures.iter().map(|f| f.reason().to_string()).collect(),
             seconds: m.duration_s,
             mlw_m: finite(m.mlw_m),
             mrw_m: finite(m.mrw_m),
