@@ -18,9 +18,16 @@ const PATIENCE: Duration = Duration::from_secs(60);
 fn worlds() -> &'static [serve::World] {
     static WORLDS: std::sync::OnceLock<Vec<serve::World>> = std::sync::OnceLock::new();
     WORLDS.get_or_init(|| {
-        let world = world::World::builtin("office").unwrap();
-        let geometry = world::Geometry::new(&world.map, true);
-        vec![serve::World::new(world, geometry, 1).unwrap()]
+        // The office twice, under two names: enough to switch worlds.
+        ["office", "office-2"]
+            .into_iter()
+            .map(|name| {
+                let mut world = world::World::builtin("office").unwrap();
+                world.name = name.to_string();
+                let geometry = world::Geometry::new(&world.map, true);
+                serve::World::new(world, geometry, 1).unwrap()
+            })
+            .collect()
     })
 }
 
@@ -126,7 +133,7 @@ async fn the_page_and_the_map_are_served_and_no_other_path() {
     assert!(map.contains("image/png"), "{map:.200}");
     for path in [
         "/../Cargo.toml",
-        "/map/1.png",
+        "/map/2.png",
         "/map/..%2F..%2FCargo.toml",
         "/assets/index.html",
         "/etc/passwd",
@@ -145,7 +152,7 @@ async fn a_tab_drives_records_learns_and_watches_its_controller() {
     let address = start(&dir).await;
     let mut tab = connect(address).await;
     let hello = next_of(&mut tab, "hello").await;
-    assert_eq!(hello["worlds"], json!(["office"]));
+    assert_eq!(hello["worlds"], json!(["office", "office-2"]));
     let first = next_of(&mut tab, "state").await;
     assert_eq!(first["primitives"].as_array().unwrap().len(), 14);
     assert_eq!(first["bac"].as_str().unwrap().len(), 14);
@@ -221,7 +228,13 @@ async fn bad_messages_are_answered_with_an_error_and_ignored() {
             "{text:.60}: {error}"
         );
     }
-    // Still alive and driving.
+    // Still alive: it switches worlds and drives.
+    send(&mut tab, json!({"type": "world", "name": "office-2"})).await;
+    let hello = next_of(&mut tab, "hello").await;
+    assert_eq!(
+        (hello["world"].as_str(), hello["map_url"].as_str()),
+        (Some("office-2"), Some("/map/1.png"))
+    );
     let before = next_of(&mut tab, "state").await;
     let after = drive(&mut tab, 1.0, 0.0, 40).await;
     assert!(distance(&before, &after) > 1.0, "{before} {after}");
