@@ -70,6 +70,19 @@ fn share(a: usize, n: usize) -> String {
     }
 }
 
+/// How often each item occurs, most often first (ties by name).
+fn counted(items: impl Iterator<Item = String>) -> Vec<(String, usize)> {
+    let mut counts: Vec<(String, usize)> = Vec::new();
+    for item in items {
+        match counts.iter_mut().find(|(n, _)| *n == item) {
+            Some((_, c)) => *c += 1,
+            None => counts.push((item, 1)),
+        }
+    }
+    counts.sort_by(|a, b| b.1.cmp(&a.1).then(a.0.cmp(&b.0)));
+    counts
+}
+
 /// A judge's reason as words: `wrong_turn` → `wrong turn`.
 fn readable(reason: &str) -> String {
     reason.replace('_', " ")
@@ -474,26 +487,11 @@ fn blocks(args: &ReproduceArgs, plan: &Plan, swept: &Swept, figure: Option<Block
                 .filter(|r| r.demo == d.name)
                 .filter_map(|r| r.lap.as_ref())
                 .collect();
-            let mut ended: Vec<String> = laps
-                .iter()
-                .filter(|l| !l.closed)
-                .map(|l| {
-                    l.reasons
-                        .first()
-                        .map_or("time limit".to_string(), |r| readable(r))
-                })
-                .collect();
-            ended.sort();
-            let mut why = Vec::new();
-            for reason in &ended {
-                match why
-                    .iter_mut()
-                    .find(|(r, _): &&mut (String, usize)| r == reason)
-                {
-                    Some((_, n)) => *n += 1,
-                    None => why.push((reason.clone(), 1)),
-                }
-            }
+            let why = counted(laps.iter().filter(|l| !l.closed).map(|l| {
+                l.reasons
+                    .first()
+                    .map_or("time limit".to_string(), |r| readable(r))
+            }));
             let why: Vec<String> = why.iter().map(|(r, n)| format!("{n} {r}")).collect();
             vec![
                 d.name.clone(),
@@ -588,27 +586,23 @@ fn blocks(args: &ReproduceArgs, plan: &Plan, swept: &Swept, figure: Option<Block
         .demos
         .iter()
         .map(|d| {
-            let mut counts: Vec<(String, usize)> = Vec::new();
             let runs: Vec<_> = swept
                 .results
                 .iter()
                 .filter(|r| r.demo == d.name)
                 .flat_map(|r| &r.runs)
                 .collect();
-            for reason in runs.iter().flat_map(|r| &r.reasons) {
-                match counts.iter_mut().find(|(n, _)| n == reason) {
-                    Some((_, c)) => *c += 1,
-                    None => counts.push((reason.clone(), 1)),
-                }
-            }
-            counts.sort_by(|a, b| b.1.cmp(&a.1).then(a.0.cmp(&b.0)));
+            let counts = counted(
+                runs.iter()
+                    .flat_map(|r| r.reasons.iter().map(|x| readable(x))),
+            );
             let ok = runs.iter().filter(|r| r.success).count();
             vec![
                 d.name.clone(),
                 share(ok, runs.len()),
                 counts
                     .iter()
-                    .map(|(n, c)| format!("{} {c}", readable(n)))
+                    .map(|(n, c)| format!("{n} {c}"))
                     .collect::<Vec<_>>()
                     .join(", "),
             ]

@@ -9,14 +9,7 @@ use sim::{Decision, Pilot, RobotParams, RobotState, Simulator};
 use teacher::{Imperfections, Style, Teacher, TeacherConfig};
 use world::{Geometry, Sense, TurnRule, World};
 
-const STYLES: [(Style, Sense); 6] = [
-    (Style::Left, Sense::Cw),
-    (Style::Left, Sense::Ccw),
-    (Style::Right, Sense::Cw),
-    (Style::Right, Sense::Ccw),
-    (Style::Centre, Sense::Cw),
-    (Style::Centre, Sense::Ccw),
-];
+use experiment::sweep::DEMONSTRATIONS as STYLES;
 
 struct Office {
     world: World,

@@ -15,6 +15,14 @@ fn office() -> (World, Geometry) {
     (world, geometry)
 }
 
+fn scene<'a>(world: &'a World, geometry: &'a Geometry) -> Scene<'a> {
+    Scene {
+        geometry,
+        map: &world.map,
+        annotations: world.annotations.as_ref().unwrap(),
+    }
+}
+
 /// Issue 5, item 5: the particle filter with all 8 types, from the scripted left-wall
 /// clockwise demonstration (the paper's reference); 3 learning seeds × 10 random starts on the route,
 /// 5 simulated minutes each. A run passes when it travels ≥ 100 m with no stall, keeps the
@@ -22,11 +30,7 @@ fn office() -> (World, Geometry) {
 #[test]
 fn all_eight_types_learned_from_the_left_wall_demonstration_drive_like_it() {
     let (world, geometry) = office();
-    let scene = Scene {
-        geometry: &geometry,
-        map: &world.map,
-        annotations: world.annotations.as_ref().unwrap(),
-    };
+    let scene = scene(&world, &geometry);
     let config = SweepConfig {
         starts: 10,
         ..SweepConfig::default()
@@ -93,11 +97,7 @@ fn all_eight_types_learned_from_the_left_wall_demonstration_drive_like_it() {
 #[test]
 fn a_controller_s_result_depends_only_on_the_seeds() {
     let (world, geometry) = office();
-    let scene = Scene {
-        geometry: &geometry,
-        map: &world.map,
-        annotations: world.annotations.as_ref().unwrap(),
-    };
+    let scene = scene(&world, &geometry);
     let config = SweepConfig {
         run_duration_s: 30.0,
         ..SweepConfig::default()
