@@ -6,7 +6,7 @@
 
 use crate::cli::{BehaviorsArgs, LearnBenchArgs, RaycastArgs, StepArgs, WorldArgs};
 use crate::simulate::Scene;
-use anyhow::{Result, bail};
+use anyhow::{Context, Result, bail};
 use rand::{RngExt, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
 use sim::{Readings, RobotParams, RobotState, Simulator};
@@ -278,100 +278,39 @@ pub fn learn(args: &LearnBenchArgs) -> Result<()> {
     if args.filter_only {
         return Ok(());
     }
-    // Every type subset of a 5-minute scripted left-wall demonstration.
+    // Every type subset of the 5-minute scripted left-wall clockwise demonstration of the
+    // experiment (the one `bfuse demo --seed 1` records).
     let world = world::World::builtin("office").expect("the office is built in");
     let annotations = world
         .annotations
         .as_ref()
         .expect("the office has annotations");
     let geometry = Geometry::new(&world.map, true);
-    let params = RobotParams::default();
-    let config = teacher::TeacherConfig::new(
-        teacher::Style::Left,
-        world::Sense::Cw,
-        teacher::Imperfections::default(),
-        &params,
-    );
-    let mut teacher = teacher::Teacher::new(
-        &geometry,
+    let scene = experiment::sweep::Scene {
+        geometry: &geometry,
+        map: &world.map,
         annotations,
-        &config,
-        Xoshiro256PlusPlus::seed_from_u64(1),
-    )?;
-    let start = teacher.start_pose();
-    let mut sim = Simulator::new(&geometry, params.clone());
-    let mut steps = Vec::new();
-    sim::drive(&mut sim, &mut teacher, start, 3000, &mut rng, |step| {
-        steps.push(trace::TraceStep {
-            time: step.before.time,
-            percept: step.percept.clone(),
-            command: step.decision.command,
-            odom: None,
-            ground_truth: None,
-        });
-        Ok::<(), std::convert::Infallible>(())
-    })
-    .unwrap_or_else(|never| match never {});
-    let demo = trace::Trace {
-        container: "memory".to_string(),
-        steps,
-        events: Vec::new(),
-        topics: Vec::new(),
-        mounting: trace::Mounting::default(),
-        rear: trace::RearSource::Sonar,
-        map: None,
-        truncated: false,
-        invalid_readings: 0,
-        no_return_readings: 0,
-        warnings: Vec::new(),
     };
-    let subsets: Vec<behaviors::PrimitiveSet> = (1u32..256)
-        .map(|bits| {
-            behaviors::PrimitiveSet::from_types(
-                behaviors::PrimitiveType::ALL
-                    .into_iter()
-                    .enumerate()
-                    .filter(|(i, _)| bits >> i & 1 == 1)
-                    .map(|(_, t)| t),
-            )
-        })
-        .collect();
-    let estimator = learn::ParticleFilter::default();
+    let config = experiment::sweep::SweepConfig::default();
+    let demo =
+        experiment::sweep::demonstrate(&scene, teacher::Style::Left, world::Sense::Cw, &config)?;
+    let estimator = &config.estimator;
+    // Work-stealing over the subsets (as the sweep): their costs differ tenfold.
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(args.threads)
+        .build()
+        .context("starting the worker threads")?;
     let t = Instant::now();
-    let chunk = subsets.len().div_ceil(args.threads);
-    let bacs: usize = std::thread::scope(|scope| {
-        let handles: Vec<_> = subsets
-            .chunks(chunk)
-            .map(|part| {
-                let (demo, estimator) = (&demo, &estimator);
-                scope.spawn(move || {
-                    part.iter()
-                        .map(|&primitives| {
-                            let config = learn::LearnConfig {
-                                data: learn::DataConfig {
-                                    primitives,
-                                    primitive_config: behaviors::PrimitiveConfig::default(),
-                                    heading_map: robot::HeadingMap::for_limits(
-                                        &robot::DriveLimits::default(),
-                                    ),
-                                },
-                                min_steps: 10,
-                                threads: 1,
-                            };
-                            let mut rng = Xoshiro256PlusPlus::seed_from_u64(1);
-                            let learned = learn::learn(demo, &config, estimator, &mut rng)
-                                .expect("the demonstration learns");
-                            learned.report.nodes[0].bacs.len()
-                        })
-                        .sum::<usize>()
-                })
+    let bacs: usize = pool.install(|| {
+        use rayon::prelude::*;
+        let subsets: Vec<u8> = experiment::sweep::SUBSETS.collect();
+        subsets
+            .par_iter()
+            .map(|&bits| {
+                experiment::sweep::learn_controller(&demo, bits, &config).map(|(_, bacs)| bacs)
             })
-            .collect();
-        handles
-            .into_iter()
-            .map(|h| h.join().expect("a learning thread panicked"))
-            .sum()
-    });
+            .sum::<Result<usize, _>>()
+    })?;
     let elapsed = t.elapsed().as_secs_f64();
     println!(
         "255 type subsets of a 300 s left-wall demonstration ({bacs} BACs in all), {}, {} threads: {elapsed:.2} s",
