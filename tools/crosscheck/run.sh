@@ -2,7 +2,8 @@
 # Cross-checks bfuse's traces against implementations independent of bfuse (CI runs this):
 #   1. traces bfuse writes (a demonstration, a recorded run) are decoded channel by channel
 #      by mcap + mcap-ros2-support and by rosbags (decode_trace.py);
-#   2. bags those tools write (MCAP zstd / lz4 / plain, a Humble .db3) are read by bfuse,
+#   2. bags those tools write (MCAP zstd / lz4 / plain, a Humble .db3, ROS 1 .bag plain /
+#      bz2 / lz4) are read by bfuse,
 #      freshly generated (write_fixtures.py), not only the committed copies.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
@@ -41,4 +42,7 @@ check corridor-zstd.mcap
 check upside-down-lz4.mcap
 check rosbags.mcap
 check corridor.db3 --scan-topic /base_scan --cmd-topic /teleop/cmd_vel
+check corridor.bag
+check corridor-lz4.bag
+check corridor-bz2.bag --scan-topic /base_scan --cmd-topic /teleop/cmd_vel
 echo "-- cross-check passed"

@@ -14,6 +14,10 @@ intersections, so a reader can check its mounting transform to the centimetre.
     upside-down-lz4.mcap
                         the same with the scanner mounted upside down (rolled by pi), lz4
     rosbags.mcap        MCAP written by rosbags (uncompressed), as corridor-zstd.mcap
+    corridor.bag        ROS 1 bag v2.0 (rosbags, Noetic types), uncompressed, /scan +
+                        /cmd_vel (Twist) + /tf_static
+    corridor-bz2.bag    the same with bz2 chunks, /base_scan + /teleop/cmd_vel (TwistStamped)
+    corridor-lz4.bag    the same as corridor.bag with lz4 chunks of 16 kB
 
 Usage: write_fixtures.py OUT_DIR
 """
@@ -24,8 +28,9 @@ from pathlib import Path
 
 from mcap.writer import CompressionType
 from mcap_ros2.writer import Writer as McapWriter
+from rosbags.rosbag1 import Writer as Bag1Writer
 from rosbags.rosbag2 import StoragePlugin, Writer as BagWriter
-from rosbags.typesys import Stores, get_typestore
+from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
 TS = get_typestore(Stores.ROS2_HUMBLE)
 T = TS.types
@@ -143,6 +148,45 @@ def write_rosbags(path, storage, scan_topic, cmd_topic, stamped):
     return next(f for f in path.iterdir() if f.suffix in (".db3", ".mcap"))
 
 
+def write_rosbag1(path, compression, scan_topic, cmd_topic, stamped, chunk_bytes=None):
+    """A ROS 1 bag (v2.0) written by rosbags with Noetic types: the same events as the ROS 2
+    bags, each message built anew from its ROS 2 fields (ROS 1 headers carry a seq)."""
+    ts1 = get_typestore(Stores.ROS1_NOETIC)
+    # Noetic's store lacks tf2_msgs: its one message, as ROS 1 defines it.
+    ts1.register(get_types_from_msg("geometry_msgs/TransformStamped[] transforms", "tf2_msgs/msg/TFMessage"))
+    t1 = ts1.types
+    if path.exists():
+        path.unlink()
+    def hdr(t, frame, seq):
+        _, ns = stamp(t)
+        time = t1["builtin_interfaces/msg/Time"](sec=ns // 10**9, nanosec=ns % 10**9)
+        return t1["std_msgs/msg/Header"](seq=seq, stamp=time, frame_id=frame)
+    def convert(t, kind, msg, seq):
+        if kind == "scan":
+            return t1["sensor_msgs/msg/LaserScan"](header=hdr(t, msg.header.frame_id, seq), angle_min=msg.angle_min, angle_max=msg.angle_max, angle_increment=msg.angle_increment, time_increment=msg.time_increment, scan_time=msg.scan_time, range_min=msg.range_min, range_max=msg.range_max, ranges=msg.ranges, intensities=msg.intensities)
+        if kind == "cmd":
+            tw = t1["geometry_msgs/msg/Twist"](linear=t1["geometry_msgs/msg/Vector3"](x=msg.linear.x, y=0.0, z=0.0), angular=t1["geometry_msgs/msg/Vector3"](x=0.0, y=0.0, z=msg.angular.z))
+            return t1["geometry_msgs/msg/TwistStamped"](header=hdr(t, "base_link", seq), twist=tw) if stamped else tw
+        trs = [t1["geometry_msgs/msg/TransformStamped"](header=hdr(0.0, tr.header.frame_id, seq), child_frame_id=tr.child_frame_id, transform=t1["geometry_msgs/msg/Transform"](translation=t1["geometry_msgs/msg/Vector3"](x=tr.transform.translation.x, y=tr.transform.translation.y, z=tr.transform.translation.z), rotation=t1["geometry_msgs/msg/Quaternion"](x=tr.transform.rotation.x, y=tr.transform.rotation.y, z=tr.transform.rotation.z, w=tr.transform.rotation.w))) for tr in msg.transforms]
+        return t1["tf2_msgs/msg/TFMessage"](transforms=trs)
+    cmd_type = "geometry_msgs/msg/TwistStamped" if stamped else "geometry_msgs/msg/Twist"
+    w = Bag1Writer(path)
+    if compression is not None:
+        w.set_compression(compression)
+    if chunk_bytes is not None:
+        w.chunk_threshold = chunk_bytes
+    with w:
+        conns = {
+            "tf": w.add_connection("/tf_static", "tf2_msgs/msg/TFMessage", typestore=ts1),
+            "cmd": w.add_connection(cmd_topic, cmd_type, typestore=ts1),
+            "scan": w.add_connection(scan_topic, "sensor_msgs/msg/LaserScan", typestore=ts1),
+        }
+        for seq, (t, kind, msg) in enumerate(events(False)):
+            m = convert(t, kind, msg, seq)
+            _, ns = stamp(t)
+            w.write(conns[kind], ns, ts1.serialize_ros1(m, m.__msgtype__))
+
+
 def to_dict(msg):
     """A rosbags message as the plain dicts mcap-ros2-support serialises."""
     import numpy as np
@@ -180,6 +224,10 @@ def main():
     write_mcap(out / "upside-down-lz4.mcap", CompressionType.LZ4, True)
     m = write_rosbags(out / "rosbags-bag", StoragePlugin.MCAP, "/scan", "/cmd_vel", False)
     m.replace(out / "rosbags.mcap")
+    write_rosbag1(out / "corridor.bag", None, "/scan", "/cmd_vel", False)
+    write_rosbag1(out / "corridor-bz2.bag", Bag1Writer.CompressionFormat.BZ2, "/base_scan", "/teleop/cmd_vel", True)
+    # Small chunks, as a long recording has many: a bag cut short keeps its whole ones.
+    write_rosbag1(out / "corridor-lz4.bag", Bag1Writer.CompressionFormat.LZ4, "/scan", "/cmd_vel", False, 16 * 1024)
     for d in ("corridor-bag", "rosbags-bag"):
         for f in (out / d).iterdir():
             f.unlink()

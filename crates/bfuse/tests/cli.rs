@@ -845,22 +845,26 @@ mod learning {
     }
 
     #[test]
-    fn a_real_robot_bag_learns_with_its_topics() {
+    fn real_robot_bags_ros2_and_ros1_learn_with_their_topics() {
         let dir = scratch("learn-bag");
-        let bag = Path::new(env!("CARGO_MANIFEST_DIR")).join("../trace/tests/data/corridor.db3");
-        let out = ok(&[
-            "learn",
-            s(&bag),
-            "--scan-topic",
-            "/base_scan",
-            "--cmd-topic",
-            "/teleop/cmd_vel",
-            "--types",
-            "AOS,ROT",
-            "-o",
-            s(&dir.join("c.json")),
-        ]);
-        assert!(out.contains("60 steps learned from"), "{out}");
+        for file in ["corridor.db3", "corridor-bz2.bag"] {
+            let bag = Path::new(env!("CARGO_MANIFEST_DIR"))
+                .join("../trace/tests/data")
+                .join(file);
+            let out = ok(&[
+                "learn",
+                s(&bag),
+                "--scan-topic",
+                "/base_scan",
+                "--cmd-topic",
+                "/teleop/cmd_vel",
+                "--types",
+                "AOS,ROT",
+                "-o",
+                s(&dir.join("c.json")),
+            ]);
+            assert!(out.contains("60 steps learned from"), "{file}: {out}");
+        }
     }
 
     #[test]

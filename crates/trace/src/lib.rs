@@ -3,8 +3,9 @@
 //! A trace is an MCAP file with the ROS 2 profile: every channel CDR-encoded with its
 //! `ros2msg` schema embedded, so ROS 2 tools, Foxglove and plain Python read it as well as
 //! bfuse does. [`Recorder`] writes one as the robot runs; [`read_trace`] reads ours and any
-//! ROS 2 bag (MCAP or `.db3`) that has a LaserScan and a Twist topic, turning each scan into
-//! a [`TraceStep`] — the scan in the robot frame and the command in force.
+//! ROS 2 bag (MCAP or `.db3`) or ROS 1 bag (`.bag`, its messages converted to CDR) that has
+//! a LaserScan and a Twist topic, turning each scan into a [`TraceStep`] — the scan in the
+//! robot frame and the command in force.
 //!
 //! This crate touches no files: it writes to any `Write` and reads from bytes. **Primitive
 //! outputs in a trace are for viewers only; readers recompute them from the scan**, so a real
@@ -15,6 +16,7 @@ mod cdr;
 mod msgs;
 mod read;
 mod record;
+mod rosbag1;
 
 pub use cdr::CdrError;
 pub use read::{

@@ -151,9 +151,9 @@ impl Trace {
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum TraceError {
-    /// Neither MCAP nor a sqlite3 bag.
+    /// Neither MCAP, a sqlite3 bag nor a ROS 1 bag.
     #[error(
-        "not a trace: expected an MCAP file or a ROS 2 .db3 bag (the file starts with {0:02x?})"
+        "not a trace: expected an MCAP file, a ROS 2 .db3 bag or a ROS 1 .bag (the file starts with {0:02x?})"
     )]
     UnknownFormat(Vec<u8>),
     /// The MCAP container is broken before any channel.
@@ -230,6 +230,8 @@ pub fn read_trace(bytes: &[u8], options: &ReadOptions) -> Result<Trace, TraceErr
         read_mcap(bytes)?
     } else if bytes.starts_with(SQLITE_MAGIC) {
         read_db3(bytes)?
+    } else if bytes.starts_with(crate::rosbag1::MAGIC) {
+        read_rosbag1(bytes)
     } else {
         return Err(TraceError::UnknownFormat(
             bytes.iter().take(8).copied().collect(),
@@ -441,6 +443,52 @@ fn read_db3(bytes: &[u8]) -> Result<Raw, TraceError> {
         messages,
         truncated: None,
     })
+}
+
+/// A ROS 1 bag: connections become topics (several connections of one topic and type are
+/// one topic), messages of the types bfuse reads come as CDR, others keep their ROS 1 bytes
+/// (encoding `ros1`, never decoded).
+fn read_rosbag1(bytes: &[u8]) -> Raw {
+    let bag = crate::rosbag1::read(bytes);
+    let mut topics: Vec<(String, String, String)> = Vec::new();
+    let mut index = BTreeMap::new();
+    for (id, c) in &bag.connections {
+        let encoding = if crate::rosbag1::converts(&c.type_name) {
+            "cdr"
+        } else {
+            "ros1"
+        };
+        let at = match topics
+            .iter()
+            .position(|t| t.0 == c.topic && t.1 == c.type_name)
+        {
+            Some(at) => at,
+            None => {
+                topics.push((c.topic.clone(), c.type_name.clone(), encoding.to_string()));
+                topics.len() - 1
+            }
+        };
+        index.insert(*id, at);
+    }
+    let mut messages: Vec<RawMessage> = bag
+        .messages
+        .into_iter()
+        .filter_map(|m| {
+            Some(RawMessage {
+                topic: *index.get(&m.connection)?,
+                log_time: m.time,
+                data: m.data,
+            })
+        })
+        .collect();
+    // Chunks are in time order, but messages need not be within one.
+    messages.sort_by_key(|m| m.log_time);
+    Raw {
+        container: "ROS 1 bag (format 2.0)".to_string(),
+        topics,
+        messages,
+        truncated: bag.truncated,
+    }
 }
 
 /// Type names as MCAP writes them (`pkg/msg/Type`) or as ROS 1 habits spell them

@@ -288,9 +288,14 @@ mod bad_input {
         #[test]
         fn arbitrary_bytes_after_the_magic_never_panic(
             tail in proptest::collection::vec(any::<u8>(), 0..2000),
-            sqlite in any::<bool>(),
+            container in 0..3u8,
         ) {
-            let mut bytes = if sqlite { b"SQLite format 3\0".to_vec() } else { b"\x89MCAP0\r\n".to_vec() };
+            let magic: &[u8] = match container {
+                0 => b"SQLite format 3\0",
+                1 => b"\x89MCAP0\r\n",
+                _ => b"#ROSBAG V2.0\n",
+            };
+            let mut bytes = magic.to_vec();
             bytes.extend(tail);
             let _ = read_trace(&bytes, &ReadOptions::default());
         }
@@ -406,6 +411,33 @@ mod foreign_bags {
             ..ReadOptions::default()
         };
         check("corridor.db3", &options, false);
+    }
+
+    #[test]
+    fn ros1_bags_read_the_same_uncompressed_and_with_lz4_chunks() {
+        check("corridor.bag", &ReadOptions::default(), false);
+        check("corridor-lz4.bag", &ReadOptions::default(), false);
+    }
+
+    #[test]
+    fn a_ros1_bag_with_bz2_chunks_and_twist_stamped_on_other_topics_reads() {
+        let options = ReadOptions {
+            scan_topic: "/base_scan".to_string(),
+            cmd_topic: "/teleop/cmd_vel".to_string(),
+            ..ReadOptions::default()
+        };
+        check("corridor-bz2.bag", &options, false);
+    }
+
+    #[test]
+    fn a_ros1_bag_cut_short_keeps_its_whole_chunks() {
+        let path = format!("{}/tests/data/corridor-lz4.bag", env!("CARGO_MANIFEST_DIR"));
+        let bytes = std::fs::read(path).unwrap();
+        let whole = read_trace(&bytes, &ReadOptions::default()).unwrap();
+        let cut = read_trace(&bytes[..bytes.len() * 2 / 3], &ReadOptions::default()).unwrap();
+        assert!(cut.truncated && !whole.truncated);
+        assert!(!cut.steps.is_empty() && cut.steps.len() < whole.steps.len());
+        assert_eq!(cut.steps[..], whole.steps[..cut.steps.len()]);
     }
 
     #[test]
