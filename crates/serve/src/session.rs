@@ -176,8 +176,15 @@ impl<'w> Session<'w> {
         }
     }
 
-    /// The recordings in the folder, oldest name first.
+    /// The recordings in the folder, as a message for the page.
     pub fn recordings(&self) -> ServerMessage {
+        ServerMessage::Recordings {
+            files: self.recording_files(),
+        }
+    }
+
+    /// The recordings in the folder, by name.
+    fn recording_files(&self) -> Vec<String> {
         let mut files: Vec<String> = std::fs::read_dir(&self.dir)
             .into_iter()
             .flatten()
@@ -186,7 +193,7 @@ impl<'w> Session<'w> {
             .filter(|n| n.ends_with(".mcap"))
             .collect();
         files.sort();
-        ServerMessage::Recordings { files }
+        files
     }
 
     /// Acts on a message from the page; returns the replies.
@@ -301,10 +308,7 @@ impl<'w> Session<'w> {
 
     fn learn(&mut self, file: &str, types: &str, estimator: &str) -> Result<ServerMessage, String> {
         // Only a listed recording: a name, never a path.
-        let ServerMessage::Recordings { files } = self.recordings() else {
-            unreachable!("recordings() lists recordings")
-        };
-        if !files.iter().any(|f| f == file) {
+        if !self.recording_files().iter().any(|f| f == file) {
             return Err(format!("learn: no recording named {file:?}"));
         }
         let primitives = if types.trim().is_empty() {
