@@ -4,8 +4,6 @@ use crate::cli::DemoArgs;
 use crate::recording::TraceFile;
 use crate::simulate::{Scene, check_duration};
 use anyhow::{Context, Result, bail};
-use rand::SeedableRng;
-use rand_xoshiro::Xoshiro256PlusPlus;
 use sim::{RobotParams, Simulator};
 use std::path::{Path, PathBuf};
 use teacher::{Imperfections, Style, Teacher, TeacherConfig};
@@ -99,11 +97,7 @@ fn one(
     };
     let params = RobotParams::default();
     let config = TeacherConfig::new(style, sense, imperfections, &params);
-    // The teacher's imperfections and the simulator (start, noise) draw from separate
-    // streams of the one seed, so changing one does not shift the other.
-    let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
-    let mut teacher_rng = Xoshiro256PlusPlus::seed_from_u64(seed);
-    teacher_rng.jump();
+    let (mut rng, teacher_rng) = experiment::sweep::demonstration_streams(seed);
     let mut teacher = Teacher::new(&scene.geometry, annotations, &config, teacher_rng)
         .with_context(|| format!("--world {}", args.world.world))?;
     let mut sim = Simulator::new(&scene.geometry, params.clone());

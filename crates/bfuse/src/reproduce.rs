@@ -193,9 +193,8 @@ fn html(title: &str, blocks: &[Block]) -> String {
 /// The successful controller a figure panel shows: the full set if it succeeded, else the
 /// one with the most successful runs, then the most types.
 fn showcase(results: &[ControllerResult], demo: &str) -> Option<u8> {
-    results
-        .iter()
-        .filter(|r| r.demo == demo && r.success)
+    sweep::results_of(results, demo)
+        .filter(|r| r.success)
         .max_by_key(|r| (r.bits == 255, r.successes, r.bits.count_ones(), r.bits))
         .map(|r| r.bits)
 }
@@ -481,10 +480,7 @@ fn blocks(args: &ReproduceArgs, plan: &Plan, swept: &Swept, figure: Option<Block
         .map(|d| {
             let w = analysis::wall_means(&swept.results, &d.name);
             let paper = paper::walls(&d.name);
-            let laps: Vec<_> = swept
-                .results
-                .iter()
-                .filter(|r| r.demo == d.name)
+            let laps: Vec<_> = sweep::results_of(&swept.results, &d.name)
                 .filter_map(|r| r.lap.as_ref())
                 .collect();
             let why = counted(laps.iter().filter(|l| !l.closed).map(|l| {
@@ -586,10 +582,7 @@ fn blocks(args: &ReproduceArgs, plan: &Plan, swept: &Swept, figure: Option<Block
         .demos
         .iter()
         .map(|d| {
-            let runs: Vec<_> = swept
-                .results
-                .iter()
-                .filter(|r| r.demo == d.name)
+            let runs: Vec<_> = sweep::results_of(&swept.results, &d.name)
                 .flat_map(|r| &r.runs)
                 .collect();
             let counts = counted(

@@ -303,11 +303,7 @@ pub fn summary(swept: &Swept, plan: &Plan) {
         );
     }
     for demo in &swept.demos {
-        let of_demo: Vec<_> = swept
-            .results
-            .iter()
-            .filter(|r| r.demo == demo.name)
-            .collect();
+        let of_demo: Vec<_> = sweep::results_of(&swept.results, &demo.name).collect();
         let ok = of_demo.iter().filter(|r| r.success).count();
         println!(
             "  {:<11} {ok:>3} of {:>3} subsets succeed",

@@ -3,7 +3,7 @@
 //! Every function reads a list of [`ControllerResult`]s (one demonstration's, unless said
 //! otherwise) and computes; nothing here runs a simulation.
 
-use crate::sweep::{ControllerResult, subset_name};
+use crate::sweep::{ControllerResult, results_of, subset_name};
 use behaviors::PrimitiveType;
 use rand::{Rng, RngExt};
 use serde::Serialize;
@@ -19,9 +19,7 @@ impl Outcomes {
     /// The outcomes of `demo` among `results`.
     pub fn of(results: &[ControllerResult], demo: &str) -> Outcomes {
         Outcomes {
-            success: results
-                .iter()
-                .filter(|r| r.demo == demo)
+            success: results_of(results, demo)
                 .map(|r| (r.bits, r.success))
                 .collect(),
         }
@@ -244,9 +242,7 @@ pub struct WallMeans {
 
 /// The wall means over the closed laps of `demo`'s successful controllers.
 pub fn wall_means(results: &[ControllerResult], demo: &str) -> WallMeans {
-    let laps: Vec<_> = results
-        .iter()
-        .filter(|r| r.demo == demo)
+    let laps: Vec<_> = results_of(results, demo)
         .filter_map(|r| r.lap.as_ref())
         .filter(|l| l.closed)
         .collect();

@@ -167,6 +167,16 @@ pub struct Demonstration {
     pub starts: Vec<Pose>,
 }
 
+/// The random streams of a demonstration with `seed`: the simulator's (start, noise) and the
+/// teacher's (its imperfections), separate so that changing one does not shift the other.
+/// `bfuse demo --seed` and the sweep use the same, so they record the same demonstration.
+pub fn demonstration_streams(seed: u64) -> (Xoshiro256PlusPlus, Xoshiro256PlusPlus) {
+    let simulator = Xoshiro256PlusPlus::seed_from_u64(seed);
+    let mut teacher = simulator.clone();
+    teacher.jump();
+    (simulator, teacher)
+}
+
 /// Records the demonstration of (`style`, `sense`) as `bfuse demo` does and reads it back.
 pub fn demonstrate(
     scene: &Scene,
@@ -176,10 +186,7 @@ pub fn demonstrate(
 ) -> Result<Demonstration, SweepError> {
     let params = RobotParams::default();
     let teacher_config = TeacherConfig::new(style, sense, Imperfections::default(), &params);
-    // The same streams as `bfuse demo --seed`: the simulator's, and the teacher's jumped.
-    let mut rng = Xoshiro256PlusPlus::seed_from_u64(config.demo_seed);
-    let mut teacher_rng = Xoshiro256PlusPlus::seed_from_u64(config.demo_seed);
-    teacher_rng.jump();
+    let (mut rng, teacher_rng) = demonstration_streams(config.demo_seed);
     let mut teacher = Teacher::new(
         scene.geometry,
         scene.annotations,
@@ -367,6 +374,14 @@ pub struct ControllerResult {
     pub lap: Option<LapResult>,
     /// BACs learned.
     pub bacs: usize,
+}
+
+/// The results of the demonstration named `demo` among `results`.
+pub fn results_of<'a>(
+    results: &'a [ControllerResult],
+    demo: &'a str,
+) -> impl Iterator<Item = &'a ControllerResult> {
+    results.iter().filter(move |r| r.demo == demo)
 }
 
 impl ControllerResult {

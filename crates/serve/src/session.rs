@@ -367,24 +367,20 @@ impl<'w> Session<'w> {
     pub fn tick(&mut self) -> Vec<ServerMessage> {
         let recording = &mut self.recording;
         let heading_map = self.axes.heading_map;
-        // What the page shows as the fused heading: the command turned back into the heading
-        // it stands for, for the person and the controller alike.
-        let observe = |step: &sim::StepView| {
-            let heading = heading_map.heading_from_omega(step.decision.command.omega);
-            (record(recording, step), [heading.cos(), heading.sin()])
-        };
         let (written, fused, outputs) = match &mut self.driver {
             Driver::Person => {
-                let (written, fused) = sim::step_pilot(
+                let evaluator = &mut self.evaluator;
+                sim::step_pilot(
                     &mut self.sim,
                     &mut self.axes,
                     &mut self.state,
                     &mut self.readings,
                     &mut self.rng,
-                    observe,
-                );
-                let outputs = *self.evaluator.evaluate(&self.sim.percept(&self.readings));
-                (written, fused, outputs)
+                    |step| {
+                        let (written, fused) = observe(recording, heading_map, step);
+                        (written, fused, *evaluator.evaluate(step.percept))
+                    },
+                )
             }
             Driver::Controller(pilot) => {
                 let (written, fused) = sim::step_pilot(
@@ -393,7 +389,7 @@ impl<'w> Session<'w> {
                     &mut self.state,
                     &mut self.readings,
                     &mut self.rng,
-                    observe,
+                    |step| observe(recording, heading_map, step),
                 );
                 (written, fused, *pilot.network.outputs())
             }
@@ -449,6 +445,18 @@ impl<'w> Session<'w> {
             stalled: self.state.stalled,
         }
     }
+}
+
+/// A step, seen by the session: recorded if a recording runs, and the heading the page shows —
+/// the command turned back into the heading it stands for, for the person and the
+/// controller alike.
+fn observe(
+    recording: &mut Option<Recording>,
+    heading_map: HeadingMap,
+    step: &sim::StepView,
+) -> (Result<(), String>, [f64; 2]) {
+    let heading = heading_map.heading_from_omega(step.decision.command.omega);
+    (record(recording, step), [heading.cos(), heading.sin()])
 }
 
 /// Writes a step into the recording, if one runs.
