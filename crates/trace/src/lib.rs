@@ -13,9 +13,11 @@
 //! [`read_trace`] panic.**
 
 mod cdr;
+pub mod live;
 mod msgs;
 mod read;
 mod record;
+pub mod ros1;
 mod rosbag1;
 
 pub use cdr::CdrError;
@@ -23,4 +25,7 @@ pub use read::{
     Mounting, ReadOptions, RearSource, TopicSummary, Trace, TraceError, TraceEvent, TraceStep,
     read_trace,
 };
-pub use record::{Compression, FLUSH_INTERVAL_S, RecordError, Recorder, StepRecord, TraceHeader};
+pub use record::{
+    Compression, FLUSH_INTERVAL_S, RecordError, Recorder, StepEncoder, StepRecord, Topic,
+    TopicMessage, TopicRecorder, TraceHeader,
+};

@@ -66,6 +66,17 @@ pub(crate) const TWIST_MSG: MessageType = MessageType {
     dependencies: &[("geometry_msgs/Vector3", VECTOR3)],
 };
 
+pub(crate) const TWIST_STAMPED: MessageType = MessageType {
+    name: "geometry_msgs/msg/TwistStamped",
+    definition: "std_msgs/Header header\nTwist twist\n",
+    dependencies: &[
+        ("std_msgs/Header", HEADER),
+        ("builtin_interfaces/Time", TIME),
+        ("geometry_msgs/Twist", TWIST),
+        ("geometry_msgs/Vector3", VECTOR3),
+    ],
+};
+
 pub(crate) const ODOMETRY: MessageType = MessageType {
     name: "nav_msgs/msg/Odometry",
     definition: "std_msgs/Header header\nstring child_frame_id\n\
@@ -176,10 +187,11 @@ pub(crate) const MARKER_ARRAY: MessageType = MessageType {
 };
 
 /// Every type bfuse writes.
-pub(crate) const WRITTEN: [MessageType; 9] = [
+pub(crate) const WRITTEN: [MessageType; 10] = [
     LASER_SCAN,
     RANGE,
     TWIST_MSG,
+    TWIST_STAMPED,
     ODOMETRY,
     TF_MESSAGE,
     CLOCK,

@@ -453,7 +453,7 @@ fn read_rosbag1(bytes: &[u8]) -> Raw {
     let mut topics: Vec<(String, String, String)> = Vec::new();
     let mut index = BTreeMap::new();
     for (id, c) in &bag.connections {
-        let encoding = if crate::rosbag1::converts(&c.type_name) {
+        let encoding = if crate::ros1::converts(&c.type_name) {
             "cdr"
         } else {
             "ros1"
@@ -623,12 +623,7 @@ fn assemble(raw: Raw, options: &ReadOptions) -> Result<Trace, TraceError> {
             commands.push((stamp.map_or(m.log_time, stamp_or_log), Command { v, omega }));
         } else if Some(m.topic) == sonar_topic {
             let r = decode(name, index, msgs::decode_range(&m.data))?;
-            if let Some(n) = r
-                .header
-                .frame
-                .strip_prefix("sonar_")
-                .and_then(|n| n.parse().ok())
-            {
+            if let Some(n) = sonar_number(&r.header.frame) {
                 sonar_max = r.max_range;
                 sonar
                     .entry(n)
@@ -683,24 +678,10 @@ fn assemble(raw: Raw, options: &ReadOptions) -> Result<Trace, TraceError> {
         },
     };
 
-    // The rear sonar ring: transducers behind the centre, poses from /tf_static or the
-    // Pioneer layout.
-    let pioneer = SonarConfig::default();
     let rear_sonar: Vec<(f64, Series<f64>)> = sonar
         .into_iter()
         .filter_map(|(n, readings)| {
-            let pose = statics
-                .iter()
-                .find(|t| t.child == format!("sonar_{n}"))
-                .map(|t| t.pose)
-                .or_else(|| {
-                    pioneer.transducers.get(n).map(|t| Pose2 {
-                        x: t.offset[0],
-                        y: t.offset[1],
-                        yaw: t.yaw,
-                    })
-                })?;
-            (pose.x < 0.0).then(|| (pose.yaw, Series::new(readings)))
+            Some((rear_transducer_yaw(n, &statics)?, Series::new(readings)))
         })
         .collect();
     let commands = Series::new(commands);
@@ -812,6 +793,28 @@ fn assemble(raw: Raw, options: &ReadOptions) -> Result<Trace, TraceError> {
     })
 }
 
+/// The yaw of sonar transducer `n` (frame `sonar_N`) if it faces the rear ring — sits behind
+/// the centre —, its pose from `/tf_static` or else the Pioneer layout.
+pub(crate) fn rear_transducer_yaw(n: usize, statics: &[TransformIn]) -> Option<f64> {
+    let pose = statics
+        .iter()
+        .find(|t| t.child == format!("sonar_{n}"))
+        .map(|t| t.pose)
+        .or_else(|| {
+            SonarConfig::default().transducers.get(n).map(|t| Pose2 {
+                x: t.offset[0],
+                y: t.offset[1],
+                yaw: t.yaw,
+            })
+        })?;
+    (pose.x < 0.0).then_some(pose.yaw)
+}
+
+/// The transducer number of a sonar frame `sonar_N`.
+pub(crate) fn sonar_number(frame: &str) -> Option<usize> {
+    frame.strip_prefix("sonar_").and_then(|n| n.parse().ok())
+}
+
 /// A recorded grid as a map (`None` for a grid that no map can be: empty, or not a
 /// positive finite resolution).
 fn grid_to_map(g: msgs::GridIn) -> Option<world::OccupancyMap> {
@@ -885,7 +888,7 @@ fn beam_angles<'a>(scan: &'a LaserScanIn, m: &'a Mounting) -> impl Iterator<Item
 
 /// Readings that were not plain ranges.
 #[derive(Debug, Default, Clone, Copy)]
-struct ReadingCounts {
+pub(crate) struct ReadingCounts {
     /// NaN or below `range_min`: dropped.
     invalid: usize,
     /// Infinite or beyond `range_max`: read as the maximum range.
@@ -894,7 +897,7 @@ struct ReadingCounts {
 
 /// The scan's readings in the robot frame, sorted by angle: the front (±90°) and, when the
 /// scanner has beams behind, the rear.
-fn to_robot_frame(
+pub(crate) fn to_robot_frame(
     scan: &LaserScanIn,
     m: &Mounting,
     counts: &mut ReadingCounts,

@@ -83,98 +83,129 @@ impl<'a> From<&'a sim::StepView<'a>> for StepRecord<'a> {
 
 /// Why a trace could not be written.
 #[derive(Debug, thiserror::Error)]
-#[error("writing the trace: {0}")]
-pub struct RecordError(#[from] mcap::McapError);
-
-#[derive(Clone, Copy)]
-struct Channels {
-    scan: u16,
-    sonar: u16,
-    cmd_vel: u16,
-    odom: u16,
-    tf: u16,
-    clock: u16,
-    ground_truth: Option<u16>,
-    behaviors: u16,
-    markers: u16,
-    events: u16,
+pub enum RecordError {
+    /// The MCAP writer failed (most often: the output could not be written).
+    #[error("writing the trace: {0}")]
+    Mcap(#[from] mcap::McapError),
+    /// A message of a type a trace has no schema for.
+    #[error("a trace cannot hold {0} messages")]
+    UnknownType(String),
 }
 
-/// Writes a trace step by step into `W` (a file, a pipe, a buffer).
-pub struct Recorder<W: Write> {
-    mcap: mcap::Writer<mcap::write::NoSeek<W>>,
-    channels: Channels,
-    sequence: u32,
+/// A topic of a trace.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Topic {
+    /// `/scan`, sensor_msgs/LaserScan.
+    Scan,
+    /// `/sonar`, one sensor_msgs/Range per transducer.
+    Sonar,
+    /// `/cmd_vel`, geometry_msgs/Twist.
+    CmdVel,
+    /// `/odom`, nav_msgs/Odometry.
+    Odom,
+    /// `/tf`, odom → base_link.
+    Tf,
+    /// `/tf_static`, base_link → sensors (and map → odom in simulation).
+    TfStatic,
+    /// `/clock`, rosgraph_msgs/Clock.
+    Clock,
+    /// `/map`, nav_msgs/OccupancyGrid.
+    Map,
+    /// `/ground_truth`, nav_msgs/Odometry in the map frame (simulation only).
+    GroundTruth,
+    /// `/bfuse/behaviors`, JSON in std_msgs/String.
+    Behaviors,
+    /// `/bfuse/markers`, visualization_msgs/MarkerArray.
+    Markers,
+    /// `/bfuse/events`, JSON in std_msgs/String.
+    Events,
+}
+
+impl Topic {
+    /// The topic's name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Topic::Scan => "/scan",
+            Topic::Sonar => "/sonar",
+            Topic::CmdVel => "/cmd_vel",
+            Topic::Odom => "/odom",
+            Topic::Tf => "/tf",
+            Topic::TfStatic => "/tf_static",
+            Topic::Clock => "/clock",
+            Topic::Map => "/map",
+            Topic::GroundTruth => "/ground_truth",
+            Topic::Behaviors => "/bfuse/behaviors",
+            Topic::Markers => "/bfuse/markers",
+            Topic::Events => "/bfuse/events",
+        }
+    }
+
+    fn message_type(self) -> MessageType {
+        match self {
+            Topic::Scan => msgs::LASER_SCAN,
+            Topic::Sonar => msgs::RANGE,
+            Topic::CmdVel => msgs::TWIST_MSG,
+            Topic::Odom | Topic::GroundTruth => msgs::ODOMETRY,
+            Topic::Tf | Topic::TfStatic => msgs::TF_MESSAGE,
+            Topic::Clock => msgs::CLOCK,
+            Topic::Map => msgs::OCCUPANCY_GRID,
+            Topic::Behaviors | Topic::Events => msgs::STRING,
+            Topic::Markers => msgs::MARKER_ARRAY,
+        }
+    }
+
+    /// The message type, ROS 2 spelling (`sensor_msgs/msg/LaserScan`).
+    pub fn type_name(self) -> &'static str {
+        self.message_type().name
+    }
+}
+
+/// One message of a trace: its topic and CDR bytes.
+pub type TopicMessage = (Topic, Vec<u8>);
+
+/// Turns steps into the messages of a trace: what [`Recorder`] writes and what a ROS node
+/// standing in for the simulator publishes, so the two cannot differ.
+pub struct StepEncoder {
     laser: LaserConfig,
     laser_angles: Vec<f64>,
     sonar: Option<SonarConfig>,
-    start: Pose,
+    map: Option<world::OccupancyMap>,
+    simulated_start: Option<Pose>,
     dt: f64,
     evaluator: Evaluator,
-    /// Trace time at which the open chunk's first step starts.
-    chunk_start: f64,
-    steps: u64,
 }
 
-impl<W: Write> Recorder<W> {
-    /// Starts a trace: writes the schemas, the channels, `/tf_static` and `/map`.
-    pub fn new(out: W, header: &TraceHeader) -> Result<Recorder<W>, RecordError> {
-        let mut options = mcap::WriteOptions::new()
-            .profile("ros2")
-            .library(concat!("bfuse ", env!("CARGO_PKG_VERSION")))
-            // Chunks are closed by time (FLUSH_INTERVAL_S), not by size.
-            .chunk_size(None)
-            .disable_seeking(true);
-        options = match header.compression {
-            Compression::None => options.compression(None),
-            Compression::Zstd => options
-                .compression(Some(mcap::Compression::Zstd))
-                .compression_threads(0),
-            Compression::Lz4 => options.compression(Some(mcap::Compression::Lz4)),
-        };
-        let mut mcap = options.create(mcap::write::NoSeek::new(out))?;
-        let mut schema_ids = BTreeMap::new();
-        for t in msgs::WRITTEN {
-            let id = mcap.add_schema(t.name, "ros2msg", t.schema_text().as_bytes())?;
-            schema_ids.insert(t.name, id);
-        }
-        let mut channel = |topic: &str, t: MessageType| {
-            mcap.add_channel(schema_ids[t.name], topic, "cdr", &BTreeMap::new())
-        };
-        let channels = Channels {
-            scan: channel("/scan", msgs::LASER_SCAN)?,
-            sonar: channel("/sonar", msgs::RANGE)?,
-            cmd_vel: channel("/cmd_vel", msgs::TWIST_MSG)?,
-            odom: channel("/odom", msgs::ODOMETRY)?,
-            tf: channel("/tf", msgs::TF_MESSAGE)?,
-            clock: channel("/clock", msgs::CLOCK)?,
-            ground_truth: match header.simulated_start {
-                Some(_) => Some(channel("/ground_truth", msgs::ODOMETRY)?),
-                None => None,
-            },
-            behaviors: channel("/bfuse/behaviors", msgs::STRING)?,
-            markers: channel("/bfuse/markers", msgs::MARKER_ARRAY)?,
-            events: channel("/bfuse/events", msgs::STRING)?,
-        };
-        let tf_static = channel("/tf_static", msgs::TF_MESSAGE)?;
-        let map_channel = match header.map {
-            Some(_) => Some(channel("/map", msgs::OCCUPANCY_GRID)?),
-            None => None,
-        };
-        let mut recorder = Recorder {
-            mcap,
-            channels,
-            sequence: 0,
+impl StepEncoder {
+    /// An encoder for a trace with this header.
+    pub fn new(header: &TraceHeader) -> StepEncoder {
+        StepEncoder {
             laser: header.laser.clone(),
             laser_angles: header.laser.angles(),
             sonar: header.sonar.cloned(),
-            start: header.simulated_start.unwrap_or_default(),
+            map: header.map.cloned(),
+            simulated_start: header.simulated_start,
             dt: header.dt,
             evaluator: Evaluator::new(PrimitiveConfig::default()),
-            chunk_start: 0.0,
-            steps: 0,
-        };
-        let statics = recorder.static_transforms(header.simulated_start);
+        }
+    }
+
+    /// The topics this trace has.
+    pub fn topics(&self) -> Vec<Topic> {
+        use Topic::*;
+        let mut topics = vec![Scan, Sonar, CmdVel, Odom, Tf, TfStatic, Clock];
+        if self.map.is_some() {
+            topics.push(Map);
+        }
+        if self.simulated_start.is_some() {
+            topics.push(GroundTruth);
+        }
+        topics.extend([Behaviors, Markers, Events]);
+        topics
+    }
+
+    /// The messages sent once, at time 0: `/tf_static`, and `/map` when there is one.
+    pub fn opening(&self) -> Vec<TopicMessage> {
+        let statics = self.static_transforms();
         let transforms: Vec<TransformOut> = statics
             .iter()
             .map(|(parent, child, pose)| TransformOut {
@@ -183,8 +214,8 @@ impl<W: Write> Recorder<W> {
                 pose: *pose,
             })
             .collect();
-        recorder.put(tf_static, 0, &msgs::encode_tf(0, &transforms))?;
-        if let (Some(map), Some(id)) = (header.map, map_channel) {
+        let mut out = vec![(Topic::TfStatic, msgs::encode_tf(0, &transforms))];
+        if let Some(map) = &self.map {
             let grid = GridOut {
                 resolution: map.meta.resolution,
                 width: map.width,
@@ -196,12 +227,12 @@ impl<W: Write> Recorder<W> {
                 },
                 data: &map.data,
             };
-            recorder.put(id, 0, &msgs::encode_occupancy_grid(0, &grid))?;
+            out.push((Topic::Map, msgs::encode_occupancy_grid(0, &grid)));
         }
-        Ok(recorder)
+        out
     }
 
-    fn static_transforms(&self, start: Option<Pose>) -> Vec<(String, String, Pose2)> {
+    fn static_transforms(&self) -> Vec<(String, String, Pose2)> {
         let mut out = vec![(
             "base_link".to_string(),
             "laser".to_string(),
@@ -224,7 +255,7 @@ impl<W: Write> Recorder<W> {
                 ));
             }
         }
-        if let Some(p) = start {
+        if let Some(p) = self.simulated_start {
             out.push((
                 "map".to_string(),
                 "odom".to_string(),
@@ -236,18 +267,6 @@ impl<W: Write> Recorder<W> {
             ));
         }
         out
-    }
-
-    fn put(&mut self, channel_id: u16, time: Nanos, data: &[u8]) -> Result<(), RecordError> {
-        self.sequence = self.sequence.wrapping_add(1);
-        let header = MessageHeader {
-            channel_id,
-            sequence: self.sequence,
-            log_time: time,
-            publish_time: time,
-        };
-        self.mcap.write_to_known_channel(&header, data)?;
-        Ok(())
     }
 
     /// The percept of a step, as the behaviors see it.
@@ -265,22 +284,10 @@ impl<W: Write> Recorder<W> {
         Percept { front, rear }
     }
 
-    /// Records one step; closes the chunk when a second of trace time has passed.
-    pub fn record(&mut self, step: &StepRecord) -> Result<(), RecordError> {
+    /// The messages of one step, stamped with its time.
+    pub fn step(&mut self, step: &StepRecord) -> Vec<TopicMessage> {
         let t = msgs::nanos(step.time);
-        let Channels {
-            scan,
-            sonar,
-            cmd_vel,
-            odom,
-            tf,
-            clock,
-            ground_truth,
-            behaviors,
-            markers,
-            events,
-        } = self.channels;
-        self.put(clock, t, &msgs::encode_clock(t))?;
+        let mut out = vec![(Topic::Clock, msgs::encode_clock(t))];
         let increment = if self.laser_angles.len() > 1 {
             self.laser.fov / (self.laser_angles.len() - 1) as f64
         } else {
@@ -295,78 +302,169 @@ impl<W: Write> Recorder<W> {
             scan_time: self.dt,
             ranges: step.laser,
         };
-        self.put(scan, t, &msgs::encode_laser_scan(&laser))?;
-        if let Some(s) = self.sonar.clone() {
+        out.push((Topic::Scan, msgs::encode_laser_scan(&laser)));
+        if let Some(s) = &self.sonar {
             for (i, &r) in step.sonar.iter().enumerate() {
                 let frame = format!("sonar_{i}");
-                self.put(
-                    sonar,
-                    t,
-                    &msgs::encode_range(t, &frame, s.cone, s.max_range, r),
-                )?;
+                let range = msgs::encode_range(t, &frame, s.cone, s.max_range, r);
+                out.push((Topic::Sonar, range));
             }
         }
         let Command { v, omega } = step.command;
-        self.put(cmd_vel, t, &msgs::encode_twist(v, omega))?;
-
-        let odom_pose = self.relative_to_start(step.pose);
-        self.put(
-            odom,
-            t,
-            &msgs::encode_odometry(t, "odom", "base_link", odom_pose, v, omega),
-        )?;
+        out.push((Topic::CmdVel, msgs::encode_twist(v, omega)));
+        let start = self.simulated_start.unwrap_or_default();
+        let odom_pose = relative_to(start, step.pose);
+        out.push((
+            Topic::Odom,
+            msgs::encode_odometry(t, "odom", "base_link", odom_pose, v, omega),
+        ));
         let transform = TransformOut {
             parent: "odom",
             child: "base_link",
             pose: odom_pose,
         };
-        self.put(tf, t, &msgs::encode_tf(t, &[transform]))?;
-        if let Some(gt) = ground_truth {
+        out.push((Topic::Tf, msgs::encode_tf(t, &[transform])));
+        if self.simulated_start.is_some() {
             let p = Pose2 {
                 x: step.pose.x,
                 y: step.pose.y,
                 yaw: step.pose.theta,
             };
-            self.put(
-                gt,
-                t,
-                &msgs::encode_odometry(t, "map", "base_link", p, v, omega),
-            )?;
+            out.push((
+                Topic::GroundTruth,
+                msgs::encode_odometry(t, "map", "base_link", p, v, omega),
+            ));
         }
-
         let percept = self.percept(step);
         let outputs = *self.evaluator.evaluate(&percept);
-        self.put(
-            behaviors,
-            t,
-            &msgs::encode_string(&behaviors_json(step.time, &outputs)),
-        )?;
-        self.put(
-            markers,
-            t,
-            &msgs::encode_arrows(t, "base_link", &arrows(&outputs)),
-        )?;
+        let behaviors = behaviors_json(step.time, &outputs);
+        out.push((Topic::Behaviors, msgs::encode_string(&behaviors)));
+        out.push((
+            Topic::Markers,
+            msgs::encode_arrows(t, "base_link", &arrows(&outputs)),
+        ));
         for e in step.events {
-            self.put(events, t, &msgs::encode_string(e))?;
+            out.push((Topic::Events, msgs::encode_string(e)));
+        }
+        out
+    }
+}
+
+/// A pose relative to a start pose (odometry since the start).
+fn relative_to(start: Pose, p: Pose) -> Pose2 {
+    let (s, c) = start.theta.sin_cos();
+    let (dx, dy) = (p.x - start.x, p.y - start.y);
+    Pose2 {
+        x: c * dx + s * dy,
+        y: -s * dx + c * dy,
+        yaw: robot::wrap_angle(p.theta - start.theta),
+    }
+}
+
+/// Writes a trace step by step into `W` (a file, a pipe, a buffer).
+pub struct Recorder<W: Write> {
+    mcap: mcap::Writer<mcap::write::NoSeek<W>>,
+    channels: BTreeMap<Topic, u16>,
+    sequence: u32,
+    encoder: StepEncoder,
+    /// Trace time at which the open chunk's first step starts.
+    chunk_start: f64,
+    steps: u64,
+}
+
+/// An MCAP writer with the ROS 2 profile, chunks closed by the caller.
+fn mcap_writer<W: Write>(
+    out: W,
+    compression: Compression,
+) -> Result<mcap::Writer<mcap::write::NoSeek<W>>, RecordError> {
+    let options = mcap::WriteOptions::new()
+        .profile("ros2")
+        .library(concat!("bfuse ", env!("CARGO_PKG_VERSION")))
+        // Chunks are closed by time (FLUSH_INTERVAL_S), not by size.
+        .chunk_size(None)
+        .disable_seeking(true);
+    let options = match compression {
+        Compression::None => options.compression(None),
+        Compression::Zstd => options
+            .compression(Some(mcap::Compression::Zstd))
+            .compression_threads(0),
+        Compression::Lz4 => options.compression(Some(mcap::Compression::Lz4)),
+    };
+    Ok(options.create(mcap::write::NoSeek::new(out))?)
+}
+
+fn add_channel<W: Write>(
+    mcap: &mut mcap::Writer<mcap::write::NoSeek<W>>,
+    topic: &str,
+    t: MessageType,
+) -> Result<u16, RecordError> {
+    let schema = mcap.add_schema(t.name, "ros2msg", t.schema_text().as_bytes())?;
+    Ok(mcap.add_channel(schema, topic, "cdr", &BTreeMap::new())?)
+}
+
+fn write_message<W: Write>(
+    mcap: &mut mcap::Writer<mcap::write::NoSeek<W>>,
+    sequence: &mut u32,
+    channel_id: u16,
+    time: Nanos,
+    data: &[u8],
+) -> Result<(), RecordError> {
+    *sequence = sequence.wrapping_add(1);
+    let header = MessageHeader {
+        channel_id,
+        sequence: *sequence,
+        log_time: time,
+        publish_time: time,
+    };
+    mcap.write_to_known_channel(&header, data)?;
+    Ok(())
+}
+
+impl<W: Write> Recorder<W> {
+    /// Starts a trace: writes the schemas, the channels, `/tf_static` and `/map`.
+    pub fn new(out: W, header: &TraceHeader) -> Result<Recorder<W>, RecordError> {
+        let mut mcap = mcap_writer(out, header.compression)?;
+        let encoder = StepEncoder::new(header);
+        let mut channels = BTreeMap::new();
+        for topic in encoder.topics() {
+            channels.insert(
+                topic,
+                add_channel(&mut mcap, topic.name(), topic.message_type())?,
+            );
+        }
+        let mut recorder = Recorder {
+            mcap,
+            channels,
+            sequence: 0,
+            encoder,
+            chunk_start: 0.0,
+            steps: 0,
+        };
+        for (topic, data) in recorder.encoder.opening() {
+            recorder.put(topic, 0, &data)?;
+        }
+        Ok(recorder)
+    }
+
+    fn put(&mut self, topic: Topic, time: Nanos, data: &[u8]) -> Result<(), RecordError> {
+        let channel = self.channels[&topic];
+        write_message(&mut self.mcap, &mut self.sequence, channel, time, data)
+    }
+
+    /// Records one step; closes the chunk when a second of trace time has passed.
+    pub fn record(&mut self, step: &StepRecord) -> Result<(), RecordError> {
+        let t = msgs::nanos(step.time);
+        for (topic, data) in self.encoder.step(step) {
+            self.put(topic, t, &data)?;
         }
         self.steps += 1;
         // The chunk covers its steps' periods [t, t + dt): close it once they span a second.
-        let covered_until = step.time + self.dt;
+        let covered_until = step.time + self.encoder.dt;
         if covered_until - self.chunk_start >= FLUSH_INTERVAL_S - 1e-9 {
             self.flush()?;
             self.chunk_start = covered_until;
         }
         Ok(())
-    }
-
-    fn relative_to_start(&self, p: Pose) -> Pose2 {
-        let (s, c) = self.start.theta.sin_cos();
-        let (dx, dy) = (p.x - self.start.x, p.y - self.start.y);
-        Pose2 {
-            x: c * dx + s * dy,
-            y: -s * dx + c * dy,
-            yaw: robot::wrap_angle(p.theta - self.start.theta),
-        }
     }
 
     /// Closes the current chunk and hands it to the output (so it survives a kill).
@@ -378,6 +476,78 @@ impl<W: Write> Recorder<W> {
     /// Steps recorded so far.
     pub fn steps(&self) -> u64 {
         self.steps
+    }
+
+    /// Writes the summary and footer and returns the output.
+    pub fn finish(mut self) -> Result<W, RecordError> {
+        self.mcap.finish()?;
+        Ok(self.mcap.into_inner().into_inner())
+    }
+}
+
+/// Writes a live robot's topics as they arrive, each message on a channel of its topic and
+/// type, chunks closed every [`FLUSH_INTERVAL_S`] of receive time, so a recording that is
+/// killed keeps all but its last second. Types are those a trace has schemas for.
+pub struct TopicRecorder<W: Write> {
+    mcap: mcap::Writer<mcap::write::NoSeek<W>>,
+    channels: BTreeMap<(String, &'static str), u16>,
+    sequence: u32,
+    chunk_start: Option<Nanos>,
+    messages: u64,
+}
+
+impl<W: Write> TopicRecorder<W> {
+    /// Starts a recording.
+    pub fn new(out: W, compression: Compression) -> Result<TopicRecorder<W>, RecordError> {
+        Ok(TopicRecorder {
+            mcap: mcap_writer(out, compression)?,
+            channels: BTreeMap::new(),
+            sequence: 0,
+            chunk_start: None,
+            messages: 0,
+        })
+    }
+
+    /// Whether a trace can hold messages of this type (ROS 2 spelling).
+    pub fn holds(type_name: &str) -> bool {
+        msgs::WRITTEN.iter().any(|t| t.name == type_name)
+    }
+
+    /// Records one CDR message of `type_name` (ROS 2 spelling) received on `topic` at
+    /// `time` (nanoseconds, the robot's clock).
+    pub fn record(
+        &mut self,
+        topic: &str,
+        type_name: &str,
+        time: Nanos,
+        cdr: &[u8],
+    ) -> Result<(), RecordError> {
+        let t = msgs::WRITTEN
+            .into_iter()
+            .find(|t| t.name == type_name)
+            .ok_or_else(|| RecordError::UnknownType(type_name.to_string()))?;
+        let key = (topic.to_string(), t.name);
+        let channel = match self.channels.get(&key) {
+            Some(&id) => id,
+            None => {
+                let id = add_channel(&mut self.mcap, topic, t)?;
+                self.channels.insert(key, id);
+                id
+            }
+        };
+        write_message(&mut self.mcap, &mut self.sequence, channel, time, cdr)?;
+        self.messages += 1;
+        let start = *self.chunk_start.get_or_insert(time);
+        if time.saturating_sub(start) >= msgs::nanos(FLUSH_INTERVAL_S) {
+            self.mcap.flush()?;
+            self.chunk_start = Some(time);
+        }
+        Ok(())
+    }
+
+    /// Messages recorded so far.
+    pub fn messages(&self) -> u64 {
+        self.messages
     }
 
     /// Writes the summary and footer and returns the output.

@@ -7,7 +7,7 @@
 //! into CDR, the encoding of ROS 2, so that the rest of the reader is the same for every
 //! container: ROS 1 lays fields out packed (no alignment) and its `Header` has a `seq`.
 
-use crate::cdr::CdrWriter;
+use crate::ros1::Cursor;
 
 /// The magic line of a ROS 1 bag of format 2.0.
 pub(crate) const MAGIC: &[u8] = b"#ROSBAG V2.0\n";
@@ -34,72 +34,6 @@ pub(crate) struct Bag {
     pub(crate) connections: Vec<(u32, Connection)>,
     pub(crate) messages: Vec<Message>,
     pub(crate) truncated: Option<String>,
-}
-
-/// A bounded reader of little-endian fields.
-struct Cursor<'a> {
-    data: &'a [u8],
-    pos: usize,
-}
-
-impl<'a> Cursor<'a> {
-    fn new(data: &'a [u8]) -> Cursor<'a> {
-        Cursor { data, pos: 0 }
-    }
-
-    fn left(&self) -> usize {
-        self.data.len() - self.pos
-    }
-
-    fn take(&mut self, n: usize) -> Result<&'a [u8], String> {
-        if n > self.left() {
-            return Err(format!(
-                "{n} bytes needed at offset {}, {} left",
-                self.pos,
-                self.left()
-            ));
-        }
-        let out = &self.data[self.pos..self.pos + n];
-        self.pos += n;
-        Ok(out)
-    }
-
-    fn u32(&mut self) -> Result<u32, String> {
-        let b = self.take(4)?;
-        Ok(u32::from_le_bytes([b[0], b[1], b[2], b[3]]))
-    }
-
-    fn f32(&mut self) -> Result<f32, String> {
-        Ok(f32::from_bits(self.u32()?))
-    }
-
-    fn f64(&mut self) -> Result<f64, String> {
-        let b = self.take(8)?;
-        Ok(f64::from_le_bytes(b.try_into().map_err(|_| "8 bytes")?))
-    }
-
-    fn u8(&mut self) -> Result<u8, String> {
-        Ok(self.take(1)?[0])
-    }
-
-    /// A length-prefixed block (a record's header or data, a string).
-    fn block(&mut self) -> Result<&'a [u8], String> {
-        let n = self.u32()? as usize;
-        self.take(n)
-    }
-
-    fn string(&mut self) -> Result<String, String> {
-        String::from_utf8(self.block()?.to_vec()).map_err(|_| "a string that is not UTF-8".into())
-    }
-
-    /// A count of elements that each take at least `size` bytes: never more than fit.
-    fn count(&mut self, size: usize) -> Result<usize, String> {
-        let n = self.u32()? as usize;
-        if n.saturating_mul(size.max(1)) > self.left() {
-            return Err(format!("{n} elements do not fit in {} bytes", self.left()));
-        }
-        Ok(n)
-    }
 }
 
 /// A record's header fields.
@@ -186,9 +120,10 @@ fn record(c: &mut Cursor, bag: &mut Bag, outer: bool) -> Result<(), String> {
                 .ok_or_else(|| {
                     format!("a message on connection {connection}, not declared before it")
                 })?;
-            let data = match to_cdr(type_name, data) {
-                Some(converted) => converted?,
-                None => data.to_vec(),
+            let data = if crate::ros1::converts(type_name) {
+                crate::ros1::to_cdr(type_name, data).map_err(|e| e.to_string())?
+            } else {
+                data.to_vec()
             };
             bag.messages.push(Message {
                 connection,
@@ -248,91 +183,4 @@ fn unpack(compression: &[u8], data: &[u8], size: usize) -> Result<Vec<u8>, Strin
         ));
     }
     Ok(out)
-}
-
-/// The layout of a type bfuse reads, by its ROS 1 name.
-fn layout(type_name: &str) -> Option<&'static [Field]> {
-    Some(match type_name {
-        "sensor_msgs/LaserScan" => &[Field::Header, Field::F32(7), Field::F32Seq, Field::F32Seq],
-        "geometry_msgs/Twist" => &[Field::F64(6)],
-        "geometry_msgs/TwistStamped" => &[Field::Header, Field::F64(6)],
-        "sensor_msgs/Range" => &[Field::Header, Field::U8, Field::F32(4)],
-        "nav_msgs/Odometry" => &[Field::Header, Field::Str, Field::F64(7 + 36 + 6 + 36)],
-        "tf2_msgs/TFMessage" | "tf/tfMessage" => {
-            &[Field::Seq(&[Field::Header, Field::Str, Field::F64(7)])]
-        }
-        "std_msgs/String" => &[Field::Str],
-        _ => return None,
-    })
-}
-
-/// Whether messages of this type come out as CDR.
-pub(crate) fn converts(type_name: &str) -> bool {
-    layout(type_name).is_some()
-}
-
-/// ROS 1 → CDR for the types bfuse reads; `None` for any other type.
-fn to_cdr(type_name: &str, data: &[u8]) -> Option<Result<Vec<u8>, String>> {
-    let layout = layout(type_name)?;
-    let mut from = Cursor::new(data);
-    let mut to = CdrWriter::new();
-    Some(transcode(layout, &mut from, &mut to).map(|()| to.finish()))
-}
-
-/// A field of a message layout.
-enum Field {
-    /// std_msgs/Header: ROS 1 `seq, stamp, frame_id`; ROS 2 `stamp, frame_id`.
-    Header,
-    /// `n` float32.
-    F32(usize),
-    /// `n` float64.
-    F64(usize),
-    /// A uint8.
-    U8,
-    /// A string.
-    Str,
-    /// A float32[].
-    F32Seq,
-    /// A sequence of a nested layout.
-    Seq(&'static [Field]),
-}
-
-fn transcode(layout: &[Field], from: &mut Cursor, to: &mut CdrWriter) -> Result<(), String> {
-    for f in layout {
-        match f {
-            Field::Header => {
-                let _seq = from.u32()?;
-                to.i32(from.u32()? as i32);
-                to.u32(from.u32()?);
-                to.string(&from.string()?);
-            }
-            Field::F32(n) => {
-                for _ in 0..*n {
-                    to.f32(from.f32()?);
-                }
-            }
-            Field::F64(n) => {
-                for _ in 0..*n {
-                    to.f64(from.f64()?);
-                }
-            }
-            Field::U8 => to.u8(from.u8()?),
-            Field::Str => to.string(&from.string()?),
-            Field::F32Seq => {
-                let n = from.count(4)?;
-                to.len(n);
-                for _ in 0..n {
-                    to.f32(from.f32()?);
-                }
-            }
-            Field::Seq(inner) => {
-                let n = from.count(1)?;
-                to.len(n);
-                for _ in 0..n {
-                    transcode(inner, from, to)?;
-                }
-            }
-        }
-    }
-    Ok(())
 }
