@@ -128,6 +128,27 @@ pub enum Command {
     ///
     /// Example: bfuse serve --world office --world my_map.yaml --dir recordings/
     Serve(ServeArgs),
+    /// Drive a live ROS 1 robot with a controller: each scan in, a velocity command out.
+    ///
+    /// Safety first: no scan for --watchdog seconds ⇒ zero command and a warning; speed
+    /// and acceleration limited (a Pioneer's by default); a std_msgs/Bool true on
+    /// --estop-topic stops the robot at once (until false); Ctrl-C, SIGTERM, a shutdown
+    /// from the master or any error ⇒ a final zero command. --dry-run publishes only on
+    /// --preview-topic. The master is ROS_MASTER_URI; peers reach this machine by ROS_IP or
+    /// ROS_HOSTNAME (default localhost). See docs/real-robot.md.
+    ///
+    /// Example: bfuse drive --controller learned.json --scan-topic /base_scan --dry-run
+    #[command(allow_negative_numbers = true)]
+    Drive(DriveArgs),
+    /// Record a live demonstration from a ROS 1 robot into a trace (MCAP, ROS 2 messages):
+    /// its scan, sonar, odometry and transforms, and the person's velocity commands from any
+    /// teleop node. Stop it with Ctrl-C; a killed recording keeps all but its last second.
+    ///
+    /// Topics are stored under the trace's names (/scan, /cmd_vel, /sonar, /odom, /tf,
+    /// /tf_static), so `bfuse learn demo.mcap` needs no topic flags.
+    ///
+    /// Example: bfuse record -o demo.mcap --scan-topic /base_scan --cmd-topic /teleop/cmd_vel
+    Record(RecordArgs),
     /// Inspect traces: MCAP files of bfuse or any ROS 2 bag (MCAP or .db3) with a
     /// LaserScan and a Twist topic.
     Trace {
@@ -234,9 +255,20 @@ pub struct SimArgs {
         allow_hyphen_values = true
     )]
     pub cmd: String,
-    /// Simulated seconds to run, in steps of 0.1 s (at most a simulated day).
-    #[arg(long, default_value_t = 60.0)]
-    pub duration: f64,
+    /// Simulated seconds to run, in steps of 0.1 s (at most a simulated day); default 60,
+    /// with --ros1 until stopped.
+    #[arg(long, value_name = "S")]
+    pub duration: Option<f64>,
+    /// Run as a ROS 1 node in place of Stage (as stage_ros does): publish /scan, /sonar,
+    /// /odom, /tf, /tf_static, /clock, /map, /ground_truth and /bfuse/behaviors, follow
+    /// /cmd_vel (zero after 0.5 s without one), and set /use_sim_time. The master is
+    /// ROS_MASTER_URI; peers reach this machine by ROS_IP or ROS_HOSTNAME.
+    #[arg(long)]
+    pub ros1: bool,
+    /// With --ros1: simulated seconds per wall-clock second (1 = real time); 0 runs as fast
+    /// as it can.
+    #[arg(long, default_value_t = 1.0, value_name = "FACTOR")]
+    pub rate: f64,
     /// Turn on Stage-style sensor noise: "CONST,PROP,ANGLE_DEG" standard deviations
     /// (metres, fraction of the range, degrees), e.g. 0.01,0.01,0.5.
     #[arg(long, value_name = "C,P,DEG", allow_hyphen_values = true)]
@@ -500,6 +532,75 @@ pub struct ServeArgs {
     /// Folder for recordings (demo-*.mcap) and learned controllers (created if missing).
     #[arg(long, default_value = "recordings", value_name = "DIR")]
     pub dir: PathBuf,
+}
+
+/// Where the robot's topics are.
+#[derive(Debug, Args)]
+pub struct RobotTopics {
+    /// The robot's LaserScan topic.
+    #[arg(long, default_value = "/scan", value_name = "TOPIC")]
+    pub scan_topic: String,
+    /// The robot's sonar topic (sensor_msgs/Range, frames sonar_N); "" for none.
+    #[arg(long, default_value = "/sonar", value_name = "TOPIC")]
+    pub sonar_topic: String,
+}
+
+#[derive(Debug, Args)]
+pub struct DriveArgs {
+    /// The controller file (JSON, format bfuse-controller/1), e.g. from `bfuse learn`.
+    #[arg(long, value_name = "FILE.json")]
+    pub controller: PathBuf,
+    #[command(flatten)]
+    pub topics: RobotTopics,
+    /// Where velocity commands go (geometry_msgs/Twist).
+    #[arg(long, default_value = "/cmd_vel", value_name = "TOPIC")]
+    pub cmd_topic: String,
+    /// The emergency stop (std_msgs/Bool): true stops the robot at once, false releases.
+    #[arg(long, default_value = "/e_stop", value_name = "TOPIC")]
+    pub estop_topic: String,
+    /// Publish commands only on --preview-topic, never on --cmd-topic.
+    #[arg(long)]
+    pub dry_run: bool,
+    /// Where --dry-run publishes.
+    #[arg(long, default_value = "/bfuse/cmd_vel_preview", value_name = "TOPIC")]
+    pub preview_topic: String,
+    /// Seconds without a scan after which the command is zero.
+    #[arg(long, default_value_t = 0.5, value_name = "S")]
+    pub watchdog: f64,
+    /// Speed and acceleration limits "V,W,A,B": m/s, deg/s, m/s², deg/s² (a Pioneer 3DX's:
+    /// 0.5 m/s, 90°/s, ARIA's default 0.3 m/s² and 100°/s²).
+    #[arg(long, default_value = "0.5,90,0.3,100", value_name = "V,W,A,B")]
+    pub limits: String,
+    /// Stop after this many seconds (default: until stopped).
+    #[arg(long, value_name = "S")]
+    pub duration: Option<f64>,
+    /// Laser position on the robot "X,Y", metres.
+    #[arg(long, value_name = "X,Y", allow_hyphen_values = true)]
+    pub laser_offset: Option<String>,
+    /// Laser yaw on the robot, degrees.
+    #[arg(long, value_name = "DEG", allow_hyphen_values = true)]
+    pub laser_yaw: Option<f64>,
+    /// The laser is mounted upside down (its beams run clockwise).
+    #[arg(long)]
+    pub laser_upside_down: bool,
+}
+
+#[derive(Debug, Args)]
+pub struct RecordArgs {
+    /// The trace to write (.mcap).
+    #[arg(short, long, value_name = "FILE.mcap")]
+    pub output: PathBuf,
+    #[command(flatten)]
+    pub topics: RobotTopics,
+    /// The person's velocity commands (Twist or TwistStamped), from any teleop node.
+    #[arg(long, default_value = "/cmd_vel", value_name = "TOPIC")]
+    pub cmd_topic: String,
+    /// The robot's odometry (nav_msgs/Odometry); "" for none.
+    #[arg(long, default_value = "/odom", value_name = "TOPIC")]
+    pub odom_topic: String,
+    /// Stop after this many seconds (default: until Ctrl-C).
+    #[arg(long, value_name = "S")]
+    pub duration: Option<f64>,
 }
 
 #[derive(Debug, Args)]

@@ -13,6 +13,7 @@ mod picture;
 mod progress;
 mod recording;
 mod reproduce;
+mod ros;
 mod simulate;
 mod sweeping;
 mod teleop;
@@ -52,6 +53,8 @@ fn run(cli: cli::Cli) -> anyhow::Result<()> {
         Command::Merge(args) => sweeping::merge(&args),
         Command::Reproduce(args) => reproduce::reproduce(&args),
         Command::Serve(args) => web::serve(&args),
+        Command::Drive(args) => ros::drive(&args),
+        Command::Record(args) => ros::record(&args),
         Command::Trace { command } => match command {
             TraceCommand::Info(args) => traces::info(&args),
             TraceCommand::Render(args) => traces::render(&args),

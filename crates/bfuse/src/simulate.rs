@@ -94,27 +94,20 @@ pub fn command_line() -> String {
 }
 
 pub fn sim(args: &SimArgs) -> Result<()> {
-    check_duration(args.duration)?;
+    let params = params(args)?;
+    if args.ros1 {
+        return crate::ros::sim(args, params);
+    }
+    let duration = args.duration.unwrap_or(60.0);
+    check_duration(duration)?;
     check_outputs(args.setup.output.as_deref(), &[args.poses.as_deref()])?;
     let [v, omega] = numbers::<2>("cmd", &args.cmd)?;
-    let mut params = RobotParams::default();
-    if let Some(n) = &args.noise {
-        let [c, p, deg] = numbers::<3>("noise", n)?;
-        if c < 0.0 || p < 0.0 || deg < 0.0 {
-            bail!("--noise: standard deviations must not be negative, got \"{n}\"");
-        }
-        params.noise = Noise {
-            range_const: c,
-            range_prop: p,
-            angular: deg.to_radians(),
-        };
-    }
     let scene = Scene::load(&args.setup.world)?;
     let mut sim = Simulator::new(&scene.geometry, params);
     let (start, mut rng) = scene.place(&sim, &args.setup.start)?;
 
     let mut state = RobotState::at(start);
-    let steps = (args.duration / sim.params().dt).round() as usize;
+    let steps = (duration / sim.params().dt).round() as usize;
     let mut poses = vec![state];
     let mut readings = Readings::default();
     let (mut distance, mut refused) = (0.0, 0usize);
@@ -164,4 +157,21 @@ pub fn sim(args: &SimArgs) -> Result<()> {
         println!("wrote {}", path.display());
     }
     Ok(())
+}
+
+/// The robot the flags ask for (sensor noise).
+fn params(args: &SimArgs) -> Result<RobotParams> {
+    let mut params = RobotParams::default();
+    if let Some(n) = &args.noise {
+        let [c, p, deg] = numbers::<3>("noise", n)?;
+        if c < 0.0 || p < 0.0 || deg < 0.0 {
+            bail!("--noise: standard deviations must not be negative, got \"{n}\"");
+        }
+        params.noise = Noise {
+            range_const: c,
+            range_prop: p,
+            angular: deg.to_radians(),
+        };
+    }
+    Ok(params)
 }

@@ -43,9 +43,10 @@ impl LivePercepts {
         Ok(())
     }
 
-    /// The percept of a sensor_msgs/LaserScan: the front from the laser, the rear from the
-    /// fresh rear sonar readings, else from the laser's beams behind, else none.
-    pub fn scan(&mut self, cdr: &[u8]) -> Result<Percept, CdrError> {
+    /// The stamp (nanoseconds) and percept of a sensor_msgs/LaserScan: the front from the
+    /// laser, the rear from the fresh rear sonar readings, else from the laser's beams
+    /// behind, else none.
+    pub fn scan(&mut self, cdr: &[u8]) -> Result<(Nanos, Percept), CdrError> {
         let scan = msgs::decode_laser_scan(cdr)?;
         let (front, rear_beams) =
             to_robot_frame(&scan, &self.mounting, &mut ReadingCounts::default());
@@ -64,7 +65,7 @@ impl LivePercepts {
                 max_range: self.sonar_max,
             })
         };
-        Ok(Percept { front, rear })
+        Ok((stamp, Percept { front, rear }))
     }
 }
 
@@ -113,7 +114,8 @@ mod tests {
     #[test]
     fn a_scan_becomes_its_front_and_fresh_rear_sonar_its_rear() {
         let mut live = LivePercepts::new(Mounting::default(), 0.5);
-        let p = live.scan(&scan_at(1_000_000_000)).unwrap();
+        let (stamp, p) = live.scan(&scan_at(1_000_000_000)).unwrap();
+        assert_eq!(stamp, 1_000_000_000);
         assert_eq!(p.front.readings.len(), 3);
         assert!(p.rear.is_none(), "no sonar, no rear beams");
         // Transducer 12 of the Pioneer ring faces backwards; 3 faces forward.
@@ -122,11 +124,11 @@ mod tests {
             live.sonar(&msgs::encode_range(1_000_000_000, &frame, 0.26, 5.0, 1.5))
                 .unwrap();
         }
-        let p = live.scan(&scan_at(1_200_000_000)).unwrap();
+        let (_, p) = live.scan(&scan_at(1_200_000_000)).unwrap();
         let rear = p.rear.expect("the rear sonar reading is fresh");
         assert_eq!(rear.readings.len(), 1);
         assert_eq!(rear.readings[0].range, 1.5);
-        let p = live.scan(&scan_at(2_000_000_000)).unwrap();
+        let (_, p) = live.scan(&scan_at(2_000_000_000)).unwrap();
         assert!(p.rear.is_none(), "a reading 1 s old is stale");
     }
 

@@ -18,7 +18,8 @@ pub struct Ros1Error {
 }
 
 /// The types bfuse converts, by ROS 1 name.
-pub const TYPES: [&str; 10] = [
+pub const TYPES: [&str; 11] = [
+    "nav_msgs/OccupancyGrid",
     "sensor_msgs/LaserScan",
     "sensor_msgs/Range",
     "nav_msgs/Odometry",
@@ -89,6 +90,14 @@ fn layout(ros1: &str) -> Option<&'static [Field]> {
             &[Field::Seq(&[Field::Header, Field::Str, Field::F64(7)])]
         }
         "rosgraph_msgs/Clock" => &[Field::Time],
+        "nav_msgs/OccupancyGrid" => &[
+            Field::Header,
+            Field::Time,
+            Field::F32(1),
+            Field::U32(2),
+            Field::F64(7),
+            Field::ByteSeq,
+        ],
         "std_msgs/Bool" => &[Field::U8],
         "std_msgs/String" => &[Field::Str],
         _ => return None,
@@ -107,10 +116,14 @@ enum Field {
     F64(usize),
     /// A uint8 (or bool).
     U8,
+    /// `n` uint32.
+    U32(usize),
     /// A string.
     Str,
     /// A float32[].
     F32Seq,
+    /// A uint8[] or int8[].
+    ByteSeq,
     /// A sequence of a nested layout.
     Seq(&'static [Field]),
 }
@@ -163,6 +176,18 @@ fn transcode(layout: &[Field], from: &mut impl Source, to: &mut impl Sink) -> Re
                 }
             }
             Field::U8 => to.u8(from.u8()?),
+            Field::U32(n) => {
+                for _ in 0..*n {
+                    to.u32(from.u32()?);
+                }
+            }
+            Field::ByteSeq => {
+                let n = from.count(1)?;
+                to.count(n);
+                for _ in 0..n {
+                    to.u8(from.u8()?);
+                }
+            }
             Field::Str => to.string(&from.string()?),
             Field::F32Seq => {
                 let n = from.count(4)?;
