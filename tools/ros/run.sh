@@ -13,8 +13,9 @@ cd "$(dirname "$0")/../.."
 
 if ! command -v roscore >/dev/null || ! /usr/bin/python3 -c 'import rospy, nav_msgs.msg, tf2_msgs.msg' 2>/dev/null; then
     echo "-- installing Debian's ROS 1"
-    apt-get update -q >/dev/null
-    DEBIAN_FRONTEND=noninteractive apt-get install -y -q ros-core python3-rospy python3-rosbag \
+    sudo=""; [ "$(id -u)" = 0 ] || sudo=sudo
+    $sudo apt-get update -q >/dev/null
+    DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -q ros-core python3-rospy python3-rosbag \
         ros-sensor-msgs ros-geometry-msgs python3-sensor-msgs python3-geometry-msgs \
         python3-nav-msgs python3-tf2-msgs >/dev/null
 fi

@@ -7,6 +7,10 @@
 //! a LaserScan and a Twist topic, turning each scan into a [`TraceStep`] — the scan in the
 //! robot frame and the command in force.
 //!
+//! For live robots: [`ros1`] converts ROS 1 messages to and from CDR, [`live`] reads a live
+//! scan as a trace reads one, [`TopicRecorder`] writes a robot's topics as they arrive, and
+//! [`StepEncoder`] gives the messages of a simulated step to whoever publishes them.
+//!
 //! This crate touches no files: it writes to any `Write` and reads from bytes. **Primitive
 //! outputs in a trace are for viewers only; readers recompute them from the scan**, so a real
 //! robot's bag and ours are learned from in the same way. **No input bytes make

@@ -435,12 +435,16 @@ mod tests {
             prop_assert_eq!(&back[4..], &ros1[4..]);
         }
 
-        /// Arbitrary bytes are converted or refused, never a panic.
+        /// Arbitrary bytes are converted or refused, never a panic; what converts comes back.
         #[test]
         fn arbitrary_bytes_never_panic(data in proptest::collection::vec(any::<u8>(), 0..200)) {
             for t in TYPES {
-                let _ = to_cdr(t, &data);
                 let _ = from_cdr(t, &data);
+                if let Ok(cdr) = to_cdr(t, &data) {
+                    // CDR has no seq: CDR → ROS 1 → CDR is exact.
+                    let back = from_cdr(t, &cdr).unwrap();
+                    prop_assert_eq!(to_cdr(t, &back).unwrap(), cdr);
+                }
             }
         }
     }

@@ -18,7 +18,7 @@ use std::time::{Duration, Instant};
 use xmlrpc::Value;
 
 /// How long a write to one subscriber may block before it is dropped.
-const WRITE_TIMEOUT: Duration = Duration::from_millis(500);
+const WRITE_TIMEOUT: Duration = Duration::from_millis(200);
 
 /// Where the node finds the master and how peers find the node.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -305,10 +305,13 @@ impl Inner {
         if tcpros::field(&fields, "probe") == Some("1") {
             return Ok(());
         }
+        // Under the subscribers' lock, so no message falls between the latched one and
+        // the stream joining.
+        let mut subscribers = lock(&p.subscribers);
         if let Some(last) = lock(&p.last).as_ref() {
             tcpros::write_message(&mut stream, last).map_err(|e| e.to_string())?;
         }
-        lock(&p.subscribers).push(stream);
+        subscribers.push(stream);
         Ok(())
     }
 }
@@ -502,7 +505,8 @@ impl Outlet for Ros1Outlet {
         let data = trace::ros1::from_cdr(p.kind.name, cdr)
             .map_err(|e| LinkError::Message(format!("{}: {e}", p.topic)))?;
         // A subscriber whose write fails or times out is dropped; the rest still get it.
-        lock(&p.subscribers).retain_mut(|s| tcpros::write_message(s, &data).is_ok());
+        let mut subscribers = lock(&p.subscribers);
+        subscribers.retain_mut(|s| tcpros::write_message(s, &data).is_ok());
         if p.latched {
             *lock(&p.last) = Some(data);
         }
@@ -511,5 +515,207 @@ impl Outlet for Ros1Outlet {
 
     fn subscribers(&self) -> usize {
         lock(&self.publication.subscribers).len()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    //! Two nodes and a stand-in master in one process: the protocol end to end, no ROS
+    //! install needed (tools/ros/run.sh checks it against the real roscore).
+    use super::*;
+    use std::sync::mpsc::RecvTimeoutError;
+
+    /// The master's side of registration: who publishes and subscribes what.
+    #[derive(Default)]
+    struct Registry {
+        publishers: BTreeMap<String, Vec<String>>,
+        subscribers: BTreeMap<String, Vec<String>>,
+        params: BTreeMap<String, Value>,
+        calls: Vec<String>,
+    }
+
+    /// A master on a loopback port answering what a node asks, as rosmaster does.
+    fn master() -> (String, Arc<Mutex<Registry>>) {
+        let listener = TcpListener::bind(("127.0.0.1", 0)).unwrap();
+        let uri = format!(
+            "http://127.0.0.1:{}/",
+            listener.local_addr().unwrap().port()
+        );
+        let registry = Arc::new(Mutex::new(Registry::default()));
+        let shared = Arc::clone(&registry);
+        std::thread::spawn(move || {
+            for stream in listener.incoming() {
+                let Ok(mut stream) = stream else { continue };
+                let (_, body) = xmlrpc::read_http(&mut stream).unwrap();
+                let (method, params) = xmlrpc::parse_call(&body).unwrap();
+                let s = |i: usize| params[i].as_str().unwrap_or_default().to_string();
+                let mut r = lock(&shared);
+                r.calls.push(method.clone());
+                let uris = |list: &[String]| {
+                    Value::Array(list.iter().map(|u| Value::Str(u.clone())).collect())
+                };
+                let reply = match method.as_str() {
+                    "getUri" => xmlrpc::reply(1, "", Value::Str("http://master/".into())),
+                    "registerPublisher" => {
+                        r.publishers.entry(s(1)).or_default().push(s(3));
+                        let publishers = uris(&r.publishers[&s(1)]);
+                        for sub in r.subscribers.get(&s(1)).cloned().unwrap_or_default() {
+                            let update = [
+                                Value::Str("/master".into()),
+                                Value::Str(s(1)),
+                                publishers.clone(),
+                            ];
+                            xmlrpc::call(&sub, "publisherUpdate", &update).unwrap();
+                        }
+                        xmlrpc::reply(1, "", uris(r.subscribers.get(&s(1)).map_or(&[][..], |v| v)))
+                    }
+                    "registerSubscriber" => {
+                        r.subscribers.entry(s(1)).or_default().push(s(3));
+                        xmlrpc::reply(1, "", uris(r.publishers.get(&s(1)).map_or(&[][..], |v| v)))
+                    }
+                    "setParam" => {
+                        r.params.insert(s(1), params[2].clone());
+                        xmlrpc::reply(1, "", Value::Int(0))
+                    }
+                    "getParam" => match r.params.get(&s(1)) {
+                        Some(v) => xmlrpc::reply(1, "", v.clone()),
+                        None => xmlrpc::reply(-1, "not set", Value::Int(0)),
+                    },
+                    _ => xmlrpc::reply(1, "", Value::Int(1)),
+                };
+                drop(r);
+                xmlrpc::write_response(&mut stream, &xmlrpc::response_body(&reply)).unwrap();
+            }
+        });
+        (uri, registry)
+    }
+
+    fn node(master: &str, name: &str) -> Ros1Node {
+        Ros1Node::new(Ros1Options {
+            master_uri: master.to_string(),
+            host: "127.0.0.1".into(),
+            name: name.into(),
+        })
+        .unwrap()
+    }
+
+    fn bool_cdr(v: bool) -> Vec<u8> {
+        vec![0, 1, 0, 0, u8::from(v)]
+    }
+
+    /// Publishes until the subscriber has one (a connection takes a moment to set up).
+    fn first(outlet: &dyn Outlet, rx: &Receiver<Delivery>, cdr: &[u8]) -> Sample {
+        for _ in 0..500 {
+            outlet.publish(cdr).unwrap();
+            match rx.recv_timeout(Duration::from_millis(10)) {
+                Ok(d) => return d.unwrap(),
+                Err(RecvTimeoutError::Timeout) => {}
+                Err(e) => panic!("{e}"),
+            }
+        }
+        panic!("no message arrived in 5 s");
+    }
+
+    #[test]
+    fn messages_flow_whichever_side_registers_first() {
+        let (master, _) = master();
+        let (a, b) = (node(&master, "/a"), node(&master, "/b"));
+        // Subscriber first: the master tells it of the publisher later (publisherUpdate).
+        let early = b.subscribe("/early", Some("std_msgs/msg/Bool")).unwrap();
+        let out = a.advertise("/early", "std_msgs/msg/Bool", false).unwrap();
+        let got = first(&*out, &early, &bool_cdr(true));
+        assert_eq!(got.type_name, "std_msgs/msg/Bool");
+        assert_eq!(got.cdr, bool_cdr(true));
+        // Publisher first: registration hands the subscriber its URI.
+        let out = a
+            .advertise("/late", "geometry_msgs/msg/Twist", false)
+            .unwrap();
+        let any_type = b.subscribe("/late", None).unwrap();
+        let twist = trace::live::twist(robot::Command {
+            v: 0.3,
+            omega: -0.1,
+        });
+        let got = first(&*out, &any_type, &twist);
+        assert_eq!(
+            got.type_name, "geometry_msgs/msg/Twist",
+            "the publisher's type"
+        );
+        assert_eq!(got.cdr, twist);
+        assert_eq!(out.subscribers(), 1);
+    }
+
+    #[test]
+    fn a_latched_topic_hands_its_last_message_to_late_subscribers() {
+        let (master, _) = master();
+        let (a, b) = (node(&master, "/a"), node(&master, "/b"));
+        let out = a.advertise("/latched", "std_msgs/msg/Bool", true).unwrap();
+        out.publish(&bool_cdr(true)).unwrap();
+        let rx = b.subscribe("/latched", Some("std_msgs/msg/Bool")).unwrap();
+        let got = rx.recv_timeout(Duration::from_secs(5)).unwrap().unwrap();
+        assert_eq!(got.cdr, bool_cdr(true));
+    }
+
+    #[test]
+    fn a_subscriber_of_another_type_is_refused_with_a_reason() {
+        let (master, _) = master();
+        let (a, b) = (node(&master, "/a"), node(&master, "/b"));
+        let _out = a.advertise("/scan", "std_msgs/msg/Bool", false).unwrap();
+        let rx = b
+            .subscribe("/scan", Some("sensor_msgs/msg/LaserScan"))
+            .unwrap();
+        let error = rx
+            .recv_timeout(Duration::from_secs(5))
+            .unwrap()
+            .unwrap_err();
+        assert!(error.to_string().contains("md5sum"), "{error}");
+    }
+
+    #[test]
+    fn dropping_a_node_unregisters_it_and_params_round_trip() {
+        let (master, registry) = master();
+        let a = node(&master, "/a");
+        assert_eq!(a.get_param("/use_sim_time").unwrap(), None);
+        a.set_param("/use_sim_time", true).unwrap();
+        assert_eq!(a.get_param("/use_sim_time").unwrap(), Some(true));
+        let _out = a.advertise("/x", "std_msgs/msg/Bool", false).unwrap();
+        let _rx = a.subscribe("/y", Some("std_msgs/msg/Bool")).unwrap();
+        drop(a);
+        let calls = lock(&registry).calls.clone();
+        assert!(
+            calls.contains(&"unregisterPublisher".to_string()),
+            "{calls:?}"
+        );
+        assert!(
+            calls.contains(&"unregisterSubscriber".to_string()),
+            "{calls:?}"
+        );
+    }
+
+    #[test]
+    fn an_unreachable_master_is_a_clear_error() {
+        let port = TcpListener::bind(("127.0.0.1", 0))
+            .unwrap()
+            .local_addr()
+            .unwrap()
+            .port();
+        let error = Ros1Node::new(Ros1Options {
+            master_uri: format!("http://127.0.0.1:{port}/"),
+            host: "127.0.0.1".into(),
+            name: "/a".into(),
+        })
+        .err()
+        .unwrap();
+        assert!(matches!(error, LinkError::Master { .. }), "{error}");
+        assert!(error.to_string().contains("is roscore running"));
+    }
+
+    #[test]
+    fn unsupported_types_are_refused_before_any_traffic() {
+        let (master, _) = master();
+        let a = node(&master, "/a");
+        assert!(matches!(
+            a.advertise("/img", "sensor_msgs/msg/Image", false),
+            Err(LinkError::UnsupportedType(_))
+        ));
     }
 }
