@@ -357,6 +357,87 @@ mod controllers {
     }
 }
 
+mod live_robots {
+    //! `drive`, `record` and `sim --ros1` without a ROS master: bad switches and a missing
+    //! master are one-line errors (tools/ros/run.sh runs them against the real ROS 1).
+    use super::*;
+
+    /// A master URI where nothing listens.
+    fn no_master() -> String {
+        let port = std::net::TcpListener::bind("127.0.0.1:0")
+            .unwrap()
+            .local_addr()
+            .unwrap()
+            .port();
+        format!("http://127.0.0.1:{port}/")
+    }
+
+    fn fails_without_master(args: &[&str]) -> String {
+        let out = Command::new(env!("CARGO_BIN_EXE_bfuse"))
+            .args(args)
+            .env("ROS_MASTER_URI", no_master())
+            .env("ROS_IP", "127.0.0.1")
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr).into_owned();
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+        err
+    }
+
+    #[test]
+    fn a_missing_master_is_named_with_the_fix() {
+        let controller =
+            Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/left-wall.json");
+        let dir = scratch("no-master");
+        let mcap = dir.join("demo.mcap");
+        for args in [
+            vec!["drive", "--controller", s(&controller)],
+            vec!["record", "-o", s(&mcap)],
+            vec!["sim", "--ros1", "--start", "south"],
+        ] {
+            let err = fails_without_master(&args);
+            assert!(
+                err.contains("cannot reach the ROS master at http://127.0.0.1:"),
+                "{err}"
+            );
+            assert!(err.contains("is roscore running"), "{err}");
+        }
+        assert!(!mcap.exists(), "no empty recording is left behind");
+    }
+
+    #[test]
+    fn bad_switches_are_refused_before_connecting() {
+        let controller =
+            Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/left-wall.json");
+        let c = s(&controller);
+        let cases: [(&[&str], &str); 6] = [
+            (
+                &["drive", "--controller", c, "--limits", "0.5,90,0.3"],
+                "--limits: expected 4",
+            ),
+            (
+                &["drive", "--controller", c, "--limits", "0.5,90,0,100"],
+                "must be positive",
+            ),
+            (
+                &["drive", "--controller", c, "--watchdog", "0"],
+                "--watchdog: must be a positive",
+            ),
+            (&["drive", "--controller", "missing.json"], "missing.json"),
+            (
+                &["record", "-o", "/nonexistent-dir/x.mcap"],
+                "/nonexistent-dir",
+            ),
+            (&["sim", "--ros1", "--rate", "-1"], "--rate: must be 0"),
+        ];
+        for (args, expected) in cases {
+            let err = fails_without_master(args);
+            assert!(err.contains(expected), "{args:?}: {err}");
+        }
+    }
+}
+
 mod bad_input {
     use super::*;
 
