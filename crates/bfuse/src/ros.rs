@@ -250,6 +250,7 @@ pub fn drive(args: &DriveArgs) -> Result<()> {
     let started = Instant::now();
     let mut halted: Option<Halt> = None;
     let mut scans_driven = 0u64;
+    let mut last_report = Instant::now();
     let ended = loop {
         if stop.load(Ordering::SeqCst) {
             break "stopped";
@@ -304,6 +305,16 @@ pub fn drive(args: &DriveArgs) -> Result<()> {
             }
         }
         halted = halt;
+        if last_report.elapsed() >= Duration::from_secs(10) {
+            last_report = Instant::now();
+            let c = pilot.governor.commanded;
+            eprintln!(
+                "{:.0} s: {scans_driven} scans driven; now v {:.2} m/s, ω {:.0}°/s",
+                started.elapsed().as_secs_f64(),
+                c.v,
+                c.omega.to_degrees()
+            );
+        }
     };
     eprintln!(
         "{ended}: {scans_driven} scans driven in {:.1} s; commanding zero",
@@ -456,6 +467,7 @@ pub fn record(args: &RecordArgs) -> Result<()> {
     );
     let started = Instant::now();
     let mut clock: Option<u64> = None;
+    let mut robot_clock = RobotClock::default();
     let mut counts: BTreeMap<&str, u64> = BTreeMap::new();
     let mut last_report = Instant::now();
     let ended = loop {
@@ -477,7 +489,7 @@ pub fn record(args: &RecordArgs) -> Result<()> {
             Err(RecvTimeoutError::Disconnected) => bail!("the link closed"),
         };
         let Some(i) = tag else {
-            clock = usable(delivery, "/clock", live::read_clock).or(clock);
+            clock = usable(delivery, "/clock", live::read_stamp).or(clock);
             continue;
         };
         let source = &sources[i];
@@ -497,7 +509,7 @@ pub fn record(args: &RecordArgs) -> Result<()> {
                 sample.type_name
             );
         }
-        let time = if sim_time {
+        let arrival = if sim_time {
             // Before the first /clock message, simulated time is 0 in ROS.
             clock.unwrap_or(0)
         } else {
@@ -505,6 +517,12 @@ pub fn record(args: &RecordArgs) -> Result<()> {
                 .duration_since(SystemTime::UNIX_EPOCH)
                 .map_or(0, |d| d.as_nanos() as u64)
         };
+        if source.trace_topic == "/scan"
+            && let Ok(stamp) = live::read_stamp(&sample.cdr)
+        {
+            robot_clock.scan(stamp, arrival);
+        }
+        let time = robot_clock.at(arrival);
         recorder
             .record(source.trace_topic, &sample.type_name, time, &sample.cdr)
             .with_context(|| args.output.display().to_string())?;
@@ -534,6 +552,28 @@ pub fn record(args: &RecordArgs) -> Result<()> {
         }
     }
     Ok(())
+}
+
+/// Arrival times on the robot's clock. The scans' stamps tell how far the robot's clock is
+/// from the one arrivals are measured by (this machine's, or /clock), so that commands —
+/// which carry no stamp — land on the scans' time line even when a laptop's clock is
+/// seconds off the robot's. A scan stamped 0 (a driver that leaves it) changes nothing.
+#[derive(Debug, Default)]
+struct RobotClock {
+    offset: Option<i128>,
+}
+
+impl RobotClock {
+    fn scan(&mut self, stamp: u64, arrival: u64) {
+        if stamp > 0 {
+            self.offset = Some(i128::from(stamp) - i128::from(arrival));
+        }
+    }
+
+    fn at(&self, arrival: u64) -> u64 {
+        let t = i128::from(arrival) + self.offset.unwrap_or(0);
+        t.clamp(0, i128::from(u64::MAX)) as u64
+    }
 }
 
 fn summary(counts: &BTreeMap<&str, u64>, started: Instant) -> String {
@@ -734,6 +774,21 @@ mod tests {
         assert_eq!(g.check(t0), Some(Halt::EStop));
         assert_eq!(g.on_estop(false), None);
         assert!(g.on_scan(t0, 2.2, Command { v: 0.5, omega: 0.0 }).v > 0.0);
+    }
+
+    #[test]
+    fn commands_land_on_the_scans_clock() {
+        let mut clock = RobotClock::default();
+        assert_eq!(clock.at(5_000), 5_000, "no scan yet: arrival time");
+        // The robot's clock runs 3 s behind this machine's.
+        clock.scan(10_000_000_000, 13_000_000_000);
+        assert_eq!(clock.at(13_050_000_000), 10_050_000_000);
+        clock.scan(0, 20_000_000_000);
+        assert_eq!(
+            clock.at(20_000_000_000),
+            17_000_000_000,
+            "a zero stamp changes nothing"
+        );
     }
 
     #[test]

@@ -85,8 +85,9 @@ pub fn read_bool(cdr: &[u8]) -> Result<bool, CdrError> {
     Ok(CdrReader::new(cdr)?.u8()? != 0)
 }
 
-/// The time of a rosgraph_msgs/Clock, nanoseconds.
-pub fn read_clock(cdr: &[u8]) -> Result<Nanos, CdrError> {
+/// The stamp, nanoseconds, of a message that starts with a std_msgs/Header (a LaserScan, a
+/// Range, an Odometry…) — and the time of a rosgraph_msgs/Clock, laid out the same.
+pub fn read_stamp(cdr: &[u8]) -> Result<Nanos, CdrError> {
     let mut r = CdrReader::new(cdr)?;
     let sec = u64::from(r.u32()?);
     let nsec = u64::from(r.u32()?);
@@ -142,9 +143,8 @@ mod tests {
         assert!(read_bool(&[0, 1, 0, 0, 1]).unwrap());
         assert!(!read_bool(&[0, 1, 0, 0, 0]).unwrap());
         assert!(read_bool(&[0, 1]).is_err());
-        assert_eq!(
-            read_clock(&msgs::encode_clock(2_500_000_000)).unwrap(),
-            2_500_000_000
-        );
+        let clock = msgs::encode_clock(2_500_000_000);
+        assert_eq!(read_stamp(&clock).unwrap(), 2_500_000_000);
+        assert_eq!(read_stamp(&scan_at(1_700_000_001)).unwrap(), 1_700_000_001);
     }
 }
