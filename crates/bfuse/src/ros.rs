@@ -54,6 +54,19 @@ fn stop_signal() -> Result<Arc<AtomicBool>> {
     Ok(flag)
 }
 
+/// Why a live loop ends now, if it does: a signal, the master, or its duration.
+fn ending(stop: &AtomicBool, link: &dyn Link, duration_past: bool) -> Option<&'static str> {
+    if stop.load(Ordering::SeqCst) {
+        Some("stopped")
+    } else if link.stop_requested() {
+        Some("the master asked this node to shut down")
+    } else if duration_past {
+        Some("--duration reached")
+    } else {
+        None
+    }
+}
+
 fn check_seconds(flag: &str, value: Option<f64>) -> Result<()> {
     match value {
         Some(s) if !(s.is_finite() && s > 0.0) => {
@@ -252,17 +265,11 @@ pub fn drive(args: &DriveArgs) -> Result<()> {
     let mut scans_driven = 0u64;
     let mut last_report = Instant::now();
     let ended = loop {
-        if stop.load(Ordering::SeqCst) {
-            break "stopped";
-        }
-        if node.stop_requested() {
-            break "the master asked this node to shut down";
-        }
-        if args
+        let past = args
             .duration
-            .is_some_and(|d| started.elapsed().as_secs_f64() >= d)
-        {
-            break "--duration reached";
+            .is_some_and(|d| started.elapsed().as_secs_f64() >= d);
+        if let Some(why) = ending(&stop, &node, past) {
+            break why;
         }
         for delivery in estop.try_iter() {
             if let Some(on) = usable(delivery, &args.estop_topic, live::read_bool) {
@@ -471,17 +478,11 @@ pub fn record(args: &RecordArgs) -> Result<()> {
     let mut counts: BTreeMap<&str, u64> = BTreeMap::new();
     let mut last_report = Instant::now();
     let ended = loop {
-        if stop.load(Ordering::SeqCst) {
-            break "stopped";
-        }
-        if node.stop_requested() {
-            break "the master asked this node to shut down";
-        }
-        if args
+        let past = args
             .duration
-            .is_some_and(|d| started.elapsed().as_secs_f64() >= d)
-        {
-            break "--duration reached";
+            .is_some_and(|d| started.elapsed().as_secs_f64() >= d);
+        if let Some(why) = ending(&stop, &node, past) {
+            break why;
         }
         let (tag, delivery) = match merged.recv_timeout(Duration::from_millis(100)) {
             Ok(m) => m,
@@ -690,14 +691,9 @@ pub fn sim(args: &SimArgs, params: sim::RobotParams) -> Result<()> {
     let (mut distance, mut stalls, mut refused) = (0.0, 0u64, 0u64);
     let wall_start = Instant::now();
     let ended = loop {
-        if stop.load(Ordering::SeqCst) {
-            break "stopped";
-        }
-        if node.stop_requested() {
-            break "the master asked this node to shut down";
-        }
-        if args.duration.is_some_and(|d| state.time >= d - 1e-9) {
-            break "--duration reached";
+        let past = args.duration.is_some_and(|d| state.time >= d - 1e-9);
+        if let Some(why) = ending(&stop, &node, past) {
+            break why;
         }
         let before = state;
         let messages = sim::step_pilot(
