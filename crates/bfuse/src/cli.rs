@@ -247,28 +247,24 @@ pub struct SimArgs {
     #[command(flatten)]
     pub setup: RunSetup,
     /// Constant command "V,W": forward speed in m/s and turn rate in rad/s (clamped to the
-    /// Pioneer's 0.5 m/s and 90°/s).
-    #[arg(
-        long,
-        default_value = "0.4,0",
-        value_name = "V,W",
-        allow_hyphen_values = true
-    )]
-    pub cmd: String,
+    /// Pioneer's 0.5 m/s and 90°/s) [default: 0.4,0; not with --ros1, which follows /cmd_vel].
+    #[arg(long, value_name = "V,W", allow_hyphen_values = true)]
+    pub cmd: Option<String>,
     /// Simulated seconds to run, in steps of 0.1 s (at most a simulated day); default 60,
     /// with --ros1 until stopped.
     #[arg(long, value_name = "S")]
     pub duration: Option<f64>,
-    /// Run as a ROS 1 node in place of Stage (as stage_ros does): publish /scan, /sonar,
-    /// /odom, /tf, /tf_static, /clock, /map, /ground_truth and /bfuse/behaviors, follow
-    /// /cmd_vel (zero after 0.5 s without one), and set /use_sim_time. The master is
-    /// ROS_MASTER_URI; peers reach this machine by ROS_IP or ROS_HOSTNAME.
+    /// Run as a ROS 1 node (/bfuse_sim) in place of Stage, as stage_ros does: publish /scan,
+    /// /sonar, /odom, /tf, /tf_static, /clock, /map, /ground_truth, /bfuse/behaviors and
+    /// /bfuse/events, follow /cmd_vel (zero after 0.5 s without one), and set
+    /// /use_sim_time. The master is ROS_MASTER_URI; peers reach this machine by ROS_IP or
+    /// ROS_HOSTNAME.
     #[arg(long)]
     pub ros1: bool,
     /// With --ros1: simulated seconds per wall-clock second (1 = real time); 0 runs as fast
-    /// as it can.
-    #[arg(long, default_value_t = 1.0, value_name = "FACTOR")]
-    pub rate: f64,
+    /// as it can [default: 1].
+    #[arg(long, value_name = "FACTOR", requires = "ros1")]
+    pub rate: Option<f64>,
     /// Turn on Stage-style sensor noise: "CONST,PROP,ANGLE_DEG" standard deviations
     /// (metres, fraction of the range, degrees), e.g. 0.01,0.01,0.5.
     #[arg(long, value_name = "C,P,DEG", allow_hyphen_values = true)]
@@ -336,7 +332,7 @@ pub struct DemoArgs {
 
 #[derive(Debug, Args)]
 pub struct LearnArgs {
-    /// The demonstration: .mcap (bfuse or ROS 2) or a ROS 2 .db3 bag.
+    /// The demonstration: .mcap (bfuse or ROS 2), a ROS 2 .db3 bag or a ROS 1 .bag.
     pub trace: PathBuf,
     #[command(flatten)]
     pub read: TraceReadArgs,
@@ -440,7 +436,7 @@ pub struct TraceReadArgs {
 
 #[derive(Debug, Args)]
 pub struct TraceInfoArgs {
-    /// The trace: .mcap (bfuse or ROS 2) or a ROS 2 .db3 bag.
+    /// The trace: .mcap (bfuse or ROS 2), a ROS 2 .db3 bag or a ROS 1 .bag.
     pub trace: PathBuf,
     #[command(flatten)]
     pub read: TraceReadArgs,
@@ -451,7 +447,7 @@ pub struct TraceInfoArgs {
 
 #[derive(Debug, Args)]
 pub struct TraceRenderArgs {
-    /// The trace: .mcap (bfuse or ROS 2) or a ROS 2 .db3 bag.
+    /// The trace: .mcap (bfuse or ROS 2), a ROS 2 .db3 bag or a ROS 1 .bag.
     pub trace: PathBuf,
     #[command(flatten)]
     pub read: TraceReadArgs,
@@ -569,9 +565,14 @@ pub struct DriveArgs {
     pub watchdog: f64,
     /// Speed and acceleration limits "V,W,A,B": m/s, deg/s, m/s², deg/s² (a Pioneer 3DX's:
     /// 0.5 m/s, 90°/s, ARIA's default 0.3 m/s² and 100°/s²).
-    #[arg(long, default_value = "0.5,90,0.3,100", value_name = "V,W,A,B")]
+    #[arg(
+        long,
+        default_value = "0.5,90,0.3,100",
+        value_name = "V,W,A,B",
+        allow_hyphen_values = true
+    )]
     pub limits: String,
-    /// Stop after this many seconds (default: until stopped).
+    /// Stop after this many wall-clock seconds (default: until stopped).
     #[arg(long, value_name = "S")]
     pub duration: Option<f64>,
     /// Laser position on the robot "X,Y", metres.
@@ -598,7 +599,7 @@ pub struct RecordArgs {
     /// The robot's odometry (nav_msgs/Odometry); "" for none.
     #[arg(long, default_value = "/odom", value_name = "TOPIC")]
     pub odom_topic: String,
-    /// Stop after this many seconds (default: until Ctrl-C).
+    /// Stop after this many wall-clock seconds (default: until Ctrl-C).
     #[arg(long, value_name = "S")]
     pub duration: Option<f64>,
 }

@@ -25,6 +25,9 @@ const RANGE: &str = "sensor_msgs/msg/Range";
 const TWIST: &str = "geometry_msgs/msg/Twist";
 const TWIST_STAMPED: &str = "geometry_msgs/msg/TwistStamped";
 
+/// How long `drive` waits for the robot to subscribe to its commands before warning.
+const UNHEARD_AFTER: Duration = Duration::from_secs(3);
+
 /// How often the drive loop wakes without a scan, to run the watchdog and read switches.
 const TICK: Duration = Duration::from_millis(20);
 
@@ -109,6 +112,8 @@ impl Limits {
 struct Governor {
     limits: Limits,
     watchdog: Duration,
+    /// When driving began: the watchdog counts from here until the first scan.
+    since: Instant,
     last_scan: Option<Instant>,
     last_stamp: Option<f64>,
     commanded: Command,
@@ -125,10 +130,11 @@ enum Halt {
 }
 
 impl Governor {
-    fn new(limits: Limits, watchdog: Duration) -> Governor {
+    fn new(limits: Limits, watchdog: Duration, now: Instant) -> Governor {
         Governor {
             limits,
             watchdog,
+            since: now,
             last_scan: None,
             last_stamp: None,
             commanded: Command::default(),
@@ -172,9 +178,8 @@ impl Governor {
 
     /// At `now` with no scan: `Some(why)` when the robot must be held at zero.
     fn check(&mut self, now: Instant) -> Option<Halt> {
-        let stale = self
-            .last_scan
-            .is_none_or(|t| now.duration_since(t) >= self.watchdog);
+        let last = self.last_scan.unwrap_or(self.since);
+        let stale = now.duration_since(last) >= self.watchdog;
         if self.estop {
             Some(Halt::EStop)
         } else if stale {
@@ -187,7 +192,8 @@ impl Governor {
 
     /// How long until the watchdog fires, if it has not.
     fn until_stale(&self, now: Instant) -> Option<Duration> {
-        let deadline = self.last_scan? + self.watchdog;
+        // None once past the deadline: the loop then wakes every tick.
+        let deadline = self.last_scan.unwrap_or(self.since) + self.watchdog;
         deadline.checked_duration_since(now)
     }
 
@@ -247,23 +253,32 @@ pub fn drive(args: &DriveArgs) -> Result<()> {
     };
     let estop = node.subscribe(&args.estop_topic, Some("std_msgs/msg/Bool"))?;
     eprintln!(
-        "driving: {} → {topic}{} (e-stop {}, watchdog {} s); Ctrl-C stops",
+        "driving: {} → {topic}{} (e-stop {}, watchdog {} s, limits {} m/s, {:.0}°/s, {} m/s², {:.0}°/s²); Ctrl-C stops",
         args.topics.scan_topic,
         if args.dry_run { " (dry run)" } else { "" },
         args.estop_topic,
-        args.watchdog
+        args.watchdog,
+        limits.speed.v_max,
+        limits.speed.omega_max.to_degrees(),
+        limits.accel,
+        limits.turn_accel.to_degrees()
     );
     let mut pilot = LivePilot {
         network: BehaviorNetwork::new(controller),
         heading_map: HeadingMap::for_limits(&limits.speed),
         percepts: LivePercepts::new(mounting, args.watchdog),
-        governor: Governor::new(limits, Duration::from_secs_f64(args.watchdog)),
+        governor: Governor::new(
+            limits,
+            Duration::from_secs_f64(args.watchdog),
+            Instant::now(),
+        ),
         outlet: &*outlet,
     };
     let started = Instant::now();
     let mut halted: Option<Halt> = None;
     let mut scans_driven = 0u64;
     let mut last_report = Instant::now();
+    let mut warned_unheard = false;
     let ended = loop {
         let past = args
             .duration
@@ -305,11 +320,32 @@ pub fn drive(args: &DriveArgs) -> Result<()> {
         if halt == Some(Halt::Stale) {
             pilot.send(Command::default())?;
             if halted != Some(Halt::Stale) {
-                eprintln!(
-                    "warning: no scan on {} for {} s: commanding zero until scans come again",
-                    args.topics.scan_topic, args.watchdog
-                );
+                let topic = &args.topics.scan_topic;
+                if pilot.governor.last_scan.is_none() {
+                    eprintln!(
+                        "warning: no scan on {topic} in the first {} s: commanding zero (is --scan-topic right? `rostopic list` shows the topics)",
+                        args.watchdog
+                    );
+                } else {
+                    eprintln!(
+                        "warning: no scan on {topic} for {} s: commanding zero until scans come again",
+                        args.watchdog
+                    );
+                }
             }
+        } else if halted == Some(Halt::Stale) && halt.is_none() {
+            eprintln!("scans on {} again: driving", args.topics.scan_topic);
+        }
+        if !args.dry_run
+            && !warned_unheard
+            && started.elapsed() >= UNHEARD_AFTER
+            && outlet.subscribers() == 0
+        {
+            warned_unheard = true;
+            eprintln!(
+                "warning: nobody subscribes to {topic} after {} s: the robot's base listens elsewhere (set --cmd-topic) or cannot reach this machine (set ROS_IP to this machine's address on the robot's network)",
+                UNHEARD_AFTER.as_secs()
+            );
         }
         halted = halt;
         if last_report.elapsed() >= Duration::from_secs(10) {
@@ -531,6 +567,7 @@ pub fn record(args: &RecordArgs) -> Result<()> {
         if last_report.elapsed() >= Duration::from_secs(5) {
             last_report = Instant::now();
             eprintln!("{}", summary(&counts, started));
+            warn_silent_topics(args, &counts);
         }
     };
     let messages = recorder.messages();
@@ -542,17 +579,22 @@ pub fn record(args: &RecordArgs) -> Result<()> {
         .with_context(|| args.output.display().to_string())?;
     eprintln!("{ended}: {}", summary(&counts, started));
     println!("recorded {messages} messages in {}", args.output.display());
+    warn_silent_topics(args, &counts);
+    Ok(())
+}
+
+/// Warns about each of the two topics a demonstration needs that nothing came on.
+fn warn_silent_topics(args: &RecordArgs, counts: &BTreeMap<&str, u64>) {
     for (flag, topic, trace_topic) in [
         ("--scan-topic", &args.topics.scan_topic, "/scan"),
         ("--cmd-topic", &args.cmd_topic, "/cmd_vel"),
     ] {
         if !counts.contains_key(trace_topic) {
             eprintln!(
-                "warning: nothing arrived on {topic}: is it published (rostopic list)? Set {flag} to the right topic"
+                "warning: nothing has arrived on {topic}: is it published (rostopic list)? Set {flag} to the right topic"
             );
         }
     }
-    Ok(())
 }
 
 /// Arrival times on the robot's clock. The scans' stamps tell how far the robot's clock is
@@ -622,11 +664,20 @@ impl sim::Pilot for TopicPilot {
 
 /// `bfuse sim --ros1`: the simulator as a ROS node, stepping at `--rate` × real time.
 pub fn sim(args: &SimArgs, params: sim::RobotParams) -> Result<()> {
-    if !(args.rate.is_finite() && args.rate >= 0.0) {
-        bail!(
-            "--rate: must be 0 (as fast as possible) or a positive factor, got {}",
-            args.rate
-        );
+    let rate = args.rate.unwrap_or(1.0);
+    if !(rate.is_finite() && rate >= 0.0) {
+        bail!("--rate: must be 0 (as fast as possible) or a positive factor, got {rate}");
+    }
+    for (given, flag) in [
+        (args.cmd.is_some(), "--cmd"),
+        (args.setup.output.is_some(), "-o/--output"),
+        (args.poses.is_some(), "--poses"),
+    ] {
+        if given {
+            bail!(
+                "{flag} does not apply with --ros1: the robot follows /cmd_vel and runs until stopped (record it with rosbag or bfuse record)"
+            );
+        }
     }
     if let Some(d) = args.duration {
         crate::simulate::check_duration(d)?;
@@ -680,10 +731,10 @@ pub fn sim(args: &SimArgs, params: sim::RobotParams) -> Result<()> {
         start.x,
         start.y,
         start.theta.to_degrees(),
-        if args.rate == 0.0 {
+        if rate == 0.0 {
             "full speed".to_string()
         } else {
-            format!("{}× real time", args.rate)
+            format!("{}× real time", rate)
         }
     );
     let mut state = sim::RobotState::at(start);
@@ -710,8 +761,8 @@ pub fn sim(args: &SimArgs, params: sim::RobotParams) -> Result<()> {
             refused += 1;
             stalls += u64::from(!before.stalled);
         }
-        if args.rate > 0.0 {
-            let due = wall_start + Duration::from_secs_f64(state.time / args.rate);
+        if rate > 0.0 {
+            let due = wall_start + Duration::from_secs_f64(state.time / rate);
             if let Some(wait) = due.checked_duration_since(Instant::now()) {
                 std::thread::sleep(wait);
             }
@@ -732,18 +783,32 @@ mod tests {
     use super::*;
     use proptest::prelude::*;
 
-    fn governor() -> Governor {
+    fn governor_from(t0: Instant) -> Governor {
         Governor::new(
             Limits::parse("0.5,90,0.3,100").unwrap(),
             Duration::from_millis(500),
+            t0,
         )
+    }
+
+    fn governor() -> Governor {
+        governor_from(Instant::now())
     }
 
     #[test]
     fn no_scan_for_the_watchdog_period_means_zero() {
-        let mut g = governor();
         let t0 = Instant::now();
-        assert_eq!(g.check(t0), Some(Halt::Stale), "no scan yet");
+        let mut g = governor_from(t0);
+        assert_eq!(
+            g.check(t0 + Duration::from_millis(100)),
+            None,
+            "counts from the start"
+        );
+        assert_eq!(
+            g.check(t0 + Duration::from_millis(500)),
+            Some(Halt::Stale),
+            "no scan"
+        );
         g.on_scan(t0, 0.0, Command { v: 0.4, omega: 0.0 });
         assert_eq!(g.check(t0 + Duration::from_millis(499)), None);
         assert_eq!(g.check(t0 + Duration::from_millis(500)), Some(Halt::Stale));

@@ -101,7 +101,7 @@ pub fn sim(args: &SimArgs) -> Result<()> {
     let duration = args.duration.unwrap_or(60.0);
     check_duration(duration)?;
     check_outputs(args.setup.output.as_deref(), &[args.poses.as_deref()])?;
-    let [v, omega] = numbers::<2>("cmd", &args.cmd)?;
+    let [v, omega] = numbers::<2>("cmd", args.cmd.as_deref().unwrap_or("0.4,0"))?;
     let scene = Scene::load(&args.setup.world)?;
     let mut sim = Simulator::new(&scene.geometry, params);
     let (start, mut rng) = scene.place(&sim, &args.setup.start)?;

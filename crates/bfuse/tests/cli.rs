@@ -411,7 +411,7 @@ mod live_robots {
         let controller =
             Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/left-wall.json");
         let c = s(&controller);
-        let cases: [(&[&str], &str); 6] = [
+        let cases: [(&[&str], &str); 8] = [
             (
                 &["drive", "--controller", c, "--limits", "0.5,90,0.3"],
                 "--limits: expected 4",
@@ -430,11 +430,23 @@ mod live_robots {
                 "/nonexistent-dir",
             ),
             (&["sim", "--ros1", "--rate", "-1"], "--rate: must be 0"),
+            (
+                &["sim", "--ros1", "--cmd", "0.4,0"],
+                "--cmd does not apply with --ros1",
+            ),
+            (
+                &["sim", "--ros1", "-o", "x.png"],
+                "-o/--output does not apply with --ros1",
+            ),
         ];
         for (args, expected) in cases {
             let err = fails_without_master(args);
             assert!(err.contains(expected), "{args:?}: {err}");
         }
+        // --rate only means something for the ROS node.
+        let out = bfuse(&["sim", "--rate", "2"]);
+        assert_eq!(out.status.code(), Some(2));
+        assert!(String::from_utf8_lossy(&out.stderr).contains("--ros1"));
     }
 }
 

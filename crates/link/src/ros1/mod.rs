@@ -77,6 +77,16 @@ fn ros1_type(ros2: &str) -> Result<types::Ros1Type, LinkError> {
         .ok_or_else(|| LinkError::UnsupportedType(ros2.to_string()))
 }
 
+/// A topic name as the master knows it: relative names (`scan`) are global (`/scan`) for a
+/// node in the root namespace.
+fn global(topic: &str) -> String {
+    if topic.starts_with('/') {
+        topic.to_string()
+    } else {
+        format!("/{topic}")
+    }
+}
+
 /// A reply's value when its code is 1 (success).
 fn success(reply: Value, what: &str) -> Result<Value, LinkError> {
     let parts = reply.as_array().unwrap_or(&[]);
@@ -286,8 +296,10 @@ impl Inner {
             return refuse(
                 stream,
                 format!(
-                    "{topic}: md5sum {md5} asked, {} ({}) published",
-                    p.kind.md5, p.kind.name
+                    "{topic} carries {} here, {} asked for another type ({}, md5sum {md5})",
+                    p.kind.name,
+                    tcpros::field(&fields, "callerid").unwrap_or("a subscriber"),
+                    tcpros::field(&fields, "type").unwrap_or("?"),
                 ),
             );
         }
@@ -401,6 +413,7 @@ impl Link for Ros1Node {
         topic: &str,
         type_name: Option<&str>,
     ) -> Result<Receiver<Delivery>, LinkError> {
+        let topic = &global(topic);
         let kind = type_name.map(ros1_type).transpose()?;
         let (sender, receiver) = mpsc::channel();
         let s = Arc::new(Subscription {
@@ -435,6 +448,7 @@ impl Link for Ros1Node {
         type_name: &str,
         latched: bool,
     ) -> Result<Box<dyn Outlet>, LinkError> {
+        let topic = &global(topic);
         let kind = ros1_type(type_name)?;
         let p = Arc::new(Publication {
             topic: topic.to_string(),
@@ -667,7 +681,9 @@ mod tests {
             .recv_timeout(Duration::from_secs(5))
             .unwrap()
             .unwrap_err();
-        assert!(error.to_string().contains("md5sum"), "{error}");
+        let text = error.to_string();
+        assert!(text.contains("/scan carries std_msgs/Bool here"), "{text}");
+        assert!(text.contains("sensor_msgs/LaserScan"), "{text}");
     }
 
     #[test]
