@@ -96,6 +96,40 @@ impl Default for ParticleFilter {
     }
 }
 
+/// Moves every particle coordinate by `step(x, noise)` and accumulates the fused vectors,
+/// one column (primitive) at a time: `fx = Σ wᵢ vᵢ.x` in the order of the columns.
+#[inline(always)]
+fn fuse_moved(
+    particles: &mut [f64],
+    n: usize,
+    noise: &[f64],
+    sample: &Sample,
+    fx: &mut [f64],
+    fy: &mut [f64],
+    step: impl Fn(f64, f64) -> f64,
+) {
+    let columns = particles.chunks_exact_mut(n).zip(noise.chunks_exact(n));
+    for (i, ((column, e), v)) in columns.zip(&sample.vectors).enumerate() {
+        let lanes = column
+            .iter_mut()
+            .zip(e)
+            .zip(fx.iter_mut().zip(fy.iter_mut()));
+        if i == 0 {
+            for ((w, e), (x, y)) in lanes {
+                *w = step(*w, *e);
+                *x = *w * v[0];
+                *y = *w * v[1];
+            }
+        } else {
+            for ((w, e), (x, y)) in lanes {
+                *w = step(*w, *e);
+                *x += *w * v[0];
+                *y += *w * v[1];
+            }
+        }
+    }
+}
+
 /// Folds x into [0, 1] by reflection at both ends, however far outside it is.
 fn reflect(x: f64) -> f64 {
     let y = x.rem_euclid(2.0);
@@ -103,30 +137,34 @@ fn reflect(x: f64) -> f64 {
 }
 
 impl ParticleFilter {
-    /// The likelihood of every particle (coordinate-major, `n` of them) for one sample:
-    /// D = |V_r − normalise(Σ wᵢ vᵢ)| (D = 1 when the sum is zero, SPEC §4), then α or the
-    /// Gaussian. The same arithmetic as `score::distance`, batched over particles.
-    fn likelihoods(
-        &self,
-        particles: &[f64],
+    /// Predict, and the first half of the update, in one pass over the particles
+    /// (coordinate-major, `n` of them): every coordinate moves by `sigma` × its noise,
+    /// reflected into [0, 1], and the particles' fused vectors Σ wᵢ vᵢ for `sample`
+    /// accumulate column by column into `fx`, `fy`.
+    fn predict_and_fuse(
+        particles: &mut [f64],
         n: usize,
+        (noise, sigma, wide): (&[f64], f64, bool),
         sample: &Sample,
         (fx, fy): (&mut [f64], &mut [f64]),
-        out: &mut [f64],
     ) {
-        let mut columns = particles.chunks_exact(n).zip(&sample.vectors);
-        if let Some((column, v)) = columns.next() {
-            for ((x, y), w) in fx.iter_mut().zip(fy.iter_mut()).zip(column) {
-                *x = w * v[0];
-                *y = w * v[1];
-            }
+        if wide {
+            fuse_moved(particles, n, noise, sample, fx, fy, |x, e| {
+                reflect(x + sigma * e)
+            });
+        } else {
+            // No step leaves [−1, 2]: one reflection at each end, without branches, so the
+            // loop runs in vector registers.
+            fuse_moved(particles, n, noise, sample, fx, fy, |x, e| {
+                1.0 - (1.0 - (x + sigma * e).abs()).abs()
+            });
         }
-        for (column, v) in columns {
-            for ((x, y), w) in fx.iter_mut().zip(fy.iter_mut()).zip(column) {
-                *x += w * v[0];
-                *y += w * v[1];
-            }
-        }
+    }
+
+    /// The likelihood of every particle for one sample from its fused vector `fx`, `fy`:
+    /// D = |V_r − normalise(Σ wᵢ vᵢ)| (D = 1 when the sum is zero, SPEC §4), then α or the
+    /// Gaussian. The same arithmetic as `score::distance`, batched over particles.
+    fn likelihoods(&self, sample: &Sample, (fx, fy): (&[f64], &[f64]), out: &mut [f64]) {
         let [tx, ty] = sample.target;
         // Branch-free, so that it runs in vector registers: a zero sum divides by a tiny
         // number and the select below throws the result away.
@@ -146,8 +184,15 @@ impl ParticleFilter {
         }
     }
 
-    /// The indices of the particles drawn by `weights` (normalised).
-    fn resample(&self, weights: &[f64], rng: &mut Xoshiro256PlusPlus, out: &mut Vec<usize>) {
+    /// The indices of the particles drawn by `weights` (normalised); `spacing[j]` is j / n,
+    /// computed once per run rather than divided out at every update.
+    fn resample(
+        &self,
+        weights: &[f64],
+        spacing: &[f64],
+        rng: &mut Xoshiro256PlusPlus,
+        out: &mut Vec<usize>,
+    ) {
         let n = weights.len();
         out.clear();
         let draw_sorted = |pointers: &mut dyn Iterator<Item = f64>, out: &mut Vec<usize>| {
@@ -163,7 +208,7 @@ impl ParticleFilter {
         match self.resampling {
             Resampling::Systematic => {
                 let u0: f64 = rng.random::<f64>() / n as f64;
-                draw_sorted(&mut (0..n).map(|j| u0 + j as f64 / n as f64), out);
+                draw_sorted(&mut spacing.iter().map(|s| u0 + s), out);
             }
             Resampling::Stratified => {
                 let pointers: Vec<f64> = (0..n)
@@ -234,9 +279,10 @@ impl ParticleFilter {
         let burn_in = ((updates as f64) * self.burn_in) as usize;
         let (mut mean_sum, mut var_sum, mut averaged) = (vec![0.0; k], vec![0.0; k], 0usize);
         let mut drawn = Vec::with_capacity(n);
+        let spacing: Vec<f64> = (0..n).map(|j| j as f64 / n as f64).collect();
         for t in 0..updates {
             let sample = &samples[t % samples.len()];
-            // 1. predict
+            // 1. predict: the noise shrinks over the run
             let sigma = if self.plain || updates < 2 {
                 self.sigma
             } else {
@@ -244,21 +290,12 @@ impl ParticleFilter {
                 self.sigma * (self.sigma_min / self.sigma).powf(progress)
             };
             let offset = rng.random_range(0..=noise.len() - n * k);
-            let noise = &noise[offset..];
-            if sigma * noise_max <= 1.0 {
-                // No step leaves [−1, 2]: one reflection at each end, without branches, so
-                // the loop runs in vector registers.
-                for (x, e) in particles.iter_mut().zip(noise) {
-                    *x = 1.0 - (1.0 - (*x + sigma * e).abs()).abs();
-                }
-            } else {
-                for (x, e) in particles.iter_mut().zip(noise) {
-                    *x = reflect(*x + sigma * e);
-                }
-            }
-            // 2. update: weights scaled by their maximum every step, so they never underflow
-            // (or, with log_weights, kept as logarithms).
-            self.likelihoods(&particles, n, sample, (&mut fx, &mut fy), &mut likelihood);
+            let moves = (&noise[offset..], sigma, sigma * noise_max > 1.0);
+            // 2. update (fused with the predict above in one pass): weights scaled by their
+            // maximum every step, so they never underflow (or, with log_weights, kept as
+            // logarithms).
+            Self::predict_and_fuse(&mut particles, n, moves, sample, (&mut fx, &mut fy));
+            self.likelihoods(sample, (&fx, &fy), &mut likelihood);
             if self.log_weights {
                 let mut max_log = f64::NEG_INFINITY;
                 for (lw, l) in log_w.iter_mut().zip(&likelihood) {
@@ -298,7 +335,7 @@ impl ParticleFilter {
                 ess < self.ess_threshold * n as f64
             };
             if resample_now {
-                self.resample(&w, rng, &mut drawn);
+                self.resample(&w, &spacing, rng, &mut drawn);
                 for (to, from) in drawn_particles
                     .chunks_exact_mut(n)
                     .zip(particles.chunks_exact(n))
@@ -524,8 +561,9 @@ mod tests {
             let mut rng = Xoshiro256PlusPlus::seed_from_u64(3);
             let mut out = Vec::new();
             let mut heavy = 0;
+            let spacing = [0.0, 0.25, 0.5, 0.75];
             for _ in 0..200 {
-                pf.resample(&weights, &mut rng, &mut out);
+                pf.resample(&weights, &spacing, &mut rng, &mut out);
                 assert_eq!(out.len(), 4);
                 assert!(out.iter().all(|&i| i < 4));
                 heavy += out.iter().filter(|&&i| i == 0).count();
