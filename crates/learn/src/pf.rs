@@ -461,17 +461,34 @@ fn posterior(particles: &[f64], w: &[f64], k: usize, n: usize) -> (Vec<f64>, Vec
             *m = m.max(*x);
         }
     }
+    // Each particle scaled by its largest weight, in a pass of its own so the divisions
+    // run in vector registers.
+    let mut scaled = vec![0.0; n * k];
+    for (to, column) in scaled.chunks_exact_mut(n).zip(particles.chunks_exact(n)) {
+        for ((s, x), top) in to.iter_mut().zip(column).zip(&max) {
+            *s = if *top > 0.0 { x / top } else { 1.0 };
+        }
+    }
+    // The sums run particle by particle (their order fixes the result); four columns at a
+    // time keep eight independent sums in flight instead of waiting on one.
     let mut mean = vec![0.0; k];
     let mut sq = vec![0.0; k];
-    for ((m, s), column) in mean
-        .iter_mut()
-        .zip(sq.iter_mut())
-        .zip(particles.chunks_exact(n))
+    for ((m, s), columns) in mean
+        .chunks_mut(4)
+        .zip(sq.chunks_mut(4))
+        .zip(scaled.chunks(4 * n))
     {
-        for ((x, wi), top) in column.iter().zip(w).zip(&max) {
-            let x = if *top > 0.0 { x / top } else { 1.0 };
-            *m += wi * x;
-            *s += wi * x * x;
+        let mut acc = [[0.0f64; 2]; 4];
+        for (p, wi) in w.iter().enumerate() {
+            for (a, column) in acc.iter_mut().zip(columns.chunks_exact(n)) {
+                let x = column[p];
+                a[0] += wi * x;
+                a[1] += wi * x * x;
+            }
+        }
+        for ((m, s), a) in m.iter_mut().zip(s.iter_mut()).zip(&acc) {
+            *m = a[0];
+            *s = a[1];
         }
     }
     let var = mean
