@@ -96,6 +96,7 @@ distance, stalls = float(m.group(1)), int(m.group(3))
 assert distance >= 20 and stalls == 0, (distance, stalls)
 PY
 grep -q "no scan on /scan for 0.5 s: commanding zero" "$out/drive.log" || fail "no watchdog warning"
+grep -q "laser mounted at (0.000, 0.000) m, yaw 0.0° (from /tf_static)" "$out/drive.log" || fail "the mounting was not read from /tf_static"
 /usr/bin/python3 - "$out/commands.txt" <<'PY' || fail "the watchdog"
 import sys
 scans, commands = [], []

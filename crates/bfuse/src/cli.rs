@@ -575,10 +575,10 @@ pub struct DriveArgs {
     /// Stop after this many wall-clock seconds (default: until stopped).
     #[arg(long, value_name = "S")]
     pub duration: Option<f64>,
-    /// Laser position on the robot "X,Y", metres.
+    /// Laser position on the robot "X,Y", metres (overrides /tf_static).
     #[arg(long, value_name = "X,Y", allow_hyphen_values = true)]
     pub laser_offset: Option<String>,
-    /// Laser yaw on the robot, degrees.
+    /// Laser yaw on the robot, degrees (overrides /tf_static).
     #[arg(long, value_name = "DEG", allow_hyphen_values = true)]
     pub laser_yaw: Option<f64>,
     /// The laser is mounted upside down (its beams run clockwise).

@@ -17,8 +17,8 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::{self, Receiver, RecvTimeoutError};
 use std::time::{Duration, Instant, SystemTime};
-use trace::live::{self, LivePercepts};
-use trace::{Compression, Mounting, StepEncoder, StepRecord, Topic, TopicRecorder, TraceHeader};
+use trace::live::{self, LivePercepts, MountingSource};
+use trace::{Compression, StepEncoder, StepRecord, Topic, TopicRecorder, TraceHeader};
 
 const LASER_SCAN: &str = "sensor_msgs/msg/LaserScan";
 const RANGE: &str = "sensor_msgs/msg/Range";
@@ -215,27 +215,12 @@ impl Drop for ZeroOnExit<'_> {
     }
 }
 
-fn mounting(args: &DriveArgs) -> Result<Mounting> {
-    let offset = match &args.laser_offset {
-        Some(text) => crate::simulate::numbers::<2>("laser-offset", text)?,
-        None => [0.0, 0.0],
-    };
-    let yaw = args.laser_yaw.unwrap_or(0.0);
-    if !yaw.is_finite() {
-        bail!("--laser-yaw: must be a finite number of degrees, got {yaw}");
-    }
-    Ok(Mounting {
-        offset,
-        yaw: yaw.to_radians(),
-        upside_down: args.laser_upside_down,
-    })
-}
-
 pub fn drive(args: &DriveArgs) -> Result<()> {
     check_seconds("watchdog", Some(args.watchdog))?;
     check_seconds("duration", args.duration)?;
     let limits = Limits::parse(&args.limits)?;
-    let mounting = mounting(args)?;
+    let mounting =
+        crate::traces::mounting_flags(&args.laser_offset, args.laser_yaw, args.laser_upside_down)?;
     let controller = crate::controllers::load(&args.controller)?;
     let stop = stop_signal()?;
     let node = connect("bfuse_drive")?;
@@ -252,6 +237,7 @@ pub fn drive(args: &DriveArgs) -> Result<()> {
         t => Some(node.subscribe(t, Some(RANGE))?),
     };
     let estop = node.subscribe(&args.estop_topic, Some("std_msgs/msg/Bool"))?;
+    let tf_static = node.subscribe("/tf_static", Some("tf2_msgs/msg/TFMessage"))?;
     eprintln!(
         "driving: {} → {topic}{} (e-stop {}, watchdog {} s, limits {} m/s, {:.0}°/s, {} m/s², {:.0}°/s²); Ctrl-C stops",
         args.topics.scan_topic,
@@ -263,16 +249,25 @@ pub fn drive(args: &DriveArgs) -> Result<()> {
         limits.accel,
         limits.turn_accel.to_degrees()
     );
+    let mut percepts = LivePercepts::new(mounting, args.watchdog);
+    // /tf_static is latched: when the robot has one it comes at once; read it before the
+    // first scan so that scan is read with the right mounting.
+    if mounting.is_none()
+        && let Ok(delivery) = tf_static.recv_timeout(Duration::from_secs(1))
+    {
+        usable(delivery, "/tf_static", |cdr| percepts.transforms(cdr));
+    }
     let mut pilot = LivePilot {
         network: BehaviorNetwork::new(controller),
         heading_map: HeadingMap::for_limits(&limits.speed),
-        percepts: LivePercepts::new(mounting, args.watchdog),
+        percepts,
         governor: Governor::new(
             limits,
             Duration::from_secs_f64(args.watchdog),
             Instant::now(),
         ),
         outlet: &*outlet,
+        mounting_said: None,
     };
     let started = Instant::now();
     let mut halted: Option<Halt> = None;
@@ -297,6 +292,9 @@ pub fn drive(args: &DriveArgs) -> Result<()> {
                     pilot.send(zero)?;
                 }
             }
+        }
+        for delivery in tf_static.try_iter() {
+            usable(delivery, "/tf_static", |cdr| pilot.percepts.transforms(cdr));
         }
         if let Some(sonar) = &sonar {
             for delivery in sonar.try_iter() {
@@ -395,6 +393,8 @@ struct LivePilot<'a> {
     percepts: LivePercepts,
     governor: Governor,
     outlet: &'a dyn Outlet,
+    /// Where the mounting last reported came from (said again when that changes).
+    mounting_said: Option<MountingSource>,
 }
 
 impl LivePilot<'_> {
@@ -407,6 +407,25 @@ impl LivePilot<'_> {
                 return Ok(false);
             }
         };
+        if let Some((m, source)) = self.percepts.mounting()
+            && self.mounting_said != Some(source)
+        {
+            self.mounting_said = Some(source);
+            let at = format!(
+                "({:.3}, {:.3}) m, yaw {:.1}°{}",
+                m.offset[0],
+                m.offset[1],
+                m.yaw.to_degrees(),
+                if m.upside_down { ", upside down" } else { "" }
+            );
+            match source {
+                MountingSource::Given => eprintln!("laser mounted at {at} (flags)"),
+                MountingSource::Tf => eprintln!("laser mounted at {at} (from /tf_static)"),
+                MountingSource::Assumed => eprintln!(
+                    "warning: no /tf_static transform for the laser's frame: assuming it at the robot's centre, facing forward (set --laser-offset, --laser-yaw, --laser-upside-down as for learn)"
+                ),
+            }
+        }
         let stamp = stamp as f64 * 1e-9;
         let context = StepContext {
             time: stamp,

@@ -27,31 +27,38 @@ fn read_options(args: &TraceReadArgs) -> Result<ReadOptions> {
             args.max_command_age
         );
     }
-    let flags_given =
-        args.laser_offset.is_some() || args.laser_yaw.is_some() || args.laser_upside_down;
-    let mounting = if flags_given {
-        let offset = match &args.laser_offset {
-            Some(text) => crate::simulate::numbers::<2>("--laser-offset", text)?,
-            None => [0.0, 0.0],
-        };
-        let yaw = args.laser_yaw.unwrap_or(0.0);
-        if !yaw.is_finite() {
-            bail!("--laser-yaw: must be a finite number of degrees, got {yaw}");
-        }
-        Some(Mounting {
-            offset,
-            yaw: yaw.to_radians(),
-            upside_down: args.laser_upside_down,
-        })
-    } else {
-        None
-    };
+    let mounting = mounting_flags(&args.laser_offset, args.laser_yaw, args.laser_upside_down)?;
     Ok(ReadOptions {
         scan_topic: args.scan_topic.clone(),
         cmd_topic: args.cmd_topic.clone(),
         mounting,
         max_command_age: args.max_command_age,
     })
+}
+
+/// The laser's mounting the flags give (`--laser-offset`, `--laser-yaw`,
+/// `--laser-upside-down`), or `None` when none is given (then `/tf_static` says).
+pub fn mounting_flags(
+    offset: &Option<String>,
+    yaw: Option<f64>,
+    upside_down: bool,
+) -> Result<Option<Mounting>> {
+    if offset.is_none() && yaw.is_none() && !upside_down {
+        return Ok(None);
+    }
+    let offset = match offset {
+        Some(text) => crate::simulate::numbers::<2>("laser-offset", text)?,
+        None => [0.0, 0.0],
+    };
+    let yaw = yaw.unwrap_or(0.0);
+    if !yaw.is_finite() {
+        bail!("--laser-yaw: must be a finite number of degrees, got {yaw}");
+    }
+    Ok(Some(Mounting {
+        offset,
+        yaw: yaw.to_radians(),
+        upside_down,
+    }))
 }
 
 /// The BAC over all 14 primitives at every step, recomputed from the scans.

@@ -3,15 +3,31 @@
 //! controller exchanges with it. Messages are CDR, whatever link carried them.
 
 use crate::cdr::{CdrError, CdrReader};
-use crate::msgs::{self, Nanos};
-use crate::read::{Mounting, ReadingCounts, rear_transducer_yaw, sonar_number, to_robot_frame};
+use crate::msgs::{self, Nanos, TransformIn};
+use crate::read::{
+    Mounting, ReadingCounts, mounting_from_tf, rear_transducer_yaw, sonar_number, to_robot_frame,
+};
 use robot::{Command, Percept, Reading, Scan};
 use std::collections::BTreeMap;
+
+/// Where the laser's mounting came from.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum MountingSource {
+    /// The user's flags.
+    Given,
+    /// `/tf_static`: the chain from the scan's frame up to the robot's base.
+    Tf,
+    /// Neither: the laser taken at the robot's centre, facing forward.
+    Assumed,
+}
 
 /// Turns a live robot's scans (and sonar) into percepts, one per scan.
 #[derive(Debug, Clone)]
 pub struct LivePercepts {
-    mounting: Mounting,
+    /// The mounting the user gave; `None` reads it from `/tf_static`, as a trace's reader does.
+    given: Option<Mounting>,
+    statics: Vec<TransformIn>,
+    used: Option<(Mounting, MountingSource)>,
     max_age: Nanos,
     /// The latest reading of each rear transducer: (yaw, stamp, range).
     rear_sonar: BTreeMap<usize, (f64, Nanos, f64)>,
@@ -19,15 +35,33 @@ pub struct LivePercepts {
 }
 
 impl LivePercepts {
-    /// Percepts from a laser mounted so; sonar readings older than `max_age` seconds at a
+    /// Percepts from a laser mounted as `given`, or as `/tf_static` says when `None` (see
+    /// [`LivePercepts::transforms`]); sonar readings older than `max_age` seconds at a
     /// scan's stamp are left out.
-    pub fn new(mounting: Mounting, max_age: f64) -> LivePercepts {
+    pub fn new(given: Option<Mounting>, max_age: f64) -> LivePercepts {
         LivePercepts {
-            mounting,
+            given,
+            statics: Vec::new(),
+            used: None,
             max_age: msgs::nanos(max_age),
             rear_sonar: BTreeMap::new(),
             sonar_max: 5.0,
         }
+    }
+
+    /// Takes a tf2_msgs/TFMessage from `/tf_static` (a later transform of a frame replaces
+    /// an earlier one).
+    pub fn transforms(&mut self, cdr: &[u8]) -> Result<(), CdrError> {
+        for t in msgs::decode_tf(cdr)? {
+            self.statics.retain(|s| s.child != t.child);
+            self.statics.push(t);
+        }
+        Ok(())
+    }
+
+    /// The mounting the last scan was read with, and where it came from.
+    pub fn mounting(&self) -> Option<(Mounting, MountingSource)> {
+        self.used
     }
 
     /// Takes a sensor_msgs/Range from the sonar ring (frame `sonar_N`, the Pioneer layout);
@@ -48,8 +82,15 @@ impl LivePercepts {
     /// behind, else none.
     pub fn scan(&mut self, cdr: &[u8]) -> Result<(Nanos, Percept), CdrError> {
         let scan = msgs::decode_laser_scan(cdr)?;
-        let (front, rear_beams) =
-            to_robot_frame(&scan, &self.mounting, &mut ReadingCounts::default());
+        let used = match self.given {
+            Some(m) => (m, MountingSource::Given),
+            None => match mounting_from_tf(&self.statics, &scan.header.frame) {
+                Some(m) => (m, MountingSource::Tf),
+                None => (Mounting::default(), MountingSource::Assumed),
+            },
+        };
+        self.used = Some(used);
+        let (front, rear_beams) = to_robot_frame(&scan, &used.0, &mut ReadingCounts::default());
         let stamp = scan.header.stamp;
         let readings: Vec<Reading> = self
             .rear_sonar
@@ -114,7 +155,7 @@ mod tests {
 
     #[test]
     fn a_scan_becomes_its_front_and_fresh_rear_sonar_its_rear() {
-        let mut live = LivePercepts::new(Mounting::default(), 0.5);
+        let mut live = LivePercepts::new(None, 0.5);
         let (stamp, p) = live.scan(&scan_at(1_000_000_000)).unwrap();
         assert_eq!(stamp, 1_000_000_000);
         assert_eq!(p.front.readings.len(), 3);
@@ -131,6 +172,42 @@ mod tests {
         assert_eq!(rear.readings[0].range, 1.5);
         let (_, p) = live.scan(&scan_at(2_000_000_000)).unwrap();
         assert!(p.rear.is_none(), "a reading 1 s old is stale");
+    }
+
+    #[test]
+    fn the_mounting_comes_from_tf_static_unless_given() {
+        let mut live = LivePercepts::new(None, 0.5);
+        live.scan(&scan_at(1)).unwrap();
+        assert_eq!(live.mounting().unwrap().1, MountingSource::Assumed);
+        // The laser sits 0.2 m ahead of the base, facing backwards.
+        let statics = msgs::encode_tf(
+            0,
+            &[msgs::TransformOut {
+                parent: "base_link",
+                child: "laser",
+                pose: msgs::Pose2 {
+                    x: 0.2,
+                    y: 0.0,
+                    yaw: std::f64::consts::PI,
+                },
+            }],
+        );
+        live.transforms(&statics).unwrap();
+        let (_, p) = live.scan(&scan_at(2)).unwrap();
+        let (m, source) = live.mounting().unwrap();
+        assert_eq!(source, MountingSource::Tf);
+        assert_eq!(m.offset, [0.2, 0.0]);
+        // The laser's straight-ahead beam (2 m) looks behind the robot; its side beams stay
+        // in front of the robot's centre, seen from 0.2 m ahead of it.
+        let rear = p.rear.expect("a backward-facing laser covers the rear");
+        assert_eq!(rear.readings.len(), 1);
+        assert!((rear.readings[0].range - 1.8).abs() < 1e-6, "{rear:?}");
+        assert_eq!(p.front.readings.len(), 2);
+        let given = Mounting::default();
+        let mut flags = LivePercepts::new(Some(given), 0.5);
+        flags.transforms(&statics).unwrap();
+        flags.scan(&scan_at(3)).unwrap();
+        assert_eq!(flags.mounting(), Some((given, MountingSource::Given)));
     }
 
     #[test]

@@ -839,7 +839,7 @@ fn grid_to_map(g: msgs::GridIn) -> Option<world::OccupancyMap> {
 }
 
 /// The laser frame's pose in the robot, composed along `/tf_static` up to the base frame.
-fn mounting_from_tf(statics: &[TransformIn], frame: &str) -> Option<Mounting> {
+pub(crate) fn mounting_from_tf(statics: &[TransformIn], frame: &str) -> Option<Mounting> {
     const BASES: [&str; 2] = ["base_link", "base_footprint"];
     if BASES.contains(&frame) {
         return Some(Mounting::default());
