@@ -411,15 +411,9 @@ pub enum TraceCommand {
     Render(TraceRenderArgs),
 }
 
-/// How to read a trace or a bag.
+/// Where the laser sits on the robot, when the flags say (else /tf_static says).
 #[derive(Debug, Args)]
-pub struct TraceReadArgs {
-    /// The LaserScan topic.
-    #[arg(long, default_value = "/scan")]
-    pub scan_topic: String,
-    /// The velocity command topic (geometry_msgs Twist or TwistStamped).
-    #[arg(long, default_value = "/cmd_vel")]
-    pub cmd_topic: String,
+pub struct MountingArgs {
     /// Laser position on the robot "X,Y", metres (overrides /tf_static).
     #[arg(long, value_name = "X,Y", allow_hyphen_values = true)]
     pub laser_offset: Option<String>,
@@ -429,6 +423,19 @@ pub struct TraceReadArgs {
     /// The laser is mounted upside down (its beams run clockwise).
     #[arg(long)]
     pub laser_upside_down: bool,
+}
+
+/// How to read a trace or a bag.
+#[derive(Debug, Args)]
+pub struct TraceReadArgs {
+    /// The LaserScan topic.
+    #[arg(long, default_value = "/scan")]
+    pub scan_topic: String,
+    /// The velocity command topic (geometry_msgs Twist or TwistStamped).
+    #[arg(long, default_value = "/cmd_vel")]
+    pub cmd_topic: String,
+    #[command(flatten)]
+    pub mounting: MountingArgs,
     /// A command older than this at a scan's time no longer counts, seconds.
     #[arg(long, default_value_t = 0.5)]
     pub max_command_age: f64,
@@ -575,15 +582,8 @@ pub struct DriveArgs {
     /// Stop after this many wall-clock seconds (default: until stopped).
     #[arg(long, value_name = "S")]
     pub duration: Option<f64>,
-    /// Laser position on the robot "X,Y", metres (overrides /tf_static).
-    #[arg(long, value_name = "X,Y", allow_hyphen_values = true)]
-    pub laser_offset: Option<String>,
-    /// Laser yaw on the robot, degrees (overrides /tf_static).
-    #[arg(long, value_name = "DEG", allow_hyphen_values = true)]
-    pub laser_yaw: Option<f64>,
-    /// The laser is mounted upside down (its beams run clockwise).
-    #[arg(long)]
-    pub laser_upside_down: bool,
+    #[command(flatten)]
+    pub mounting: MountingArgs,
 }
 
 #[derive(Debug, Args)]

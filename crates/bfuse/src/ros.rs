@@ -70,6 +70,11 @@ fn ending(stop: &AtomicBool, link: &dyn Link, duration_past: bool) -> Option<&'s
     }
 }
 
+/// Whether `duration` wall-clock seconds (if any) have passed since `started`.
+fn wall_past(started: Instant, duration: Option<f64>) -> bool {
+    duration.is_some_and(|d| started.elapsed().as_secs_f64() >= d)
+}
+
 fn check_seconds(flag: &str, value: Option<f64>) -> Result<()> {
     match value {
         Some(s) if !(s.is_finite() && s > 0.0) => {
@@ -219,8 +224,7 @@ pub fn drive(args: &DriveArgs) -> Result<()> {
     check_seconds("watchdog", Some(args.watchdog))?;
     check_seconds("duration", args.duration)?;
     let limits = Limits::parse(&args.limits)?;
-    let mounting =
-        crate::traces::mounting_flags(&args.laser_offset, args.laser_yaw, args.laser_upside_down)?;
+    let mounting = args.mounting.mounting()?;
     let controller = crate::controllers::load(&args.controller)?;
     let stop = stop_signal()?;
     let node = connect("bfuse_drive")?;
@@ -237,7 +241,11 @@ pub fn drive(args: &DriveArgs) -> Result<()> {
         t => Some(node.subscribe(t, Some(RANGE))?),
     };
     let estop = node.subscribe(&args.estop_topic, Some("std_msgs/msg/Bool"))?;
-    let tf_static = node.subscribe("/tf_static", Some("tf2_msgs/msg/TFMessage"))?;
+    // The mounting comes from /tf_static unless the flags give it.
+    let tf_static = match mounting {
+        Some(_) => None,
+        None => Some(node.subscribe("/tf_static", Some("tf2_msgs/msg/TFMessage"))?),
+    };
     eprintln!(
         "driving: {} → {topic}{} (e-stop {}, watchdog {} s, limits {} m/s, {:.0}°/s, {} m/s², {:.0}°/s²); Ctrl-C stops",
         args.topics.scan_topic,
@@ -252,8 +260,8 @@ pub fn drive(args: &DriveArgs) -> Result<()> {
     let mut percepts = LivePercepts::new(mounting, args.watchdog);
     // /tf_static is latched: when the robot has one it comes at once; read it before the
     // first scan so that scan is read with the right mounting.
-    if mounting.is_none()
-        && let Ok(delivery) = tf_static.recv_timeout(Duration::from_secs(1))
+    if let Some(tf) = &tf_static
+        && let Ok(delivery) = tf.recv_timeout(Duration::from_secs(1))
     {
         usable(delivery, "/tf_static", |cdr| percepts.transforms(cdr));
     }
@@ -275,10 +283,7 @@ pub fn drive(args: &DriveArgs) -> Result<()> {
     let mut last_report = Instant::now();
     let mut warned_unheard = false;
     let ended = loop {
-        let past = args
-            .duration
-            .is_some_and(|d| started.elapsed().as_secs_f64() >= d);
-        if let Some(why) = ending(&stop, &node, past) {
+        if let Some(why) = ending(&stop, &node, wall_past(started, args.duration)) {
             break why;
         }
         for delivery in estop.try_iter() {
@@ -293,7 +298,7 @@ pub fn drive(args: &DriveArgs) -> Result<()> {
                 }
             }
         }
-        for delivery in tf_static.try_iter() {
+        for delivery in tf_static.iter().flat_map(Receiver::try_iter) {
             usable(delivery, "/tf_static", |cdr| pilot.percepts.transforms(cdr));
         }
         if let Some(sonar) = &sonar {
@@ -533,10 +538,7 @@ pub fn record(args: &RecordArgs) -> Result<()> {
     let mut counts: BTreeMap<&str, u64> = BTreeMap::new();
     let mut last_report = Instant::now();
     let ended = loop {
-        let past = args
-            .duration
-            .is_some_and(|d| started.elapsed().as_secs_f64() >= d);
-        if let Some(why) = ending(&stop, &node, past) {
+        if let Some(why) = ending(&stop, &node, wall_past(started, args.duration)) {
             break why;
         }
         let (tag, delivery) = match merged.recv_timeout(Duration::from_millis(100)) {

@@ -1,7 +1,7 @@
 //! `bfuse trace info` and `bfuse trace render`: what a trace holds, and its path coloured by
 //! the situation (BAC) the robot was in.
 
-use crate::cli::{TraceInfoArgs, TraceReadArgs, TraceRenderArgs};
+use crate::cli::{MountingArgs, TraceInfoArgs, TraceReadArgs, TraceRenderArgs};
 use anyhow::{Context, Result, bail};
 use behaviors::{Bac, Evaluator, Primitive, PrimitiveConfig, PrimitiveSet};
 use std::collections::BTreeMap;
@@ -27,7 +27,7 @@ fn read_options(args: &TraceReadArgs) -> Result<ReadOptions> {
             args.max_command_age
         );
     }
-    let mounting = mounting_flags(&args.laser_offset, args.laser_yaw, args.laser_upside_down)?;
+    let mounting = args.mounting.mounting()?;
     Ok(ReadOptions {
         scan_topic: args.scan_topic.clone(),
         cmd_topic: args.cmd_topic.clone(),
@@ -36,29 +36,32 @@ fn read_options(args: &TraceReadArgs) -> Result<ReadOptions> {
     })
 }
 
-/// The laser's mounting the flags give (`--laser-offset`, `--laser-yaw`,
-/// `--laser-upside-down`), or `None` when none is given (then `/tf_static` says).
-pub fn mounting_flags(
-    offset: &Option<String>,
-    yaw: Option<f64>,
-    upside_down: bool,
-) -> Result<Option<Mounting>> {
-    if offset.is_none() && yaw.is_none() && !upside_down {
-        return Ok(None);
+impl MountingArgs {
+    /// The laser's mounting the flags give, or `None` when none is given (then
+    /// `/tf_static` says).
+    pub fn mounting(&self) -> Result<Option<Mounting>> {
+        let MountingArgs {
+            laser_offset,
+            laser_yaw,
+            laser_upside_down,
+        } = self;
+        if laser_offset.is_none() && laser_yaw.is_none() && !laser_upside_down {
+            return Ok(None);
+        }
+        let offset = match laser_offset {
+            Some(text) => crate::simulate::numbers::<2>("laser-offset", text)?,
+            None => [0.0, 0.0],
+        };
+        let yaw = laser_yaw.unwrap_or(0.0);
+        if !yaw.is_finite() {
+            bail!("--laser-yaw: must be a finite number of degrees, got {yaw}");
+        }
+        Ok(Some(Mounting {
+            offset,
+            yaw: yaw.to_radians(),
+            upside_down: *laser_upside_down,
+        }))
     }
-    let offset = match offset {
-        Some(text) => crate::simulate::numbers::<2>("laser-offset", text)?,
-        None => [0.0, 0.0],
-    };
-    let yaw = yaw.unwrap_or(0.0);
-    if !yaw.is_finite() {
-        bail!("--laser-yaw: must be a finite number of degrees, got {yaw}");
-    }
-    Ok(Some(Mounting {
-        offset,
-        yaw: yaw.to_radians(),
-        upside_down,
-    }))
 }
 
 /// The BAC over all 14 primitives at every step, recomputed from the scans.

@@ -508,11 +508,6 @@ impl<W: Write> TopicRecorder<W> {
         })
     }
 
-    /// Whether a trace can hold messages of this type (ROS 2 spelling).
-    pub fn holds(type_name: &str) -> bool {
-        msgs::WRITTEN.iter().any(|t| t.name == type_name)
-    }
-
     /// Records one CDR message of `type_name` (ROS 2 spelling) received on `topic` at
     /// `time` (nanoseconds, the robot's clock).
     pub fn record(
