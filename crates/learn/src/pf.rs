@@ -96,32 +96,53 @@ impl Default for ParticleFilter {
     }
 }
 
-/// Moves every particle coordinate by `step(x, noise)` and accumulates the fused vectors,
-/// one column (primitive) at a time: `fx = Σ wᵢ vᵢ.x` in the order of the columns.
+/// Where an update's particles come from: the last update's as they are, or as drawn by
+/// the last resampling (the copy of the draw is made here, in the same pass as the move,
+/// rather than in a pass of its own).
+#[derive(Clone, Copy)]
+enum Parents<'a> {
+    Kept,
+    Drawn(&'a [usize]),
+}
+
+/// Moves every particle coordinate (taken from `from` by `parents`) by `step(x, noise)` into
+/// `to` and accumulates the fused vectors, one column (primitive) at a time:
+/// `fx = Σ wᵢ vᵢ.x` in the order of the columns.
 #[inline(always)]
 fn fuse_moved(
-    particles: &mut [f64],
+    (to, from, parents): (&mut [f64], &[f64], Parents),
     n: usize,
     noise: &[f64],
     sample: &Sample,
-    fx: &mut [f64],
-    fy: &mut [f64],
+    (fx, fy): (&mut [f64], &mut [f64]),
     step: impl Fn(f64, f64) -> f64,
 ) {
-    let columns = particles.chunks_exact_mut(n).zip(noise.chunks_exact(n));
-    for (i, ((column, e), v)) in columns.zip(&sample.vectors).enumerate() {
-        let lanes = column
-            .iter_mut()
-            .zip(e)
-            .zip(fx.iter_mut().zip(fy.iter_mut()));
+    let columns = to.chunks_exact_mut(n).zip(from.chunks_exact(n));
+    for (i, (((to, from), e), v)) in columns
+        .zip(noise.chunks_exact(n))
+        .zip(&sample.vectors)
+        .enumerate()
+    {
+        // The copy first, then the move in place: the column (a few kB) stays in the
+        // fastest cache, and the move runs in vector registers.
+        match parents {
+            Parents::Kept => to.copy_from_slice(from),
+            Parents::Drawn(drawn) => {
+                for (slot, &p) in to.iter_mut().zip(drawn) {
+                    *slot = from[p];
+                }
+            }
+        }
+        let lanes = to.iter_mut().zip(e);
+        let sums = fx.iter_mut().zip(fy.iter_mut());
         if i == 0 {
-            for ((w, e), (x, y)) in lanes {
+            for ((w, e), (x, y)) in lanes.zip(sums) {
                 *w = step(*w, *e);
                 *x = *w * v[0];
                 *y = *w * v[1];
             }
         } else {
-            for ((w, e), (x, y)) in lanes {
+            for ((w, e), (x, y)) in lanes.zip(sums) {
                 *w = step(*w, *e);
                 *x += *w * v[0];
                 *y += *w * v[1];
@@ -138,24 +159,24 @@ fn reflect(x: f64) -> f64 {
 
 impl ParticleFilter {
     /// Predict, and the first half of the update, in one pass over the particles
-    /// (coordinate-major, `n` of them): every coordinate moves by `sigma` × its noise,
-    /// reflected into [0, 1], and the particles' fused vectors Σ wᵢ vᵢ for `sample`
-    /// accumulate column by column into `fx`, `fy`.
+    /// (coordinate-major, `n` of them): every coordinate of the particles' parents moves by
+    /// `sigma` × its noise, reflected into [0, 1], and the particles' fused vectors Σ wᵢ vᵢ
+    /// for `sample` accumulate column by column into `fx`, `fy`.
     fn predict_and_fuse(
-        particles: &mut [f64],
+        particles: (&mut [f64], &[f64], Parents),
         n: usize,
         (noise, sigma, wide): (&[f64], f64, bool),
         sample: &Sample,
-        (fx, fy): (&mut [f64], &mut [f64]),
+        fused: (&mut [f64], &mut [f64]),
     ) {
         if wide {
-            fuse_moved(particles, n, noise, sample, fx, fy, |x, e| {
+            fuse_moved(particles, n, noise, sample, fused, |x, e| {
                 reflect(x + sigma * e)
             });
         } else {
             // No step leaves [−1, 2]: one reflection at each end, without branches, so the
             // loop runs in vector registers.
-            fuse_moved(particles, n, noise, sample, fx, fy, |x, e| {
+            fuse_moved(particles, n, noise, sample, fused, |x, e| {
                 1.0 - (1.0 - (x + sigma * e).abs()).abs()
             });
         }
@@ -264,12 +285,14 @@ impl ParticleFilter {
             samples.len() * self.min_updates.div_ceil(samples.len().max(1)).max(1)
         };
         // Particles coordinate-major (weight i of particle p at i·n + p), so that the fused
-        // vectors of all particles are computed primitive by primitive in vector registers;
-        // a second buffer receives the resampled ones.
-        let mut particles: Vec<f64> = (0..n * k).map(|_| rng.random::<f64>()).collect();
+        // vectors of all particles are computed primitive by primitive in vector registers.
+        // Each update moves the last update's particles (`parents`, drawn by `drawn` when the
+        // last update resampled) into `particles`.
+        let mut parents: Vec<f64> = (0..n * k).map(|_| rng.random::<f64>()).collect();
+        let mut particles = vec![0.0; n * k];
+        let mut resampled = false;
         let mut likelihood = vec![0.0; n];
         let (mut fx, mut fy) = (vec![0.0; n], vec![0.0; n]);
-        let mut drawn_particles = vec![0.0; n * k];
         // Gaussian noise: one table of draws, read from a fresh random offset each update.
         let mut noise = vec![0.0; (n * k).max(NOISE_TABLE)];
         fill_gaussian(&gaussian_table(), rng, &mut noise);
@@ -294,7 +317,13 @@ impl ParticleFilter {
             // 2. update (fused with the predict above in one pass): weights scaled by their
             // maximum every step, so they never underflow (or, with log_weights, kept as
             // logarithms).
-            Self::predict_and_fuse(&mut particles, n, moves, sample, (&mut fx, &mut fy));
+            let from = if resampled {
+                Parents::Drawn(&drawn)
+            } else {
+                Parents::Kept
+            };
+            let particles_now = (&mut particles[..], &parents[..], from);
+            Self::predict_and_fuse(particles_now, n, moves, sample, (&mut fx, &mut fy));
             self.likelihoods(sample, (&fx, &fy), &mut likelihood);
             if self.log_weights {
                 let mut max_log = f64::NEG_INFINITY;
@@ -329,22 +358,14 @@ impl ParticleFilter {
                 }
                 averaged += 1;
             }
-            // 3. resample
-            let resample_now = self.ess_threshold >= 1.0 || {
+            // 3. resample: the indices drawn here; the next predict copies the particles.
+            resampled = self.ess_threshold >= 1.0 || {
                 let ess = 1.0 / w.iter().map(|x| x * x).sum::<f64>();
                 ess < self.ess_threshold * n as f64
             };
-            if resample_now {
+            std::mem::swap(&mut particles, &mut parents);
+            if resampled {
                 self.resample(&w, &spacing, rng, &mut drawn);
-                for (to, from) in drawn_particles
-                    .chunks_exact_mut(n)
-                    .zip(particles.chunks_exact(n))
-                {
-                    for (slot, &i) in to.iter_mut().zip(&drawn) {
-                        *slot = from[i];
-                    }
-                }
-                std::mem::swap(&mut particles, &mut drawn_particles);
                 w.iter_mut().for_each(|wi| *wi = 1.0 / n as f64);
                 if self.log_weights {
                     log_w.iter_mut().for_each(|lw| *lw = 0.0);
@@ -366,7 +387,10 @@ impl ParticleFilter {
                 note: None,
             },
             (0..n)
-                .map(|p| (0..k).map(|i| particles[i * n + p]).collect())
+                .map(|p| {
+                    let parent = if resampled { drawn[p] } else { p };
+                    (0..k).map(|i| parents[i * n + parent]).collect()
+                })
                 .collect(),
             w,
         )
