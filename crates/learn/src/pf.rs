@@ -110,12 +110,12 @@ enum Parents<'a> {
 /// `fx = Σ wᵢ vᵢ.x` in the order of the columns.
 #[inline(always)]
 fn fuse_moved(
-    (to, from, parents): (&mut [f64], &[f64], Parents),
+    (to, from, parents): (&mut [f32], &[f32], Parents),
     n: usize,
-    noise: &[f64],
+    noise: &[f32],
     sample: &Sample,
-    (fx, fy): (&mut [f64], &mut [f64]),
-    step: impl Fn(f64, f64) -> f64,
+    (fx, fy): (&mut [f32], &mut [f32]),
+    step: impl Fn(f32, f32) -> f32,
 ) {
     let columns = to.chunks_exact_mut(n).zip(from.chunks_exact(n));
     for (i, (((to, from), e), v)) in columns
@@ -133,26 +133,27 @@ fn fuse_moved(
                 }
             }
         }
+        let (vx, vy) = (v[0] as f32, v[1] as f32);
         let lanes = to.iter_mut().zip(e);
         let sums = fx.iter_mut().zip(fy.iter_mut());
         if i == 0 {
             for ((w, e), (x, y)) in lanes.zip(sums) {
                 *w = step(*w, *e);
-                *x = *w * v[0];
-                *y = *w * v[1];
+                *x = *w * vx;
+                *y = *w * vy;
             }
         } else {
             for ((w, e), (x, y)) in lanes.zip(sums) {
                 *w = step(*w, *e);
-                *x += *w * v[0];
-                *y += *w * v[1];
+                *x += *w * vx;
+                *y += *w * vy;
             }
         }
     }
 }
 
 /// Folds x into [0, 1] by reflection at both ends, however far outside it is.
-fn reflect(x: f64) -> f64 {
+fn reflect(x: f32) -> f32 {
     let y = x.rem_euclid(2.0);
     if y > 1.0 { 2.0 - y } else { y }
 }
@@ -163,11 +164,11 @@ impl ParticleFilter {
     /// `sigma` × its noise, reflected into [0, 1], and the particles' fused vectors Σ wᵢ vᵢ
     /// for `sample` accumulate column by column into `fx`, `fy`.
     fn predict_and_fuse(
-        particles: (&mut [f64], &[f64], Parents),
+        particles: (&mut [f32], &[f32], Parents),
         n: usize,
-        (noise, sigma, wide): (&[f64], f64, bool),
+        (noise, sigma, wide): (&[f32], f32, bool),
         sample: &Sample,
-        fused: (&mut [f64], &mut [f64]),
+        fused: (&mut [f32], &mut [f32]),
     ) {
         if wide {
             fuse_moved(particles, n, noise, sample, fused, |x, e| {
@@ -185,16 +186,16 @@ impl ParticleFilter {
     /// The likelihood of every particle for one sample from its fused vector `fx`, `fy`:
     /// D = |V_r − normalise(Σ wᵢ vᵢ)| (D = 1 when the sum is zero, SPEC §4), then α or the
     /// Gaussian. The same arithmetic as `score::distance`, batched over particles.
-    fn likelihoods(&self, sample: &Sample, (fx, fy): (&[f64], &[f64]), out: &mut [f64]) {
-        let [tx, ty] = sample.target;
+    fn likelihoods(&self, sample: &Sample, (fx, fy): (&[f32], &[f32]), out: &mut [f64]) {
+        let [tx, ty] = sample.target.map(|c| c as f32);
         // Branch-free, so that it runs in vector registers: a zero sum divides by a tiny
         // number and the select below throws the result away.
         for ((l, x), y) in out.iter_mut().zip(fx.iter()).zip(fy.iter()) {
             let norm = (x * x + y * y).sqrt();
-            let inv = 1.0 / norm.max(f64::MIN_POSITIVE);
+            let inv = 1.0 / norm.max(f32::MIN_POSITIVE);
             let (dx, dy) = (x * inv - tx, y * inv - ty);
             let d = (dx * dx + dy * dy).sqrt();
-            *l = if norm > 1e-12 { d } else { 1.0 };
+            *l = f64::from(if norm > 1e-12 { d } else { 1.0 });
         }
         match self.likelihood {
             Likelihood::Paper => out.iter_mut().for_each(|d| *d = 1.0 - 0.5 * *d),
@@ -288,15 +289,18 @@ impl ParticleFilter {
         // vectors of all particles are computed primitive by primitive in vector registers.
         // Each update moves the last update's particles (`parents`, drawn by `drawn` when the
         // last update resampled) into `particles`.
-        let mut parents: Vec<f64> = (0..n * k).map(|_| rng.random::<f64>()).collect();
-        let mut particles = vec![0.0; n * k];
+        // Particle coordinates, their moves and fused vectors are f32: ample for weights in
+        // [0, 1] moved by at least σ_min, and twice as many fit a vector register. Particle
+        // weights and the posterior's sums stay f64.
+        let mut parents: Vec<f32> = (0..n * k).map(|_| rng.random::<f32>()).collect();
+        let mut particles = vec![0.0f32; n * k];
         let mut resampled = false;
         let mut likelihood = vec![0.0; n];
-        let (mut fx, mut fy) = (vec![0.0; n], vec![0.0; n]);
+        let (mut fx, mut fy) = (vec![0.0f32; n], vec![0.0f32; n]);
         // Gaussian noise: one table of draws, read from a fresh random offset each update.
-        let mut noise = vec![0.0; (n * k).max(NOISE_TABLE)];
+        let mut noise = vec![0.0f32; (n * k).max(NOISE_TABLE)];
         fill_gaussian(&gaussian_table(), rng, &mut noise);
-        let noise_max = noise.iter().fold(0.0f64, |m, e| m.max(e.abs()));
+        let noise_max = noise.iter().fold(0.0f32, |m, e| m.max(e.abs()));
         let mut w = vec![1.0 / n as f64; n];
         let mut log_w = vec![0.0; n];
         let burn_in = ((updates as f64) * self.burn_in) as usize;
@@ -313,6 +317,7 @@ impl ParticleFilter {
                 self.sigma * (self.sigma_min / self.sigma).powf(progress)
             };
             let offset = rng.random_range(0..=noise.len() - n * k);
+            let sigma = sigma as f32;
             let moves = (&noise[offset..], sigma, sigma * noise_max > 1.0);
             // 2. update (fused with the predict above in one pass): weights scaled by their
             // maximum every step, so they never underflow (or, with log_weights, kept as
@@ -389,7 +394,7 @@ impl ParticleFilter {
             (0..n)
                 .map(|p| {
                     let parent = if resampled { drawn[p] } else { p };
-                    (0..k).map(|i| parents[i * n + parent]).collect()
+                    (0..k).map(|i| f64::from(parents[i * n + parent])).collect()
                 })
                 .collect(),
             w,
@@ -418,11 +423,11 @@ fn gaussian_table() -> Vec<f64> {
 }
 
 /// Fills `out` with standard normal draws from `table`, five 12-bit indices per random word.
-fn fill_gaussian(table: &[f64], rng: &mut Xoshiro256PlusPlus, out: &mut [f64]) {
+fn fill_gaussian(table: &[f64], rng: &mut Xoshiro256PlusPlus, out: &mut [f32]) {
     for chunk in out.chunks_mut(5) {
         let mut bits: u64 = rng.random();
         for x in chunk {
-            *x = table[(bits & (GAUSSIAN_LEVELS as u64 - 1)) as usize];
+            *x = table[(bits & (GAUSSIAN_LEVELS as u64 - 1)) as usize] as f32;
             bits >>= 12;
         }
     }
@@ -478,8 +483,8 @@ fn inverse_normal_cdf(p: f64) -> f64 {
 
 /// Weighted mean and variance of the `n` particles (coordinate-major, `k` weights each),
 /// each particle scaled so its largest weight is 1.
-fn posterior(particles: &[f64], w: &[f64], k: usize, n: usize) -> (Vec<f64>, Vec<f64>) {
-    let mut max = vec![0.0f64; n];
+fn posterior(particles: &[f32], w: &[f64], k: usize, n: usize) -> (Vec<f64>, Vec<f64>) {
+    let mut max = vec![0.0f32; n];
     for column in particles.chunks_exact(n) {
         for (m, x) in max.iter_mut().zip(column) {
             *m = m.max(*x);
@@ -487,7 +492,7 @@ fn posterior(particles: &[f64], w: &[f64], k: usize, n: usize) -> (Vec<f64>, Vec
     }
     // Each particle scaled by its largest weight, in a pass of its own so the divisions
     // run in vector registers.
-    let mut scaled = vec![0.0; n * k];
+    let mut scaled = vec![0.0f32; n * k];
     for (to, column) in scaled.chunks_exact_mut(n).zip(particles.chunks_exact(n)) {
         for ((s, x), top) in to.iter_mut().zip(column).zip(&max) {
             *s = if *top > 0.0 { x / top } else { 1.0 };
@@ -505,7 +510,7 @@ fn posterior(particles: &[f64], w: &[f64], k: usize, n: usize) -> (Vec<f64>, Vec
         let mut acc = [[0.0f64; 2]; 4];
         for (p, wi) in w.iter().enumerate() {
             for (a, column) in acc.iter_mut().zip(columns.chunks_exact(n)) {
-                let x = column[p];
+                let x = f64::from(column[p]);
                 a[0] += wi * x;
                 a[1] += wi * x * x;
             }
@@ -581,7 +586,7 @@ mod tests {
     #[test]
     fn reflection_folds_into_the_unit_interval() {
         for (x, y) in [(0.5, 0.5), (-0.2, 0.2), (1.3, 0.7), (2.4, 0.4), (-1.1, 0.9)] {
-            assert!((reflect(x) - y).abs() < 1e-12, "{x} → {}", reflect(x));
+            assert!((reflect(x) - y).abs() < 1e-6, "{x} → {}", reflect(x));
         }
     }
 
