@@ -227,28 +227,25 @@ impl Geometry {
     /// fixed-point position, so finding a cell is a shift. Near obstacles a ray steps cell
     /// by cell (Amanatides–Woo), so its range is exact to the grid. Every iteration waits on
     /// one table lookup; running the rays of a group side by side lets the processor overlap
-    /// those waits instead of serialising them. Within a phase a step has no branch (a lane
-    /// done with the phase keeps still by selects): which lane goes on is a coin toss to a
-    /// branch predictor, and a wrong guess costs more than the step.
+    /// those waits instead of serialising them.
     fn march_group(&self, group: &mut [Lane; LANES]) {
         let (march, stride) = (&self.march[..], self.stride);
         while group.iter().any(|l| l.end.is_none()) {
             for lane in group.iter_mut() {
                 lane.begin_jumps();
             }
-            while group
-                .iter_mut()
-                .fold(false, |any, lane| lane.jump(march, stride) | any)
-            {}
-            for lane in group.iter_mut() {
-                lane.end_jumps(march, stride);
+            while group.iter().any(|l| l.jumping) {
+                for lane in group.iter_mut() {
+                    lane.jump(march, stride);
+                }
             }
-            while group
-                .iter_mut()
-                .fold(false, |any, lane| lane.trace(march) | any)
-            {}
             for lane in group.iter_mut() {
-                lane.end_trace(march);
+                lane.begin_trace();
+            }
+            while group.iter().any(|l| l.tracing) {
+                for lane in group.iter_mut() {
+                    lane.trace(march);
+                }
             }
         }
     }
@@ -435,48 +432,41 @@ impl Lane {
         self.jumping = true;
     }
 
-    /// One jump, unless the ray is near an obstacle, would pass `t_max`, or is not jumping;
-    /// returns whether it jumped.
+    /// One jump, or the end of the jump phase near an obstacle or past `t_max`.
     #[inline(always)]
-    fn jump(&mut self, march: &[u8], stride: usize) -> bool {
-        let d = march[self.cell(stride)];
-        let jump = 2 * d as i64 - JUMP_MARGIN_HALVES;
-        let go = self.jumping & (d >= JUMP_MIN) & (self.halves + jump < self.half_limit);
-        let jump = jump & -(go as i64);
-        self.halves += jump;
-        self.pos[0] += (self.dir_fixed[0] * jump) >> 1;
-        self.pos[1] += (self.dir_fixed[1] * jump) >> 1;
-        self.jumping = go;
-        go
-    }
-
-    /// The cell of the jump phase's fixed-point position.
-    #[inline(always)]
-    fn cell(&self, stride: usize) -> usize {
-        (self.pos[1] >> FIXED_BITS) as usize * stride + (self.pos[0] >> FIXED_BITS) as usize
-    }
-
-    /// Ends a jump phase: the ray ends past `t_max`, or on an obstacle's face it started on
-    /// (jumps never enter an obstacle), or goes on cell by cell.
-    #[inline(always)]
-    fn end_jumps(&mut self, march: &[u8], stride: usize) {
-        if self.end.is_some() {
+    fn jump(&mut self, march: &[u8], stride: usize) {
+        if !self.jumping {
             return;
         }
-        let index = self.cell(stride);
-        match march[index] {
-            0 => self.end = Some(self.t),
-            d if d < JUMP_MIN => {
-                self.index = index;
-                self.begin_trace();
+        let index =
+            (self.pos[1] >> FIXED_BITS) as usize * stride + (self.pos[0] >> FIXED_BITS) as usize;
+        let d = march[index];
+        if d < JUMP_MIN {
+            self.jumping = false;
+            self.index = index;
+            // Only a start on an obstacle's face can be here (jumps never enter one).
+            if d == 0 {
+                self.end = Some(self.t);
             }
-            _ => self.end = Some(self.t_max),
+            return;
         }
+        let jump = 2 * d as i64 - JUMP_MARGIN_HALVES;
+        self.halves += jump;
+        if self.halves >= self.half_limit {
+            self.jumping = false;
+            self.end = Some(self.t_max);
+            return;
+        }
+        self.pos[0] += (self.dir_fixed[0] * jump) >> 1;
+        self.pos[1] += (self.dir_fixed[1] * jump) >> 1;
     }
 
     /// Turns the end of a jump phase into the start of a cell-by-cell traversal.
     #[inline(always)]
     fn begin_trace(&mut self) {
+        if self.end.is_some() {
+            return;
+        }
         // The jumps stopped in a free cell (they never enter an obstacle), next to one.
         self.t += self.halves as f64 * 0.5;
         let p = [
@@ -503,46 +493,42 @@ impl Lane {
         self.tracing = true;
     }
 
-    /// One cell step, unless the ray is not tracing; returns whether it goes on tracing
-    /// (neither past `t_max`, nor on an obstacle, nor far enough from one to jump).
+    /// One cell step; ends the ray on an obstacle or past `t_max`, or hands it back to the
+    /// jump phase on reaching a cell far from obstacles.
     #[inline(always)]
-    fn trace(&mut self, march: &[u8]) -> bool {
-        let on = self.tracing;
+    fn trace(&mut self, march: &[u8]) {
+        if !self.tracing {
+            return;
+        }
         // Which boundary comes first is a coin toss to a branch predictor: select.
         let x_first = self.next[0] < self.next[1];
-        let t = if x_first { self.next[0] } else { self.next[1] };
-        let step = if x_first { self.step[0] } else { self.step[1] };
-        let index = self.index.wrapping_add_signed(step);
-        // A lane not tracing keeps still; its cell is free, so its neighbour is on the grid.
-        self.t = if on { t } else { self.t };
-        self.next[0] += if on & x_first { self.delta[0] } else { 0.0 };
-        self.next[1] += if on & !x_first { self.delta[1] } else { 0.0 };
-        self.index = if on { index } else { self.index };
-        let d = march[self.index];
-        self.tracing = on & (self.t < self.t_max) & (d != 0) & (d < JUMP_MIN);
-        self.tracing
-    }
-
-    /// Ends a traversal: the ray ends past `t_max` or on an obstacle, or jumps from the cell
-    /// just entered.
-    #[inline(always)]
-    fn end_trace(&mut self, march: &[u8]) {
-        if self.end.is_some() {
+        self.t = if x_first { self.next[0] } else { self.next[1] };
+        self.next[0] += if x_first { self.delta[0] } else { 0.0 };
+        self.next[1] += if x_first { 0.0 } else { self.delta[1] };
+        self.index =
+            self.index
+                .wrapping_add_signed(if x_first { self.step[0] } else { self.step[1] });
+        if self.t >= self.t_max {
+            self.finish(self.t_max);
             return;
         }
         let d = march[self.index];
-        if self.t >= self.t_max {
-            self.end = Some(self.t_max);
-        } else if d == 0 {
-            self.end = Some(self.t);
-        } else {
+        if d == 0 {
+            self.finish(self.t);
+        } else if d >= JUMP_MIN {
             // Jump from the cell just entered: its index is known exactly, whereas
             // re-deriving it from a point on its boundary could pick the neighbour.
             self.t += d as f64 - JUMP_MARGIN;
+            self.tracing = false;
             if self.t >= self.t_max {
                 self.end = Some(self.t_max);
             }
         }
+    }
+
+    fn finish(&mut self, t: f64) {
+        self.end = Some(t);
+        self.tracing = false;
     }
 }
 
