@@ -13,6 +13,7 @@
 //! The footprint query asks the same cells, so what the laser sees is what the robot hits.
 
 use crate::mapfile::OccupancyMap;
+use std::hint::select_unpredictable;
 
 /// Distances in the marching table saturate here (cells).
 const DIST_CAP: u8 = 255;
@@ -180,7 +181,7 @@ impl Geometry {
             return;
         }
         // One rotation takes the beams from the sensor's frame straight to the grid's.
-        let (s, c) = sin_cos(heading - self.yaw);
+        let ([s], [c]) = sin_cos([heading - self.yaw]);
         let rays = dirs
             .iter()
             .map(|d| (g, [c * d[0] - s * d[1], s * d[0] + c * d[1]], true));
@@ -189,12 +190,19 @@ impl Geometry {
 
     /// Casts independent rays `(origin, angle)` (world metres and radians) into `out`.
     pub fn cast_many(&self, rays: &[([f64; 2], f64)], max_range: f64, out: &mut [f64]) {
-        let rays = rays.iter().map(|&(origin, angle)| {
-            let g = self.to_grid(origin);
-            let (s, c) = sin_cos(angle - self.yaw);
-            (g, [c, s], self.starts_free(g))
-        });
-        self.march_all(rays, max_range, out);
+        for (group, out) in rays.chunks(LANES).zip(out.chunks_mut(LANES)) {
+            // The directions of a group at once, side by side in vector registers.
+            let mut angles = [0.0; LANES];
+            for (a, ray) in angles.iter_mut().zip(group) {
+                *a = ray.1 - self.yaw;
+            }
+            let (s, c) = sin_cos(angles);
+            let rays = group.iter().enumerate().map(|(i, &(origin, _))| {
+                let g = self.to_grid(origin);
+                (g, [c[i], s[i]], self.starts_free(g))
+            });
+            self.march_all(rays, max_range, out);
+        }
     }
 
     /// Marches rays `(grid origin, unit grid direction, starts free)` into `out` (metres),
@@ -392,21 +400,16 @@ impl Lane {
             return Lane::IDLE;
         }
         let stride = geo.stride as isize;
-        let inverse = |d: f64| {
-            if d == 0.0 {
-                f64::INFINITY
-            } else {
-                1.0 / d.abs()
-            }
-        };
+        // 1 / |±0| is +∞: a ray parallel to an axis never crosses it.
+        let inverse = |d: f64| 1.0 / d.abs();
         Lane {
             origin,
             dir,
             dir_fixed: [(dir[0] * FIXED_ONE) as i64, (dir[1] * FIXED_ONE) as i64],
             delta: [inverse(dir[0]), inverse(dir[1])],
             step: [
-                if dir[0] >= 0.0 { 1 } else { -1 },
-                if dir[1] >= 0.0 { stride } else { -stride },
+                select_unpredictable(dir[0] >= 0.0, 1, -1),
+                select_unpredictable(dir[1] >= 0.0, stride, -stride),
             ],
             t_max,
             end: (t_max <= 0.0).then_some(0.0),
@@ -478,11 +481,9 @@ impl Lane {
             (self.pos[1] >> FIXED_BITS) as f64,
         ];
         for k in 0..2 {
-            let to_boundary = if self.dir[k] >= 0.0 {
-                cell[k] + 1.0 - p[k]
-            } else {
-                p[k] - cell[k]
-            };
+            // A ray's direction is a coin toss to a branch predictor: select.
+            let to_boundary =
+                select_unpredictable(self.dir[k] >= 0.0, cell[k] + 1.0 - p[k], p[k] - cell[k]);
             // A ray parallel to an axis never crosses it (and 0 · ∞ would be NaN).
             self.next[k] = if self.dir[k] == 0.0 {
                 f64::INFINITY
@@ -502,12 +503,11 @@ impl Lane {
         }
         // Which boundary comes first is a coin toss to a branch predictor: select.
         let x_first = self.next[0] < self.next[1];
-        self.t = if x_first { self.next[0] } else { self.next[1] };
-        self.next[0] += if x_first { self.delta[0] } else { 0.0 };
-        self.next[1] += if x_first { 0.0 } else { self.delta[1] };
-        self.index =
-            self.index
-                .wrapping_add_signed(if x_first { self.step[0] } else { self.step[1] });
+        self.t = select_unpredictable(x_first, self.next[0], self.next[1]);
+        self.next[0] += select_unpredictable(x_first, self.delta[0], 0.0);
+        self.next[1] += select_unpredictable(x_first, 0.0, self.delta[1]);
+        let step = select_unpredictable(x_first, self.step[0], self.step[1]);
+        self.index = self.index.wrapping_add_signed(step);
         if self.t >= self.t_max {
             self.finish(self.t_max);
             return;
@@ -532,41 +532,45 @@ impl Lane {
     }
 }
 
-/// Sine and cosine to within a few ulps for |a| < 10⁶, several times faster than libm's
-/// `sincos`: reduction by π/2 (Cody–Waite, π/2 split in two) and Taylor polynomials on
-/// [−π/4, π/4] (truncation error below 2·10⁻¹⁴). Casting a ray needs its direction, and the
-/// call to libm cost as much as marching a short ray.
+/// Sines and cosines of `N` angles to within a few ulps for |a| < 10⁶, several times faster
+/// than libm's `sincos`: reduction by π/2 (Cody–Waite, π/2 split in two) and Taylor
+/// polynomials on [−π/4, π/4] (truncation error below 2·10⁻¹⁴). Casting a ray needs its
+/// direction, and the call to libm cost as much as marching a short ray. The angles are
+/// taken lane by lane, without branches, so that several run side by side in vector
+/// registers (each lane's arithmetic is the same whatever `N`).
 #[inline(always)]
-fn sin_cos(a: f64) -> (f64, f64) {
+fn sin_cos<const N: usize>(angles: [f64; N]) -> ([f64; N], [f64; N]) {
     const ROUNDER: f64 = 6_755_399_441_055_744.0;
     const PIO2_HI: f64 = 1.570_796_326_734_125_6;
     const PIO2_LO: f64 = 6.077_100_506_506_192e-11;
-    let shifted = a * std::f64::consts::FRAC_2_PI + ROUNDER;
-    let quadrant = shifted.to_bits() & 3;
-    let k = shifted - ROUNDER;
-    let r = (a - k * PIO2_HI) - k * PIO2_LO;
-    let r2 = r * r;
-    let sin = r + r
-        * r2
-        * (-1.0 / 6.0
-            + r2 * (1.0 / 120.0
-                + r2 * (-1.0 / 5040.0
-                    + r2 * (1.0 / 362_880.0 + r2 * (-1.0 / 39_916_800.0 + r2 / 6_227_020_800.0)))));
-    let cos = 1.0
-        + r2 * (-0.5
-            + r2 * (1.0 / 24.0
-                + r2 * (-1.0 / 720.0
-                    + r2 * (1.0 / 40_320.0
-                        + r2 * (-1.0 / 3_628_800.0
-                            + r2 * (1.0 / 479_001_600.0 - r2 / 87_178_291_200.0))))));
-    // Rotate by the quadrant: (sin, cos) of a = r + k·π/2.
-    let (s, c) = if quadrant & 1 == 0 {
-        (sin, cos)
-    } else {
-        (cos, -sin)
-    };
-    let flip = if quadrant & 2 == 0 { 1.0 } else { -1.0 };
-    (flip * s, flip * c)
+    let (mut sines, mut cosines) = ([0.0; N], [0.0; N]);
+    for ((a, sine), cosine) in angles.iter().zip(&mut sines).zip(&mut cosines) {
+        let shifted = a * std::f64::consts::FRAC_2_PI + ROUNDER;
+        let quadrant = shifted.to_bits() & 3;
+        let k = shifted - ROUNDER;
+        let r = (a - k * PIO2_HI) - k * PIO2_LO;
+        let r2 = r * r;
+        let sin = r + r
+            * r2
+            * (-1.0 / 6.0
+                + r2 * (1.0 / 120.0
+                    + r2 * (-1.0 / 5040.0
+                        + r2 * (1.0 / 362_880.0
+                            + r2 * (-1.0 / 39_916_800.0 + r2 / 6_227_020_800.0)))));
+        let cos = 1.0
+            + r2 * (-0.5
+                + r2 * (1.0 / 24.0
+                    + r2 * (-1.0 / 720.0
+                        + r2 * (1.0 / 40_320.0
+                            + r2 * (-1.0 / 3_628_800.0
+                                + r2 * (1.0 / 479_001_600.0 - r2 / 87_178_291_200.0))))));
+        // Rotate by the quadrant: (sin, cos) of a = r + k·π/2; ±1 as a number, exactly.
+        let odd = quadrant & 1 == 1;
+        let flip = 1.0 - (quadrant & 2) as f64;
+        *sine = flip * select_unpredictable(odd, cos, sin);
+        *cosine = flip * select_unpredictable(odd, -sin, cos);
+    }
+    (sines, cosines)
 }
 
 /// Exact Euclidean distance (in cells, between centres) from every cell to the nearest
@@ -803,7 +807,7 @@ mod tests {
     proptest! {
         #[test]
         fn fast_sin_cos_matches_libm(a in -1000.0f64..1000.0) {
-            let (s, c) = sin_cos(a);
+            let ([s], [c]) = sin_cos([a]);
             prop_assert!((s - a.sin()).abs() < 1e-13 && (c - a.cos()).abs() < 1e-13, "{a}: {s} {c}");
         }
 
