@@ -97,8 +97,8 @@ impl Default for ParticleFilter {
 }
 
 /// Where an update's particles come from: the last update's as they are, or as drawn by
-/// the last resampling (the copy of the draw is made here, in the same pass as the move,
-/// rather than in a pass of its own).
+/// the last resampling (each column is copied from its parents just before it moves, rather
+/// than all of them in a pass of their own).
 #[derive(Clone, Copy)]
 enum Parents<'a> {
     Kept,
@@ -286,12 +286,11 @@ impl ParticleFilter {
             samples.len() * self.min_updates.div_ceil(samples.len().max(1)).max(1)
         };
         // Particles coordinate-major (weight i of particle p at i·n + p), so that the fused
-        // vectors of all particles are computed primitive by primitive in vector registers.
-        // Each update moves the last update's particles (`parents`, drawn by `drawn` when the
-        // last update resampled) into `particles`.
-        // Particle coordinates, their moves and fused vectors are f32: ample for weights in
-        // [0, 1] moved by at least σ_min, and twice as many fit a vector register. Particle
-        // weights and the posterior's sums stay f64.
+        // vectors of all particles are computed primitive by primitive in vector registers;
+        // each update moves the last update's particles (`parents`, drawn by `drawn` when it
+        // resampled) into `particles`. Coordinates, their moves and fused vectors are f32:
+        // ample for weights in [0, 1] moved by at least σ_min, and twice as many fit a vector
+        // register. Particle weights and the posterior's sums stay f64.
         let mut parents: Vec<f32> = (0..n * k).map(|_| rng.random::<f32>()).collect();
         let mut particles = vec![0.0f32; n * k];
         let mut resampled = false;

@@ -484,12 +484,9 @@ impl Lane {
             // A ray's direction is a coin toss to a branch predictor: select.
             let to_boundary =
                 select_unpredictable(self.dir[k] >= 0.0, cell[k] + 1.0 - p[k], p[k] - cell[k]);
-            // A ray parallel to an axis never crosses it (and 0 · ∞ would be NaN).
-            self.next[k] = if self.dir[k] == 0.0 {
-                f64::INFINITY
-            } else {
-                self.t + to_boundary * self.delta[k]
-            };
+            // Parallel to an axis (±0), the ray takes the upper side, whose distance is
+            // positive, so the crossing is at +∞ (never 0 · ∞).
+            self.next[k] = self.t + to_boundary * self.delta[k];
         }
         self.tracing = true;
     }
