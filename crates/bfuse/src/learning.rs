@@ -101,7 +101,7 @@ pub fn learn(args: &LearnArgs) -> Result<()> {
             .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get())),
     };
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(args.seed);
-    let learned = learn::learn(&trace, &config, &*estimator, &mut rng)
+    let learned = learn::learn(&trace.demonstration(), &config, &*estimator, &mut rng)
         .with_context(|| format!("{}", args.trace.display()))?;
     print_report(&learned.report);
     crate::worlds::write_file(&args.output, learned.controller.to_json().as_bytes())?;

@@ -8,6 +8,7 @@ use crate::sweeping::{Plan, Swept};
 use anyhow::{Context, Result};
 use behaviors::PrimitiveType;
 use experiment::analysis::{self, Outcomes};
+use experiment::summary::{Summary, counted, readable};
 use experiment::sweep::{self, ControllerResult};
 use rand::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
@@ -68,24 +69,6 @@ fn share(a: usize, n: usize) -> String {
     } else {
         format!("{a}/{n} ({:.0}%)", 100.0 * a as f64 / n as f64)
     }
-}
-
-/// How often each item occurs, most often first (ties by name).
-fn counted(items: impl Iterator<Item = String>) -> Vec<(String, usize)> {
-    let mut counts: Vec<(String, usize)> = Vec::new();
-    for item in items {
-        match counts.iter_mut().find(|(n, _)| *n == item) {
-            Some((_, c)) => *c += 1,
-            None => counts.push((item, 1)),
-        }
-    }
-    counts.sort_by(|a, b| b.1.cmp(&a.1).then(a.0.cmp(&b.0)));
-    counts
-}
-
-/// A judge's reason as words: `wrong_turn` → `wrong turn`.
-fn readable(reason: &str) -> String {
-    reason.replace('_', " ")
 }
 
 fn markdown(blocks: &[Block]) -> String {
@@ -302,7 +285,13 @@ fn results_csv(results: &[ControllerResult]) -> String {
     s
 }
 
-fn blocks(args: &ReproduceArgs, plan: &Plan, swept: &Swept, figure: Option<Block>) -> Vec<Block> {
+fn blocks(
+    args: &ReproduceArgs,
+    plan: &Plan,
+    swept: &Swept,
+    summary: &Summary,
+    figure: Option<Block>,
+) -> Vec<Block> {
     let mut b = Vec::new();
     let reference = "left-cw";
     let outcomes: Vec<(String, Outcomes)> = swept
@@ -315,8 +304,31 @@ fn blocks(args: &ReproduceArgs, plan: &Plan, swept: &Swept, figure: Option<Block
         .find(|(n, _)| n == reference)
         .map(|(_, o)| o);
     let c = &plan.config;
+    b.push(Block::Heading("The bottom line".into()));
     b.push(Block::Para(format!(
-        "Each of {} demonstrations ({} simulated seconds of the scripted teacher, seed {}) was learned with {} type subsets by the particle filter ({} particles, seed {}); each controller was judged from {} random starts on the demonstrated route for {} simulated seconds, and succeeds when at least {} of its runs do. {}",
+        "The paper claims that a fusion of generic primitives, weighted by a particle filter from one demonstration, learns each of six navigation styles (left, right and centre following, clockwise and counter-clockwise) with many subsets of the eight behavior types: for left-follow clockwise 2 subsets of two types, 3 of three and 14 of four or more, no single type, and about 95% agreement of the other styles with it. {}",
+        summary.findings()
+    )));
+    b.push(Block::Heading("What was run".into()));
+    let quick = if plan.meta.quick {
+        format!(
+            "**This is the quick subset** (`--quick`): {} of the six demonstrations ({}), the {} subsets of up to three types and the full set, judged runs of {:.0} s instead of the full experiment's {:.0} s; counts over all 255 subsets need the full run.",
+            swept.demos.len(),
+            swept
+                .demos
+                .iter()
+                .map(|d| d.name.as_str())
+                .collect::<Vec<_>>()
+                .join(", "),
+            plan.subsets.len(),
+            c.run_duration_s,
+            experiment::sweep::SweepConfig::default().run_duration_s
+        )
+    } else {
+        "This is the full experiment.".to_string()
+    };
+    b.push(Block::Para(format!(
+        "Each of {} demonstrations ({:.0} simulated seconds of the scripted teacher, seed {}) was learned with {} type subsets by the particle filter ({} particles, seed {}); each controller was judged from {} random starts on the demonstrated route for {:.0} simulated seconds, and succeeds when at least {} of its runs do. {quick}",
         swept.demos.len(),
         c.demo_duration_s,
         c.demo_seed,
@@ -326,11 +338,6 @@ fn blocks(args: &ReproduceArgs, plan: &Plan, swept: &Swept, figure: Option<Block
         c.starts,
         c.run_duration_s,
         c.needed(),
-        if plan.meta.quick {
-            "**This is the quick subset** (`--quick`): two demonstrations, the subsets of up to three types and the full set, one-minute runs; counts over all 255 subsets need the full run."
-        } else {
-            "This is the full experiment."
-        }
     )));
     let mut rerun = format!(
         "bfuse reproduce -o {} --seed {}",
@@ -408,15 +415,15 @@ fn blocks(args: &ReproduceArgs, plan: &Plan, swept: &Swept, figure: Option<Block
                     paper::TRIPLES.to_string(),
                 ],
                 vec![
-                    "four or more, supersets of the above left out".into(),
+                    "four or more types, leaving out every set that holds a successful pair or triple".into(),
                     t.four_or_more_minimal.to_string(),
                     format!(
-                        "{} (including the full set, which contradicts the rule)",
+                        "{} (the paper counted the full set among them, although it holds the pairs above)",
                         paper::FOUR_OR_MORE
                     ),
                 ],
                 vec![
-                    "four or more, all".into(),
+                    "four or more types, all of them".into(),
                     t.four_or_more_total.to_string(),
                     "–".into(),
                 ],
@@ -470,10 +477,14 @@ fn blocks(args: &ReproduceArgs, plan: &Plan, swept: &Swept, figure: Option<Block
     }
 
     b.push(Block::Heading("Wall distances (MLW / MRW)".into()));
-    b.push(Block::Para(
-        "Mean distance to the left / right wall from the ±90° laser beams over one full lap of the route by each successful controller (at most 10 simulated minutes), every reading kept as the paper did (junction openings read up to 8 m), and filtered (openings left out); only laps that closed count. A successful controller's lap can still end early: its judged runs were 2 minutes from 5 starts, a lap is longer and starts elsewhere. The teacher's row is its own 300 s demonstration. The paper gives one pair per style, not per direction."
-            .into(),
-    ));
+    b.push(Block::Para(format!(
+        "Mean distance to the left / right wall from the ±90° laser beams over one full lap of the route by each successful controller (at most {:.0} simulated minutes), every reading kept as the paper did (junction openings read up to {:.0} m), and filtered (openings left out); only laps that closed count. A successful controller's lap can still end early: its judged runs were {:.0} s from {} starts, a lap is longer and starts elsewhere. The teacher's column is its own {:.0} s demonstration, and it is **calibrated, not found**: the teacher's wall distance was tuned so that its own MLW / MRW land near the paper's (SPEC §10), so it agrees with the paper by construction. The learned controllers' columns are the finding. The paper gives one pair per style, not per direction.",
+        c.lap_limit_s / 60.0,
+        sim::RobotParams::default().laser.max_range,
+        c.run_duration_s,
+        c.starts,
+        c.demo_duration_s
+    )));
     let rows = swept
         .demos
         .iter()
@@ -518,7 +529,7 @@ fn blocks(args: &ReproduceArgs, plan: &Plan, swept: &Swept, figure: Option<Block
             "closed laps of the successful controllers",
             "MLW / MRW, m",
             "filtered, m",
-            "teacher, m",
+            "teacher (calibrated to the paper), m",
             "the paper's, m",
         ],
         rows,
@@ -614,15 +625,23 @@ fn blocks(args: &ReproduceArgs, plan: &Plan, swept: &Swept, figure: Option<Block
     let runs: Vec<_> = swept.results.iter().flat_map(|r| &r.runs).collect();
     let early = runs.iter().filter(|r| r.stopped_early).count();
     let steps: u64 = runs.iter().map(|r| r.steps).sum();
+    let reused = swept.results.len() - swept.ran;
     b.push(Block::Para(format!(
-        "{} controllers: {} simulated steps in {} judged runs, {:.0}% of them stopped early once their verdict could no longer change. This report ran {} of them now ({} were in the results folder) in {:.1} s wall. Every controller's runs are in `results.csv` and `results.json`.",
+        "{} controllers: {} simulated steps in {} judged runs, {:.0}% of them stopped early once their verdict could no longer change. This report ran {} of them now in {:.1} s wall{}. Every controller's runs are in `results.csv` and `results.json`.",
         swept.results.len(),
         steps,
         runs.len(),
         if runs.is_empty() { 0.0 } else { 100.0 * early as f64 / runs.len() as f64 },
         swept.ran,
-        swept.results.len() - swept.ran,
-        swept.seconds
+        swept.seconds,
+        if reused == 0 {
+            String::new()
+        } else {
+            format!(
+                "; {reused} were in the results folder, swept by the same code (verdict code `{}`), with the same settings (`{}`) in the same world (`{}`), so their verdicts are the ones this bfuse gives",
+                plan.meta.code, plan.meta.settings, plan.meta.world
+            )
+        }
     )));
     b
 }
@@ -635,7 +654,16 @@ pub fn reproduce(args: &ReproduceArgs) -> Result<()> {
     let (plan, swept) =
         crate::sweeping::sweep_into(&args.experiment, &dir.join("results"), None, &world)?;
     let fig = figure(dir, &swept, &plan, &world)?;
-    let blocks = blocks(args, &plan, &swept, fig);
+    let names: Vec<String> = swept.demos.iter().map(|d| d.name.clone()).collect();
+    let summary = Summary::of(
+        &swept.results,
+        &names,
+        args.experiment.seed,
+        args.experiment.quick,
+        &world.world.name,
+        &mut Xoshiro256PlusPlus::seed_from_u64(plan.config.eval_seed),
+    );
+    let blocks = blocks(args, &plan, &swept, &summary, fig);
     let title = "bfuse: the paper's experiment, rerun";
     crate::worlds::write_file(
         &dir.join("report.md"),
@@ -648,8 +676,10 @@ pub fn reproduce(args: &ReproduceArgs) -> Result<()> {
     )?;
     let json = serde_json::to_string_pretty(&swept.results).context("results")?;
     crate::worlds::write_file(&dir.join("results.json"), json.as_bytes())?;
+    let json = serde_json::to_string_pretty(&summary).context("summary")? + "\n";
+    crate::worlds::write_file(&dir.join("summary.json"), json.as_bytes())?;
     println!(
-        "report in {} (report.md, index.html, results.csv, results.json, trajectories.svg/.png); {:.1} s",
+        "report in {} (report.md, index.html, results.csv, results.json, summary.json, trajectories.svg/.png); {:.1} s",
         dir.display(),
         started.elapsed().as_secs_f64()
     );

@@ -21,13 +21,24 @@ use std::time::Instant;
 use teacher::Style;
 use world::Sense;
 
-/// What a results folder was swept with; a rerun must match it.
+/// What a results folder was swept with: everything that decides a verdict. A rerun, a
+/// resume or a merge must match it, or its results would be stale.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SweepMeta {
-    /// Always `bfuse-sweep/1`.
+    /// Always [`FORMAT`].
     pub format: String,
     /// bfuse's version.
     pub version: String,
+    /// The fingerprint of the code that decides verdicts ([`experiment::VERDICT_CODE`]).
+    #[serde(default)]
+    pub code: String,
+    /// The fingerprint of the settings: the sweep's configuration (teacher, learner, judge,
+    /// runs), its demonstrations and subsets.
+    #[serde(default)]
+    pub settings: String,
+    /// The fingerprint of the world: its cells and its annotations.
+    #[serde(default)]
+    pub world: String,
     /// The seed.
     pub seed: u64,
     /// Whether it is the quick subset.
@@ -36,7 +47,58 @@ pub struct SweepMeta {
 
 const META: &str = "sweep.json";
 const RESULTS: &str = "results.jsonl";
-const FORMAT: &str = "bfuse-sweep/1";
+/// A results folder's format; `bfuse-sweep/1` folders were keyed on the seed alone.
+const FORMAT: &str = "bfuse-sweep/2";
+
+impl SweepMeta {
+    /// Why a folder swept as `self` cannot take the results of `wanted`; `None` if it can.
+    fn mismatch(&self, wanted: &SweepMeta) -> Option<String> {
+        if self.format != wanted.format {
+            return Some(format!(
+                "was swept by an older bfuse (format {:?}, not {:?}), whose results are not keyed on the code and settings that decide them",
+                self.format, wanted.format
+            ));
+        }
+        if self.code != wanted.code {
+            return Some(format!(
+                "was swept by other code (verdict code {}, this bfuse {}): the simulator, behaviors, learner, teacher or judge changed since, so its verdicts are stale",
+                self.code, wanted.code
+            ));
+        }
+        if self.seed != wanted.seed || self.quick != wanted.quick {
+            return Some(format!(
+                "holds the results of another sweep (seed {}, {})",
+                self.seed,
+                if self.quick { "quick" } else { "full" }
+            ));
+        }
+        if self.world != wanted.world {
+            return Some("was swept in another world".to_string());
+        }
+        if self.settings != wanted.settings {
+            return Some(
+                "was swept with other settings (estimator, judged runs, demonstrations or subsets)"
+                    .to_string(),
+            );
+        }
+        None
+    }
+}
+
+/// The fingerprint of a world: its cells and annotations.
+pub fn world_fingerprint(world: &crate::simulate::Scene) -> String {
+    let map = &world.world.map;
+    let cells: Vec<u8> = map.data.iter().map(|&c| c as u8).collect();
+    let described = format!(
+        "{}x{} {:?} {:?}",
+        map.width, map.height, map.meta, world.world.annotations
+    );
+    let hash = experiment::fingerprint::fold(experiment::fingerprint::EMPTY, &cells);
+    format!(
+        "{:016x}",
+        experiment::fingerprint::fold(hash, described.as_bytes())
+    )
+}
 
 /// What to sweep.
 pub struct Plan {
@@ -64,16 +126,21 @@ pub fn plan(args: &ExperimentArgs) -> Plan {
     } else {
         (DEMONSTRATIONS.to_vec(), sweep::SUBSETS.collect())
     };
+    let settings =
+        experiment::fingerprint::hex(format!("{config:?} {demos:?} {subsets:?}").as_bytes());
     Plan {
-        config,
-        demos,
-        subsets,
         meta: SweepMeta {
             format: FORMAT.to_string(),
             version: env!("CARGO_PKG_VERSION").to_string(),
+            code: experiment::VERDICT_CODE.to_string(),
+            settings,
+            world: String::new(),
             seed: args.seed,
             quick: args.quick,
         },
+        config,
+        demos,
+        subsets,
     }
 }
 
@@ -138,13 +205,6 @@ fn read_meta(dir: &Path) -> Result<Option<SweepMeta>> {
         Ok(bytes) => {
             let meta: SweepMeta = serde_json::from_slice(&bytes)
                 .with_context(|| format!("{}: not a bfuse sweep description", path.display()))?;
-            if meta.format != FORMAT {
-                bail!(
-                    "{}: format {:?}, expected {FORMAT:?}",
-                    path.display(),
-                    meta.format
-                );
-            }
             Ok(Some(meta))
         }
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
@@ -164,14 +224,10 @@ pub fn create_folder(dir: &Path) -> Result<()> {
 fn prepare(dir: &Path, meta: &SweepMeta) -> Result<()> {
     create_folder(dir)?;
     match read_meta(dir)? {
-        Some(found) if found == *meta => Ok(()),
-        Some(found) => bail!(
-            "{}: holds the results of another sweep (seed {}, {}, bfuse {}); use another folder or delete it",
-            dir.display(),
-            found.seed,
-            if found.quick { "quick" } else { "full" },
-            found.version
-        ),
+        Some(found) => match found.mismatch(meta) {
+            None => Ok(()),
+            Some(why) => bail!("{}: {why}; use another folder or delete it", dir.display()),
+        },
         None => {
             let json = serde_json::to_string_pretty(meta).context("sweep description")?;
             crate::worlds::write_file(&dir.join(META), json.as_bytes())
@@ -340,7 +396,8 @@ pub fn sweep_into(
     world: &crate::simulate::Scene,
 ) -> Result<(Plan, Swept)> {
     let scene = scene_of(world)?;
-    let plan = plan(args);
+    let mut plan = plan(args);
+    plan.meta.world = world_fingerprint(world);
     let swept = run(&scene, &plan, dir, shard, args.threads)?;
     summary(&swept, &plan);
     Ok((plan, swept))
@@ -365,17 +422,22 @@ pub fn merge(args: &MergeArgs) -> Result<()> {
             bail!("{}: not a results folder (no {META})", dir.display());
         };
         match &meta {
-            Some((first, from)) if *first != found => bail!(
-                "{}: swept with other settings than {} (seed {} vs {}, quick {} vs {})",
-                dir.display(),
-                from.display(),
-                found.seed,
-                first.seed,
-                found.quick,
-                first.quick
-            ),
-            Some(_) => {}
-            None => meta = Some((found, dir.clone())),
+            Some((first, from)) => {
+                if let Some(why) = found.mismatch(first) {
+                    bail!("{}: {why}, unlike {}", dir.display(), from.display());
+                }
+            }
+            None => {
+                let this = SweepMeta {
+                    format: FORMAT.to_string(),
+                    code: experiment::VERDICT_CODE.to_string(),
+                    ..found.clone()
+                };
+                if let Some(why) = found.mismatch(&this) {
+                    bail!("{}: {why}", dir.display());
+                }
+                meta = Some((found, dir.clone()));
+            }
         }
         for r in read_results(dir)? {
             if seen.insert((r.demo.clone(), r.bits)) {

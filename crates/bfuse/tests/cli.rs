@@ -294,15 +294,16 @@ mod controllers {
             ]);
             let m: serde_json::Value =
                 serde_json::from_slice(&std::fs::read(&json).unwrap()).unwrap();
-            let far = m["distance_m"].as_f64().unwrap() >= 100.0;
+            // README: about 148 m a run (147.7–148.9 m measured on these ten seeds).
+            let far = m["distance_m"].as_f64().unwrap() >= 145.0;
             let no_stall = m["stalls"].as_u64() == Some(0);
             let left =
                 m["mlw_filtered_m"].as_f64().unwrap() < m["mrw_filtered_m"].as_f64().unwrap();
             good += usize::from(far && no_stall && left);
         }
-        assert!(
-            good >= 9,
-            "only {good} of 10 runs followed the left wall for 100 m"
+        assert_eq!(
+            good, 10,
+            "only {good} of 10 runs followed the left wall for 145 m without a stall"
         );
     }
 
@@ -708,8 +709,25 @@ mod demonstrations {
         assert!(e.contains("pose"), "{e}");
     }
 
+    /// The chunk records of an MCAP file's bytes, counted by walking its records (opcode,
+    /// length, content) independently of any MCAP reader; a record cut short ends the walk.
+    fn mcap_chunks(bytes: &[u8]) -> usize {
+        const CHUNK: u8 = 0x06;
+        let mut at = 8; // the magic
+        let mut chunks = 0;
+        while at + 9 <= bytes.len() {
+            let length = u64::from_le_bytes(bytes[at + 1..at + 9].try_into().unwrap()) as usize;
+            let Some(end) = (at + 9).checked_add(length).filter(|&e| e <= bytes.len()) else {
+                break;
+            };
+            chunks += usize::from(bytes[at] == CHUNK);
+            at = end;
+        }
+        chunks
+    }
+
     #[test]
-    fn a_killed_recording_keeps_what_it_flushed() {
+    fn a_killed_recording_loses_at_most_its_last_second() {
         use std::process::Stdio;
         let dir = scratch("kill");
         let file = dir.join("killed.mcap");
@@ -719,44 +737,61 @@ mod demonstrations {
             .stderr(Stdio::null())
             .spawn()
             .unwrap();
-        // Wait (generously) until several seconds of trace are on disk, then kill at once.
+        // Wait (generously) until several seconds of trace are on disk; then freeze the
+        // recorder, so that what is on disk is exactly what it had written, and kill it.
         let deadline = std::time::Instant::now() + std::time::Duration::from_secs(60);
-        let mut seen = Vec::new();
-        while std::time::Instant::now() < deadline {
-            let bytes = std::fs::read(&file).unwrap_or_default();
-            if bytes.len() > 400_000 {
-                seen = bytes;
-                break;
-            }
+        while std::time::Instant::now() < deadline
+            && std::fs::metadata(&file).map_or(0, |m| m.len()) < 400_000
+        {
             std::thread::yield_now();
         }
+        let stopped = Command::new("kill")
+            .args(["-STOP", &child.id().to_string()])
+            .status()
+            .unwrap();
+        assert!(stopped.success());
+        let on_disk = std::fs::read(&file).unwrap();
         child.kill().unwrap();
         let status = child.wait().unwrap();
         assert!(
             !status.success(),
             "the recording was still running when killed"
         );
-        assert!(!seen.is_empty(), "the recording never reached 400 kB");
-        let snapshot = dir.join("snapshot.mcap");
-        std::fs::write(&snapshot, &seen).unwrap();
+        assert!(
+            on_disk.len() >= 400_000,
+            "the recording never reached 400 kB"
+        );
+        assert_eq!(
+            std::fs::read(&file).unwrap(),
+            on_disk,
+            "a frozen recorder wrote on"
+        );
         let out = bfuse(&["trace", "info", s(&file)]);
         assert!(
             out.status.success(),
             "{}",
             String::from_utf8_lossy(&out.stderr)
         );
-        let info = String::from_utf8_lossy(&out.stdout);
         let stderr = String::from_utf8_lossy(&out.stderr);
         assert!(
             stderr.contains("warning") && stderr.contains("ends early"),
             "{stderr}"
         );
-        // Everything on disk before the kill is read back, and chunks close every second
-        // (10 steps), so what is lost is at most the last second.
-        let before = steps_in(&ok(&["trace", "info", s(&snapshot)]));
-        let after = steps_in(&info);
-        assert!(after >= before && before >= 10, "{before} then {after}");
-        assert_eq!(after % 10, 0, "chunks end on whole seconds: {after}");
+        // Every chunk on disk is read back, and a chunk holds one second (10 steps): what a
+        // kill loses is the open chunk, at most the last second.
+        let chunks = mcap_chunks(&on_disk);
+        let steps = steps_in(&String::from_utf8_lossy(&out.stdout));
+        assert!(chunks >= 5, "{chunks} chunks");
+        assert_eq!(
+            steps,
+            10 * chunks,
+            "{steps} steps read from {chunks} chunks"
+        );
+        // The recorder closes a chunk every second of trace time, so a finished recording
+        // has one chunk a second too (its last one may be shorter).
+        let whole = dir.join("whole.mcap");
+        ok(&["demo", "--duration", "7", "-o", s(&whole)]);
+        assert_eq!(mcap_chunks(&std::fs::read(&whole).unwrap()), 7);
     }
 
     #[test]
@@ -1032,11 +1067,7 @@ mod experiment {
         let json: serde_json::Value =
             serde_json::from_slice(&std::fs::read(dir.join("results.json")).unwrap()).unwrap();
         assert_eq!(json.as_array().unwrap().len(), 186);
-        // The left-wall teacher's own demonstration passes its judge, and some subset learns it.
-        assert!(
-            report.contains("| left-cw |") && report.contains("| yes |"),
-            "{report}"
-        );
+        recount::report_matches_its_results(&report, &json);
         // A rerun finds everything cached and reports the same results.
         let again = ok(&["reproduce", "--quick", "-o", s(&dir)]);
         assert!(again.contains("0 controllers run now"), "{again}");
@@ -1103,7 +1134,231 @@ mod experiment {
             r#"{"format":"bfuse-sweep/1","version":"0.1.0","seed":7,"quick":true}"#,
         )
         .unwrap();
-        assert!(fails(&["sweep", "--quick", "-o", s(&dir)]).contains("another sweep (seed 7"));
+        assert!(fails(&["sweep", "--quick", "-o", s(&dir)]).contains("older bfuse"));
+    }
+
+    #[test]
+    fn a_results_folder_swept_by_other_code_or_settings_is_refused_not_reused() {
+        let dir = scratch("stale");
+        ok(&["sweep", "--quick", "--shard", "1/40", "-o", s(&dir)]);
+        let meta_path = dir.join("sweep.json");
+        let meta: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(&meta_path).unwrap()).unwrap();
+        for field in ["code", "settings", "world"] {
+            assert_eq!(meta[field].as_str().unwrap().len(), 16, "{meta}");
+        }
+        let again = ok(&["sweep", "--quick", "--shard", "1/40", "-o", s(&dir)]);
+        assert!(again.contains("0 controllers run now"), "{again}");
+        for (field, why) in [
+            ("code", "verdicts are stale"),
+            ("settings", "other settings"),
+            ("world", "another world"),
+        ] {
+            let mut changed = meta.clone();
+            changed[field] = serde_json::Value::from("0123456789abcdef");
+            std::fs::write(&meta_path, changed.to_string()).unwrap();
+            let e = fails(&["sweep", "--quick", "--shard", "1/40", "-o", s(&dir)]);
+            assert!(e.contains(why), "{field}: {e}");
+            if field == "code" {
+                let e = fails(&["merge", s(&dir), "-o", s(&dir.join("merged"))]);
+                assert!(e.contains(why), "merge: {e}");
+            }
+        }
+    }
+}
+
+/// The report's figures recounted from `results.json` by code of the test's own, and the
+/// verdicts checked against the judge's documented rules: a report that miscounts, or a
+/// judge whose thresholds drift from their documentation, fails here.
+mod recount {
+    use serde_json::Value;
+
+    /// The quick subset's judged runs: one minute.
+    const QUICK_RUN_S: f64 = 60.0;
+    /// docs/experiment.md: at least 1/6 m/s along the route (10 m in the quick minute).
+    const PACE_M_PER_S: f64 = 1.0 / 6.0;
+    /// Successful runs a controller needs out of 5.
+    const NEEDED: u64 = 4;
+
+    /// The rows of the first table after the heading `## {heading}`.
+    fn table(report: &str, heading: &str) -> Vec<Vec<String>> {
+        let start = report
+            .find(&format!("## {heading}\n"))
+            .unwrap_or_else(|| panic!("no section {heading:?}"));
+        report[start..]
+            .lines()
+            .skip_while(|l| !l.starts_with('|'))
+            .take_while(|l| l.starts_with('|'))
+            .skip(2)
+            .map(|l| {
+                l.trim_matches('|')
+                    .split(" | ")
+                    .map(|c| c.trim().to_string())
+                    .collect()
+            })
+            .collect()
+    }
+
+    fn share(a: usize, n: usize) -> String {
+        format!("{a}/{n} ({:.0}%)", 100.0 * a as f64 / n as f64)
+    }
+
+    pub fn report_matches_its_results(report: &str, results: &Value) {
+        let results = results.as_array().unwrap();
+        let of =
+            |demo: &str| -> Vec<&Value> { results.iter().filter(|r| r["demo"] == demo).collect() };
+        let ok = |r: &&&Value| r["success"].as_bool().unwrap();
+        // Every verdict follows the documented rules.
+        for r in results {
+            let runs = r["runs"].as_array().unwrap();
+            assert_eq!(runs.len(), 5);
+            let passed = runs.iter().filter(|x| x["success"] == true).count() as u64;
+            assert_eq!(r["successes"].as_u64().unwrap(), passed, "{r}");
+            assert_eq!(ok(&&r), passed >= NEEDED, "{r}");
+            for run in runs {
+                let reasons: Vec<&str> = run["reasons"]
+                    .as_array()
+                    .unwrap()
+                    .iter()
+                    .map(|x| x.as_str().unwrap())
+                    .collect();
+                assert_eq!(run["success"] == true, reasons.is_empty(), "{run}");
+                if run["stopped_early"] == true {
+                    continue;
+                }
+                let progress = run["progress_m"].as_f64().unwrap();
+                assert_eq!(
+                    reasons.contains(&"little_progress"),
+                    progress < PACE_M_PER_S * QUICK_RUN_S,
+                    "{run}"
+                );
+                assert_eq!(
+                    reasons.contains(&"no_junction"),
+                    run["junctions_correct"] == 0,
+                    "{run}"
+                );
+            }
+        }
+        // Success per demonstration.
+        let rows = table(report, "Success per demonstration");
+        assert_eq!(rows.len(), 2, "{rows:?}");
+        for row in &rows {
+            let mine = of(&row[0]);
+            let successes = mine.iter().filter(ok).count();
+            assert_eq!(row[1], share(successes, mine.len()), "{row:?}");
+        }
+        // Table I of left-follow clockwise.
+        let left = of("left-cw");
+        let won: Vec<(u64, String)> = left
+            .iter()
+            .filter(ok)
+            .map(|r| {
+                (
+                    r["bits"].as_u64().unwrap(),
+                    r["types"].as_str().unwrap().to_string(),
+                )
+            })
+            .collect();
+        let named = |size: u64| -> Vec<String> {
+            won.iter()
+                .filter(|(b, _)| b.count_ones() as u64 == size)
+                .map(|(_, n)| n.clone())
+                .collect()
+        };
+        let small: Vec<u64> = won
+            .iter()
+            .map(|(b, _)| *b)
+            .filter(|b| (2..=3).contains(&b.count_ones()))
+            .collect();
+        let big: Vec<u64> = won
+            .iter()
+            .map(|(b, _)| *b)
+            .filter(|b| b.count_ones() >= 4)
+            .collect();
+        let minimal = big
+            .iter()
+            .filter(|&&b| small.iter().all(|&t| b & t != t))
+            .count();
+        let rows = table(report, "Table I: left-follow clockwise");
+        let cell = |label: &str| -> String {
+            rows.iter()
+                .find(|r| r[0].starts_with(label))
+                .unwrap_or_else(|| panic!("no row {label:?} in {rows:?}"))[1]
+                .clone()
+        };
+        for (label, size) in [("two-type", 2), ("three-type", 3)] {
+            let names = named(size);
+            assert_eq!(
+                cell(label),
+                format!("{}: {}", names.len(), names.join("; "))
+            );
+        }
+        assert_eq!(cell("four or more types, leaving out"), minimal.to_string());
+        assert_eq!(cell("four or more types, all"), big.len().to_string());
+        let full = left.iter().any(|r| r["bits"] == 255 && ok(&r));
+        assert_eq!(cell("the full set"), if full { "yes" } else { "no" });
+        // Agreement with left-follow clockwise over all subsets, and Cohen's kappa.
+        let rows = table(report, "Agreement with left-follow clockwise");
+        assert_eq!(rows.len(), 1, "{rows:?}");
+        for row in &rows {
+            let pairs: Vec<(bool, bool)> = left
+                .iter()
+                .filter_map(|l| {
+                    let other = of(&row[0]).into_iter().find(|o| o["bits"] == l["bits"])?;
+                    Some((ok(&l), ok(&&other)))
+                })
+                .collect();
+            let n = pairs.len() as f64;
+            let agree = pairs.iter().filter(|(a, b)| a == b).count();
+            assert_eq!(row[2], share(agree, pairs.len()), "{row:?}");
+            let pa = pairs.iter().filter(|p| p.0).count() as f64 / n;
+            let pb = pairs.iter().filter(|p| p.1).count() as f64 / n;
+            let chance = pa * pb + (1.0 - pa) * (1.0 - pb);
+            let kappa = (agree as f64 / n - chance) / (1.0 - chance);
+            assert_eq!(row[3], format!("{kappa:.2}"), "{row:?}");
+        }
+        // The steps and runs the report counts.
+        let runs: Vec<&Value> = results
+            .iter()
+            .flat_map(|r| r["runs"].as_array().unwrap())
+            .collect();
+        let steps: u64 = runs.iter().map(|r| r["steps"].as_u64().unwrap()).sum();
+        let counted = format!(
+            "{} controllers: {steps} simulated steps in {} judged runs",
+            results.len(),
+            runs.len()
+        );
+        assert!(report.contains(&counted), "{counted:?} not in the report");
+        // And the report names the run's own settings, not the full experiment's.
+        assert!(report.contains("judged runs of 60 s instead of the full experiment's 120 s"));
+        assert!(report.contains("its judged runs were 60 s from 5 starts"));
+    }
+}
+
+/// What the README claims is what a committed run found.
+mod claims {
+    use super::*;
+
+    const BEGIN: &str = "<!-- findings: generated from docs/results/summary.json -->";
+    const END: &str = "<!-- /findings -->";
+
+    #[test]
+    fn the_readme_s_findings_are_the_committed_full_run_s() {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+        let summary: ::experiment::summary::Summary =
+            serde_json::from_slice(&std::fs::read(root.join("docs/results/summary.json")).unwrap())
+                .unwrap();
+        assert!(!summary.quick, "the README quotes the full experiment");
+        assert_eq!(summary.demos.len(), 6);
+        let readme = std::fs::read_to_string(root.join("README.md")).unwrap();
+        let start = readme.find(BEGIN).expect("README: no findings marker") + BEGIN.len();
+        let end = readme.find(END).expect("README: no end of findings marker");
+        let expected = ::experiment::summary::wrapped(&summary.findings(), 95);
+        assert_eq!(
+            readme[start..end].trim(),
+            expected,
+            "README's findings differ from docs/results/summary.json; they should read:\n{expected}"
+        );
     }
 }
 

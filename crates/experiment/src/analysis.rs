@@ -288,6 +288,32 @@ mod tests {
         assert!(t.full_set);
     }
 
+    const ROT: u8 = 16;
+    const RONT: u8 = 32;
+
+    #[test]
+    fn a_four_type_success_outside_every_table_one_subset_counts_once() {
+        // The supersets of {AOS, AO}, and one four-type set that holds neither pair member
+        // together: exactly one minimal four-or-more success.
+        let four = ROF | ROR | ROT | RONT;
+        let o = outcomes(|b| b & (AOS | AO) == AOS | AO || b == four);
+        let t = table_one(&o);
+        assert_eq!(t.pairs, ["AOS,AO"]);
+        assert_eq!(t.four_or_more_minimal, 1, "{t:?}");
+        assert_eq!(t.four_or_more_total, 64 - 1 - 6 + 1);
+        // Supersets of a four-type success are counted too, as long as they hold no Table I
+        // subset: the four-type set and its 15 supersets.
+        let t = table_one(&outcomes(|b| b & four == four));
+        assert!(t.pairs.is_empty() && t.triples.is_empty());
+        assert_eq!(t.four_or_more_minimal, 16, "{t:?}");
+        // A triple holding two of the four types does not remove the four-type set: only a
+        // Table I subset *inside* it does.
+        let t = table_one(&outcomes(|b| b == four || b == ROF | ROR | AOS));
+        assert_eq!(t.four_or_more_minimal, 1, "{t:?}");
+        let t = table_one(&outcomes(|b| b == four || b == ROF | ROR | ROT));
+        assert_eq!(t.four_or_more_minimal, 0, "{t:?}");
+    }
+
     #[test]
     fn identical_outcomes_agree_fully_and_opposite_ones_not_at_all() {
         let a = outcomes(|b| b & AOS != 0);

@@ -18,8 +18,14 @@
 //! - **Wrong turn**: at a junction the robot leaves by another branch than the demonstrated
 //!   rule picks (the leftmost or rightmost, seen from the branch it came in by).
 //! - **Too little progress**: less than [`MIN_PROGRESS_SPEED`] × duration along the route in
-//!   the demonstrated sense (20 m in 2 minutes: more than a block side, so the run passed at
-//!   least one junction — they are at most 15 m apart — and circulated the right way round).
+//!   the demonstrated sense. It is a pace, so it scales with the run's length (20 m in the
+//!   full experiment's 2 minutes, 10 m in the quick subset's minute): a third of the
+//!   teacher's (about 0.5 m/s along the route), so a run that meets it went round the way
+//!   demonstrated rather than back and forth or round a block the other way.
+//! - **No junction**: the run passed no junction the demonstrated way, on a route that has
+//!   junctions. A run is judged on its turns, so one that never met a turn shows nothing of
+//!   the style's rule, however far it went (in the full experiment 20 m of progress already
+//!   implied a junction, as they are at most 15 m apart; a shorter run needs it said).
 //! - **Wrong style**: the style shown differs from the demonstrated one. The style shown comes
 //!   from the median of left − right (±90° beams) over the steps outside junctions where both
 //!   walls of one corridor are in view (left + right < [`CORRIDOR_VIEW_M`]): left when the
@@ -27,6 +33,10 @@
 //!   centre otherwise; none without such steps. Wall *means* are not used for this: at every
 //!   corner one beam reads across the corner, which skews the mean of a centre follower that
 //!   always turns the same way by half a metre.
+//!
+//! Two more constants decide what counts as a pass: the robot must come within
+//! [`PASS_DEPTH_M`] of a junction's centre (half a corridor), and a junction is left only
+//! [`JUNCTION_HYSTERESIS_M`] outside its radius.
 //!
 //! Stall, trap, spin and wrong turn cannot be undone: a run stops there ([`Judge::decided`]).
 
@@ -58,9 +68,9 @@ pub const CORRIDOR_VIEW_M: f64 = 5.0;
 pub const STYLE_MARGIN_M: f64 = 0.5;
 /// A pass counts when the robot came this close to a junction's centre (half a corridor),
 /// metres: a run in a neighbouring corridor that skims the region's edge did not pass it.
-const PASS_DEPTH_M: f64 = 2.0;
+pub const PASS_DEPTH_M: f64 = 2.0;
 /// A junction is left this far outside its radius (so a run skimming the edge is one pass).
-const JUNCTION_HYSTERESIS_M: f64 = 0.3;
+pub const JUNCTION_HYSTERESIS_M: f64 = 0.3;
 
 /// How the robot entered a junction.
 #[derive(Debug, Clone, Copy)]
@@ -141,6 +151,8 @@ pub enum Failure {
         /// Signed progress, metres.
         progress_m: f64,
     },
+    /// No junction passed the demonstrated way, on a route that has junctions.
+    NoJunction,
     /// Another style than the demonstrated one.
     WrongStyle {
         /// The style the run showed, if any.
@@ -158,6 +170,7 @@ impl Failure {
             Failure::WrongTurn { .. } => "wrong_turn",
             Failure::Oscillation { .. } => "oscillation",
             Failure::LittleProgress { .. } => "little_progress",
+            Failure::NoJunction => "no_junction",
             Failure::WrongStyle { .. } => "wrong_style",
         }
     }
@@ -465,6 +478,13 @@ impl<'a> Judge<'a> {
                 progress_m: self.progress,
             });
         }
+        let turned_right = self.passes.iter().any(JunctionPass::correct);
+        if !decided
+            && !turned_right
+            && route_meets_a_junction(&self.demonstrated.route, self.annotations)
+        {
+            failures.push(Failure::NoJunction);
+        }
         if !decided && shown != Some(self.demonstrated.style) {
             failures.push(Failure::WrongStyle {
                 shown: shown.map(|s| s.name().to_string()),
@@ -481,6 +501,29 @@ impl<'a> Judge<'a> {
             stopped_early,
         }
     }
+}
+
+/// Whether `route` crosses any junction region of `annotations`.
+fn route_meets_a_junction(route: &Circuit, annotations: &Annotations) -> bool {
+    let points = &route.waypoints;
+    annotations.junctions.iter().any(|j| {
+        (0..points.len()).any(|i| {
+            let (a, b) = (points[i], points[(i + 1) % points.len()]);
+            segment_distance(j.centre, a, b) < j.radius
+        })
+    })
+}
+
+/// Distance from `p` to the segment `a`–`b`, metres.
+fn segment_distance(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
+    let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+    let length2 = dx * dx + dy * dy;
+    let t = if length2 > 0.0 {
+        (((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / length2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    (p[0] - a[0] - t * dx).hypot(p[1] - a[1] - t * dy)
 }
 
 /// The style that the differences left − right between the side readings show (metres,

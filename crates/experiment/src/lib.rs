@@ -9,8 +9,15 @@
 
 pub mod analysis;
 mod episode;
+pub mod fingerprint;
 pub mod judge;
+pub mod summary;
 pub mod sweep;
+
+/// The fingerprint of the code that decides a verdict (the source of world, robot, sim,
+/// behaviors, trace, learn, teacher and experiment, and the lock file), made at build time:
+/// results computed by other code are stale.
+pub const VERDICT_CODE: &str = env!("BFUSE_VERDICT_CODE");
 
 pub use episode::{Episode, NetworkPilot, RunMetrics, run_episode};
 pub use judge::{

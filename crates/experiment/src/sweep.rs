@@ -87,6 +87,17 @@ pub enum SweepError {
     /// No random start on the route is free.
     #[error(transparent)]
     Start(#[from] sim::StartError),
+    /// The demonstration read back is not what was recorded: the learner would see less.
+    #[error("the {demo} demonstration read back with a problem: {problem}")]
+    ReadBack {
+        /// The demonstration.
+        demo: String,
+        /// What the reader said.
+        problem: String,
+    },
+    /// The settings cannot give a verdict.
+    #[error("{0}")]
+    Config(String),
 }
 
 /// The world an experiment runs in.
@@ -140,6 +151,28 @@ impl Default for SweepConfig {
 }
 
 impl SweepConfig {
+    /// Refuses settings under which every controller would trivially pass or fail: no
+    /// judged runs, or runs or demonstrations of no length.
+    pub fn check(&self) -> Result<(), SweepError> {
+        if self.starts == 0 {
+            return Err(SweepError::Config(
+                "at least one judged run per controller is needed (0 starts would pass every controller)".into(),
+            ));
+        }
+        for (name, seconds) in [
+            ("judged run", self.run_duration_s),
+            ("demonstration", self.demo_duration_s),
+            ("lap limit", self.lap_limit_s),
+        ] {
+            if !(seconds.is_finite() && seconds > 0.0) {
+                return Err(SweepError::Config(format!(
+                    "the {name} must last a positive time, not {seconds} s"
+                )));
+            }
+        }
+        Ok(())
+    }
+
     /// Successful runs a controller needs: four of five, in proportion for other counts.
     pub fn needed(&self) -> usize {
         (self.starts * 4).div_ceil(5)
@@ -157,8 +190,8 @@ pub struct Demonstration {
     pub name: String,
     /// The route the teacher drove.
     pub route: Circuit,
-    /// The trace the learner reads.
-    pub trace: Trace,
+    /// What the learner reads: the trace as a real robot would have recorded it, no poses.
+    pub recorded: trace::Demonstration,
     /// What the teacher's own run measured.
     pub metrics: RunMetrics,
     /// The teacher's own run, judged like a controller's.
@@ -184,6 +217,7 @@ pub fn demonstrate(
     sense: Sense,
     config: &SweepConfig,
 ) -> Result<Demonstration, SweepError> {
+    config.check()?;
     let params = RobotParams::default();
     let teacher_config = TeacherConfig::new(style, sense, Imperfections::default(), &params);
     let (mut rng, teacher_rng) = demonstration_streams(config.demo_seed);
@@ -224,18 +258,37 @@ pub fn demonstrate(
         },
     )?;
     let bytes = recorder.finish()?;
-    let trace = trace::read_trace(&bytes, &trace::ReadOptions::default())?;
+    let recorded = read_back(&demo_name(style, sense), &bytes)?.demonstration();
     let starts = random_starts(&route, config, &sim)?;
     Ok(Demonstration {
         style,
         sense,
         name: demo_name(style, sense),
-        trace,
+        recorded,
         metrics: episode.metrics,
         teacher_judgement: judge.finish(config.demo_duration_s),
         route,
         starts,
     })
+}
+
+/// Reads a demonstration the sweep recorded. It must read back whole and without a warning;
+/// anything else means the learner would learn from something other than the demonstration,
+/// so it is refused rather than learned from.
+pub fn read_back(demo: &str, bytes: &[u8]) -> Result<Trace, SweepError> {
+    let trace = trace::read_trace(bytes, &trace::ReadOptions::default())?;
+    let problem = if trace.truncated {
+        Some("it ends early".to_string())
+    } else {
+        (!trace.warnings.is_empty()).then(|| trace.warnings.join("; "))
+    };
+    match problem {
+        Some(problem) => Err(SweepError::ReadBack {
+            demo: demo.to_string(),
+            problem,
+        }),
+        None => Ok(trace),
+    }
 }
 
 /// The judged runs' starts: random poses on the route heading along it (SPEC §10), drawn
@@ -245,9 +298,7 @@ fn random_starts(
     config: &SweepConfig,
     sim: &Simulator,
 ) -> Result<Vec<Pose>, SweepError> {
-    let name_hash = route.name.bytes().fold(0xcbf2_9ce4_8422_2325u64, |h, b| {
-        (h ^ u64::from(b)).wrapping_mul(0x100_0000_01b3)
-    });
+    let name_hash = crate::fingerprint::fold(crate::fingerprint::EMPTY, route.name.as_bytes());
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(config.eval_seed ^ name_hash);
     (0..config.starts)
         .map(|_| {
@@ -417,13 +468,12 @@ pub fn learn_controller(
         threads: 1,
     };
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(config.learn_seed);
-    let learned = learn::learn(&demo.trace, &learn_config, &config.estimator, &mut rng).map_err(
-        |source| SweepError::Learn {
+    let learned = learn::learn(&demo.recorded, &learn_config, &config.estimator, &mut rng)
+        .map_err(|source| SweepError::Learn {
             demo: demo.name.clone(),
             types: subset_name(bits),
             source,
-        },
-    )?;
+        })?;
     let bacs = learned.report.nodes.iter().map(|n| n.bacs.len()).sum();
     Ok((learned.controller, bacs))
 }
@@ -444,7 +494,12 @@ pub fn trajectory(
         heading_map: HeadingMap::for_limits(&params.limits),
     };
     let mut sim = Simulator::new(scene.geometry, params);
-    let start = demo.starts.first().copied().unwrap_or_default();
+    let Some(&start) = demo.starts.first() else {
+        return Err(SweepError::Config(format!(
+            "the {} demonstration has no judged starts to draw from",
+            demo.name
+        )));
+    };
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(config.eval_seed);
     let episode = crate::run_episode(
         &mut sim,
@@ -466,6 +521,12 @@ pub fn evaluate(
     bits: u8,
     config: &SweepConfig,
 ) -> Result<ControllerResult, SweepError> {
+    if demo.starts.is_empty() {
+        return Err(SweepError::Config(format!(
+            "the {} demonstration has no judged starts: every controller would pass",
+            demo.name
+        )));
+    }
     let params = RobotParams::default();
     let heading_map = HeadingMap::for_limits(&params.limits);
     let (controller, bacs) = learn_controller(demo, bits, config)?;

@@ -104,6 +104,12 @@ fn the_teacher_s_own_runs_pass_in_their_own_style() {
             assert!(j.success(), "{style} {sense:?} seed {seed}: {j:?}");
             assert_eq!(j.shown.as_deref(), Some(style.name()));
             assert!(j.passes.iter().all(|p| p.correct()) && !j.passes.is_empty());
+            // docs/experiment.md: the human-like teacher stays below 9 sign changes a minute,
+            // well under the judge's 20.
+            assert!(
+                j.oscillations_per_min < 9.0,
+                "{style} {sense:?} seed {seed}: {j:?}"
+            );
         }
     }
 }
@@ -189,6 +195,32 @@ fn a_centre_follower_is_rejected_as_a_left_wall_follower_on_the_same_route() {
 }
 
 #[test]
+fn a_run_that_meets_no_junction_is_rejected_however_well_it_drives() {
+    // The teacher for 20 s from random starts: some runs reach a junction, some do not.
+    let office = Office::new();
+    let (mut with, mut without) = (0, 0);
+    for seed in 1..=30 {
+        let mut teacher = office.teacher(Style::Left, Sense::Cw, seed);
+        let j = office.judge(Style::Left, Sense::Cw, seed, &mut teacher, 20.0);
+        let passed = j.passes.iter().any(|p| p.correct());
+        assert_eq!(
+            reasons(&j).contains(&"no_junction"),
+            !passed,
+            "seed {seed}: {j:?}"
+        );
+        if passed {
+            with += 1;
+        } else {
+            without += 1;
+        }
+    }
+    assert!(
+        with > 0 && without > 0,
+        "{with} runs met a junction, {without} did not"
+    );
+}
+
+#[test]
 fn a_controller_taking_the_other_branch_is_rejected_at_that_junction() {
     // The centre-clockwise teacher takes the rightmost branch; judged against the leftmost
     // rule on its own route, its first junction that offers a choice is a wrong turn.
@@ -207,59 +239,120 @@ fn a_controller_taking_the_other_branch_is_rejected_at_that_junction() {
     assert!(j.stopped_early);
 }
 
+/// A controller with all 14 primitives (every type, ROR and the rear sonar included) and a
+/// near/far band, so the horizon must cover `dmax` plus the hysteresis.
+const EVERY_TYPE: &str = r#"{
+  "format": "bfuse-controller/1",
+  "primitives": ["ROF", "ROR", "AOS_L", "AOS_R", "AO_L", "AO_R", "ROT_L", "ROT_R",
+                 "RONT_L", "RONT_R", "RON_L", "RON_R", "AON_L", "AON_R"],
+  "hysteresis_m": 0.2,
+  "nodes": [{ "goal": null, "bacs": {
+    "ROF+ROR+AOS_L+AOS_R+AO_L+AO_R+ROT_L+ROT_R+RONT_L+RONT_R+RON_L+RON_R+AON_L+AON_R":
+      { "weights": [0.3, 0.2, 0.5, 0.3, 0.1, 0.05, 0.4, 0.1, 0.2, 0.05, 0.1, 0.1, 0.05, 0.05] }
+  } }]
+}"#;
+
+/// Every primitive's vector (as bits), whether it is active and available, and the BAC over
+/// all 14: what the behaviors make of one percept.
+fn behaviors_of(evaluator: &mut behaviors::Evaluator, percept: &Percept) -> Vec<u64> {
+    let outputs = evaluator.evaluate(percept);
+    let mut seen: Vec<u64> = outputs
+        .iter()
+        .flat_map(|o| {
+            [
+                o.vector[0].to_bits(),
+                o.vector[1].to_bits(),
+                u64::from(o.active) | u64::from(o.available) << 1,
+            ]
+        })
+        .collect();
+    let bac = outputs.bac(behaviors::PrimitiveSet::ALL);
+    seen.push(bac.index(behaviors::PrimitiveSet::ALL) as u64);
+    seen
+}
+
 #[test]
 fn runs_under_the_sensing_horizon_are_bit_for_bit_the_full_range_runs() {
     let office = Office::new();
-    let controller =
-        behaviors::parse_controller(include_bytes!("../../../examples/left-wall.json")).unwrap();
+    let controllers = [
+        include_str!("../../../examples/left-wall.json"),
+        include_str!("../../../examples/left-then-right.json"),
+        EVERY_TYPE,
+    ]
+    .map(|text| behaviors::parse_controller(text.as_bytes()).unwrap());
     let params = RobotParams::default();
-    for seed in 1..=3 {
-        let run = |horizon: bool| {
-            let sim = Simulator::new(&office.geometry, params.clone());
-            let h = experiment::judge::horizon(&sim, &controller.config());
-            let mut sim = if horizon { sim.with_horizon(h) } else { sim };
-            let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
-            let route = office.annotations().tour(Sense::Cw).unwrap();
-            let start = sim::random_pose_on_circuit(route, |p| sim.collides(p), &mut rng).unwrap();
-            let mut pilot = experiment::NetworkPilot {
-                network: behaviors::BehaviorNetwork::new(controller.clone()),
-                heading_map: robot::HeadingMap::for_limits(&params.limits),
+    // Which primitives were active at some step of some run: the comparison must have met
+    // each of them at work, the rear sonar's ROR included.
+    let mut met = behaviors::PrimitiveSet::EMPTY;
+    for (c, controller) in controllers.iter().enumerate() {
+        for (seed, sense) in [(1, Sense::Cw), (2, Sense::Ccw), (3, Sense::Cw)] {
+            let run = |horizon: bool| {
+                let sim = Simulator::new(&office.geometry, params.clone());
+                let h = experiment::judge::horizon(&sim, &controller.config());
+                let mut sim = if horizon { sim.with_horizon(h) } else { sim };
+                let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
+                let route = office.annotations().tour(sense).unwrap();
+                let start =
+                    sim::random_pose_on_circuit(route, |p| sim.collides(p), &mut rng).unwrap();
+                let mut pilot = experiment::NetworkPilot {
+                    network: behaviors::BehaviorNetwork::new(controller.clone()),
+                    heading_map: robot::HeadingMap::for_limits(&params.limits),
+                };
+                let mut evaluator = behaviors::Evaluator::new(controller.config());
+                let mut steps = Vec::new();
+                let episode = experiment::run_episode(
+                    &mut sim,
+                    &mut pilot,
+                    start,
+                    60.0,
+                    Some(office.annotations()),
+                    &mut rng,
+                    |step| {
+                        let c = step.decision.command;
+                        let mut seen = behaviors_of(&mut evaluator, step.percept);
+                        seen.extend([c.v.to_bits(), c.omega.to_bits()]);
+                        steps.push(seen);
+                        Ok::<(), ()>(())
+                    },
+                )
+                .unwrap();
+                (episode, steps)
             };
-            let mut outputs = Vec::new();
-            let episode = experiment::run_episode(
-                &mut sim,
-                &mut pilot,
-                start,
-                60.0,
-                Some(office.annotations()),
-                &mut rng,
-                |step| {
-                    outputs.push(step.decision.command);
-                    Ok::<(), ()>(())
-                },
-            )
-            .unwrap();
-            (episode, outputs)
-        };
-        let (full, full_commands) = run(false);
-        let (short, short_commands) = run(true);
-        assert_eq!(full_commands, short_commands, "seed {seed}");
-        let bits = |e: &experiment::Episode| -> Vec<[u64; 3]> {
-            e.states
-                .iter()
-                .map(|s| {
-                    [
-                        s.pose.x.to_bits(),
-                        s.pose.y.to_bits(),
-                        s.pose.theta.to_bits(),
-                    ]
-                })
-                .collect()
-        };
-        assert_eq!(bits(&full), bits(&short), "seed {seed}");
-        // The wall means come from full-range side beams in both.
-        assert_eq!(full.metrics.mlw_m.to_bits(), short.metrics.mlw_m.to_bits());
-        assert_eq!(full.metrics.mrw_m.to_bits(), short.metrics.mrw_m.to_bits());
-        assert!(full.metrics.distance_m > 20.0, "{:?}", full.metrics);
+            let (full, full_steps) = run(false);
+            let (short, short_steps) = run(true);
+            let what = format!("controller {c}, seed {seed}");
+            assert_eq!(full_steps.len(), short_steps.len(), "{what}");
+            for (i, (a, b)) in full_steps.iter().zip(&short_steps).enumerate() {
+                assert_eq!(a, b, "{what}: step {i}: primitives, BAC or command differ");
+            }
+            let bits = |e: &experiment::Episode| -> Vec<[u64; 3]> {
+                e.states
+                    .iter()
+                    .map(|s| {
+                        [
+                            s.pose.x.to_bits(),
+                            s.pose.y.to_bits(),
+                            s.pose.theta.to_bits(),
+                        ]
+                    })
+                    .collect()
+            };
+            assert_eq!(bits(&full), bits(&short), "{what}");
+            // The wall means come from full-range side beams in both.
+            assert_eq!(full.metrics.mlw_m.to_bits(), short.metrics.mlw_m.to_bits());
+            assert_eq!(full.metrics.mrw_m.to_bits(), short.metrics.mrw_m.to_bits());
+            for step in &full_steps {
+                for (k, p) in behaviors::Primitive::ALL.into_iter().enumerate() {
+                    if step[3 * k + 2] & 1 == 1 {
+                        met = met.with(p);
+                    }
+                }
+            }
+        }
     }
+    assert_eq!(
+        met,
+        behaviors::PrimitiveSet::ALL,
+        "some primitive was never active in the runs compared"
+    );
 }

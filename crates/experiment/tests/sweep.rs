@@ -95,7 +95,7 @@ fn all_eight_types_learned_from_the_left_wall_demonstration_drive_like_it() {
 }
 
 #[test]
-fn a_controller_s_result_depends_only_on_the_seeds() {
+fn a_controller_s_result_depends_on_its_seeds_not_on_job_order_or_threads() {
     let (world, geometry) = office();
     let scene = scene(&world, &geometry);
     let config = SweepConfig {
@@ -103,12 +103,131 @@ fn a_controller_s_result_depends_only_on_the_seeds() {
         ..SweepConfig::default()
     };
     let demo = sweep::demonstrate(&scene, Style::Right, Sense::Cw, &config).unwrap();
-    let bits = 0b0000_1100; // AOS, AO
-    let a = sweep::evaluate(&scene, &demo, bits, &config).unwrap();
-    // Another job in between must not shift this one's random streams.
-    let _ = sweep::evaluate(&scene, &demo, 0b1111_0000, &config).unwrap();
-    let b = sweep::evaluate(&scene, &demo, bits, &config).unwrap();
-    assert_eq!(a, b);
-    assert_eq!(a.runs.len(), 5);
-    assert_eq!(a.types, "AOS,AO");
+    let demos = [demo];
+    let jobs: Vec<sweep::Job> = [0b0000_1100, 0b1111_0000, 0b1000_0001, 255]
+        .map(|bits| sweep::Job { demo: 0, bits })
+        .to_vec();
+    let results = |threads: usize, jobs: &[sweep::Job], config: &SweepConfig| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        let out = std::sync::Mutex::new(Vec::new());
+        pool.install(|| {
+            sweep::run_jobs(&scene, &demos, jobs, config, |r| {
+                out.lock().unwrap().push(r);
+                Ok::<(), ()>(())
+            })
+        })
+        .unwrap();
+        let mut out = out.into_inner().unwrap();
+        out.sort_by_key(|r| r.bits);
+        out
+    };
+    let one_thread = results(1, &jobs, &config);
+    let reversed: Vec<sweep::Job> = jobs.iter().rev().copied().collect();
+    assert_eq!(one_thread, results(2, &reversed, &config));
+    assert_eq!(one_thread[0].runs.len(), 5);
+    assert_eq!(one_thread[0].types, "AOS,AO");
+    // The seeds do decide: another learning seed moves some run of some controller.
+    let reseeded = results(
+        2,
+        &jobs,
+        &SweepConfig {
+            learn_seed: 2,
+            ..config.clone()
+        },
+    );
+    assert_ne!(one_thread, reseeded);
+    // And another evaluation seed draws other starts.
+    let other = SweepConfig {
+        eval_seed: 2,
+        ..config.clone()
+    };
+    let moved = sweep::demonstrate(&scene, Style::Right, Sense::Cw, &other).unwrap();
+    assert_ne!(demos[0].starts, moved.starts);
+}
+
+#[test]
+fn settings_that_would_pass_every_controller_are_refused() {
+    let (world, geometry) = office();
+    let scene = scene(&world, &geometry);
+    let none = SweepConfig {
+        starts: 0,
+        ..SweepConfig::default()
+    };
+    let e = sweep::demonstrate(&scene, Style::Left, Sense::Cw, &none).unwrap_err();
+    assert!(e.to_string().contains("0 starts"), "{e}");
+    let short = SweepConfig {
+        demo_duration_s: 20.0,
+        ..SweepConfig::default()
+    };
+    let mut demo = sweep::demonstrate(&scene, Style::Left, Sense::Cw, &short).unwrap();
+    demo.starts.clear();
+    let e = sweep::evaluate(&scene, &demo, 255, &short).unwrap_err();
+    assert!(e.to_string().contains("no judged starts"), "{e}");
+    let e = sweep::trajectory(&scene, &demo, 255, &short, 10.0).unwrap_err();
+    assert!(e.to_string().contains("no judged starts"), "{e}");
+}
+
+#[test]
+fn a_demonstration_that_reads_back_short_is_refused_not_learned() {
+    let whole = std::fs::read(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../trace/tests/data/corridor-zstd.mcap"
+    ))
+    .unwrap();
+    assert!(sweep::read_back("corridor", &whole).is_ok());
+    // A cut that the reader survives, saying the file ends early: refused all the same.
+    let cut = (whole.len() / 2..whole.len())
+        .rev()
+        .find(|&n| {
+            trace::read_trace(&whole[..n], &trace::ReadOptions::default())
+                .is_ok_and(|t| t.truncated && !t.steps.is_empty())
+        })
+        .expect("some cut reads back as an interrupted recording");
+    let e = sweep::read_back("corridor", &whole[..cut]).unwrap_err();
+    assert!(
+        e.to_string()
+            .contains("the corridor demonstration read back with a problem: it ends early"),
+        "{e}"
+    );
+}
+
+/// The full experiment's settings on a slice (one demonstration, eight subsets): every
+/// verdict follows the documented rules at 2-minute runs (20 m of progress, a junction), and
+/// the full set learns left-follow clockwise, as in the paper.
+#[test]
+fn the_full_settings_on_a_slice_judge_by_the_documented_rules() {
+    let (world, geometry) = office();
+    let scene = scene(&world, &geometry);
+    let config = SweepConfig::default();
+    assert_eq!(config.run_duration_s, 120.0);
+    let demo = sweep::demonstrate(&scene, Style::Left, Sense::Cw, &config).unwrap();
+    let subsets = [
+        0b0000_0001,
+        0b0000_0100,
+        0b0000_1100,
+        0b0001_0100,
+        0b0010_1100,
+        0b1111_0000,
+        0b0111_1111,
+        255,
+    ];
+    for bits in subsets {
+        let r = sweep::evaluate(&scene, &demo, bits, &config).unwrap();
+        assert_eq!(r.success, r.successes >= 4, "{r:?}");
+        for run in &r.runs {
+            assert_eq!(run.success, run.reasons.is_empty(), "{run:?}");
+            if run.stopped_early {
+                continue;
+            }
+            let has = |reason: &str| run.reasons.iter().any(|x| x == reason);
+            assert_eq!(has("little_progress"), run.progress_m < 20.0, "{run:?}");
+            assert_eq!(has("no_junction"), run.junctions_correct == 0, "{run:?}");
+        }
+        if bits == 255 {
+            assert!(r.success, "the full set fails: {r:?}");
+        }
+    }
 }

@@ -5,7 +5,7 @@
 use behaviors::{Bac, Evaluator, Goal, PrimitiveConfig, PrimitiveSet, PrimitiveType};
 use robot::HeadingMap;
 use std::collections::BTreeMap;
-use trace::{Trace, TraceStep};
+use trace::{Demonstration, DemonstrationStep};
 
 /// A step's data: what each active primitive proposed and what the demonstrator did.
 #[derive(Debug, Clone, PartialEq)]
@@ -74,7 +74,7 @@ pub struct DataConfig {
 }
 
 /// A goal event of the trace, read.
-fn goal_events(trace: &Trace) -> Result<Vec<(f64, Option<Goal>)>, DataError> {
+fn goal_events(trace: &Demonstration) -> Result<Vec<(f64, Option<Goal>)>, DataError> {
     trace
         .events
         .iter()
@@ -98,12 +98,15 @@ fn goal_events(trace: &Trace) -> Result<Vec<(f64, Option<Goal>)>, DataError> {
 }
 
 /// Whether a step shows the demonstrator driving (not standing idle).
-fn is_driving(step: &TraceStep) -> bool {
+fn is_driving(step: &DemonstrationStep) -> bool {
     step.command.v.abs() > 1e-3 || step.command.omega.abs() > 1e-3
 }
 
 /// The trace's steps as segments of BAC data, and how many idle steps were left out.
-pub fn segments(trace: &Trace, config: &DataConfig) -> Result<(Vec<Segment>, usize), DataError> {
+pub fn segments(
+    trace: &Demonstration,
+    config: &DataConfig,
+) -> Result<(Vec<Segment>, usize), DataError> {
     let ror = config
         .primitives
         .intersection(PrimitiveSet::from_types([PrimitiveType::Ror]));

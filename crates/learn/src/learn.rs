@@ -8,7 +8,7 @@ use behaviors::{Controller, ControllerError, FusionPrimitive, Primitive, Weights
 use rand::{Rng, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
 use serde::Serialize;
-use trace::Trace;
+use trace::Demonstration;
 
 /// How to learn.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -144,7 +144,7 @@ fn estimate_all(jobs: &[Job], estimator: &dyn Estimator, threads: usize) -> Vec<
 
 /// Learns a controller from `trace` with `estimator`, drawing randomness from `rng`.
 pub fn learn(
-    trace: &Trace,
+    trace: &Demonstration,
     config: &LearnConfig,
     estimator: &dyn Estimator,
     rng: &mut impl Rng,

@@ -1,6 +1,6 @@
 //! Learning a controller from one demonstration (SPEC §7–8): the paper's contribution.
 //!
-//! [`segments`] reads a [`trace::Trace`] into learning data: every step's active primitives
+//! [`segments`] reads a [`trace::Demonstration`] into learning data: every step's active primitives
 //! (recomputed from the scan) and the demonstrated heading (from the command, through the
 //! inverse of the robot's heading map); goal events split the trace into segments (one
 //! fusion-primitive node each, in the order met); within a segment the steps are grouped by
@@ -11,8 +11,9 @@
 //! Estimators, same input and output: [`ParticleFilter`] (the paper's, with annealing and
 //! options), [`LeastSquares`] (non-negative by default) and [`NelderMead`].
 //!
-//! **The learner never reads ground truth**: only scans, rear readings, commands and goal
-//! events — what a real robot's bag has. **Results depend on the seed only, never on the
+//! **The learner never reads ground truth**: it takes a [`trace::Demonstration`] — scans, rear
+//! readings, commands and goal events, what a real robot's bag has — which holds no pose of any
+//! kind, so reading one cannot compile. **Results depend on the seed only, never on the
 //! thread count.** Weights are known up to scale, so every estimate is scaled to a largest
 //! weight of 1; judge estimates by the heading they predict (SPEC §8).
 

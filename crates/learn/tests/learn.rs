@@ -15,7 +15,7 @@ use rand_xoshiro::Xoshiro256PlusPlus;
 use robot::HeadingMap;
 use sim::{RobotParams, Simulator};
 use std::f64::consts::FRAC_PI_2;
-use trace::{Compression, ReadOptions, Recorder, StepRecord, Trace, TraceHeader};
+use trace::{Compression, Demonstration, ReadOptions, Recorder, StepRecord, TraceHeader};
 use world::{Geometry, World};
 
 /// A controller whose every BAC over `types` has its own known weights.
@@ -31,7 +31,7 @@ fn known_controller(types: &str, weight: impl Fn(Bac, Primitive) -> f64) -> Cont
 }
 
 /// Runs `controller` from several random office starts and reads the recording back.
-fn recorded_run(controller: &Controller, starts: u64, seconds: f64) -> Trace {
+fn recorded_run(controller: &Controller, starts: u64, seconds: f64) -> Demonstration {
     let world = World::builtin("office").unwrap();
     let geometry = Geometry::new(&world.map, true);
     let params = RobotParams::default();
@@ -82,7 +82,7 @@ fn recorded_run(controller: &Controller, starts: u64, seconds: f64) -> Trace {
             s
         }));
     }
-    all
+    all.demonstration()
 }
 
 fn config(types: &str) -> LearnConfig {
@@ -107,7 +107,7 @@ fn commanded(vector: Option<[f64; 2]>) -> f64 {
 /// equal weights), degrees, against the heading demonstrated in `truth`.
 fn held_out_errors(
     controller: &Controller,
-    held_out: &[trace::TraceStep],
+    held_out: &[trace::DemonstrationStep],
     types: &str,
 ) -> Vec<(Bac, usize, f64, f64)> {
     let in_use = PrimitiveSet::parse_types(types).unwrap();
@@ -166,7 +166,7 @@ fn true_weight(bac: Bac, p: Primitive) -> f64 {
     base * (1.0 + ((bac.index(in_use) + p.index()) % 3) as f64)
 }
 
-fn split(trace: &Trace, share: f64) -> (Trace, Vec<trace::TraceStep>) {
+fn split(trace: &Demonstration, share: f64) -> (Demonstration, Vec<trace::DemonstrationStep>) {
     let cut = (trace.steps.len() as f64 * share) as usize;
     let mut learning = trace.clone();
     let held_out = learning.steps.split_off(cut);
@@ -233,10 +233,17 @@ mod known_controller {
             &mut rng,
         )
         .unwrap();
-        for (bac, n, err, _) in held_out_errors(&learned.controller, &held_out, TYPES) {
-            if n >= 50 {
-                assert!(err <= 6.0, "{bac} ({n} steps): {err:.2}°");
-            }
+        let judged: Vec<_> = held_out_errors(&learned.controller, &held_out, TYPES)
+            .into_iter()
+            .filter(|(_, n, _, _)| *n >= 50)
+            .collect();
+        assert!(
+            judged.len() >= 2,
+            "only {} BACs with 50 held-out steps",
+            judged.len()
+        );
+        for (bac, n, err, _) in judged {
+            assert!(err <= 6.0, "{bac} ({n} steps): {err:.2}°");
         }
     }
 

@@ -211,7 +211,7 @@ impl Imperfections {
 
 impl Default for Imperfections {
     /// A careful person: 0.2 s lag, 3° noise, two over-corrections a minute, 0.25 m drift,
-    /// some inconsistency, one corner in three noticed late.
+    /// some inconsistency, one corner in two noticed late.
     fn default() -> Imperfections {
         Imperfections {
             lag_s: 0.2,

@@ -26,8 +26,8 @@ mod rosbag1;
 
 pub use cdr::CdrError;
 pub use read::{
-    Mounting, ReadOptions, RearSource, TopicSummary, Trace, TraceError, TraceEvent, TraceStep,
-    read_trace,
+    Demonstration, DemonstrationStep, Mounting, ReadOptions, RearSource, TopicSummary, Trace,
+    TraceError, TraceEvent, TraceStep, read_trace,
 };
 pub use record::{
     Compression, FLUSH_INTERVAL_S, RecordError, Recorder, StepEncoder, StepRecord, Topic,

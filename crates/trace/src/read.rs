@@ -140,10 +140,75 @@ pub struct Trace {
 impl Trace {
     /// Seconds from the first to the last step.
     pub fn duration(&self) -> f64 {
-        match (self.steps.first(), self.steps.last()) {
-            (Some(a), Some(b)) => b.time - a.time,
-            _ => 0.0,
+        span(
+            self.steps.first().map(|s| s.time),
+            self.steps.last().map(|s| s.time),
+        )
+    }
+
+    /// What a real robot could have recorded of this trace: no pose, neither odometry nor
+    /// ground truth. The learner takes only this, so that reading a pose cannot compile.
+    pub fn demonstration(&self) -> Demonstration {
+        Demonstration {
+            steps: self
+                .steps
+                .iter()
+                .map(|s| DemonstrationStep {
+                    time: s.time,
+                    percept: s.percept.clone(),
+                    command: s.command,
+                })
+                .collect(),
+            events: self.events.clone(),
+            rear: self.rear,
+            invalid_readings: self.invalid_readings,
+            no_return_readings: self.no_return_readings,
         }
+    }
+}
+
+/// Seconds from `first` to `last`; none without both.
+fn span(first: Option<f64>, last: Option<f64>) -> f64 {
+    match (first, last) {
+        (Some(a), Some(b)) => b - a,
+        _ => 0.0,
+    }
+}
+
+/// A demonstration as a real robot records it: what it sensed, what it was commanded and the
+/// goal events, with no pose of any kind (see [`Trace::demonstration`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Demonstration {
+    /// One step per usable scan, in time order.
+    pub steps: Vec<DemonstrationStep>,
+    /// Goal events, in time order.
+    pub events: Vec<TraceEvent>,
+    /// What covers the rear.
+    pub rear: RearSource,
+    /// Laser readings dropped: NaN, or below the scanner's `range_min`.
+    pub invalid_readings: usize,
+    /// Laser readings with no return, read as the maximum range.
+    pub no_return_readings: usize,
+}
+
+/// One step of a [`Demonstration`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct DemonstrationStep {
+    /// Seconds since the first scan.
+    pub time: f64,
+    /// The scan (and rear readings) in the robot frame.
+    pub percept: Percept,
+    /// The command in force.
+    pub command: Command,
+}
+
+impl Demonstration {
+    /// Seconds from the first to the last step.
+    pub fn duration(&self) -> f64 {
+        span(
+            self.steps.first().map(|s| s.time),
+            self.steps.last().map(|s| s.time),
+        )
     }
 }
 

@@ -1,0 +1,305 @@
+//! The experiment's headline figures, as one value: what the README says it found.
+//!
+//! `bfuse reproduce` writes a [`Summary`] beside its report; the project commits the one of
+//! its full run (`docs/results/summary.json`), and the README's findings paragraph is
+//! [`Summary::findings`] of it, checked by a test, so a figure cannot drift from the run that
+//! made it. Counting is [`crate::analysis`]'s; this module only gathers and words it.
+
+use crate::analysis::{self, Outcomes};
+use crate::sweep::{ControllerResult, results_of, subset_name};
+use rand::Rng;
+use serde::{Deserialize, Serialize};
+
+/// The format tag of a summary file.
+pub const FORMAT: &str = "bfuse-summary/1";
+
+/// The demonstration every other is compared with (the paper's Table I).
+pub const REFERENCE: &str = "left-cw";
+
+/// What one run of the experiment found.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Summary {
+    /// Always [`FORMAT`].
+    pub format: String,
+    /// The seed of demonstrations, learning and starts.
+    pub seed: u64,
+    /// Whether it is the quick subset.
+    pub quick: bool,
+    /// The world's name.
+    pub world: String,
+    /// Per demonstration, in the report's order.
+    pub demos: Vec<DemoSummary>,
+    /// The paper's Table I for [`REFERENCE`], if it was swept.
+    pub table_one: Option<TableOneCounts>,
+    /// Agreement of each other demonstration with [`REFERENCE`], over all subsets.
+    pub agreement: Vec<AgreementSummary>,
+}
+
+/// One demonstration's figures.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct DemoSummary {
+    /// E.g. `left-cw`.
+    pub name: String,
+    /// Successful subsets.
+    pub successes: usize,
+    /// Subsets swept.
+    pub subsets: usize,
+    /// The single types that succeed.
+    pub single_types: Vec<String>,
+    /// The first reason of every failed judged run, counted, most frequent first.
+    pub first_reasons: Vec<(String, usize)>,
+}
+
+/// The counts of the paper's Table I.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TableOneCounts {
+    /// Successful two-type subsets.
+    pub pairs: usize,
+    /// Successful three-type subsets.
+    pub triples: usize,
+    /// Successful subsets of four or more types that hold no successful pair or triple.
+    pub four_or_more_minimal: usize,
+    /// All successful subsets of four or more types.
+    pub four_or_more_total: usize,
+    /// Whether the full set succeeds.
+    pub full_set: bool,
+}
+
+/// One demonstration's agreement with [`REFERENCE`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct AgreementSummary {
+    /// The demonstration.
+    pub demo: String,
+    /// Subsets on which both agree.
+    pub agreeing: usize,
+    /// Subsets swept in both.
+    pub subsets: usize,
+    /// Cohen's kappa; none when chance agreement is total.
+    pub kappa: Option<f64>,
+}
+
+/// The counts of `items`, most frequent first (ties by name).
+pub fn counted(items: impl Iterator<Item = String>) -> Vec<(String, usize)> {
+    let mut counts: Vec<(String, usize)> = Vec::new();
+    for item in items {
+        match counts.iter_mut().find(|(n, _)| *n == item) {
+            Some((_, c)) => *c += 1,
+            None => counts.push((item, 1)),
+        }
+    }
+    counts.sort_by(|a, b| b.1.cmp(&a.1).then(a.0.cmp(&b.0)));
+    counts
+}
+
+/// A judge's reason as words: `wrong_turn` → `wrong turn`.
+pub fn readable(reason: &str) -> String {
+    reason.replace('_', " ")
+}
+
+impl Summary {
+    /// The summary of `results` for the demonstrations `demos` (in order). `rng` draws the
+    /// paper's sample of failures for the agreement, as the report does.
+    pub fn of(
+        results: &[ControllerResult],
+        demos: &[String],
+        seed: u64,
+        quick: bool,
+        world: &str,
+        rng: &mut impl Rng,
+    ) -> Summary {
+        let demo_summaries = demos
+            .iter()
+            .map(|name| {
+                let o = Outcomes::of(results, name);
+                DemoSummary {
+                    name: name.clone(),
+                    successes: o.successes().len(),
+                    subsets: o.len(),
+                    single_types: o
+                        .successes_of_size(1)
+                        .into_iter()
+                        .map(subset_name)
+                        .collect(),
+                    first_reasons: counted(
+                        results_of(results, name)
+                            .flat_map(|r| &r.runs)
+                            .filter_map(|run| run.reasons.first().map(|r| readable(r))),
+                    ),
+                }
+            })
+            .collect();
+        let reference = demos
+            .iter()
+            .any(|d| d == REFERENCE)
+            .then(|| Outcomes::of(results, REFERENCE));
+        let table_one = reference.as_ref().map(|o| {
+            let t = analysis::table_one(o);
+            TableOneCounts {
+                pairs: t.pairs.len(),
+                triples: t.triples.len(),
+                four_or_more_minimal: t.four_or_more_minimal,
+                four_or_more_total: t.four_or_more_total,
+                full_set: t.full_set,
+            }
+        });
+        let agreement = match &reference {
+            Some(r) => demos
+                .iter()
+                .filter(|d| *d != REFERENCE)
+                .map(|d| {
+                    let a = analysis::agreement(r, &Outcomes::of(results, d), d, rng);
+                    AgreementSummary {
+                        demo: d.clone(),
+                        agreeing: a.all.0,
+                        subsets: a.all.1,
+                        kappa: a.kappa,
+                    }
+                })
+                .collect(),
+            None => Vec::new(),
+        };
+        Summary {
+            format: FORMAT.to_string(),
+            seed,
+            quick,
+            world: world.to_string(),
+            demos: demo_summaries,
+            table_one,
+            agreement,
+        }
+    }
+
+    /// What the run found, in a paragraph of plain words with every number from the summary
+    /// (the README's findings, the report's bottom line).
+    pub fn findings(&self) -> String {
+        let mut s = format!(
+            "What bfuse finds ({}, seed {}, world `{}`):",
+            if self.quick {
+                "the quick subset"
+            } else {
+                "the full experiment"
+            },
+            self.seed,
+            self.world
+        );
+        if let (Some(t), Some(r)) = (
+            &self.table_one,
+            self.demos.iter().find(|d| d.name == REFERENCE),
+        ) {
+            s.push_str(&format!(
+                " left-follow clockwise is learned by {} of {} subsets: {} of two types and {} of three (the paper: 2 and 3), and {} of four or more, of which {} {} no successful pair or triple (the paper counted 14 such sets, the full set among them although it holds its pairs); the full set {}.",
+                r.successes,
+                r.subsets,
+                t.pairs,
+                t.triples,
+                t.four_or_more_total,
+                t.four_or_more_minimal,
+                if t.four_or_more_minimal == 1 { "holds" } else { "hold" },
+                if t.full_set {
+                    "succeeds, as in the paper"
+                } else {
+                    "fails, unlike in the paper"
+                }
+            ));
+        }
+        let same_size = self
+            .demos
+            .first()
+            .map(|d| d.subsets)
+            .filter(|&n| self.demos.iter().all(|d| d.subsets == n));
+        let per_demo: Vec<String> = self
+            .demos
+            .iter()
+            .map(|d| {
+                let reasons: Vec<String> = d
+                    .first_reasons
+                    .iter()
+                    .take(2)
+                    .map(|(r, n)| format!("{r} {n}"))
+                    .collect();
+                let of = match same_size {
+                    Some(_) => String::new(),
+                    None => format!(" of {}", d.subsets),
+                };
+                let why = if reasons.is_empty() {
+                    String::new()
+                } else {
+                    format!(" (first failures: {})", reasons.join(", "))
+                };
+                format!("{} {}{of}{why}", d.name, d.successes)
+            })
+            .collect();
+        s.push_str(&match same_size {
+            Some(n) => format!(
+                " Of the {n} subsets, each demonstration is learned by: {}.",
+                per_demo.join("; ")
+            ),
+            None => format!(
+                " Subsets learned per demonstration: {}.",
+                per_demo.join("; ")
+            ),
+        });
+        let mut singles: Vec<(String, Vec<String>)> = Vec::new();
+        for d in &self.demos {
+            for t in &d.single_types {
+                match singles.iter_mut().find(|(name, _)| name == t) {
+                    Some((_, demos)) => demos.push(d.name.clone()),
+                    None => singles.push((t.clone(), vec![d.name.clone()])),
+                }
+            }
+        }
+        s.push_str(&if singles.is_empty() {
+            " No single type succeeds alone (the paper: none).".to_string()
+        } else {
+            let alone: Vec<String> = singles
+                .iter()
+                .map(|(t, demos)| format!("{t} alone learns {}", demos.join(", ")))
+                .collect();
+            format!(" {} (the paper: no single type).", alone.join("; "))
+        });
+        if !self.agreement.is_empty() {
+            let shares: Vec<f64> = self
+                .agreement
+                .iter()
+                .map(|a| 100.0 * a.agreeing as f64 / a.subsets.max(1) as f64)
+                .collect();
+            let kappas: Vec<f64> = self.agreement.iter().filter_map(|a| a.kappa).collect();
+            let range = |v: &[f64], digits: usize| {
+                let lo = v.iter().copied().fold(f64::INFINITY, f64::min);
+                let hi = v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+                if v.is_empty() {
+                    "–".to_string()
+                } else if (hi - lo).abs() < 0.5 * 10f64.powi(-(digits as i32)) {
+                    format!("{lo:.digits$}")
+                } else {
+                    format!("{lo:.digits$}–{hi:.digits$}")
+                }
+            };
+            s.push_str(&format!(
+                " Agreement with left-follow clockwise, subset by subset: {}% (Cohen's kappa {}; the paper: about 95%).",
+                range(&shares, 0),
+                range(&kappas, 2)
+            ));
+        }
+        s
+    }
+}
+
+/// `text` wrapped at `width` characters, words kept whole.
+pub fn wrapped(text: &str, width: usize) -> String {
+    let mut lines: Vec<String> = Vec::new();
+    let mut line = String::new();
+    for word in text.split_whitespace() {
+        if !line.is_empty() && line.chars().count() + 1 + word.chars().count() > width {
+            lines.push(std::mem::take(&mut line));
+        }
+        if !line.is_empty() {
+            line.push(' ');
+        }
+        line.push_str(word);
+    }
+    if !line.is_empty() {
+        lines.push(line);
+    }
+    lines.join("\n")
+}
