@@ -1,8 +1,13 @@
 //! `bfuse bench`: speed of the simulator's own code paths, on one core.
 //!
-//! Each benchmark prints the method, the memory of any precomputed structure, and one
-//! figure line (ending in `rays/s`, `steps/s`, `µs per scan` or `ms per filter`). Inputs are generated
-//! before timing starts; the best of several repetitions is reported, as range_libc does.
+//! Each benchmark prints the method, the memory of any precomputed structure, and its
+//! figure lines (in `M rays/s`, `steps/s`, `µs per scan`, `ms per filter` or `s`): the
+//! minimum, median and maximum over its passes, with their count, counted in on-CPU time
+//! (the on-CPU share of wall time is printed beside them). Inputs are generated before
+//! timing starts. `--processes N` repeats the whole benchmark in N fresh processes
+//! (see [`spread`]).
+
+mod spread;
 
 use crate::cli::{BehaviorsArgs, LearnBenchArgs, RaycastArgs, StepArgs, WorldArgs};
 use crate::simulate::Scene;
@@ -10,6 +15,7 @@ use anyhow::{Context, Result, bail};
 use rand::{RngExt, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
 use sim::{Readings, RobotParams, RobotState, Simulator};
+use spread::{Figure, Stopwatch, share_figure};
 use std::hint::black_box;
 use std::time::Instant;
 use world::Geometry;
@@ -25,6 +31,10 @@ fn positive(flag: &str, value: usize) -> Result<()> {
 const METHOD: &str = "distance-field ray marching with exact grid traversal near obstacles";
 
 pub fn raycast(args: &RaycastArgs) -> Result<()> {
+    positive("processes", args.runs.processes)?;
+    if args.runs.processes > 1 {
+        return spread::across_processes(args.runs.processes);
+    }
     positive("rays", args.rays)?;
     positive("repeat", args.repeat)?;
     if !(args.max_range.is_finite() && args.max_range > 0.0) {
@@ -53,14 +63,14 @@ pub fn raycast(args: &RaycastArgs) -> Result<()> {
             (geometry.cell_centre(x, y), angle)
         })
         .collect();
-    let mut best = f64::INFINITY;
+    let mut passes = Vec::with_capacity(args.repeat);
     let mut ranges = vec![0.0; rays.len()];
     let mut checksum = 0.0;
     for _ in 0..args.repeat {
-        let t = Instant::now();
+        let t = Stopwatch::thread();
         geometry.cast_many(black_box(&rays), args.max_range, &mut ranges);
         let sum: f64 = ranges.iter().sum();
-        best = best.min(t.elapsed().as_secs_f64());
+        passes.push(t.elapsed());
         checksum = sum;
     }
     println!("method: {METHOD}");
@@ -84,12 +94,27 @@ pub fn raycast(args: &RaycastArgs) -> Result<()> {
         args.seed,
         checksum / args.rays as f64
     );
-    println!("{:.2} M rays/s", args.rays as f64 / best / 1e6);
+    let figure = Figure {
+        label: "ray casting",
+        unit: "M rays/s",
+        decimals: 2,
+        values: passes
+            .iter()
+            .map(|p| args.rays as f64 / p.cpu / 1e6)
+            .collect(),
+    };
+    println!("{figure}");
+    println!("{}", share_figure(&passes));
     Ok(())
 }
 
 pub fn step(args: &StepArgs) -> Result<()> {
+    positive("processes", args.runs.processes)?;
+    if args.runs.processes > 1 {
+        return spread::across_processes(args.runs.processes);
+    }
     positive("steps", args.steps)?;
+    positive("repeat", args.repeat)?;
     let scene = Scene::load(&args.world)?;
     let params = RobotParams::default();
     let sonar = params.sonar.clone().unwrap_or_default();
@@ -101,31 +126,43 @@ pub fn step(args: &StepArgs) -> Result<()> {
         .map(|_| scene.start(&sim, "random", &mut rng))
         .collect::<Result<_>>()?;
     // The example left-wall follower drives, so the robot moves as in a real run; only the
-    // simulator's calls (sensing, then the step with its collision test) are timed.
-    let mut driver = behaviors::BehaviorNetwork::new(left_wall_follower());
+    // simulator's calls (sensing, then the step with its collision test) are timed. Every
+    // pass drives the same runs (same starts, same noise), so passes differ only in time.
     let mut readings = Readings::default();
-    let mut state = RobotState::at(starts[0]);
     let (mut refused, mut distance) = (0usize, 0.0);
-    let mut timed = std::time::Duration::ZERO;
-    for i in 0..args.steps {
-        if i % 600 == 0 {
-            state = RobotState::at(starts[i / 600]);
+    let (mut rates, mut passes) = (Vec::new(), Vec::new());
+    for _ in 0..args.repeat {
+        let pass = Stopwatch::thread();
+        let mut driver = behaviors::BehaviorNetwork::new(left_wall_follower());
+        let mut rng = rng.clone();
+        let mut state = RobotState::at(starts[0]);
+        (refused, distance) = (0, 0.0);
+        let mut timed = std::time::Duration::ZERO;
+        for i in 0..args.steps {
+            if i % 600 == 0 {
+                state = RobotState::at(starts[i / 600]);
+            }
+            let before = state.pose;
+            let t = Instant::now();
+            sim.sense(&state.pose, &mut rng, &mut readings);
+            timed += t.elapsed();
+            let percept = sim.percept(&readings);
+            let context = behaviors::StepContext {
+                time: state.time,
+                pose: None,
+            };
+            let command = heading_map.command_for_vector(driver.step(&percept, &context).heading);
+            let t = Instant::now();
+            let moved = sim.step(&mut state, command);
+            timed += t.elapsed();
+            refused += usize::from(!moved);
+            distance += (state.pose.x - before.x).hypot(state.pose.y - before.y);
         }
-        let before = state.pose;
-        let t = Instant::now();
-        sim.sense(&state.pose, &mut rng, &mut readings);
-        timed += t.elapsed();
-        let percept = sim.percept(&readings);
-        let context = behaviors::StepContext {
-            time: state.time,
-            pose: None,
-        };
-        let command = heading_map.command_for_vector(driver.step(&percept, &context).heading);
-        let t = Instant::now();
-        let moved = sim.step(&mut state, command);
-        timed += t.elapsed();
-        refused += usize::from(!moved);
-        distance += (state.pose.x - before.x).hypot(state.pose.y - before.y);
+        // Only the simulator's calls are timed, each too short to read a CPU clock around
+        // it: their wall time, scaled by the pass's on-CPU share.
+        let elapsed = pass.elapsed();
+        rates.push(args.steps as f64 / (timed.as_secs_f64() * elapsed.cpu / elapsed.wall));
+        passes.push(elapsed);
     }
     println!("method: {METHOD}; footprint test on the same grid");
     println!(
@@ -142,7 +179,14 @@ pub fn step(args: &StepArgs) -> Result<()> {
         "precomputed: {:.1} MiB",
         scene.geometry.table_bytes() as f64 / 1048576.0
     );
-    println!("{:.0} steps/s", args.steps as f64 / timed.as_secs_f64());
+    let figure = Figure {
+        label: "simulator step",
+        unit: "steps/s",
+        decimals: 0,
+        values: rates,
+    };
+    println!("{figure}");
+    println!("{}", share_figure(&passes));
     Ok(())
 }
 
@@ -167,6 +211,10 @@ fn all_primitives_controller() -> behaviors::Controller {
 }
 
 pub fn behaviors(args: &BehaviorsArgs) -> Result<()> {
+    positive("processes", args.runs.processes)?;
+    if args.runs.processes > 1 {
+        return spread::across_processes(args.runs.processes);
+    }
     positive("scans", args.scans)?;
     positive("repeat", args.repeat)?;
     let scene = Scene::load(&WorldArgs {
@@ -198,16 +246,16 @@ pub fn behaviors(args: &BehaviorsArgs) -> Result<()> {
     }
     let mut network = behaviors::BehaviorNetwork::new(all_primitives_controller());
     let context = behaviors::StepContext::default();
-    let mut best = f64::INFINITY;
+    let mut passes = Vec::with_capacity(args.repeat);
     let mut active = 0usize;
     for _ in 0..args.repeat {
-        let t = Instant::now();
+        let t = Stopwatch::thread();
         for p in &percepts {
             let step = network.step(black_box(p), &context);
             active += step.fused.bac.active().len();
             black_box(step);
         }
-        best = best.min(t.elapsed().as_secs_f64());
+        passes.push(t.elapsed());
     }
     println!(
         "method: 14 primitives by angular sector (cached unit vectors), BAC, fusion by the network's one node"
@@ -219,7 +267,17 @@ pub fn behaviors(args: &BehaviorsArgs) -> Result<()> {
         percepts[0].rear.as_ref().map_or(0, |r| r.readings.len()),
         active as f64 / (percepts.len() * args.repeat) as f64
     );
-    println!("{:.3} µs per scan", best / percepts.len() as f64 * 1e6);
+    let figure = Figure {
+        label: "behaviors",
+        unit: "µs per scan",
+        decimals: 3,
+        values: passes
+            .iter()
+            .map(|p| p.cpu / percepts.len() as f64 * 1e6)
+            .collect(),
+    };
+    println!("{figure}");
+    println!("{}", share_figure(&passes));
     Ok(())
 }
 
@@ -255,6 +313,10 @@ fn synthetic_bac(steps: usize, rng: &mut Xoshiro256PlusPlus) -> learn::BacData {
 
 pub fn learn(args: &LearnBenchArgs) -> Result<()> {
     use learn::Estimator;
+    positive("processes", args.runs.processes)?;
+    if args.runs.processes > 1 {
+        return spread::across_processes(args.runs.processes);
+    }
     positive("repeat", args.repeat)?;
     positive("threads", args.threads)?;
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(42);
@@ -267,14 +329,21 @@ pub fn learn(args: &LearnBenchArgs) -> Result<()> {
         "method: {}; one BAC of 3000 steps with all 14 primitives active",
         pf.name()
     );
-    let mut best = f64::INFINITY;
+    let mut passes = Vec::with_capacity(args.repeat);
     for _ in 0..args.repeat {
         let mut run_rng = Xoshiro256PlusPlus::seed_from_u64(1);
-        let t = Instant::now();
+        let t = Stopwatch::thread();
         black_box(pf.estimate(black_box(&data), &mut run_rng));
-        best = best.min(t.elapsed().as_secs_f64());
+        passes.push(t.elapsed());
     }
-    println!("{:.1} ms per filter", best * 1e3);
+    let figure = Figure {
+        label: "particle filter",
+        unit: "ms per filter",
+        decimals: 1,
+        values: passes.iter().map(|p| p.cpu * 1e3).collect(),
+    };
+    println!("{figure}");
+    println!("{}", share_figure(&passes));
     if args.filter_only {
         return Ok(());
     }
@@ -300,7 +369,7 @@ pub fn learn(args: &LearnBenchArgs) -> Result<()> {
         .num_threads(args.threads)
         .build()
         .context("starting the worker threads")?;
-    let t = Instant::now();
+    let t = Stopwatch::process();
     let bacs: usize = pool.install(|| {
         use rayon::prelude::*;
         let subsets: Vec<u8> = experiment::sweep::SUBSETS.collect();
@@ -311,11 +380,24 @@ pub fn learn(args: &LearnBenchArgs) -> Result<()> {
             })
             .sum::<Result<usize, _>>()
     })?;
-    let elapsed = t.elapsed().as_secs_f64();
+    let elapsed = t.elapsed();
     println!(
-        "255 type subsets of a 300 s left-wall demonstration ({bacs} BACs in all), {}, {} threads: {elapsed:.2} s",
+        "255 type subsets of a 300 s left-wall demonstration ({bacs} BACs in all), {}, {} threads",
         estimator.name(),
         args.threads
     );
+    // Wall time is what the threads buy; CPU time is what holds on a shared machine.
+    for (label, seconds) in [
+        ("255 subsets, wall", elapsed.wall),
+        ("255 subsets, on-CPU", elapsed.cpu),
+    ] {
+        let figure = Figure {
+            label,
+            unit: "s",
+            decimals: 2,
+            values: vec![seconds],
+        };
+        println!("{figure}");
+    }
     Ok(())
 }

@@ -632,7 +632,7 @@ pub enum BenchCommand {
 
 #[derive(Debug, Args)]
 pub struct LearnBenchArgs {
-    /// Timed repetitions of the single filter; the best is reported.
+    /// Timed repetitions of the single filter; their minimum, median and maximum are reported.
     #[arg(long, default_value_t = 5)]
     pub repeat: usize,
     /// Threads for the 255 subsets.
@@ -641,6 +641,8 @@ pub struct LearnBenchArgs {
     /// Skip the 255-subset part.
     #[arg(long)]
     pub filter_only: bool,
+    #[command(flatten)]
+    pub runs: ProcessesArgs,
 }
 
 #[derive(Debug, Args)]
@@ -657,21 +659,38 @@ pub struct RaycastArgs {
     /// Seed for ray origins and headings.
     #[arg(long, default_value_t = 42)]
     pub seed: u64,
-    /// Timed repetitions; the best is reported.
+    /// Timed passes; their minimum, median and maximum are reported.
     #[arg(long, default_value_t = 5)]
     pub repeat: usize,
+    #[command(flatten)]
+    pub runs: ProcessesArgs,
+}
+
+/// How many fresh processes a benchmark runs in.
+#[derive(Debug, Args)]
+pub struct ProcessesArgs {
+    /// Run the benchmark in N fresh processes one after the other and report the spread of
+    /// their medians (memory placement is decided per process). Pin them with
+    /// `taskset -c 1 bfuse bench …`: children inherit the affinity.
+    #[arg(long, value_name = "N", default_value_t = 1)]
+    pub processes: usize,
 }
 
 #[derive(Debug, Args)]
 pub struct StepArgs {
     #[command(flatten)]
     pub world: WorldArgs,
-    /// Steps to time.
-    #[arg(long, default_value_t = 200_000)]
+    /// Steps timed in each pass (a run restarts every 600 steps from a random start).
+    #[arg(long, default_value_t = 40_000)]
     pub steps: usize,
+    /// Timed passes over the same starts; their minimum, median and maximum are reported.
+    #[arg(long, default_value_t = 5)]
+    pub repeat: usize,
     /// Seed for start poses.
     #[arg(long, default_value_t = 42)]
     pub seed: u64,
+    #[command(flatten)]
+    pub runs: ProcessesArgs,
 }
 
 #[derive(Debug, Args)]
@@ -679,7 +698,9 @@ pub struct BehaviorsArgs {
     /// Scans to record (from a left-wall run in the office) and time.
     #[arg(long, default_value_t = 3000)]
     pub scans: usize,
-    /// Timed passes over the scans; the best is reported.
+    /// Timed passes over the scans; their minimum, median and maximum are reported.
     #[arg(long, default_value_t = 20)]
     pub repeat: usize,
+    #[command(flatten)]
+    pub runs: ProcessesArgs,
 }
