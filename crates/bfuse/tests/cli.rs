@@ -1107,6 +1107,42 @@ mod experiment {
     }
 }
 
+mod benchmarks {
+    use super::*;
+
+    /// Every figure is a spread over passes; `--processes` re-runs the benchmark in fresh
+    /// processes and summarises their medians.
+    #[test]
+    fn a_benchmark_reports_its_spread_over_passes_and_processes() {
+        let one = ok(&[
+            "bench", "raycast", "--map", "office", "--rays", "2000", "--repeat", "3",
+        ]);
+        assert!(
+            one.lines().any(
+                |l| l.starts_with("ray casting: min ") && l.ends_with("M rays/s over 3 passes")
+            ),
+            "{one}"
+        );
+        assert!(one.contains("on-CPU share: min "), "{one}");
+        let args = ["bench", "raycast", "--map", "office", "--rays", "2000"];
+        let many = ok(&[&args[..], &["--repeat", "2", "--processes", "3"]].concat());
+        assert_eq!(many.matches("map: office").count(), 1, "{many}");
+        for i in 1..=3 {
+            assert!(
+                many.contains(&format!("process {i}/3: ray casting ")),
+                "{many}"
+            );
+        }
+        assert!(
+            many.contains("ray casting across 3 processes: min ")
+                && many.contains("slowest/fastest"),
+            "{many}"
+        );
+        let err = fails(&[&args[..], &["--processes", "0"]].concat());
+        assert!(err.contains("--processes"), "{err}");
+    }
+}
+
 mod tidy {
     use std::path::{Path, PathBuf};
 
