@@ -101,6 +101,20 @@ pub enum Command {
     ///
     /// Example: bfuse sweep -o results/ --shard 1/4
     Sweep(SweepArgs),
+    /// Judge one controller, or one recorded run, against a demonstrated style and sense,
+    /// in any annotated world (see `bfuse world annotate`), by the experiment's rules.
+    ///
+    /// A controller runs from --runs random starts on the route of --style and --direction
+    /// (each --duration simulated seconds, stopping once the verdict is decided). A recorded
+    /// run (a demonstration, `run --record`, a real robot's bag) is replayed pose by pose:
+    /// ground truth where simulated, else odometry (which must be in the map's frame).
+    /// Prints each run's verdict and its reasons; --report writes the same as JSON.
+    ///
+    /// Example: bfuse judge --controller learned.json --style left --direction cw --world office --runs 5 --seed 1
+    ///
+    /// A recording: bfuse judge left-cw.mcap --style left --direction cw --world office
+    #[command(allow_negative_numbers = true)]
+    Judge(JudgeArgs),
     /// Combine the results of sweep shards into one results folder.
     ///
     /// The folders must come from sweeps with the same --seed and the same --quick. A
@@ -174,6 +188,41 @@ pub enum WorldCommand {
     ///
     /// The files load back with --world DIR/NAME.yaml. Example: bfuse world export office -o maps/
     Export(ExportArgs),
+    /// Derive a map's annotations (corridors, junctions, open areas, circuits, named starts)
+    /// from its free space, so the teacher, the judge, sweep and reproduce work there.
+    ///
+    /// Written beside the YAML as NAME.annotations.json (where --world FILE.yaml finds them)
+    /// unless -o says otherwise. The method and its thresholds: docs/annotate.md.
+    ///
+    /// Example: bfuse world annotate my_map.yaml && bfuse world show my_map.yaml -o my_map.png
+    Annotate(AnnotateArgs),
+}
+
+#[derive(Debug, Args)]
+pub struct AnnotateArgs {
+    /// The map: a ROS map_server YAML file (or a built-in world, to compare with its own).
+    #[arg(value_name = "FILE.yaml|NAME")]
+    pub map: String,
+    /// The annotations file to write [default: NAME.annotations.json beside the YAML].
+    #[arg(short, long, value_name = "FILE.json")]
+    pub output: Option<PathBuf>,
+    /// Least distance from any wall where the robot fits, metres (a passage is twice as
+    /// wide at least): the Pioneer's 0.32 m half-diagonal and a little.
+    #[arg(long, default_value_t = 0.35, value_name = "M")]
+    pub clearance: f64,
+    /// Obstacles smaller than this (square metres, grown by the clearance) are not blocks
+    /// to go round: pillars, furniture, SLAM noise.
+    #[arg(long, default_value_t = 4.0, value_name = "M2")]
+    pub min_block: f64,
+    /// Free space wider than this many corridor half-widths is an open area.
+    #[arg(long, default_value_t = 2.0, value_name = "FACTOR")]
+    pub open_factor: f64,
+    /// Length of corridor fitted for each branch direction, metres.
+    #[arg(long, default_value_t = 3.0, value_name = "M")]
+    pub fit_length: f64,
+    /// Treat unknown map cells as free space (by default they are obstacles).
+    #[arg(long)]
+    pub unknown_free: bool,
 }
 
 /// Which world to use and how to read it.
@@ -199,6 +248,9 @@ pub struct ShowArgs {
     /// Treat unknown map cells as free space.
     #[arg(long)]
     pub unknown_free: bool,
+    /// Draw these annotations (e.g. from `bfuse world annotate -o`) instead of the world's.
+    #[arg(long, value_name = "FILE.json")]
+    pub annotations: Option<PathBuf>,
 }
 
 #[derive(Debug, Args)]
@@ -495,6 +547,10 @@ pub struct ExperimentArgs {
     /// Threads (default: all cores); results do not depend on it.
     #[arg(long)]
     pub threads: Option<usize>,
+    /// The world the experiment runs in: built-in, or a map YAML with its annotations
+    /// beside it (`bfuse world annotate` derives them).
+    #[command(flatten)]
+    pub world: WorldArgs,
 }
 
 #[derive(Debug, Args)]
@@ -507,6 +563,46 @@ pub struct SweepArgs {
     /// The results folder (created if missing).
     #[arg(short, long, value_name = "DIR", default_value = "results")]
     pub output: PathBuf,
+}
+
+#[derive(Debug, Args)]
+pub struct JudgeArgs {
+    /// A recorded run to judge: .mcap (bfuse or ROS 2), a ROS 2 .db3 bag or a ROS 1 .bag.
+    #[arg(
+        value_name = "TRACE",
+        conflicts_with = "controller",
+        required_unless_present = "controller"
+    )]
+    pub trace: Option<PathBuf>,
+    /// A controller to run and judge (JSON, bfuse-controller/1).
+    #[arg(long, value_name = "FILE.json")]
+    pub controller: Option<PathBuf>,
+    /// The demonstrated style: left, right or centre.
+    #[arg(long, value_name = "left|right|centre")]
+    pub style: String,
+    /// The demonstrated sense: cw or ccw.
+    #[arg(long, value_name = "cw|ccw")]
+    pub direction: String,
+    #[command(flatten)]
+    pub world: WorldArgs,
+    /// Judged runs of a controller, each from its own random start.
+    #[arg(long, default_value_t = 5)]
+    pub runs: usize,
+    /// Seed of the random starts.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Simulated seconds per run of a controller.
+    #[arg(long, default_value_t = 120.0)]
+    pub duration: f64,
+    /// Where a recorded run's poses come from: auto (ground truth, else odometry),
+    /// ground-truth or odom.
+    #[arg(long, default_value = "auto", value_name = "auto|ground-truth|odom")]
+    pub poses: String,
+    /// The verdicts as JSON.
+    #[arg(long, value_name = "FILE.json")]
+    pub report: Option<PathBuf>,
+    #[command(flatten)]
+    pub read: TraceReadArgs,
 }
 
 #[derive(Debug, Args)]

@@ -4,10 +4,12 @@
 //! input included), with the error printed as one line naming the file, field and value.
 //! Only this binary (and the web server) touch the filesystem.
 
+mod annotating;
 mod bench;
 mod cli;
 mod controllers;
 mod demo;
+mod judging;
 mod learning;
 mod picture;
 mod progress;
@@ -42,6 +44,7 @@ fn run(cli: cli::Cli) -> anyhow::Result<()> {
             WorldCommand::List => worlds::list(),
             WorldCommand::Show(args) => worlds::show(&args),
             WorldCommand::Export(args) => worlds::export(&args),
+            WorldCommand::Annotate(args) => annotating::annotate(&args),
         },
         Command::Sim(args) => simulate::sim(&args),
         Command::Run(args) => controllers::run(&args),
@@ -51,6 +54,7 @@ fn run(cli: cli::Cli) -> anyhow::Result<()> {
         Command::Learn(args) => learning::learn(&args),
         Command::Sweep(args) => sweeping::sweep(&args),
         Command::Merge(args) => sweeping::merge(&args),
+        Command::Judge(args) => judging::judge(&args),
         Command::Reproduce(args) => reproduce::reproduce(&args),
         Command::Serve(args) => web::serve(&args),
         Command::Drive(args) => ros::drive(&args),

@@ -631,7 +631,7 @@ pub fn reproduce(args: &ReproduceArgs) -> Result<()> {
     let started = std::time::Instant::now();
     let dir = &args.output;
     crate::sweeping::create_folder(dir)?;
-    let world = crate::sweeping::office()?;
+    let world = crate::sweeping::world_of(&args.experiment)?;
     let (plan, swept) =
         crate::sweeping::sweep_into(&args.experiment, &dir.join("results"), None, &world)?;
     let fig = figure(dir, &swept, &plan, &world)?;

@@ -32,6 +32,13 @@ pub struct SweepMeta {
     pub seed: u64,
     /// Whether it is the quick subset.
     pub quick: bool,
+    /// The world swept in (`office` in folders written before it was recorded).
+    #[serde(default = "office_name")]
+    pub world: String,
+}
+
+fn office_name() -> String {
+    "office".to_string()
 }
 
 const META: &str = "sweep.json";
@@ -73,6 +80,7 @@ pub fn plan(args: &ExperimentArgs) -> Plan {
             version: env!("CARGO_PKG_VERSION").to_string(),
             seed: args.seed,
             quick: args.quick,
+            world: args.world.world.clone(),
         },
     }
 }
@@ -166,10 +174,11 @@ fn prepare(dir: &Path, meta: &SweepMeta) -> Result<()> {
     match read_meta(dir)? {
         Some(found) if found == *meta => Ok(()),
         Some(found) => bail!(
-            "{}: holds the results of another sweep (seed {}, {}, bfuse {}); use another folder or delete it",
+            "{}: holds the results of another sweep (seed {}, {}, world {}, bfuse {}); use another folder or delete it",
             dir.display(),
             found.seed,
             if found.quick { "quick" } else { "full" },
+            found.world,
             found.version
         ),
         None => {
@@ -324,12 +333,10 @@ pub fn scene_of(world: &crate::simulate::Scene) -> Result<Scene<'_>> {
     })
 }
 
-/// The built-in office, where the paper's experiment runs.
-pub fn office() -> Result<crate::simulate::Scene> {
-    crate::simulate::Scene::load(&crate::cli::WorldArgs {
-        world: "office".to_string(),
-        unknown_free: false,
-    })
+/// The world an experiment runs in (`--world`: the office unless told otherwise), through
+/// the one world-resolving function every command uses.
+pub fn world_of(args: &ExperimentArgs) -> Result<crate::simulate::Scene> {
+    crate::simulate::Scene::load(&args.world)
 }
 
 /// Runs the experiment into a results folder, printing its summary.
@@ -339,8 +346,27 @@ pub fn sweep_into(
     shard: Option<(usize, usize)>,
     world: &crate::simulate::Scene,
 ) -> Result<(Plan, Swept)> {
-    let scene = scene_of(world)?;
-    let plan = plan(args);
+    let scene = scene_of(world).with_context(|| format!("--world {}", args.world.world))?;
+    let mut plan = plan(args);
+    plan.demos.retain(
+        |&(style, sense)| match teacher::route(scene.annotations, style, sense) {
+            Ok(_) => true,
+            Err(e) => {
+                eprintln!(
+                    "warning: --world {}: left out {}: {e}",
+                    args.world.world,
+                    sweep::demo_name(style, sense)
+                );
+                false
+            }
+        },
+    );
+    if plan.demos.is_empty() {
+        bail!(
+            "--world {}: no demonstration has a route (the annotations hold no circuit)",
+            args.world.world
+        );
+    }
     let swept = run(&scene, &plan, dir, shard, args.threads)?;
     summary(&swept, &plan);
     Ok((plan, swept))
@@ -348,7 +374,12 @@ pub fn sweep_into(
 
 pub fn sweep(args: &SweepArgs) -> Result<()> {
     let shard = args.shard.as_deref().map(parse_shard).transpose()?;
-    sweep_into(&args.experiment, &args.output, shard, &office()?)?;
+    sweep_into(
+        &args.experiment,
+        &args.output,
+        shard,
+        &world_of(&args.experiment)?,
+    )?;
     println!("results in {}", args.output.join(RESULTS).display());
     Ok(())
 }
@@ -366,13 +397,15 @@ pub fn merge(args: &MergeArgs) -> Result<()> {
         };
         match &meta {
             Some((first, from)) if *first != found => bail!(
-                "{}: swept with other settings than {} (seed {} vs {}, quick {} vs {})",
+                "{}: swept with other settings than {} (seed {} vs {}, quick {} vs {}, world {} vs {})",
                 dir.display(),
                 from.display(),
                 found.seed,
                 first.seed,
                 found.quick,
-                first.quick
+                first.quick,
+                found.world,
+                first.world
             ),
             Some(_) => {}
             None => meta = Some((found, dir.clone())),
@@ -413,6 +446,10 @@ pub fn merge(args: &MergeArgs) -> Result<()> {
             seed: meta.seed,
             quick: meta.quick,
             threads: None,
+            world: crate::cli::WorldArgs {
+                world: meta.world.clone(),
+                unknown_free: false,
+            },
         };
         let plan = plan(&quick);
         plan.demos.len() * plan.subsets.len()

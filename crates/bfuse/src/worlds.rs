@@ -47,7 +47,7 @@ pub fn load(spec: &str) -> Result<World> {
 }
 
 /// `map.yaml` → `map.annotations.json`.
-fn annotations_path(yaml: &Path) -> PathBuf {
+pub fn annotations_path(yaml: &Path) -> PathBuf {
     let stem = yaml
         .file_stem()
         .map(|s| s.to_string_lossy().into_owned())
@@ -82,6 +82,11 @@ pub fn show(args: &ShowArgs) -> Result<()> {
             .iter_mut()
             .filter(|v| **v < 0)
             .for_each(|v| *v = 0);
+    }
+    if let Some(path) = &args.annotations {
+        let bytes = std::fs::read(path).with_context(|| format!("{}", path.display()))?;
+        world.annotations =
+            Some(Annotations::parse(&bytes).with_context(|| format!("{}", path.display()))?);
     }
     let mut pic = draw::Picture::new(&world.map);
     pic.title = format!("world {}", world.name);

@@ -193,6 +193,18 @@ impl<'m> Picture<'m> {
                 });
             }
         }
+        let open = Colour(188, 189, 34);
+        for o in &a.open_areas {
+            self.push(Shape::Circle {
+                centre: o.centre,
+                radius: o.radius,
+                colour: open,
+                filled: false,
+            });
+        }
+        if !a.open_areas.is_empty() {
+            self.legend(open, "open area (wider than a corridor)");
+        }
         for s in &a.starts {
             let (sn, cs) = s.heading_deg.to_radians().sin_cos();
             let tip = [s.centre[0] + 1.2 * cs, s.centre[1] + 1.2 * sn];

@@ -11,6 +11,7 @@ pub mod analysis;
 mod episode;
 pub mod judge;
 pub mod sweep;
+pub mod verdict;
 
 pub use episode::{Episode, NetworkPilot, RunMetrics, run_episode};
 pub use judge::{

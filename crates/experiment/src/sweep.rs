@@ -240,7 +240,7 @@ pub fn demonstrate(
 
 /// The judged runs' starts: random poses on the route heading along it (SPEC §10), drawn
 /// from the evaluation seed and the route alone, so every subset meets the same starts.
-fn random_starts(
+pub fn random_starts(
     route: &Circuit,
     config: &SweepConfig,
     sim: &Simulator,

@@ -23,6 +23,25 @@ pub struct Annotations {
     pub starts: Vec<StartRegion>,
     /// Closed circuits along the corridors.
     pub circuits: Vec<Circuit>,
+    /// Open areas: where the free space is wider than a corridor (halls, big rooms). Absent
+    /// in files written before it existed, and left out when there are none.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub open_areas: Vec<OpenArea>,
+}
+
+/// A region where the free space is wider than a corridor's: a hall or a big room, where
+/// walls on both sides are out of a wall follower's reach.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OpenArea {
+    /// A short unique name.
+    pub name: String,
+    /// The point farthest from any wall, metres.
+    pub centre: [f64; 2],
+    /// Its distance from the nearest wall, metres.
+    pub radius: f64,
+    /// The region's area, square metres.
+    pub area_m2: f64,
 }
 
 /// The shape of a junction.
@@ -134,6 +153,14 @@ impl Annotations {
                 return Err(invalid(
                     format!("junctions[{i}]"),
                     "centre and radius must be finite, radius positive",
+                ));
+            }
+        }
+        for (i, o) in a.open_areas.iter().enumerate() {
+            if !(finite(&o.centre) && o.radius.is_finite() && o.area_m2.is_finite()) {
+                return Err(invalid(
+                    format!("open_areas[{i}]"),
+                    "centre, radius and area must be finite",
                 ));
             }
         }

@@ -330,6 +330,12 @@ impl Geometry {
         ]
     }
 
+    /// Distance from the centre of map cell `(x, y)` (unpadded indices) to the nearest
+    /// obstacle cell centre, in cells (0 on an obstacle).
+    pub(crate) fn distance_cells(&self, x: usize, y: usize) -> f32 {
+        self.distance[(y + 1) * self.stride + x + 1]
+    }
+
     /// Map cells (unpadded indices) whose centre is at least `min_clearance` metres from
     /// any obstacle cell centre.
     pub fn cells_with_clearance(&self, min_clearance: f64) -> Vec<(usize, usize)> {

@@ -8,12 +8,14 @@
 //! This crate reads no files: it parses and produces bytes, so the caller decides where
 //! they come from and go.
 
+pub mod annotate;
 pub mod annotations;
 mod geometry;
 pub mod mapfile;
 mod office;
 
-pub use annotations::{Annotations, Circuit, Junction, Sense, TurnRule};
+pub use annotate::{AnnotateError, AnnotateOptions, Annotated, annotate};
+pub use annotations::{Annotations, Circuit, Junction, OpenArea, Sense, TurnRule};
 pub use geometry::Geometry;
 pub use mapfile::OccupancyMap;
 

@@ -243,6 +243,7 @@ fn annotate(edges: &[(usize, usize)]) -> Annotations {
         junctions,
         starts,
         circuits,
+        open_areas: Vec::new(),
     }
 }
 

@@ -1,0 +1,197 @@
+//! `bfuse judge`: one controller or one recorded run, judged in any annotated world.
+
+use crate::cli::JudgeArgs;
+use crate::simulate::{Scene, check_duration};
+use anyhow::{Context, Result, bail};
+use experiment::Judgement;
+use experiment::judge::Failure;
+use experiment::verdict::{self, JudgedRun, RecordedPose};
+use serde::Serialize;
+use std::path::Path;
+use teacher::Style;
+
+/// The `--report` file.
+#[derive(Serialize)]
+struct Report<'a> {
+    format: &'static str,
+    world: &'a str,
+    style: &'a str,
+    direction: &'a str,
+    /// The controller or the trace judged.
+    judged: String,
+    route: &'a str,
+    successes: usize,
+    runs: Vec<JudgedRun>,
+}
+
+/// Most runs one call judges (a typing error beyond).
+const MAX_RUNS: usize = 10_000;
+
+pub fn judge(args: &JudgeArgs) -> Result<()> {
+    let style: Style = args.style.parse().context("--style")?;
+    let sense = crate::demo::parse_sense(&args.direction)?;
+    if let Some(report) = &args.report {
+        crate::worlds::check_parent(report)?;
+    }
+    let world = Scene::load(&args.world)?;
+    let scene = crate::sweeping::scene_of(&world).with_context(|| {
+        format!(
+            "--world {} (annotate it: bfuse world annotate)",
+            args.world.world
+        )
+    })?;
+    let route = verdict::demonstrated(&scene, style, sense)
+        .with_context(|| format!("--world {}", args.world.world))?
+        .route;
+    let (judged, runs) = match (&args.trace, &args.controller) {
+        (Some(trace), _) => {
+            let poses = recorded_poses(trace, args)?;
+            let judgement = verdict::judge_recording(&scene, style, sense, &poses)
+                .with_context(|| format!("{}", trace.display()))?;
+            let p = poses[0].pose;
+            let run = JudgedRun {
+                start: [p.x, p.y, p.theta.to_degrees()],
+                judgement,
+            };
+            (trace.display().to_string(), vec![run])
+        }
+        (None, Some(path)) => {
+            check_duration(args.duration)?;
+            if !(1..=MAX_RUNS).contains(&args.runs) {
+                bail!(
+                    "--runs: must be between 1 and {MAX_RUNS}, got {}",
+                    args.runs
+                );
+            }
+            let controller = crate::controllers::load(path)?;
+            let runs = verdict::judge_controller(
+                &scene,
+                &controller,
+                style,
+                sense,
+                args.runs,
+                args.seed,
+                args.duration,
+            )
+            .with_context(|| format!("--world {}", args.world.world))?;
+            (path.display().to_string(), runs)
+        }
+        (None, None) => bail!("give a TRACE to judge or --controller FILE.json"),
+    };
+    println!(
+        "{judged} as {style} {} on {} of {} ({:.0} m):",
+        args.direction,
+        route.name,
+        world.world.name,
+        route.length()
+    );
+    for (i, run) in runs.iter().enumerate() {
+        println!("  run {}: {}", i + 1, describe(run));
+    }
+    let successes = runs.iter().filter(|r| r.judgement.success()).count();
+    println!("{successes} of {} run(s) succeed", runs.len());
+    if let Some(path) = &args.report {
+        let report = Report {
+            format: "bfuse-judge/1",
+            world: &world.world.name,
+            style: style.name(),
+            direction: &args.direction,
+            judged,
+            route: &route.name,
+            successes,
+            runs,
+        };
+        let json = serde_json::to_string_pretty(&report).context("the report")?;
+        crate::worlds::write_file(path, json.as_bytes())?;
+        println!("wrote {}", path.display());
+    }
+    Ok(())
+}
+
+/// One run's verdict in a line.
+fn describe(run: &JudgedRun) -> String {
+    let j: &Judgement = &run.judgement;
+    let correct = j.passes.iter().filter(|p| p.correct()).count();
+    let facts = format!(
+        "from ({:.2}, {:.2}, {:.0}°), {:.1} m along the route in {:.0} s, {} junction(s) passed ({correct} the demonstrated way), style shown {}",
+        run.start[0],
+        run.start[1],
+        run.start[2],
+        j.progress_m,
+        j.metrics.duration_s,
+        j.passes.len(),
+        j.shown.as_deref().unwrap_or("none"),
+    );
+    if j.success() {
+        format!(
+            "success{} — {facts}",
+            if j.lap_closed { ", lap closed" } else { "" }
+        )
+    } else {
+        let reasons: Vec<String> = j.failures.iter().map(reason).collect();
+        format!("failed: {} — {facts}", reasons.join("; "))
+    }
+}
+
+fn reason(f: &Failure) -> String {
+    match f {
+        Failure::Stall { time } => format!("stall at {time:.1} s"),
+        Failure::Trap { time } => format!("trapped (no progress for 20 s) at {time:.1} s"),
+        Failure::Spin { time } => format!("spin at {time:.1} s"),
+        Failure::WrongTurn { junction, time } => {
+            format!("wrong turn at {junction} at {time:.1} s")
+        }
+        Failure::Oscillation { per_min } => format!("oscillation ({per_min:.0} per minute)"),
+        Failure::LittleProgress { progress_m } => {
+            format!("little progress ({progress_m:.1} m)")
+        }
+        Failure::WrongStyle { shown } => {
+            format!(
+                "wrong style (shown: {})",
+                shown.as_deref().unwrap_or("none")
+            )
+        }
+    }
+}
+
+/// A recorded run's poses, from the source --poses names.
+fn recorded_poses(path: &Path, args: &JudgeArgs) -> Result<Vec<RecordedPose>> {
+    let trace = crate::traces::load(path, &args.read)?;
+    let has = |f: fn(&trace::TraceStep) -> bool| trace.steps.iter().any(f);
+    let truth = has(|s| s.ground_truth.is_some());
+    let odom = has(|s| s.odom.is_some());
+    let use_truth = match args.poses.as_str() {
+        "auto" if truth => true,
+        "auto" if odom => false,
+        "auto" => bail!(
+            "{}: no poses: neither /ground_truth nor /odom was recorded",
+            path.display()
+        ),
+        "ground-truth" if truth => true,
+        "ground-truth" => bail!(
+            "{}: no /ground_truth recorded (--poses odom?)",
+            path.display()
+        ),
+        "odom" if odom => false,
+        "odom" => bail!("{}: no /odom recorded", path.display()),
+        other => bail!("--poses: expected auto, ground-truth or odom, got {other:?}"),
+    };
+    if !use_truth {
+        eprintln!(
+            "warning: {}: judging odometry poses: they must be in the map's frame (odometry drifts)",
+            path.display()
+        );
+    }
+    Ok(trace
+        .steps
+        .iter()
+        .filter_map(|s| {
+            let pose = if use_truth { s.ground_truth } else { s.odom }?;
+            Some(RecordedPose {
+                time: s.time,
+                pose,
+                command: s.command,
+            })
+        })
+        .collect())
+}

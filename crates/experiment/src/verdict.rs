@@ -1,0 +1,274 @@
+//! Judging one controller, or one recorded run, in any annotated world; and judging a
+//! sweep's controllers in another world than they were learned in (transfer).
+//!
+//! A controller is judged as the sweep judges it: from random starts on the route of the
+//! demonstrated style and sense (heading along it ± 30°), for a fixed time, stopping once the
+//! verdict is decided. A recorded run is replayed pose by pose under the same [`Judge`]: its
+//! side beams are cast from the map at each recorded pose (the judge reads the world, as it
+//! does for a simulated run), and a pose whose footprint overlaps an obstacle counts as a
+//! stall.
+
+use crate::NetworkPilot;
+use crate::judge::{Demonstrated, Judge, Judgement, RunUntil, judged_run};
+use crate::sweep::{
+    self, ControllerResult, Demonstration, Job, JobError, Scene, SweepConfig, SweepError,
+};
+use behaviors::{BehaviorNetwork, Controller};
+use rand::SeedableRng;
+use rand_xoshiro::Xoshiro256PlusPlus;
+use robot::{Command, HeadingMap, Pose};
+use sim::{Decision, Readings, RobotParams, RobotState, Simulator, StepView};
+use teacher::Style;
+use world::Sense;
+
+/// One judged run of a controller: where it started and its verdict.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct JudgedRun {
+    /// The start pose: x, y (metres), heading (degrees).
+    pub start: [f64; 3],
+    /// The verdict.
+    pub judgement: Judgement,
+}
+
+/// The route and rule of (`style`, `sense`) in a scene, as a judge wants them.
+pub fn demonstrated<'a>(
+    scene: &Scene<'a>,
+    style: Style,
+    sense: Sense,
+) -> Result<Demonstrated<'a>, teacher::TeacherError> {
+    Ok(Demonstrated {
+        style,
+        rule: style.turn_rule(sense),
+        route: teacher::route(scene.annotations, style, sense)?,
+    })
+}
+
+/// Judges `controller` as a demonstration of (`style`, `sense`) from `runs` random starts on
+/// that route, each for `duration_s` simulated seconds. Starts and runs follow `seed`.
+pub fn judge_controller(
+    scene: &Scene,
+    controller: &Controller,
+    style: Style,
+    sense: Sense,
+    runs: usize,
+    seed: u64,
+    duration_s: f64,
+) -> Result<Vec<JudgedRun>, SweepError> {
+    let demonstrated = demonstrated(scene, style, sense)?;
+    let params = RobotParams::default();
+    let heading_map = HeadingMap::for_limits(&params.limits);
+    let sim = Simulator::new(scene.geometry, params);
+    let horizon = crate::judge::horizon(&sim, &controller.config());
+    let mut sim = sim.with_horizon(horizon);
+    let mut starts_rng = Xoshiro256PlusPlus::seed_from_u64(seed);
+    let mut out = Vec::with_capacity(runs);
+    for run in 0..runs {
+        let start =
+            sim::random_pose_on_circuit(demonstrated.route, |p| sim.collides(p), &mut starts_rng)?;
+        let mut pilot = NetworkPilot {
+            network: BehaviorNetwork::new(controller.clone()),
+            heading_map,
+        };
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed.wrapping_add(run as u64));
+        let judge = Judge::new(
+            demonstrated,
+            scene.annotations,
+            sim.laser_angles(),
+            sim.params().laser.max_range,
+            sim.params().dt,
+        );
+        let judgement = judged_run(
+            &mut sim,
+            &mut pilot,
+            start,
+            duration_s,
+            judge,
+            RunUntil::Decided,
+            &mut rng,
+        );
+        out.push(JudgedRun {
+            start: [start.x, start.y, start.theta.to_degrees()],
+            judgement,
+        });
+    }
+    Ok(out)
+}
+
+/// One recorded step: when, where the robot was, what it was commanded.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RecordedPose {
+    /// Seconds since the start.
+    pub time: f64,
+    /// The pose in the map's frame.
+    pub pose: Pose,
+    /// The command in force.
+    pub command: Command,
+}
+
+/// Why a recorded run cannot be judged.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum RecordingError {
+    /// The world has no route for the style.
+    #[error(transparent)]
+    Route(#[from] teacher::TeacherError),
+    /// Fewer than two poses.
+    #[error("the run has {0} pose(s): at least two are needed")]
+    TooShort(usize),
+    /// Time does not increase.
+    #[error("pose {index}: time {time} s does not follow {previous} s")]
+    Time {
+        /// Which pose.
+        index: usize,
+        /// Its time.
+        time: f64,
+        /// The time before it.
+        previous: f64,
+    },
+}
+
+/// Judges a recorded run of (`style`, `sense`) from its poses (see the module docs).
+pub fn judge_recording(
+    scene: &Scene,
+    style: Style,
+    sense: Sense,
+    poses: &[RecordedPose],
+) -> Result<Judgement, RecordingError> {
+    if poses.len() < 2 {
+        return Err(RecordingError::TooShort(poses.len()));
+    }
+    for (i, w) in poses.windows(2).enumerate() {
+        if !(w[1].time > w[0].time) {
+            return Err(RecordingError::Time {
+                index: i + 1,
+                time: w[1].time,
+                previous: w[0].time,
+            });
+        }
+    }
+    let demonstrated = demonstrated(scene, style, sense)?;
+    let mut sim = Simulator::new(scene.geometry, RobotParams::default());
+    // The judge's windows count steps: the recording's typical step.
+    let mut steps: Vec<f64> = poses.windows(2).map(|w| w[1].time - w[0].time).collect();
+    steps.sort_by(f64::total_cmp);
+    let dt = steps[steps.len() / 2];
+    let mut judge = Judge::new(
+        demonstrated,
+        scene.annotations,
+        sim.laser_angles(),
+        sim.params().laser.max_range,
+        dt,
+    );
+    // No sensor noise: the stream is never drawn from.
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(0);
+    let mut readings = Readings::default();
+    let t0 = poses[0].time;
+    let state = |k: usize, p: &RecordedPose, sim: &Simulator| RobotState {
+        pose: p.pose,
+        command: p.command,
+        time: p.time - t0,
+        steps: k as u64,
+        stalled: sim.collides(&p.pose),
+    };
+    for (k, w) in poses.windows(2).enumerate() {
+        let before = state(k, &w[0], &sim);
+        let after = state(k + 1, &w[1], &sim);
+        sim.sense(&w[0].pose, &mut rng, &mut readings);
+        let percept = sim.percept(&readings);
+        let decision = Decision {
+            command: w[0].command,
+            ..Decision::default()
+        };
+        judge.observe(&StepView {
+            before: &before,
+            readings: &readings,
+            percept: &percept,
+            decision: &decision,
+            after: &after,
+        });
+    }
+    let duration = poses[poses.len() - 1].time - t0;
+    Ok(judge.finish(duration))
+}
+
+/// A sweep's demonstration carried to another world: the same trace to learn from, the route
+/// of its style and sense there, and starts on that route drawn as the sweep draws them.
+pub fn carried_to(
+    demo: &Demonstration,
+    scene: &Scene,
+    config: &SweepConfig,
+) -> Result<Demonstration, SweepError> {
+    let route = teacher::route(scene.annotations, demo.style, demo.sense)?.clone();
+    let sim = Simulator::new(scene.geometry, RobotParams::default());
+    let starts = sweep::random_starts(&route, config, &sim)?;
+    Ok(Demonstration {
+        route,
+        starts,
+        ..demo.clone()
+    })
+}
+
+/// How the controllers that succeeded in their learning world fare in another.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Transfer {
+    /// The demonstration.
+    pub demo: String,
+    /// Subsets that succeeded where they were learned.
+    pub learned_successes: usize,
+    /// Of those, how many succeed in the other world.
+    pub transferred_successes: usize,
+    /// Each of them judged in the other world.
+    pub results: Vec<ControllerResult>,
+}
+
+/// Judges, in `other`, every controller of `results` that succeeded where it was learned
+/// (learned again from its demonstration with the sweep's seed: the same controller).
+/// `done` is told of each as it finishes (a progress bar).
+pub fn transfer(
+    other: &Scene,
+    demos: &[Demonstration],
+    results: &[ControllerResult],
+    config: &SweepConfig,
+    done: impl Fn() + Sync,
+) -> Result<Vec<Transfer>, SweepError> {
+    let carried: Vec<Demonstration> = demos
+        .iter()
+        .map(|d| carried_to(d, other, config))
+        .collect::<Result<_, _>>()?;
+    let jobs: Vec<Job> = results
+        .iter()
+        .filter(|r| r.success)
+        .filter_map(|r| {
+            let demo = demos.iter().position(|d| d.name == r.demo)?;
+            Some(Job { demo, bits: r.bits })
+        })
+        .collect();
+    let found = std::sync::Mutex::new(Vec::new());
+    sweep::run_jobs(other, &carried, &jobs, config, |result| {
+        found.lock().unwrap_or_else(|e| e.into_inner()).push(result);
+        done();
+        Ok::<(), std::convert::Infallible>(())
+    })
+    .map_err(|e| match e {
+        JobError::Sweep(e) => e,
+        JobError::Done(never) => match never {},
+    })?;
+    let mut found = found.into_inner().unwrap_or_else(|e| e.into_inner());
+    found.sort_by_key(|r| r.bits);
+    Ok(demos
+        .iter()
+        .map(|d| {
+            let of_demo: Vec<ControllerResult> =
+                found.iter().filter(|r| r.demo == d.name).cloned().collect();
+            Transfer {
+                demo: d.name.clone(),
+                learned_successes: results
+                    .iter()
+                    .filter(|r| r.demo == d.name && r.success)
+                    .count(),
+                transferred_successes: of_demo.iter().filter(|r| r.success).count(),
+                results: of_demo,
+            }
+        })
+        .collect())
+}
