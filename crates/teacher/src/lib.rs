@@ -49,12 +49,27 @@ pub const RIGHT_WALL_M: f64 = 1.5;
 pub const LOOKAHEAD_M: f64 = 1.5;
 /// A corner noticed late is turned at when the wall ahead is this close, metres.
 pub const LATE_WALL_M: f64 = 1.8;
+/// The teacher checks this far ahead (seconds of its command) that it will not touch a wall.
+const CLEAR_AHEAD_S: f64 = 1.0;
+/// Headings tried, either side, when the wanted one would touch a wall, degrees apart.
+const CLEAR_SEARCH_STEP_DEG: f64 = 5.0;
 /// Corners (turns of the route of more than 45°) are noticed, or not, this far ahead, metres.
 const CORNER_AHEAD_M: f64 = 3.0;
 /// Walls farther than this from the look-ahead point are openings, metres.
 const WALL_SEARCH_M: f64 = 3.5;
 /// The target stays this far inside the corridor's centre line at most, metres.
 const MAX_OFFSET_M: f64 = 1.3;
+/// In a corridor narrower than this (metres) a wall follower keeps its wall at most
+/// [`NARROW_WALL_SHARE`] of the width away, as a person does: 1.3 m from the left wall of a
+/// 1.9 m corridor would be nearer the right one. Wider corridors (the office's 4 m) keep
+/// the style's distance.
+const NARROW_CORRIDOR_M: f64 = 3.2;
+/// See [`NARROW_CORRIDOR_M`].
+const NARROW_WALL_SHARE: f64 = 0.3;
+/// The target keeps this far from both walls where both are measured, metres: the robot's
+/// half-width (0.2 m) and room for its wobble, so a narrow passage is driven through its
+/// middle rather than into a wall.
+const SIDE_MARGIN_M: f64 = 0.5;
 
 /// A demonstrated driving style.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -238,6 +253,8 @@ pub struct TeacherConfig {
     pub heading_map: HeadingMap,
     /// Seconds per step.
     pub dt: f64,
+    /// The robot's footprint (the teacher does not drive it into a wall).
+    pub body: robot::Body,
 }
 
 impl TeacherConfig {
@@ -255,6 +272,7 @@ impl TeacherConfig {
             imperfections,
             heading_map: HeadingMap::for_limits(&params.limits),
             dt: params.dt,
+            body: params.body,
         }
     }
 }
@@ -268,6 +286,7 @@ pub struct Teacher<'g, R> {
     heading_map: HeadingMap,
     imperfections: Imperfections,
     dt: f64,
+    body: robot::Body,
     /// Its randomness, owned by the caller's seed.
     rng: R,
     /// Headings decided but not yet acted on (the reaction lag).
@@ -311,6 +330,7 @@ impl<'g, R: Rng> Teacher<'g, R> {
             heading_map: config.heading_map,
             imperfections,
             dt: config.dt,
+            body: config.body,
             rng,
             pending: VecDeque::from(vec![0.0; lag]),
             noise: 0.0,
@@ -367,7 +387,14 @@ impl<'g, R: Rng> Teacher<'g, R> {
     fn style_offset(&self, c: [f64; 2], heading: f64) -> Option<f64> {
         let left = self.wall(c, heading + std::f64::consts::FRAC_PI_2);
         let right = self.wall(c, heading - std::f64::consts::FRAC_PI_2);
-        let keep = |d: f64| d + self.bias;
+        let width = left.zip(right).map(|(l, r)| l + r);
+        let keep = |d: f64| {
+            let kept = d + self.bias;
+            match width {
+                Some(w) if w < NARROW_CORRIDOR_M => kept.min(NARROW_WALL_SHARE * w),
+                _ => kept,
+            }
+        };
         let offset = match self.style {
             // A wall much farther than the kept distance is a recess or an opening: hold.
             Style::Left => left
@@ -381,7 +408,16 @@ impl<'g, R: Rng> Teacher<'g, R> {
                 _ => None,
             },
         };
-        offset.map(|o| o.clamp(-MAX_OFFSET_M, MAX_OFFSET_M))
+        offset.map(|o| {
+            let o = o.clamp(-MAX_OFFSET_M, MAX_OFFSET_M);
+            match (left, right) {
+                (Some(l), Some(r)) if l + r > 2.0 * SIDE_MARGIN_M => {
+                    o.clamp(SIDE_MARGIN_M - r, l - SIDE_MARGIN_M)
+                }
+                (Some(l), Some(r)) => (l - r) / 2.0,
+                _ => o,
+            }
+        })
     }
 
     /// The heading (robot frame, radians) the teacher wants at `pose`, before imperfections.
@@ -488,7 +524,46 @@ impl<'g, R: Rng> Teacher<'g, R> {
         heading += self.noise;
         self.pending.push_back(heading);
         let acted = self.pending.pop_front().unwrap_or(heading);
-        self.heading_map.command(acted)
+        self.unblocked(pose, acted)
+    }
+
+    /// The command for `heading`, or, when the next [`CLEAR_AHEAD_S`] of it would touch a
+    /// wall, for the nearest heading that does not (a person steers round the corner of a
+    /// narrow door rather than into it); turning on the spot toward the side with more
+    /// room when none is clear.
+    fn unblocked(&self, pose: &Pose, heading: f64) -> Command {
+        let command = self.heading_map.command(heading);
+        if self.clear(pose, command) {
+            return command;
+        }
+        let step = CLEAR_SEARCH_STEP_DEG.to_radians();
+        for k in 1..=(180.0 / CLEAR_SEARCH_STEP_DEG) as usize {
+            for sign in [1.0, -1.0] {
+                let c = self.heading_map.command(heading + sign * k as f64 * step);
+                if self.clear(pose, c) {
+                    return c;
+                }
+            }
+        }
+        let room = |side: f64| self.geometry.cast([pose.x, pose.y], pose.theta + side, 8.0);
+        let side = if room(std::f64::consts::FRAC_PI_2) >= room(-std::f64::consts::FRAC_PI_2) {
+            1.0
+        } else {
+            -1.0
+        };
+        self.heading_map.command(side * std::f64::consts::FRAC_PI_2)
+    }
+
+    /// Whether driving `command` from `pose` for [`CLEAR_AHEAD_S`] stays off the walls.
+    fn clear(&self, pose: &Pose, command: Command) -> bool {
+        let steps = (CLEAR_AHEAD_S / self.dt).round().max(1.0) as usize;
+        let mut p = *pose;
+        (0..steps).all(|_| {
+            p = p.advance(command, self.dt);
+            !self
+                .geometry
+                .footprint_hits(p.x, p.y, p.theta, self.body.length, self.body.width)
+        })
     }
 }
 
