@@ -450,7 +450,24 @@ impl<'g, R: Rng> Teacher<'g, R> {
             }
             ahead += SEARCH_STEP_M;
         }
+        // A target behind a wall's corner (a narrow corridor turning) is not aimed at through
+        // the wall: the target moves back along the line until the robot can see it.
+        let mut back = ahead;
+        while back > SEARCH_STEP_M && !self.visible(pose, target) {
+            back -= SEARCH_STEP_M;
+            let (c, heading) = self.circuit.point_at(s + back);
+            let o = self.offset.unwrap_or(0.0) + self.drift;
+            let (sin, cos) = heading.sin_cos();
+            target = [c[0] - sin * o, c[1] + cos * o];
+        }
         wrap_angle((target[1] - pose.y).atan2(target[0] - pose.x) - pose.theta)
+    }
+
+    /// Whether nothing stands between the robot and `target`.
+    fn visible(&self, pose: &Pose, target: [f64; 2]) -> bool {
+        let (dx, dy) = (target[0] - pose.x, target[1] - pose.y);
+        let d = dx.hypot(dy);
+        self.geometry.cast([pose.x, pose.y], dy.atan2(dx), d) >= d
     }
 
     /// Advances the human imperfections by one step.
