@@ -59,6 +59,9 @@ const Y_ANGLE_DEG: f64 = 67.5;
 const STRAIGHT_SLACK: f64 = 0.03;
 /// See [`STRAIGHT_SLACK`].
 const STRAIGHT_CELLS: f64 = 2.0;
+/// A branch's fitted direction gives way to the direction in which its corridor leaves the
+/// junction's region when the two differ by more than this, degrees.
+const EXIT_DISAGREEMENT_DEG: f64 = 30.0;
 /// Circuit polylines are simplified to within this of the skeleton, metres.
 const SIMPLIFY_M: f64 = 0.1;
 
@@ -743,6 +746,13 @@ impl<'a> Annotator<'a> {
                 edges.remove(pos);
                 continue;
             }
+            // A corridor that is the only link between two loops (a bridge) would be driven
+            // there and back by the walk round the outside, its two passes on top of one
+            // another: a route that meets itself. Circuits keep to the loops.
+            if let Some(pos) = (0..edges.len()).find(|&i| is_bridge(edges, i, nodes.len())) {
+                edges.remove(pos);
+                continue;
+            }
             // A node with two corridor ends that are two different corridors: join them.
             let through = (0..nodes.len()).find(|&n| {
                 degree[n] == 2 && edges.iter().filter(|e| e.ends.contains(&n)).count() == 2
@@ -807,21 +817,46 @@ impl<'a> Annotator<'a> {
             }
         }
         for node in nodes.iter_mut() {
+            if node.branches.len() >= 3 {
+                let lines: Vec<([f64; 2], [f64; 2])> =
+                    node.branches.iter().map(|b| b.line).collect();
+                if let Some(c) = crossing(&lines) {
+                    let skeleton = self.point(node.cell);
+                    if dist(c, skeleton) < 2.0 * self.clearance_m(node.cell) + self.res {
+                        node.centre = c;
+                    }
+                }
+                // Where two corridors leave side by side and part further on (round a thin
+                // wall), their fitted lines point the same way: a branch's direction is then
+                // where its corridor leaves the junction's region.
+                for b in node.branches.iter_mut() {
+                    let e = &edges[b.edge];
+                    let outward: Box<dyn Iterator<Item = &usize>> = if b.end == 0 {
+                        Box::new(e.cells.iter())
+                    } else {
+                        Box::new(e.cells.iter().rev())
+                    };
+                    let mut exit = None;
+                    for (k, &c) in outward.enumerate() {
+                        let p = self.point(c);
+                        if dist(p, node.centre) >= node.radius || k > e.cells.len() / 2 {
+                            exit = Some(p);
+                            break;
+                        }
+                    }
+                    if let Some(p) = exit {
+                        let leaving = (p[1] - node.centre[1]).atan2(p[0] - node.centre[0]);
+                        if wrap(leaving - b.direction).abs() > EXIT_DISAGREEMENT_DEG.to_radians() {
+                            b.direction = leaving;
+                        }
+                    }
+                }
+            }
             node.branches.sort_by(|a, b| {
                 a.direction
                     .total_cmp(&b.direction)
                     .then(a.edge.cmp(&b.edge))
             });
-            if node.branches.len() < 3 {
-                continue;
-            }
-            let lines: Vec<([f64; 2], [f64; 2])> = node.branches.iter().map(|b| b.line).collect();
-            if let Some(c) = crossing(&lines) {
-                let skeleton = self.point(node.cell);
-                if dist(c, skeleton) < 2.0 * self.clearance_m(node.cell) + self.res {
-                    node.centre = c;
-                }
-            }
         }
     }
 
@@ -1166,6 +1201,33 @@ impl<'a> Annotator<'a> {
         }
         starts
     }
+}
+
+/// Whether removing corridor `i` disconnects its ends.
+fn is_bridge(edges: &[Edge], i: usize, nodes: usize) -> bool {
+    let [a, b] = edges[i].ends;
+    if a == b {
+        return false;
+    }
+    let mut seen = vec![false; nodes];
+    let mut stack = vec![a];
+    seen[a] = true;
+    while let Some(n) = stack.pop() {
+        for (j, e) in edges.iter().enumerate() {
+            if j == i || !e.ends.contains(&n) {
+                continue;
+            }
+            let other = if e.ends[0] == n { e.ends[1] } else { e.ends[0] };
+            if !seen[other] {
+                if other == b {
+                    return false;
+                }
+                seen[other] = true;
+                stack.push(other);
+            }
+        }
+    }
+    true
 }
 
 fn fg_building(cells: &[usize], len: usize) -> Vec<bool> {
