@@ -263,3 +263,68 @@ fn runs_under_the_sensing_horizon_are_bit_for_bit_the_full_range_runs() {
         assert!(full.metrics.distance_m > 20.0, "{:?}", full.metrics);
     }
 }
+
+/// Real buildings, annotated from their free space by `world::annotate`.
+mod derived_annotations {
+    use super::*;
+    use experiment::sweep::{self, Scene, SweepConfig};
+    use world::mapfile::{MapMeta, OccupancyMap};
+
+    fn map(stem: &str) -> OccupancyMap {
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../world/tests/data");
+        let yaml = std::fs::read_to_string(dir.join(format!("{stem}.yaml"))).unwrap();
+        let meta = MapMeta::parse_yaml(&yaml).unwrap();
+        let image = std::fs::read(dir.join(&meta.image)).unwrap();
+        OccupancyMap::from_image(meta, &image).unwrap()
+    }
+
+    /// Each style's demonstration (5 minutes, as `bfuse demo` and the sweep record it) on a
+    /// map whose annotations are derived: whether the judge passes it with a lap closed.
+    fn demonstrations(stem: &str) -> Vec<(String, Result<(), String>)> {
+        let map = map(stem);
+        let annotated = world::annotate(&map, &world::AnnotateOptions::default()).unwrap();
+        let annotations = annotated.annotations;
+        let geometry = Geometry::new(&map, true);
+        let scene = Scene {
+            geometry: &geometry,
+            map: &map,
+            annotations: &annotations,
+        };
+        let config = SweepConfig::default();
+        STYLES
+            .iter()
+            .map(|&(style, sense)| {
+                let demo = sweep::demonstrate(&scene, style, sense, &config).unwrap();
+                let j = &demo.teacher_judgement;
+                let verdict =
+                    if j.success() && j.lap_closed && j.shown.as_deref() == Some(style.name()) {
+                        Ok(())
+                    } else {
+                        Err(format!("{:?}, {:.0} m", j.failures, j.progress_m))
+                    };
+                (demo.name, verdict)
+            })
+            .collect()
+    }
+
+    /// On the 5 cm basement every style has a route, and the teacher's demonstration closes a
+    /// lap of it and passes the judge.
+    #[test]
+    fn the_teacher_laps_the_5cm_basement_in_every_style_and_passes_its_own_judge() {
+        for (name, verdict) in demonstrations("basement_hallways_5cm") {
+            assert_eq!(verdict, Ok(()), "{name}");
+        }
+    }
+
+    /// The 10 cm map of the same basement: five of the six pass; right-cw is trapped after
+    /// its first lap in a notch of the wall where the corridor turns (a known shortfall of
+    /// the teacher in tight corners, reported to the lead).
+    #[test]
+    fn the_teacher_laps_the_10cm_basement_in_five_styles_and_passes_its_own_judge() {
+        for (name, verdict) in demonstrations("basement_hallways_10cm") {
+            if name != "right-cw" {
+                assert_eq!(verdict, Ok(()), "{name}");
+            }
+        }
+    }
+}

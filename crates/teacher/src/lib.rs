@@ -51,6 +51,8 @@ pub const LOOKAHEAD_M: f64 = 1.5;
 pub const LATE_WALL_M: f64 = 1.8;
 /// The teacher checks this far ahead (seconds of its command) that it will not touch a wall.
 const CLEAR_AHEAD_S: f64 = 1.0;
+/// Speed of backing out of a corner the teacher has wedged itself in, m/s.
+const REVERSE_SPEED: f64 = 0.1;
 /// Headings tried, either side, when the wanted one would touch a wall, degrees apart.
 const CLEAR_SEARCH_STEP_DEG: f64 = 5.0;
 /// Corners (turns of the route of more than 45°) are noticed, or not, this far ahead, metres.
@@ -545,35 +547,48 @@ impl<'g, R: Rng> Teacher<'g, R> {
     }
 
     /// The command for `heading`, or, when the next [`CLEAR_AHEAD_S`] of it would touch a
-    /// wall, for the nearest heading that does not (a person steers round the corner of a
-    /// narrow door rather than into it); turning on the spot toward the side with more
-    /// room when none is clear.
+    /// wall, for the nearest heading within 90° that does not (a person steers round the
+    /// corner of a narrow door rather than into it); where none does, the same over a half
+    /// and a quarter of that time (creeping past a tight spot); turning on the spot toward
+    /// the side with more room when even that fails.
     fn unblocked(&self, pose: &Pose, heading: f64) -> Command {
-        let command = self.heading_map.command(heading);
-        if self.clear(pose, command) {
-            return command;
-        }
         let step = CLEAR_SEARCH_STEP_DEG.to_radians();
-        for k in 1..=(180.0 / CLEAR_SEARCH_STEP_DEG) as usize {
-            for sign in [1.0, -1.0] {
-                let c = self.heading_map.command(heading + sign * k as f64 * step);
-                if self.clear(pose, c) {
-                    return c;
+        let tries = (90.0 / CLEAR_SEARCH_STEP_DEG) as usize;
+        for share in [1.0, 0.5, 0.25] {
+            for k in 0..=tries {
+                for sign in [1.0, -1.0] {
+                    let c = self.heading_map.command(heading + sign * k as f64 * step);
+                    if self.clear(pose, c, share * CLEAR_AHEAD_S) {
+                        return c;
+                    }
+                    if k == 0 {
+                        break;
+                    }
                 }
             }
         }
+        // Wedged: turn on the spot toward the side with more room, else the other way, else
+        // back off slowly (as a person reverses out of a corner), else wait.
         let room = |side: f64| self.geometry.cast([pose.x, pose.y], pose.theta + side, 8.0);
         let side = if room(std::f64::consts::FRAC_PI_2) >= room(-std::f64::consts::FRAC_PI_2) {
             1.0
         } else {
             -1.0
         };
-        self.heading_map.command(side * std::f64::consts::FRAC_PI_2)
+        let turn = |sign: f64| self.heading_map.command(sign * std::f64::consts::FRAC_PI_2);
+        let back = Command {
+            v: -REVERSE_SPEED,
+            omega: 0.0,
+        };
+        [turn(side), turn(-side), back]
+            .into_iter()
+            .find(|&c| self.clear(pose, c, 0.25 * CLEAR_AHEAD_S))
+            .unwrap_or(Command { v: 0.0, omega: 0.0 })
     }
 
-    /// Whether driving `command` from `pose` for [`CLEAR_AHEAD_S`] stays off the walls.
-    fn clear(&self, pose: &Pose, command: Command) -> bool {
-        let steps = (CLEAR_AHEAD_S / self.dt).round().max(1.0) as usize;
+    /// Whether driving `command` from `pose` for `seconds` stays off the walls.
+    fn clear(&self, pose: &Pose, command: Command, seconds: f64) -> bool {
+        let steps = (seconds / self.dt).round().max(1.0) as usize;
         let mut p = *pose;
         (0..steps).all(|_| {
             p = p.advance(command, self.dt);

@@ -404,7 +404,7 @@ impl<'a> Annotator<'a> {
         let cell_area = self.res * self.res;
         let need = (self.options.clearance_m / self.res) as f32 + 0.5;
         let fits: Vec<bool> = self.dist.iter().map(|&d| d >= need).collect();
-        let (mut label, regions) = self.regions(&fits, true);
+        let (label, regions) = self.regions(&fits, true);
         if regions.is_empty() {
             let free: Vec<bool> = self.occupied.iter().map(|o| !o).collect();
             let (_, free_regions) = self.regions(&free, true);
@@ -416,29 +416,42 @@ impl<'a> Annotator<'a> {
             });
         }
 
-        // Small obstacle regions are not blocks: filled, and given to the region round them.
+        // Skeleton, then small obstacle regions are not blocks: the loop round each is cut at
+        // its narrowest cell (the side a driver would not squeeze through) and thinning goes
+        // on, so the two ends of the cut shrink away and the wider side remains.
         let mut fg = fits.clone();
-        let background: Vec<bool> = fg.iter().map(|f| !f).collect();
+        self.thin(&mut fg);
+        let background: Vec<bool> = fits.iter().map(|f| !f).collect();
         let (_, holes) = self.regions(&background, false);
-        let mut filled = 0;
+        let open: Vec<bool> = fg.iter().map(|f| !f).collect();
+        let (face, _) = self.regions(&open, false);
+        let mut cut_faces = std::collections::BTreeMap::new();
         for hole in &holes {
             let enclosed = !hole.iter().any(|&i| self.on_border(i));
             if enclosed && (hole.len() as f64 * cell_area) < self.options.min_block_m2 {
-                let around = hole
-                    .iter()
-                    .flat_map(|&i| (0..8).map(move |k| (i, k)))
-                    .map(|(i, k)| label[self.neighbour(i, k)])
-                    .find(|&l| l != u32::MAX)
-                    .unwrap_or(u32::MAX);
-                filled += 1;
-                for &i in hole {
-                    fg[i] = true;
-                    label[i] = around;
+                cut_faces.insert(face[hole[0]], None::<usize>);
+            }
+        }
+        for i in 0..fg.len() {
+            if !fg[i] {
+                continue;
+            }
+            for k in [0, 2, 4, 6] {
+                if let Some(best) = cut_faces.get_mut(&face[self.neighbour(i, k)]) {
+                    let narrower = best.is_none_or(|b: usize| self.dist[i] < self.dist[b]);
+                    if narrower {
+                        *best = Some(i);
+                    }
                 }
             }
         }
-        self.thin(&mut fg);
-
+        for cut in cut_faces.values().flatten() {
+            fg[*cut] = false;
+        }
+        let filled = cut_faces.len();
+        if filled > 0 {
+            self.thin(&mut fg);
+        }
         // The building: the region with the longest corridor loops (a region without a loop
         // thins to one point); without any loop, the largest region clear of the map's edge
         // (free space touching the edge is the outside of a line drawing).
