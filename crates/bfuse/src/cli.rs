@@ -724,6 +724,24 @@ pub enum BenchCommand {
     /// Time of the particle filter (500 particles, a 3000-step BAC, all 14 primitives
     /// active) and of learning all 255 type subsets of a 5-minute demonstration.
     Learn(LearnBenchArgs),
+    /// Time of `world annotate` on a large generated map (a lattice of corridors with
+    /// specks), on one thread.
+    ///
+    /// Example: taskset -c 1 bfuse bench annotate --side 1000
+    Annotate(AnnotateBenchArgs),
+}
+
+#[derive(Debug, Args)]
+pub struct AnnotateBenchArgs {
+    /// Cells along each side of the map.
+    #[arg(long, default_value_t = 1000)]
+    pub side: usize,
+    /// Timed runs (each reported: median and range).
+    #[arg(long, default_value_t = 5)]
+    pub repeat: usize,
+    /// Seed of the specks.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
 }
 
 #[derive(Debug, Args)]

@@ -6,6 +6,7 @@
 
 mod annotating;
 mod bench;
+mod bench_annotate;
 mod cli;
 mod controllers;
 mod demo;
@@ -68,6 +69,7 @@ fn run(cli: cli::Cli) -> anyhow::Result<()> {
             BenchCommand::Step(args) => bench::step(&args),
             BenchCommand::Behaviors(args) => bench::behaviors(&args),
             BenchCommand::Learn(args) => bench::learn(&args),
+            BenchCommand::Annotate(args) => bench_annotate::annotate(&args),
         },
     }
 }

@@ -1145,3 +1145,219 @@ mod tidy {
         assert!(missing.is_empty(), "no //! overview: {missing:?}");
     }
 }
+
+mod annotating {
+    use super::*;
+
+    /// A map folder holding `m.yaml` and the PGM of `cells` (rows from the top, `#`
+    /// occupied, `.` free) at `resolution`.
+    fn pgm_map(cells: &[String], resolution: f64) -> (PathBuf, String) {
+        let dir = scratch("ann");
+        let (w, h) = (cells[0].len(), cells.len());
+        let mut pgm = format!("P5\n{w} {h}\n255\n").into_bytes();
+        for row in cells {
+            pgm.extend(row.bytes().map(|c| if c == '#' as u8 { 0u8 } else { 254 }));
+        }
+        std::fs::write(dir.join("m.pgm"), pgm).unwrap();
+        std::fs::write(
+            dir.join("m.yaml"),
+            format!("image: m.pgm\nresolution: {resolution}\norigin: [0, 0, 0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n"),
+        )
+        .unwrap();
+        let y = s(&dir.join("m.yaml")).to_string();
+        (dir, y)
+    }
+
+    #[test]
+    fn a_vendored_map_is_annotated_beside_its_yaml_drawn_and_driven_by_the_teacher() {
+        let dir = scratch("annotate");
+        for f in ["basement_hallways_10cm.yaml", "basement_hallways_10cm.png"] {
+            std::fs::copy(vendored(f), dir.join(f)).unwrap();
+        }
+        let yaml = dir.join("basement_hallways_10cm.yaml");
+        let out = ok(&["world", "annotate", s(&yaml)]);
+        assert!(out.contains("4 circuits (2 tours)"), "{out}");
+        assert!(out.contains("left-cw     route tour-cw"), "{out}");
+        let written = dir.join("basement_hallways_10cm.annotations.json");
+        let first = std::fs::read(&written).unwrap();
+        assert!(String::from_utf8_lossy(&first).contains("bfuse-annotations/1"));
+        ok(&[
+            "world",
+            "annotate",
+            s(&yaml),
+            "-o",
+            s(&dir.join("again.json")),
+        ]);
+        assert_eq!(
+            std::fs::read(dir.join("again.json")).unwrap(),
+            first,
+            "deterministic"
+        );
+        ok(&["world", "show", s(&yaml), "-o", s(&dir.join("b.svg"))]);
+        let svg = std::fs::read_to_string(dir.join("b.svg")).unwrap();
+        assert!(svg.contains("tour"), "the tour is drawn");
+        let demo = dir.join("left-cw.mcap");
+        ok(&[
+            "demo",
+            "--world",
+            s(&yaml),
+            "--style",
+            "left",
+            "--direction",
+            "cw",
+            "--duration",
+            "120",
+            "-o",
+            s(&demo),
+        ]);
+        let report = dir.join("judge.json");
+        let out = ok(&[
+            "judge",
+            s(&demo),
+            "--style",
+            "left",
+            "--direction",
+            "cw",
+            "--world",
+            s(&yaml),
+            "--report",
+            s(&report),
+        ]);
+        assert!(out.contains("run 1: success"), "{out}");
+        let json = std::fs::read_to_string(&report).unwrap();
+        assert!(json.contains("\"successes\": 1"), "{json}");
+        // Judged as the other style it is not.
+        let out = ok(&[
+            "judge",
+            s(&demo),
+            "--style",
+            "right",
+            "--direction",
+            "cw",
+            "--world",
+            s(&yaml),
+        ]);
+        assert!(out.contains("wrong style (shown: left)"), "{out}");
+    }
+
+    #[test]
+    fn a_controller_is_judged_from_random_starts_with_each_verdict_and_a_report() {
+        let dir = scratch("judge");
+        let example = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/left-wall.json");
+        let report = dir.join("r.json");
+        let args = [
+            "judge",
+            "--controller",
+            s(&example),
+            "--style",
+            "left",
+            "--direction",
+            "cw",
+            "--world",
+            "office",
+            "--runs",
+            "3",
+            "--seed",
+            "1",
+            "--duration",
+            "60",
+            "--report",
+            s(&report),
+        ];
+        let out = ok(&args);
+        assert_eq!(out.matches("  run ").count(), 3, "{out}");
+        assert!(out.contains("of 3 run(s) succeed"), "{out}");
+        let json = std::fs::read_to_string(&report).unwrap();
+        assert!(json.contains("\"format\": \"bfuse-judge/1\"") && json.contains("\"failures\""));
+        ok(&args);
+        assert_eq!(
+            std::fs::read_to_string(&report).unwrap(),
+            json,
+            "same seed, same verdicts"
+        );
+    }
+
+    #[test]
+    fn maps_without_a_corridor_get_one_line_naming_the_map_and_what_is_missing() {
+        let row = |c: char, w: usize| std::iter::repeat_n(c, w).collect::<String>();
+        let all_obstacle = vec![row('#', 40); 40];
+        let all_free = vec![row('.', 40); 40];
+        let one_cell = vec![".".to_string()];
+        // Free cells one apart: nowhere wide enough for the robot.
+        let specks: Vec<String> = (0..40)
+            .map(|y| {
+                (0..40)
+                    .map(|x| if x % 3 == 0 && y % 3 == 0 { '.' } else { '#' })
+                    .collect()
+            })
+            .collect();
+        for (cells, needle) in [
+            (all_obstacle, "no free cell"),
+            (all_free, "every cell is free"),
+            (one_cell, "smaller than a corridor"),
+            (specks, "no corridor"),
+        ] {
+            let (_d, y) = pgm_map(&cells, 0.1);
+            let err = fails(&["world", "annotate", &y]);
+            assert!(err.contains("m.yaml") && err.contains(needle), "{err}");
+        }
+        let (_d, y) = pgm_map(&[".".to_string()], 0.1);
+        std::fs::write(Path::new(&y).with_file_name("m.pgm"), b"P5\n20001 1\n255\n").unwrap();
+        let err = fails(&["world", "annotate", &y]);
+        assert!(err.contains("m.pgm") && err.contains("20000"), "{err}");
+        // A room with no loop: annotated, with a warning that names the map and the lack.
+        let mut room = vec![row('#', 60)];
+        room.extend((0..30).map(|_| format!("#{}#", row('.', 58))));
+        room.push(row('#', 60));
+        let (_d, y) = pgm_map(&room, 0.1);
+        let out = bfuse(&["world", "annotate", &y]);
+        assert!(out.status.success());
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            err.contains("m.yaml") && err.contains("no corridor loop"),
+            "{err}"
+        );
+        let err = fails(&[
+            "judge",
+            "--controller",
+            "x.json",
+            "--style",
+            "left",
+            "--direction",
+            "cw",
+            "--world",
+            &y,
+        ]);
+        assert!(err.contains("no circuit"), "{err}");
+    }
+
+    #[test]
+    fn the_experiment_refuses_a_map_without_annotations_and_says_how_to_get_them() {
+        let dir = scratch("noann");
+        for f in ["hospital_section.yaml", "hospital_section.png"] {
+            std::fs::copy(vendored(f), dir.join(f)).unwrap();
+        }
+        let yaml = dir.join("hospital_section.yaml");
+        let err = fails(&[
+            "sweep",
+            "--quick",
+            "--world",
+            s(&yaml),
+            "-o",
+            s(&dir.join("r")),
+        ]);
+        assert!(err.contains("annotations"), "{err}");
+        let err = fails(&[
+            "judge",
+            "--controller",
+            "x.json",
+            "--style",
+            "left",
+            "--direction",
+            "cw",
+            "--world",
+            s(&yaml),
+        ]);
+        assert!(err.contains("bfuse world annotate"), "{err}");
+    }
+}
