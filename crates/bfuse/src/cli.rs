@@ -707,6 +707,10 @@ pub struct ReproduceArgs {
     /// The report folder (created if missing).
     #[arg(short, long, value_name = "DIR", default_value = "report")]
     pub output: PathBuf,
+    /// Also judge, in this other annotated world, every controller that succeeded where it
+    /// was learned (same demonstration, same seed), and add a transfer section.
+    #[arg(long, value_name = "NAME|FILE.yaml")]
+    pub transfer_world: Option<String>,
 }
 
 #[derive(Debug, Subcommand)]
