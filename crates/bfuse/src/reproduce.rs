@@ -662,7 +662,12 @@ pub fn reproduce(args: &ReproduceArgs) -> Result<()> {
 /// The transfer section: each demonstration's controllers that succeeded in the learning
 /// world, judged in `other` as there (same demonstration and seeds, the route and random
 /// starts of that world).
-fn transfer_blocks(args: &ReproduceArgs, other: &str, plan: &Plan, swept: &Swept) -> Result<Vec<Block>> {
+fn transfer_blocks(
+    args: &ReproduceArgs,
+    other: &str,
+    plan: &Plan,
+    swept: &Swept,
+) -> Result<Vec<Block>> {
     let world = crate::simulate::Scene::load(&crate::cli::WorldArgs {
         world: other.to_string(),
         unknown_free: args.experiment.world.unknown_free,
@@ -672,13 +677,17 @@ fn transfer_blocks(args: &ReproduceArgs, other: &str, plan: &Plan, swept: &Swept
     let total = swept.results.iter().filter(|r| r.success).count();
     let bar = std::sync::Mutex::new((crate::progress::Bar::new(total as u64, "transfer"), 0u64));
     let started = std::time::Instant::now();
-    let transfers = experiment::verdict::transfer(&scene, &swept.demos, &swept.results, &plan.config, || {
-        let mut b = bar.lock().unwrap_or_else(|e| e.into_inner());
-        b.1 += 1;
-        b.0.tick(b.1);
-    })
-    .with_context(|| format!("--transfer-world {other}"))?;
-    bar.into_inner().unwrap_or_else(|e| e.into_inner()).0.finish();
+    let transfers =
+        experiment::verdict::transfer(&scene, &swept.demos, &swept.results, &plan.config, || {
+            let mut b = bar.lock().unwrap_or_else(|e| e.into_inner());
+            b.1 += 1;
+            b.0.tick(b.1);
+        })
+        .with_context(|| format!("--transfer-world {other}"))?;
+    bar.into_inner()
+        .unwrap_or_else(|e| e.into_inner())
+        .0
+        .finish();
     let rows = transfers
         .iter()
         .map(|t| {
@@ -691,7 +700,10 @@ fn transfer_blocks(args: &ReproduceArgs, other: &str, plan: &Plan, swept: &Swept
         })
         .collect();
     let learned_in = &args.experiment.world.world;
-    let mut b = vec![Block::Heading(format!("Transfer: learned in {learned_in}, judged in {}", world.world.name))];
+    let mut b = vec![Block::Heading(format!(
+        "Transfer: learned in {learned_in}, judged in {}",
+        world.world.name
+    ))];
     b.push(Block::Para(format!(
         "Every controller that succeeded in {learned_in} was judged again in {} ({:.1} s): the same controller (same demonstration, subset and seed), on the route of its demonstration's style and sense there, from {} random starts drawn as in the learning world, by the same judge and the same success rule.",
         world.world.name,
@@ -699,7 +711,12 @@ fn transfer_blocks(args: &ReproduceArgs, other: &str, plan: &Plan, swept: &Swept
         plan.config.starts
     )));
     b.push(table(
-        &["demonstration", "subsets succeeding where learned", "of those, succeeding in the other world", "share"],
+        &[
+            "demonstration",
+            "subsets succeeding where learned",
+            "of those, succeeding in the other world",
+            "share",
+        ],
         rows,
     ));
     Ok(b)

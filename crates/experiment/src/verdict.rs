@@ -5,8 +5,8 @@
 //! demonstrated style and sense (heading along it ± 30°), for a fixed time, stopping once the
 //! verdict is decided. A recorded run is replayed pose by pose under the same [`Judge`]: its
 //! side beams are cast from the map at each recorded pose (the judge reads the world, as it
-//! does for a simulated run), and a pose whose footprint overlaps an obstacle counts as a
-//! stall.
+//! does for a simulated run), and a pose whose footprint overlaps an obstacle, or a commanded
+//! move that left the pose exactly where it was, counts as a stall.
 
 use crate::NetworkPilot;
 use crate::judge::{Demonstrated, Judge, Judgement, RunUntil, judged_run};
@@ -20,6 +20,9 @@ use robot::{Command, HeadingMap, Pose};
 use sim::{Decision, Readings, RobotParams, RobotState, Simulator, StepView};
 use teacher::Style;
 use world::Sense;
+
+/// Commanded speeds below this are standing still, m/s.
+const STILL_SPEED: f64 = 0.01;
 
 /// One judged run of a controller: where it started and its verdict.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
@@ -163,16 +166,19 @@ pub fn judge_recording(
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(0);
     let mut readings = Readings::default();
     let t0 = poses[0].time;
-    let state = |k: usize, p: &RecordedPose, sim: &Simulator| RobotState {
+    let state = |k: usize, p: &RecordedPose, stalled: bool| RobotState {
         pose: p.pose,
         command: p.command,
         time: p.time - t0,
         steps: k as u64,
-        stalled: sim.collides(&p.pose),
+        stalled,
     };
     for (k, w) in poses.windows(2).enumerate() {
-        let before = state(k, &w[0], &sim);
-        let after = state(k + 1, &w[1], &sim);
+        // A stall: the pose overlaps a wall, or a commanded move left it exactly where it
+        // was (the simulator refuses a move into a wall and records the pose unchanged).
+        let refused = w[0].command.v.abs() > STILL_SPEED && w[1].pose == w[0].pose;
+        let before = state(k, &w[0], false);
+        let after = state(k + 1, &w[1], refused || sim.collides(&w[1].pose));
         sim.sense(&w[0].pose, &mut rng, &mut readings);
         let percept = sim.percept(&readings);
         let decision = Decision {
@@ -271,4 +277,46 @@ pub fn transfer(
             }
         })
         .collect())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::judge::Failure;
+
+    /// A recording that runs into the wall south of the office's south corridor: its pose
+    /// stops while the command still drives, which is a stall.
+    #[test]
+    fn a_recorded_run_stuck_at_a_wall_is_judged_a_stall() {
+        let world = world::World::builtin("office").unwrap();
+        let geometry = world::Geometry::new(&world.map, true);
+        let annotations = world.annotations.clone().unwrap();
+        let scene = Scene {
+            geometry: &geometry,
+            map: &world.map,
+            annotations: &annotations,
+        };
+        let command = Command { v: 0.5, omega: 0.0 };
+        let poses: Vec<RecordedPose> = (0..100)
+            .map(|k| RecordedPose {
+                time: k as f64 * 0.1,
+                pose: Pose::new(
+                    14.0,
+                    -(k.min(30) as f64) * 0.05,
+                    -std::f64::consts::FRAC_PI_2,
+                ),
+                command,
+            })
+            .collect();
+        let j = judge_recording(&scene, Style::Left, Sense::Cw, &poses).unwrap();
+        assert!(
+            matches!(j.failures.first(), Some(Failure::Stall { time }) if (*time - 3.1).abs() < 1e-9),
+            "{:?}",
+            j.failures
+        );
+        assert_eq!(
+            judge_recording(&scene, Style::Left, Sense::Cw, &poses[..1]),
+            Err(RecordingError::TooShort(1))
+        );
+    }
 }

@@ -1538,6 +1538,23 @@ mod tests {
         Annotations::parse(a.annotations.to_json().as_bytes()).unwrap();
     }
 
+    proptest::proptest! {
+        /// Any grid annotates or says why, never panics, and what it writes parses back.
+        #[test]
+        fn arbitrary_grids_never_panic(
+            w in 1usize..48,
+            h in 1usize..48,
+            bits in proptest::collection::vec(proptest::prelude::any::<bool>(), 48 * 48),
+            res in 0.05f64..0.3,
+        ) {
+            let occupied: Vec<bool> = bits[..w * h].to_vec();
+            let map = OccupancyMap::from_occupancy(w, h, res, [0.0, 0.0, 0.0], &occupied);
+            if let Ok(a) = annotate(&map, &AnnotateOptions::default()) {
+                Annotations::parse(a.annotations.to_json().as_bytes()).unwrap();
+            }
+        }
+    }
+
     #[test]
     fn lines_cross_where_they_should() {
         let c = crossing(&[
