@@ -36,9 +36,12 @@ pub struct SweepMeta {
     /// runs), its demonstrations and subsets.
     #[serde(default)]
     pub settings: String,
-    /// The fingerprint of the world: its cells and its annotations.
+    /// The world swept in, by name.
     #[serde(default)]
     pub world: String,
+    /// The fingerprint of the world's map: its cells and its annotations.
+    #[serde(default)]
+    pub map: String,
     /// The seed.
     pub seed: u64,
     /// Whether it is the quick subset.
@@ -72,8 +75,11 @@ impl SweepMeta {
                 if self.quick { "quick" } else { "full" }
             ));
         }
-        if self.world != wanted.world {
-            return Some("was swept in another world".to_string());
+        if self.world != wanted.world || self.map != wanted.map {
+            return Some(format!(
+                "was swept in another world ({}, map {})",
+                self.world, self.map
+            ));
         }
         if self.settings != wanted.settings {
             return Some(
@@ -134,7 +140,8 @@ pub fn plan(args: &ExperimentArgs) -> Plan {
             version: env!("CARGO_PKG_VERSION").to_string(),
             code: experiment::VERDICT_CODE.to_string(),
             settings,
-            world: String::new(),
+            world: args.world.world.clone(),
+            map: String::new(),
             seed: args.seed,
             quick: args.quick,
         },
@@ -380,12 +387,10 @@ pub fn scene_of(world: &crate::simulate::Scene) -> Result<Scene<'_>> {
     })
 }
 
-/// The built-in office, where the paper's experiment runs.
-pub fn office() -> Result<crate::simulate::Scene> {
-    crate::simulate::Scene::load(&crate::cli::WorldArgs {
-        world: "office".to_string(),
-        unknown_free: false,
-    })
+/// The world an experiment runs in (`--world`: the office unless told otherwise), through
+/// the one world-resolving function every command uses.
+pub fn world_of(args: &ExperimentArgs) -> Result<crate::simulate::Scene> {
+    crate::simulate::Scene::load(&args.world)
 }
 
 /// Runs the experiment into a results folder, printing its summary.
@@ -395,9 +400,28 @@ pub fn sweep_into(
     shard: Option<(usize, usize)>,
     world: &crate::simulate::Scene,
 ) -> Result<(Plan, Swept)> {
-    let scene = scene_of(world)?;
+    let scene = scene_of(world).with_context(|| format!("--world {}", args.world.world))?;
     let mut plan = plan(args);
-    plan.meta.world = world_fingerprint(world);
+    plan.meta.map = world_fingerprint(world);
+    plan.demos.retain(
+        |&(style, sense)| match teacher::route(scene.annotations, style, sense) {
+            Ok(_) => true,
+            Err(e) => {
+                eprintln!(
+                    "warning: --world {}: left out {}: {e}",
+                    args.world.world,
+                    sweep::demo_name(style, sense)
+                );
+                false
+            }
+        },
+    );
+    if plan.demos.is_empty() {
+        bail!(
+            "--world {}: no demonstration has a route (the annotations hold no circuit)",
+            args.world.world
+        );
+    }
     let swept = run(&scene, &plan, dir, shard, args.threads)?;
     summary(&swept, &plan);
     Ok((plan, swept))
@@ -405,7 +429,12 @@ pub fn sweep_into(
 
 pub fn sweep(args: &SweepArgs) -> Result<()> {
     let shard = args.shard.as_deref().map(parse_shard).transpose()?;
-    sweep_into(&args.experiment, &args.output, shard, &office()?)?;
+    sweep_into(
+        &args.experiment,
+        &args.output,
+        shard,
+        &world_of(&args.experiment)?,
+    )?;
     println!("results in {}", args.output.join(RESULTS).display());
     Ok(())
 }
@@ -475,6 +504,10 @@ pub fn merge(args: &MergeArgs) -> Result<()> {
             seed: meta.seed,
             quick: meta.quick,
             threads: None,
+            world: crate::cli::WorldArgs {
+                world: meta.world.clone(),
+                unknown_free: false,
+            },
         };
         let plan = plan(&quick);
         plan.demos.len() * plan.subsets.len()

@@ -13,6 +13,7 @@ pub mod fingerprint;
 pub mod judge;
 pub mod summary;
 pub mod sweep;
+pub mod verdict;
 
 /// The fingerprint of the code that decides a verdict (the source of world, robot, sim,
 /// behaviors, trace, learn, teacher and experiment, and the lock file), made at build time:
