@@ -145,6 +145,7 @@ fn reason(f: &Failure) -> String {
         Failure::LittleProgress { progress_m } => {
             format!("little progress ({progress_m:.1} m)")
         }
+        Failure::NoJunction => "no junction passed the demonstrated way".to_string(),
         Failure::WrongStyle { shown } => {
             format!(
                 "wrong style (shown: {})",
