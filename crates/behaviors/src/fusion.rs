@@ -53,7 +53,7 @@ pub enum WeightsError {
         in_use: PrimitiveSet,
     },
     /// Not one weight per active primitive.
-    #[error("{found} weights for {expected} active primitives")]
+    #[error("expected {expected} (one per active primitive), got {found}")]
     WrongCount {
         /// Number of active primitives.
         expected: usize,

@@ -14,19 +14,28 @@ use std::hint::black_box;
 use std::time::Instant;
 use world::Geometry;
 
-/// Refuses a count of zero, naming the flag.
-fn positive(flag: &str, value: usize) -> Result<()> {
-    if value == 0 {
-        bail!("--{flag}: must be at least 1, got 0");
-    }
-    Ok(())
-}
+use crate::bounds::count;
+
+/// Timed repetitions past this are a slip: the best of a few already settles.
+const MAX_REPEAT: usize = 1000;
+/// 25 times the default; 32 bytes a ray (origin, heading, range): 320 MB at most.
+const MAX_RAYS: usize = 10_000_000;
+/// 50 times the default: about two minutes at 93,000 steps/s.
+const MAX_STEPS: usize = 10_000_000;
+/// 33 times the default; a recorded percept holds about 3 kB: 300 MB at most.
+const MAX_SCANS: usize = 100_000;
+const REPEAT_WHY: &str = "the best of a few already settles";
 
 const METHOD: &str = "distance-field ray marching with exact grid traversal near obstacles";
 
 pub fn raycast(args: &RaycastArgs) -> Result<()> {
-    positive("rays", args.rays)?;
-    positive("repeat", args.repeat)?;
+    count(
+        "rays",
+        args.rays,
+        MAX_RAYS,
+        "25 times the default; 32 bytes a ray",
+    )?;
+    count("repeat", args.repeat, MAX_REPEAT, REPEAT_WHY)?;
     if !(args.max_range.is_finite() && args.max_range > 0.0) {
         bail!(
             "--max-range: must be a positive number of metres, got {}",
@@ -89,7 +98,7 @@ pub fn raycast(args: &RaycastArgs) -> Result<()> {
 }
 
 pub fn step(args: &StepArgs) -> Result<()> {
-    positive("steps", args.steps)?;
+    count("steps", args.steps, MAX_STEPS, "50 times the default")?;
     let scene = Scene::load(&args.world)?;
     let params = RobotParams::default();
     let sonar = params.sonar.clone().unwrap_or_default();
@@ -167,8 +176,13 @@ fn all_primitives_controller() -> behaviors::Controller {
 }
 
 pub fn behaviors(args: &BehaviorsArgs) -> Result<()> {
-    positive("scans", args.scans)?;
-    positive("repeat", args.repeat)?;
+    count(
+        "scans",
+        args.scans,
+        MAX_SCANS,
+        "33 times the default; 3 kB a scan",
+    )?;
+    count("repeat", args.repeat, MAX_REPEAT, REPEAT_WHY)?;
     let scene = Scene::load(&WorldArgs {
         world: "office".into(),
         unknown_free: false,
@@ -255,8 +269,8 @@ fn synthetic_bac(steps: usize, rng: &mut Xoshiro256PlusPlus) -> learn::BacData {
 
 pub fn learn(args: &LearnBenchArgs) -> Result<()> {
     use learn::Estimator;
-    positive("repeat", args.repeat)?;
-    positive("threads", args.threads)?;
+    count("repeat", args.repeat, MAX_REPEAT, REPEAT_WHY)?;
+    crate::bounds::threads(Some(args.threads))?;
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(42);
     let data = synthetic_bac(3000, &mut rng);
     let pf = learn::ParticleFilter {

@@ -23,7 +23,8 @@ const START_HERE: &str = "Start here:
 /// simple innate behaviors.
 ///
 /// Units: metres, seconds and radians per second on the command line (as ROS), except
-/// angles in start poses, which are degrees. Every random choice follows --seed.
+/// the angles a person types, which are degrees: start headings, --laser-yaw and the turn
+/// limits of `drive --limits`. Every random choice follows --seed.
 #[derive(Debug, Parser)]
 #[command(
     name = "bfuse",
@@ -111,7 +112,8 @@ pub enum Command {
     /// Example: bfuse merge shard1/ shard2/ shard3/ shard4/ -o results/
     Merge(MergeArgs),
     /// Rerun the paper's whole experiment and write its report (report.md, index.html,
-    /// results.csv, results.json, the trajectory figure), our numbers beside the paper's.
+    /// results.csv, results.json, the trajectory figure and the plots as SVG and PNG, and the
+    /// demonstrations learned from in DIR/demos/), our numbers beside the paper's.
     ///
     /// Results are cached in DIR/results: a rerun reuses them (delete the folder to start
     /// cold), and shards combined by `bfuse merge -o DIR/results` are used as they are. A
@@ -148,9 +150,10 @@ pub enum Command {
     /// /tf_static), so `bfuse learn demo.mcap` needs no topic flags.
     ///
     /// Example: bfuse record -o demo.mcap --scan-topic /base_scan --cmd-topic /teleop/cmd_vel
+    #[command(allow_negative_numbers = true)]
     Record(RecordArgs),
-    /// Inspect traces: MCAP files of bfuse or any ROS 2 bag (MCAP or .db3) with a
-    /// LaserScan and a Twist topic.
+    /// Inspect traces: MCAP files of bfuse, any ROS 2 bag (MCAP or .db3) or ROS 1 bag
+    /// (.bag) with a LaserScan and a Twist topic.
     Trace {
         #[command(subcommand)]
         command: TraceCommand,
@@ -217,7 +220,8 @@ pub struct StartArgs {
     /// Start pose: a named start of the world, "x,y,deg" (metres, metres, degrees), or
     /// "random": a random point of one of the world's circuits, heading along it ± 30° (on a
     /// map without annotations: a random cell 0.6 m or more from any obstacle, any heading);
-    /// "random-cw" / "random-ccw": the same on the circuits going round in that sense.
+    /// "random-cw" / "random-ccw": the same on the circuits going round in that sense
+    /// (refused on a map without them).
     #[arg(
         long = "start",
         default_value = "random",
@@ -309,7 +313,8 @@ pub struct DemoArgs {
     /// Simulated seconds to drive, in steps of 0.1 s.
     #[arg(long, default_value_t = 300.0)]
     pub duration: f64,
-    /// Seed of the teacher's imperfections (with --all, demonstration i uses seed + i).
+    /// Seed of the teacher's imperfections (with --all, of each of the six, as `bfuse
+    /// reproduce --seed` records them).
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
     /// Start pose (a named start, "x,y,deg" or "random"); by default the middle of the
@@ -322,7 +327,8 @@ pub struct DemoArgs {
     /// How much the kept wall distance changes from one corridor to the next, 0 to 1.
     #[arg(long, default_value_t = 0.3)]
     pub inconsistency: f64,
-    /// Write all six demonstrations of the paper into the folder -o: {right,left,centre}-{cw,ccw}.mcap.
+    /// Write the paper's six demonstrations into the folder -o, {left,right,centre}-{cw,ccw}.mcap:
+    /// with the defaults, the very demonstrations `bfuse reproduce` (same --seed) learns from.
     #[arg(long)]
     pub all: bool,
     /// The trace file (.mcap), or with --all the folder.
@@ -356,6 +362,10 @@ pub struct LearnArgs {
     /// The learning report as JSON too.
     #[arg(long, value_name = "FILE.json")]
     pub report: Option<PathBuf>,
+    /// A chart of the learned weights of the BACs with the most steps, each with its
+    /// posterior spread; .svg or .png.
+    #[arg(long, value_name = "FILE.svg|.png")]
+    pub plot: Option<PathBuf>,
     /// BACs seen for fewer steps fall back to their nearest well-learned neighbour.
     #[arg(long, default_value_t = 10)]
     pub min_steps: u64,
@@ -404,10 +414,12 @@ pub enum TraceCommand {
     ///
     /// Example: bfuse trace info left-cw.mcap
     /// A real robot's bag: bfuse trace info run.db3 --scan-topic /base_scan --cmd-topic /teleop/cmd_vel
+    #[command(allow_negative_numbers = true)]
     Info(TraceInfoArgs),
     /// Draw a trace's path coloured by BAC (on its /map if it has one).
     ///
     /// Example: bfuse trace render left-cw.mcap -o left-cw.svg
+    #[command(allow_negative_numbers = true)]
     Render(TraceRenderArgs),
 }
 
@@ -532,7 +544,8 @@ pub struct ServeArgs {
     /// drive the robot and write into --dir.
     #[arg(long, default_value = "127.0.0.1:8080", value_name = "ADDR:PORT")]
     pub bind: String,
-    /// Folder for recordings (demo-*.mcap) and learned controllers (created if missing).
+    /// Folder for recordings (demo-*.mcap) and learned controllers (created with the first
+    /// recording).
     #[arg(long, default_value = "recordings", value_name = "DIR")]
     pub dir: PathBuf,
 }
@@ -619,6 +632,7 @@ pub enum BenchCommand {
     /// random headings, seed 42).
     ///
     /// Example: bfuse bench raycast --map crates/world/tests/data/basement_hallways_5cm.yaml --max-range 8
+    #[command(allow_negative_numbers = true)]
     Raycast(RaycastArgs),
     /// Simulator steps per second: kinematics, collision, 181 laser beams and 16 sonars.
     Step(StepArgs),

@@ -32,6 +32,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
         Some(path) => Some(TraceFile::create(path, &params, &scene.world.map, start)?),
         None => None,
     };
+    let bar = crate::progress::Bar::new((args.duration / params.dt).round() as u64, "run");
     let episode = experiment::run_episode(
         &mut sim,
         &mut pilot,
@@ -39,25 +40,33 @@ pub fn run(args: &RunArgs) -> Result<()> {
         args.duration,
         scene.world.annotations.as_ref(),
         &mut rng,
-        |step| match &mut recording {
-            Some(file) => file.record(step),
-            None => Ok(()),
+        |step| {
+            bar.tick(step.after.steps);
+            match &mut recording {
+                Some(file) => file.record(step),
+                None => Ok(()),
+            }
         },
     )?;
+    bar.finish();
     if let (Some(file), Some(path)) = (recording, &args.record) {
         let steps = file.finish()?;
-        println!("recorded {steps} steps in {}", path.display());
+        println!(
+            "recorded {} in {}",
+            crate::words::count(steps, "step"),
+            path.display()
+        );
     }
     let m = &episode.metrics;
     println!(
-        "{:.1} m in {:.1} s from ({:.2}, {:.2}, {:.1}°): {} stalls, {} collisions (refused moves), MLW {:.2} m, MRW {:.2} m, fallback {:.1}% of steps",
+        "{:.1} m in {:.1} s from ({:.2}, {:.2}, {:.1}°): {}, {} (refused moves), MLW {:.2} m, MRW {:.2} m, fallback {:.1}% of steps",
         m.distance_m,
         m.duration_s,
         start.x,
         start.y,
         start.theta.to_degrees(),
-        m.stalls,
-        m.collisions,
+        crate::words::count(m.stalls, "stall"),
+        crate::words::count(m.collisions, "collision"),
         m.mlw_m,
         m.mrw_m,
         100.0 * m.fallback_share

@@ -32,24 +32,23 @@ pub fn demo(args: &DemoArgs) -> Result<()> {
     let jobs: Vec<(Style, Sense, PathBuf)> = if args.all {
         std::fs::create_dir_all(&args.output)
             .with_context(|| format!("{}", args.output.display()))?;
-        let mut jobs = Vec::new();
-        for style in Style::ALL {
-            for sense in [Sense::Cw, Sense::Ccw] {
-                let name = format!("{style}-{}.mcap", sense_name(sense));
-                jobs.push((style, sense, args.output.join(name)));
-            }
-        }
-        jobs
+        // The experiment's six, each recorded as the sweep records it (one seed for all),
+        // so DIR/left-cw.mcap is the demonstration `bfuse reproduce --seed` learns from.
+        experiment::sweep::DEMONSTRATIONS
+            .iter()
+            .map(|&(style, sense)| {
+                let name = format!("{}.mcap", experiment::sweep::demo_name(style, sense));
+                (style, sense, args.output.join(name))
+            })
+            .collect()
     } else {
         let style: Style = args.style.parse().context("--style")?;
         let sense = parse_sense(&args.direction)?;
         jobs_for_one(&args.output)?;
         vec![(style, sense, args.output.clone())]
     };
-    for (i, (style, sense, path)) in jobs.iter().enumerate() {
-        // Each demonstration its own seed, so --all gives six independent teachers.
-        let seed = args.seed.wrapping_add(i as u64);
-        one(&scene, *style, *sense, imperfections, args, seed, path)?;
+    for (style, sense, path) in &jobs {
+        one(&scene, *style, *sense, imperfections, args, args.seed, path)?;
     }
     Ok(())
 }
@@ -124,13 +123,14 @@ fn one(
     let recorded = file.finish()?;
     let m = &episode.metrics;
     println!(
-        "{style} {}: {recorded} steps, {:.1} m in {:.0} s along {} ({:.2} laps), {} stalls, MLW {:.2} m, MRW {:.2} m → {}",
+        "{style} {}: {}, {:.1} m in {:.0} s along {} ({:.2} laps), {}, MLW {:.2} m, MRW {:.2} m → {}",
         sense_name(sense),
+        crate::words::count(recorded, "step"),
         m.distance_m,
         m.duration_s,
         teacher.circuit().name,
         m.distance_m / teacher.circuit().length(),
-        m.stalls,
+        crate::words::count(m.stalls, "stall"),
         m.mlw_m,
         m.mrw_m,
         path.display()

@@ -1,6 +1,7 @@
 //! `bfuse learn`: a demonstration trace in, a controller file and a learning report out.
 
 use crate::cli::LearnArgs;
+use crate::words::count;
 use anyhow::{Context, Result, bail};
 use behaviors::{PrimitiveConfig, PrimitiveSet};
 use learn::{
@@ -10,6 +11,18 @@ use learn::{
 use rand::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
 use robot::{DriveLimits, HeadingMap};
+
+/// More particles than this is a slip: 3,000 times the default, and a filter's estimate
+/// stops improving long before (`bfuse bench learn`: 500 particles take 26 ms per filter, so
+/// this many take minutes per BAC).
+const MAX_PARTICLES: usize = 1_000_000;
+/// More updates than this is a slip: 1,600 times the default of 600.
+const MAX_UPDATES: usize = 1_000_000;
+
+/// A particle's memory in one filter, bytes: three f32 coordinate buffers (its parent, its
+/// move, its noise) per active primitive, at most 14, and six 8-byte numbers (likelihood,
+/// fused x/y, weight, log-weight, its draw).
+const PARTICLE_BYTES: u64 = 3 * 4 * 14 + 6 * 8;
 
 /// The estimator the flags describe.
 fn estimator(args: &LearnArgs) -> Result<Box<dyn Estimator>> {
@@ -22,9 +35,18 @@ fn estimator(args: &LearnArgs) -> Result<Box<dyn Estimator>> {
     };
     Ok(match args.estimator.as_str() {
         "pf" => {
-            if args.particles == 0 {
-                bail!("--particles: must be at least 1");
-            }
+            crate::bounds::count(
+                "particles",
+                args.particles,
+                MAX_PARTICLES,
+                "3,000 times the default; the estimate stops improving long before",
+            )?;
+            crate::bounds::count(
+                "min-updates",
+                args.min_updates,
+                MAX_UPDATES,
+                "1,600 times the default",
+            )?;
             let resampling = match args.resampling.as_str() {
                 "systematic" => Resampling::Systematic,
                 "stratified" => Resampling::Stratified,
@@ -60,7 +82,7 @@ fn estimator(args: &LearnArgs) -> Result<Box<dyn Estimator>> {
                 sigma_min: defaults.sigma_min.min(args.sigma),
                 plain: args.plain,
                 burn_in: args.burn_in,
-                min_updates: args.min_updates.max(1),
+                min_updates: args.min_updates,
                 ..defaults
             })
         }
@@ -85,6 +107,18 @@ pub fn learn(args: &LearnArgs) -> Result<()> {
     if let Some(path) = &args.report {
         crate::worlds::check_parent(path)?;
     }
+    if let Some(path) = &args.plot {
+        crate::picture::check_output(path)?;
+    }
+    let threads = crate::bounds::threads(args.threads)?;
+    if args.estimator == "pf" {
+        // Each thread runs one filter at a time.
+        let bytes = PARTICLE_BYTES * args.particles as u64 * threads as u64;
+        crate::bounds::check_memory(
+            &format!("--particles {} on {threads} threads", args.particles),
+            bytes,
+        )?;
+    }
     let trace = crate::traces::load(&args.trace, &args.read)?;
     let config = LearnConfig {
         data: DataConfig {
@@ -96,13 +130,16 @@ pub fn learn(args: &LearnArgs) -> Result<()> {
             heading_map: HeadingMap::for_limits(&DriveLimits::default()),
         },
         min_steps: args.min_steps,
-        threads: args
-            .threads
-            .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get())),
+        threads,
     };
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(args.seed);
-    let learned = learn::learn(&trace, &config, &*estimator, &mut rng)
+    let bar = crate::progress::Bar::new(0, "learning");
+    let learned =
+        learn::learn_with_progress(&trace, &config, &*estimator, &mut rng, &|done, total| {
+            bar.tick_of(done, total)
+        })
         .with_context(|| format!("{}", args.trace.display()))?;
+    bar.finish();
     print_report(&learned.report);
     crate::worlds::write_file(&args.output, learned.controller.to_json().as_bytes())?;
     println!("wrote {}", args.output.display());
@@ -111,16 +148,25 @@ pub fn learn(args: &LearnArgs) -> Result<()> {
         crate::worlds::write_file(path, json.as_bytes())?;
         println!("wrote {}", path.display());
     }
+    if let Some(path) = &args.plot {
+        let title = format!(
+            "Learned weights, {}: {}",
+            args.trace.display(),
+            learned.report.estimator
+        );
+        crate::plots::write_one(&crate::plots::weights(&learned.report, &title), path)?;
+        println!("wrote {}", path.display());
+    }
     Ok(())
 }
 
 fn print_report(report: &Report) {
     println!("estimator: {}", report.estimator);
     println!(
-        "primitives: {}; {} steps learned from ({} idle steps left out)",
+        "primitives: {}; {} learned from ({} left out)",
         report.primitives.join(", "),
-        report.steps,
-        report.idle_steps
+        count(report.steps, "step"),
+        count(report.idle_steps, "idle step")
     );
     if report.invalid_readings + report.no_return_readings > 0 {
         println!(
@@ -134,11 +180,11 @@ fn print_report(report: &Report) {
             .as_ref()
             .map_or("none (last node)".to_string(), |g| g.to_string());
         println!(
-            "node {}: {} steps in {} sub-segments, {} BACs; goal {goal}",
+            "node {}: {} in {}, {}; goal {goal}",
             node.node,
-            node.steps,
-            node.subsegments,
-            node.bacs.len()
+            count(node.steps, "step"),
+            count(node.subsegments, "sub-segment"),
+            count(node.bacs.len(), "BAC")
         );
         println!(
             "  {:>6} {:>6}  {:>7} {:>7}  BAC: weights (± spread)",

@@ -5,11 +5,13 @@
 //! Only this binary (and the web server) touch the filesystem.
 
 mod bench;
+mod bounds;
 mod cli;
 mod controllers;
 mod demo;
 mod learning;
 mod picture;
+mod plots;
 mod progress;
 mod recording;
 mod reproduce;
@@ -19,6 +21,7 @@ mod sweeping;
 mod teleop;
 mod traces;
 mod web;
+mod words;
 mod worlds;
 
 use std::process::ExitCode;

@@ -33,6 +33,11 @@ pub fn check_output(path: &Path) -> Result<()> {
     crate::worlds::check_parent(path)
 }
 
+/// Whether `path` asks for PNG (else SVG; [`check_output`] refuses other extensions first).
+pub fn is_png(path: &Path) -> bool {
+    matches!(format_of(path), Ok(Format::Png))
+}
+
 /// Renders `pic` into `path` as .svg or .png.
 pub fn write(pic: &draw::Picture, path: &Path) -> Result<()> {
     let bytes = match format_of(path)? {

@@ -43,10 +43,12 @@ enum Block {
         head: Vec<String>,
         rows: Vec<Vec<String>>,
     },
+    /// A figure: its files, its caption and its SVG, inlined in the HTML.
     Figure {
         svg: String,
         png: String,
         caption: String,
+        inline: String,
     },
     Code(String),
 }
@@ -106,7 +108,9 @@ fn markdown(blocks: &[Block]) -> String {
                 }
                 s.push('\n');
             }
-            Block::Figure { svg, png, caption } => {
+            Block::Figure {
+                svg, png, caption, ..
+            } => {
                 let _ = writeln!(
                     s,
                     "![{caption}]({svg})\n\n*{caption}* (also [{png}]({png}))\n"
@@ -147,7 +151,7 @@ fn inline(t: &str) -> String {
 
 fn html(title: &str, blocks: &[Block]) -> String {
     let mut s = format!(
-        "<!doctype html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>{}</title>\n<style>body{{font-family:sans-serif;max-width:60em;margin:2em auto;padding:0 1em;line-height:1.4}}table{{border-collapse:collapse;margin:1em 0}}td,th{{border:1px solid #ccc;padding:.2em .6em;text-align:left}}img{{max-width:100%}}pre{{background:#f4f4f4;padding:.6em}}</style></head><body>\n<h1>{}</h1>\n",
+        "<!doctype html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>{}</title>\n<style>body{{font-family:sans-serif;max-width:60em;margin:2em auto;padding:0 1em;line-height:1.4}}table{{border-collapse:collapse;margin:1em 0}}td,th{{border:1px solid #ccc;padding:.2em .6em;text-align:left}}img,figure svg{{max-width:100%;height:auto}}pre{{background:#f4f4f4;padding:.6em}}</style></head><body>\n<h1>{}</h1>\n",
         escape(title),
         escape(title)
     );
@@ -174,10 +178,15 @@ fn html(title: &str, blocks: &[Block]) -> String {
                 }
                 s.push_str("</table>\n");
             }
-            Block::Figure { svg, png, caption } => {
+            Block::Figure {
+                png,
+                caption,
+                inline: figure,
+                ..
+            } => {
                 let _ = writeln!(
                     s,
-                    "<figure><img src=\"{svg}\" alt=\"{c}\"><figcaption>{c} (also <a href=\"{png}\">{png}</a>)</figcaption></figure>",
+                    "<figure>{figure}<figcaption>{c} (also <a href=\"{png}\">{png}</a>)</figcaption></figure>",
                     c = inline(caption)
                 );
             }
@@ -246,15 +255,14 @@ fn figure(
     if pictures.is_empty() {
         return Ok(None);
     }
-    crate::worlds::write_file(
-        &dir.join("trajectories.svg"),
-        draw::panels_svg(&pictures, 2).as_bytes(),
-    )?;
+    let svg = draw::panels_svg(&pictures, 2);
+    crate::worlds::write_file(&dir.join("trajectories.svg"), svg.as_bytes())?;
     crate::worlds::write_file(
         &dir.join("trajectories.png"),
         &draw::panels_png(&pictures, 2, 2),
     )?;
     Ok(Some(Block::Figure {
+        inline: svg,
         svg: "trajectories.svg".into(),
         png: "trajectories.png".into(),
         caption: format!(
@@ -627,6 +635,127 @@ fn blocks(args: &ReproduceArgs, plan: &Plan, swept: &Swept, figure: Option<Block
     b
 }
 
+/// Writes `chart` as DIR/`stem`.svg and .png, as a figure of the report.
+fn chart_figure(
+    dir: &Path,
+    stem: &str,
+    chart: &draw::chart::Chart,
+    caption: String,
+) -> Result<Block> {
+    let inline = crate::plots::write(chart, &dir.join(stem))?;
+    Ok(Block::Figure {
+        svg: format!("{stem}.svg"),
+        png: format!("{stem}.png"),
+        caption,
+        inline,
+    })
+}
+
+/// The report's plots: success by subset size, each type's effect, the learned weights of
+/// one controller with their spread, the filter's convergence on its busiest BAC, and
+/// held-out heading errors per demonstration.
+fn plots(dir: &Path, swept: &Swept, plan: &Plan) -> Result<Vec<Block>> {
+    use crate::plots;
+    use experiment::evidence;
+    let c = &plan.config;
+    let names: Vec<String> = swept.demos.iter().map(|d| d.name.clone()).collect();
+    let mut b = vec![Block::Heading("Plots".into())];
+    b.push(chart_figure(
+        dir,
+        "success-by-size",
+        &plots::success_by_size(&swept.results, &names),
+        format!(
+            "Share of each demonstration's type subsets that learn a successful controller, by how many of the 8 types a subset holds ({} subsets in all).",
+            swept.results.len()
+        ),
+    )?);
+    b.push(chart_figure(
+        dir,
+        "type-effect",
+        &plots::type_effect(&swept.results),
+        "For each behavior type, the share of successful controllers among the subsets that hold it and among those that do not, over every demonstration swept.".into(),
+    )?);
+    let reference = swept
+        .demos
+        .iter()
+        .find(|d| d.name == "left-cw")
+        .or(swept.demos.first());
+    if let Some(demo) = reference {
+        let bits = showcase(&swept.results, &demo.name).unwrap_or(255);
+        let types = sweep::subset_name(bits);
+        let learned = sweep::learn_subset(&demo.name, &demo.trace, bits, c)?;
+        b.push(chart_figure(
+            dir,
+            "weights",
+            &plots::weights(
+                &learned.report,
+                &format!("Learned weights, {} with {types}", demo.name),
+            ),
+            format!(
+                "The weights learned from {} with {types} (the controller of the trajectory figure) for its BACs with the most steps, each with the particle filter's posterior spread. Weights are known up to scale: the largest of a BAC is 1.",
+                demo.name
+            ),
+        )?);
+        let counts = [10, 20, 50, 100, 200, 500, 1000, 2000, 5000];
+        if let Some(conv) = evidence::convergence(demo, bits, c, &counts)? {
+            let most = conv.estimates.last().map_or(0, |e| e.0);
+            b.push(chart_figure(
+                dir,
+                "convergence",
+                &plots::convergence(
+                    &conv,
+                    &format!("The filter on {} ({}, {types})", conv.bac, demo.name),
+                ),
+                format!(
+                    "The filter's weights for {}, the BAC of {} with the most steps ({most}), learned from its first 10, 20, 50, … steps with the sweep's settings ({} particles, seed {}).",
+                    conv.bac, demo.name, c.estimator.particles, c.learn_seed
+                ),
+            )?);
+        }
+    }
+    let mut errors = Vec::new();
+    for demo in &swept.demos {
+        let bits = showcase(&swept.results, &demo.name).unwrap_or(255);
+        errors.push((
+            format!("{} ({})", demo.name, sweep::subset_name(bits)),
+            evidence::held_out_errors(demo, bits, c, 0.7)?,
+        ));
+    }
+    b.push(chart_figure(
+        dir,
+        "held-out",
+        &plots::held_out(
+            &errors,
+            "Heading errors on held-out steps (learned from the first 70%, run on the last 30%)",
+        ),
+        "Per demonstration, its showcase controller (the subset of the trajectory figure, else the full set) learned again from the first 70% of the demonstration's steps; the histogram of the angle between its fused heading and the demonstrated one on the remaining 30%, steps whose BAC has two or more active primitives.".into(),
+    )?);
+    Ok(b)
+}
+
+/// Writes the demonstrations the controllers were learned from into DIR/demos/, the very
+/// bytes the learner read, so a reader can render them or learn from them again; with the
+/// report's paragraph that says so.
+fn write_demonstrations(dir: &Path, swept: &Swept, args: &ReproduceArgs) -> Result<Block> {
+    let folder = dir.join("demos");
+    crate::sweeping::create_folder(&folder)?;
+    for demo in &swept.demos {
+        let path = folder.join(format!("{}.mcap", demo.name));
+        crate::worlds::write_file(&path, &demo.trace_file)?;
+    }
+    Ok(Block::Para(format!(
+        "The demonstrations learned from are in `demos/` ({}), as recorded; `bfuse demo --all --seed {} -o demos/` records the same, and `bfuse learn demos/left-cw.mcap --types … --seed {}` learns a subset's controller again.",
+        swept
+            .demos
+            .iter()
+            .map(|d| format!("{}.mcap", d.name))
+            .collect::<Vec<_>>()
+            .join(", "),
+        args.experiment.seed,
+        args.experiment.seed
+    )))
+}
+
 pub fn reproduce(args: &ReproduceArgs) -> Result<()> {
     let started = std::time::Instant::now();
     let dir = &args.output;
@@ -635,7 +764,9 @@ pub fn reproduce(args: &ReproduceArgs) -> Result<()> {
     let (plan, swept) =
         crate::sweeping::sweep_into(&args.experiment, &dir.join("results"), None, &world)?;
     let fig = figure(dir, &swept, &plan, &world)?;
-    let blocks = blocks(args, &plan, &swept, fig);
+    let mut blocks = blocks(args, &plan, &swept, fig);
+    blocks.extend(plots(dir, &swept, &plan)?);
+    blocks.push(write_demonstrations(dir, &swept, args)?);
     let title = "bfuse: the paper's experiment, rerun";
     crate::worlds::write_file(
         &dir.join("report.md"),
@@ -649,7 +780,7 @@ pub fn reproduce(args: &ReproduceArgs) -> Result<()> {
     let json = serde_json::to_string_pretty(&swept.results).context("results")?;
     crate::worlds::write_file(&dir.join("results.json"), json.as_bytes())?;
     println!(
-        "report in {} (report.md, index.html, results.csv, results.json, trajectories.svg/.png); {:.1} s",
+        "report in {} (report.md, index.html, results.csv, results.json, trajectories and plots as .svg/.png, demos/); {:.1} s",
         dir.display(),
         started.elapsed().as_secs_f64()
     );

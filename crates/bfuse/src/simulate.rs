@@ -46,15 +46,22 @@ impl Scene {
 
 /// Parses "A,B" or "A,B,C" into finite numbers, naming the flag on error.
 pub fn numbers<const N: usize>(flag: &str, text: &str) -> Result<[f64; N]> {
-    let parts: Vec<&str> = text.split(',').collect();
-    let values: Option<Vec<f64>> = parts
-        .iter()
-        .map(|p| p.trim().parse::<f64>().ok().filter(|v| v.is_finite()))
-        .collect();
-    match values {
-        Some(v) if v.len() == N => Ok(v.try_into().expect("length checked")),
-        _ => bail!("--{flag}: expected {N} comma-separated numbers, got \"{text}\""),
+    let parts: Vec<&str> = text.split(',').map(str::trim).collect();
+    if parts.len() != N {
+        bail!("--{flag}: expected {N} comma-separated numbers, got \"{text}\"");
     }
+    let mut values = [0.0; N];
+    for (value, part) in values.iter_mut().zip(&parts) {
+        *value = match part.parse::<f64>() {
+            Ok(v) if v.is_finite() => v,
+            // "1e309" parses as infinity: a number, but too large for a double.
+            Ok(v) if !v.is_nan() && !part.to_ascii_lowercase().contains("inf") => {
+                bail!("--{flag}: {part} is out of range (at most about 1.8e308), in \"{text}\"")
+            }
+            _ => bail!("--{flag}: {part:?} is not a finite number, in \"{text}\""),
+        };
+    }
+    Ok(values)
 }
 
 /// The longest run a command accepts, simulated seconds (a day: the run's poses and
@@ -122,7 +129,7 @@ pub fn sim(args: &SimArgs) -> Result<()> {
     sim.sense(&state.pose, &mut rng, &mut readings);
 
     println!(
-        "start ({:.2}, {:.2}, {:.1}°) → end ({:.2}, {:.2}, {:.1}°): {:.1} m in {:.1} s, {} refused moves",
+        "start ({:.2}, {:.2}, {:.1}°) → end ({:.2}, {:.2}, {:.1}°): {:.1} m in {:.1} s, {}",
         start.x,
         start.y,
         start.theta.to_degrees(),
@@ -131,7 +138,7 @@ pub fn sim(args: &SimArgs) -> Result<()> {
         state.pose.theta.to_degrees(),
         distance,
         state.time,
-        refused
+        crate::words::count(refused, "refused move")
     );
     if let Some(path) = &args.setup.output {
         let title = command_line();

@@ -179,20 +179,9 @@ fn prepare(dir: &Path, meta: &SweepMeta) -> Result<()> {
     }
 }
 
-/// More threads than this is a typing error, not a machine.
-const MAX_THREADS: usize = 1024;
-
 fn thread_pool(threads: Option<usize>) -> Result<rayon::ThreadPool> {
-    match threads {
-        Some(0) => bail!("--threads: must be at least 1"),
-        Some(n) if n > MAX_THREADS => bail!(
-            "--threads: {n} is more than {MAX_THREADS} (this machine has {} cores)",
-            std::thread::available_parallelism().map_or(1, |n| n.get())
-        ),
-        _ => {}
-    }
     rayon::ThreadPoolBuilder::new()
-        .num_threads(threads.unwrap_or(0))
+        .num_threads(crate::bounds::threads(threads)?)
         .build()
         .context("starting the worker threads")
 }

@@ -95,8 +95,9 @@ pub fn info(args: &TraceInfoArgs) -> Result<()> {
     println!("{}", args.trace.display());
     println!("  container: {}", trace.container);
     println!(
-        "  duration: {:.1} s, {n} steps ({:.1} Hz){}",
+        "  duration: {:.1} s, {} ({:.1} Hz){}",
         trace.duration(),
+        crate::words::count(n, "step"),
         if trace.duration() > 0.0 {
             (n - 1) as f64 / trace.duration()
         } else {
@@ -148,9 +149,9 @@ pub fn info(args: &TraceInfoArgs) -> Result<()> {
     if hist.len() > args.top {
         let rest: usize = hist[args.top..].iter().map(|(_, c)| c).sum();
         println!(
-            "    {rest:>6} {:>5.1}%  ({} others)",
+            "    {rest:>6} {:>5.1}%  ({})",
             100.0 * rest as f64 / n as f64,
-            hist.len() - args.top
+            crate::words::count(hist.len() - args.top, "other")
         );
     }
     if trace.warnings.is_empty() {
@@ -226,7 +227,10 @@ pub fn render(args: &TraceRenderArgs) -> Result<()> {
         pic.legend(c, format!("{bac} ({:.0}%)", 100.0 * *count as f64 / n));
     }
     if hist.len() > PALETTE.len() {
-        pic.legend(grey, format!("{} other BACs", hist.len() - PALETTE.len()));
+        pic.legend(
+            grey,
+            crate::words::count(hist.len() - PALETTE.len(), "other BAC"),
+        );
     }
     crate::picture::write(&pic, &args.output)?;
     println!("wrote {}", args.output.display());

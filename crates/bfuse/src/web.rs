@@ -31,7 +31,14 @@ pub fn serve(args: &ServeArgs) -> Result<()> {
         }
         worlds.push(world);
     }
-    std::fs::create_dir_all(&args.dir).with_context(|| format!("--dir {}", args.dir.display()))?;
+    // The folder itself is made by the first recording; a file in its way is refused now.
+    if let Some(file) = args.dir.ancestors().find(|a| a.is_file()) {
+        bail!(
+            "--dir {}: {} is a file, not a folder",
+            args.dir.display(),
+            file.display()
+        );
+    }
     let listener =
         std::net::TcpListener::bind(address).with_context(|| format!("--bind {address}"))?;
     listener
@@ -60,6 +67,7 @@ pub fn serve(args: &ServeArgs) -> Result<()> {
         let options = serve::Options {
             dir: args.dir.clone(),
             tick: std::time::Duration::from_millis(100),
+            log: true,
         };
         serve::serve(listener, worlds, options)
             .await

@@ -60,13 +60,13 @@ pub fn list() -> Result<()> {
         let w = World::builtin(name).expect("listed built-in worlds exist");
         let a = w.annotations.as_ref();
         println!(
-            "{name}\t{:.1} × {:.1} m at {} cm cells, {} junctions, {} named starts, {} circuits",
+            "{name}\t{:.1} × {:.1} m at {} cm cells, {}, {}, {}",
             w.map.width as f64 * w.map.meta.resolution,
             w.map.height as f64 * w.map.meta.resolution,
             w.map.meta.resolution * 100.0,
-            a.map_or(0, |a| a.junctions.len()),
-            a.map_or(0, |a| a.starts.len()),
-            a.map_or(0, |a| a.circuits.len()),
+            crate::words::count(a.map_or(0, |a| a.junctions.len()), "junction"),
+            crate::words::count(a.map_or(0, |a| a.starts.len()), "named start"),
+            crate::words::count(a.map_or(0, |a| a.circuits.len()), "circuit"),
         );
     }
     Ok(())
@@ -114,8 +114,12 @@ pub fn export(args: &ExportArgs) -> Result<()> {
     Ok(())
 }
 
-/// Refuses, before any work is done, a path whose folder does not exist.
+/// Refuses, before any work is done, a file path that is a folder or whose folder does not
+/// exist.
 pub fn check_parent(path: &Path) -> Result<()> {
+    if path.is_dir() {
+        bail!("{}: is a folder; give a file name", path.display());
+    }
     match path.parent() {
         Some(dir) if !dir.as_os_str().is_empty() && !dir.is_dir() => {
             bail!(

@@ -1041,6 +1041,23 @@ mod experiment {
         let again = ok(&["reproduce", "--quick", "-o", s(&dir)]);
         assert!(again.contains("0 controllers run now"), "{again}");
         assert_eq!(lines(&dir.join("results.csv")), csv);
+        // The report holds the demonstrations it learned from, and `demo --all` with the
+        // same seed records the same: both learn into the same controller.
+        let demos = scratch("demos-of-reproduce");
+        ok(&["demo", "--all", "-o", s(&demos)]);
+        let learned = |trace: PathBuf| {
+            let out = trace.with_extension("json");
+            ok(&["learn", s(&trace), "--types", "ROF,AOS,AO", "-o", s(&out)]);
+            std::fs::read_to_string(out).unwrap()
+        };
+        for name in ["left-cw", "centre-cw"] {
+            let file = format!("{name}.mcap");
+            assert_eq!(
+                learned(dir.join("demos").join(&file)),
+                learned(demos.join(&file)),
+                "{name}"
+            );
+        }
     }
 
     #[test]
@@ -1104,6 +1121,209 @@ mod experiment {
         )
         .unwrap();
         assert!(fails(&["sweep", "--quick", "-o", s(&dir)]).contains("another sweep (seed 7"));
+    }
+}
+
+/// What a newcomer's first hour met (issue 17): each is refused in one line, before any
+/// work starts, or said right.
+mod first_hour {
+    use super::*;
+
+    fn bag() -> String {
+        Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../trace/tests/data/corridor-zstd.mcap")
+            .to_string_lossy()
+            .into_owned()
+    }
+
+    #[test]
+    fn size_flags_are_bounded_before_any_work() {
+        let dir = scratch("bounds");
+        let out = dir.join("c.json");
+        for (args, needle) in [
+            (
+                vec!["learn", &bag(), "--particles", "100000000"],
+                "--particles",
+            ),
+            (vec!["learn", &bag(), "--min-updates", "0"], "--min-updates"),
+            (vec!["learn", &bag(), "--threads", "0"], "--threads"),
+            (vec!["learn", &bag(), "--threads", "100000"], "--threads"),
+            (
+                vec![
+                    "bench",
+                    "raycast",
+                    "--map",
+                    "office",
+                    "--rays",
+                    "1000000000",
+                ],
+                "--rays",
+            ),
+            (vec!["bench", "step", "--steps", "1000000000"], "--steps"),
+            (
+                vec!["bench", "behaviors", "--scans", "100000000"],
+                "--scans",
+            ),
+            (vec!["bench", "learn", "--threads", "0"], "--threads"),
+            (
+                vec!["sweep", "--quick", "--threads", "0", "-o", s(&dir)],
+                "--threads",
+            ),
+        ] {
+            let mut args = args;
+            if args[0] == "learn" {
+                args.extend(["-o", s(&out)]);
+            }
+            let e = fails(&args);
+            assert!(e.contains(needle), "{args:?}: {e}");
+        }
+        // Within the count's bound, but not within this machine's memory.
+        let e = fails(&[
+            "learn",
+            &bag(),
+            "--particles",
+            "1000000",
+            "--threads",
+            "1024",
+            "-o",
+            s(&out),
+        ]);
+        assert!(e.contains("GiB") && e.contains("--particles"), "{e}");
+    }
+
+    #[test]
+    fn a_folder_as_the_output_is_refused_before_learning() {
+        let dir = scratch("learn-into-dir");
+        let out = bfuse(&["learn", &bag(), "--types", "AOS,ROT", "-o", s(&dir)]);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{err}");
+        assert!(err.contains("is a folder"), "{err}");
+        assert!(out.stdout.is_empty(), "it learned first: {:?}", out.stdout);
+    }
+
+    #[test]
+    fn a_sense_without_circuits_is_an_error_not_dropped() {
+        let map = vendored("hospital_section.yaml");
+        let e = fails(&[
+            "sim",
+            "--world",
+            &map,
+            "--start",
+            "random-cw",
+            "--duration",
+            "1",
+        ]);
+        assert!(e.contains("random-cw") && e.contains("circuit"), "{e}");
+        ok(&[
+            "sim",
+            "--world",
+            &map,
+            "--start",
+            "random",
+            "--duration",
+            "1",
+        ]);
+    }
+
+    #[test]
+    fn negative_and_huge_numbers_are_values_with_a_reason() {
+        let e = fails(&["bench", "raycast", "--map", "office", "--max-range", "-1"]);
+        assert!(e.contains("--max-range") && e.contains("positive"), "{e}");
+        let e = fails(&["trace", "info", &bag(), "--max-command-age", "-1"]);
+        assert!(e.contains("--max-command-age"), "{e}");
+        let e = fails(&["trace", "info", &bag(), "--laser-offset", "1e309,0"]);
+        assert!(e.contains("1e309 is out of range"), "{e}");
+        let e = fails(&["trace", "info", &bag(), "--laser-offset", "x,0"]);
+        assert!(e.contains("\"x\" is not a finite number"), "{e}");
+        let e = fails(&["trace", "info", &bag(), "--laser-offset", "1"]);
+        assert!(e.contains("expected 2 comma-separated numbers"), "{e}");
+    }
+
+    #[test]
+    fn json_errors_count_columns_from_one() {
+        let dir = scratch("json-column");
+        let file = dir.join("c.json");
+        // The file ends right after a newline: serde_json places that at column 0.
+        std::fs::write(&file, "{\"format\": \"bfuse-controller/1\",\n").unwrap();
+        let e = fails(&["run", "--controller", s(&file), "--duration", "1"]);
+        assert!(e.contains("line 2, column 1"), "{e}");
+    }
+
+    #[test]
+    fn one_is_singular() {
+        let dir = scratch("plural");
+        let trace = dir.join("one.mcap");
+        let controller =
+            Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/left-wall.json");
+        let out = ok(&[
+            "run",
+            "--controller",
+            s(&controller),
+            "--start",
+            "south",
+            "--duration",
+            "0.1",
+            "--record",
+            s(&trace),
+        ]);
+        assert!(out.contains("recorded 1 step in"), "{out}");
+        assert!(out.contains("0 stalls, 0 collisions"), "{out}");
+        let info = ok(&["trace", "info", s(&trace)]);
+        assert!(info.contains(", 1 step ("), "{info}");
+        let list = ok(&["world", "list"]);
+        assert!(list.contains("14 junctions"), "{list}");
+    }
+
+    /// `bfuse serve` says what it serves, and makes its folder only to record into it.
+    #[test]
+    fn serve_logs_requests_and_makes_no_folder_until_it_records() {
+        use std::io::{BufRead, Read, Write};
+        let dir = scratch("serve");
+        let recordings = dir.join("recordings");
+        let mut child = Command::new(env!("CARGO_BIN_EXE_bfuse"))
+            .args(["serve", "--bind", "127.0.0.1:0", "--dir", s(&recordings)])
+            .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        let mut first = String::new();
+        std::io::BufReader::new(child.stdout.take().unwrap())
+            .read_line(&mut first)
+            .unwrap();
+        let address = first
+            .split("http://")
+            .nth(1)
+            .and_then(|rest| rest.split('/').next())
+            .unwrap_or_else(|| panic!("no address in {first:?}"))
+            .to_string();
+        for path in ["/", "/nowhere"] {
+            let mut stream = std::net::TcpStream::connect(&address).unwrap();
+            write!(
+                stream,
+                "GET {path} HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n"
+            )
+            .unwrap();
+            let mut response = Vec::new();
+            stream.read_to_end(&mut response).unwrap();
+        }
+        let started = std::time::Instant::now();
+        let mut log = String::new();
+        let mut stderr = std::io::BufReader::new(child.stderr.take().unwrap());
+        while !log.contains("GET /nowhere 404") && started.elapsed().as_secs() < 60 {
+            if stderr.read_line(&mut log).unwrap() == 0 {
+                break;
+            }
+        }
+        child.kill().unwrap();
+        child.wait().unwrap();
+        assert!(
+            log.contains("GET / 200") && log.contains("GET /nowhere 404"),
+            "{log}"
+        );
+        assert!(
+            !recordings.exists(),
+            "the folder was made before anything was recorded"
+        );
     }
 }
 

@@ -1,13 +1,17 @@
-//! Pictures of worlds and runs.
+//! Pictures of worlds and runs, and the charts of the report.
 //!
-//! A [`Picture`] is a map plus a list of [`Shape`]s in world coordinates (metres). It is
-//! rendered either as SVG (the map embedded as a PNG image, shapes as vector elements, with
-//! the title and a legend) or as PNG (rasterised at `pixels_per_cell`; no text, since the
-//! crate carries no font), from the same list, so both formats show the same shapes. [`Picture::annotate`] adds a world's junctions,
-//! starts and tours; [`Picture::robot`] the footprint and heading of a pose.
+//! A [`Picture`] is a map plus a list of [`Shape`]s in world coordinates (metres), with a
+//! title and a legend. It is written as SVG — the map embedded as a PNG image, shapes as
+//! vector elements, the title and legend wrapped to the width above it, ticks in metres
+//! around it and a scale bar below — and its PNG is that SVG rendered (resvg, with an
+//! embedded font), so both formats show the same shapes and the same text.
+//! [`Picture::annotate`] adds a world's junctions, starts and tours; [`Picture::robot`] the
+//! footprint and heading of a pose. [`chart`] draws bar and line charts in the same style.
 
+pub mod chart;
 mod raster;
 mod svg;
+mod text;
 
 use robot::{Body, Pose};
 use world::OccupancyMap;
@@ -71,9 +75,12 @@ pub fn panels_svg(pictures: &[Picture], columns: usize) -> String {
 }
 
 /// Several pictures as one PNG figure, `columns` to a row (at least 1), `pixels_per_cell`
-/// pixels per map cell; no text, as [`Picture::to_png`].
+/// pixels per map cell: [`panels_svg`] rendered.
 pub fn panels_png(pictures: &[Picture], columns: usize, pixels_per_cell: usize) -> Vec<u8> {
-    raster::render_panels(pictures, columns.max(1), pixels_per_cell.max(1))
+    raster::svg_to_png(
+        &panels_svg(pictures, columns),
+        pixels_per_cell.max(1) as f32,
+    )
 }
 
 /// A map with shapes on it and a legend.
@@ -82,7 +89,7 @@ pub struct Picture<'m> {
     map: &'m OccupancyMap,
     shapes: Vec<Shape>,
     legend: Vec<(Colour, String)>,
-    /// Title shown in the SVG.
+    /// Title, above the map (wrapped to its width).
     pub title: String,
 }
 
@@ -108,7 +115,7 @@ impl<'m> Picture<'m> {
         self
     }
 
-    /// Adds a legend entry (shown in SVG output).
+    /// Adds a legend entry (wrapped to the picture's width).
     pub fn legend(&mut self, colour: Colour, text: impl Into<String>) -> &mut Self {
         self.legend.push((colour, text.into()));
         self
@@ -224,9 +231,10 @@ impl<'m> Picture<'m> {
         svg::render(self)
     }
 
-    /// The picture as PNG bytes, `pixels_per_cell` pixels per map cell (at least 1).
+    /// The picture as PNG bytes, `pixels_per_cell` pixels per map cell (at least 1): the
+    /// SVG rendered.
     pub fn to_png(&self, pixels_per_cell: usize) -> Vec<u8> {
-        raster::render(self, pixels_per_cell.max(1))
+        raster::svg_to_png(&self.to_svg(), pixels_per_cell.max(1) as f32)
     }
 
     /// Map cell → grey level: free white, obstacle dark, unknown light grey.

@@ -1,6 +1,6 @@
 //! SVG output: the map as an embedded PNG, shapes as vector elements, a legend.
 
-use crate::{Colour, Picture, Shape, encode_png};
+use crate::{Colour, Picture, Shape, encode_png, text};
 use std::fmt::Write;
 
 pub(crate) fn render(p: &Picture) -> String {
@@ -39,30 +39,104 @@ pub(crate) fn render_panels(pictures: &[Picture], columns: usize) -> String {
     s
 }
 
+/// Tick spacing for a span: 1, 2 or 5 times a power of ten, about `count` ticks over it.
+pub(crate) fn nice_step(span: f64, count: f64) -> f64 {
+    let raw = (span / count).max(1e-9);
+    let power = 10f64.powf(raw.log10().floor());
+    [1.0, 2.0, 5.0, 10.0]
+        .into_iter()
+        .map(|m| m * power)
+        .find(|&s| s >= raw)
+        .unwrap_or(10.0 * power)
+}
+
+/// A tick label: as few decimals as the step needs.
+pub(crate) fn tick_label(value: f64, step: f64) -> String {
+    let decimals = if step >= 1.0 {
+        0
+    } else {
+        (-step.log10().floor()) as usize
+    };
+    let text = format!("{value:.decimals$}");
+    if text
+        .trim_start_matches('-')
+        .chars()
+        .all(|c| c == '0' || c == '.')
+    {
+        "0".to_string()
+    } else {
+        text.replace('-', "−")
+    }
+}
+
+/// Text lines at `x` from baseline `y`, `font` high, one every 1.3 em.
+fn lines(s: &mut String, x: f64, y: f64, font: f64, bold: bool, lines: &[String]) {
+    for (i, line) in lines.iter().enumerate() {
+        let _ = writeln!(
+            s,
+            r#"<text x="{x:.1}" y="{:.1}" font-family="{}" font-size="{font:.1}"{}>{}</text>"#,
+            y + i as f64 * font * 1.3,
+            text::FAMILY,
+            if bold { r#" font-weight="bold""# } else { "" },
+            text::escape(line)
+        );
+    }
+}
+
 /// The picture as an `<svg>` element: a whole document, or (`at` given) one nested at that
-/// offset; with its width and height.
+/// offset; with its width and height. Above the map: the title and the legend, wrapped to
+/// the width; around it: ticks in metres (maps not rotated); below: a scale bar.
 fn element(p: &Picture, at: Option<[f64; 2]>) -> (String, f64, f64) {
     let (w, h, grey) = p.map_image();
     let png = encode_png(w, h, png::ColorType::Grayscale, &grey);
     let res = p.map.meta.resolution;
-    // The title and legend sit in a band above the map, so they hide nothing.
-    // Sans-serif glyphs average about 0.55 em; legend lines also carry a swatch (2.5 em).
-    let longest = p
+    let font = (h.max(w) as f64 / 45.0).clamp(10.0, 28.0);
+    let small = font * 0.8;
+    let meta = &p.map.meta;
+    let straight = meta.origin[2] == 0.0;
+    let (x0, y0) = (meta.origin[0], meta.origin[1]);
+    let (x1, y1) = (x0 + w as f64 * res, y0 + h as f64 * res);
+    let step = nice_step((x1 - x0).max(y1 - y0), 6.0);
+    let ticks = |lo: f64, hi: f64| -> Vec<f64> {
+        let first = (lo / step).ceil() as i64;
+        let last = (hi / step).floor() as i64;
+        (first..=last).map(|i| i as f64 * step).collect()
+    };
+    let (xs, ys) = if straight {
+        (ticks(x0, x1), ticks(y0, y1))
+    } else {
+        (Vec::new(), Vec::new())
+    };
+    let widest_y = ys
+        .iter()
+        .map(|&y| text::width(&tick_label(y, step), small, false))
+        .fold(0.0, f64::max);
+    let left = if ys.is_empty() {
+        font * 0.5
+    } else {
+        widest_y + small * 1.2
+    };
+    let right = font * 1.5;
+    let width = left + w as f64 + right;
+    let text_width = width - font;
+    let title = if p.title.is_empty() {
+        Vec::new()
+    } else {
+        text::wrap(&p.title, font, true, text_width)
+    };
+    let legend: Vec<(Colour, Vec<String>)> = p
         .legend
         .iter()
-        .map(|(_, t)| t.chars().count() as f64 * 0.55 + 2.5)
-        .chain(std::iter::once(p.title.chars().count() as f64 * 0.6 + 1.0))
-        .fold(0.0, f64::max);
-    let font = (h as f64 / 45.0)
-        .clamp(10.0, 28.0)
-        .min((w as f64 - 8.0) / longest);
-    let lines = p.legend.len() + usize::from(!p.title.is_empty());
-    let band = if lines == 0 {
-        0.0
+        .map(|(c, t)| (*c, text::wrap(t, font, false, text_width - font * 1.5)))
+        .collect();
+    let count = title.len() + legend.iter().map(|(_, l)| l.len()).sum::<usize>();
+    let band = if count == 0 {
+        font * 0.5
     } else {
-        font * (1.3 * lines as f64 + 0.8)
+        font * (1.3 * count as f64 + 0.8)
     };
-    let total = h as f64 + band;
+    let below = if xs.is_empty() { 0.0 } else { small * 1.6 } + font * 2.2;
+    let total = band + h as f64 + below;
     let mut s = String::new();
     let place = match at {
         None => r#"xmlns="http://www.w3.org/2000/svg""#.to_string(),
@@ -70,13 +144,13 @@ fn element(p: &Picture, at: Option<[f64; 2]>) -> (String, f64, f64) {
     };
     let _ = writeln!(
         s,
-        r#"<svg {place} viewBox="0 0 {w} {total:.0}" width="{w}" height="{total:.0}">"#
+        r#"<svg {place} viewBox="0 0 {width:.0} {total:.0}" width="{width:.0}" height="{total:.0}">"#
     );
     if !p.title.is_empty() {
-        let _ = writeln!(s, "<title>{}</title>", escape(&p.title));
+        let _ = writeln!(s, "<title>{}</title>", text::escape(&p.title));
     }
-    let _ = writeln!(s, r#"<rect width="{w}" height="{band:.0}" fill="white"/>"#);
-    let _ = writeln!(s, r#"<g transform="translate(0 {band:.0})">"#);
+    let _ = writeln!(s, r#"<rect width="100%" height="100%" fill="white"/>"#);
+    let _ = writeln!(s, r#"<g transform="translate({left:.1} {band:.1})">"#);
     let _ = writeln!(
         s,
         r#"<image width="{w}" height="{h}" style="image-rendering:pixelated" href="data:image/png;base64,{}"/>"#,
@@ -133,32 +207,85 @@ fn element(p: &Picture, at: Option<[f64; 2]>) -> (String, f64, f64) {
             }
         }
     }
-    s.push_str("</g>\n");
-    let mut y = 4.0 + font * 1.2;
-    if !p.title.is_empty() {
+    // Ticks in metres along the left and bottom edges.
+    let tick = small * 0.5;
+    let mut axes = String::new();
+    for &x in &xs {
+        let px = p.to_pixel([x, y0])[0];
+        let _ = write!(axes, "M{px:.1},{h} v{tick:.1} ");
         let _ = writeln!(
             s,
-            r#"<text x="{:.0}" y="{y:.1}" font-family="sans-serif" font-size="{font:.1}" font-weight="bold">{}</text>"#,
-            font * 0.5,
-            escape(&p.title)
+            r#"<text x="{px:.1}" y="{:.1}" text-anchor="middle" font-family="{}" font-size="{small:.1}">{}</text>"#,
+            h as f64 + tick + small,
+            text::FAMILY,
+            tick_label(x, step)
         );
-        y += font * 1.3;
     }
-    for (colour, text) in &p.legend {
+    for &y in &ys {
+        let py = p.to_pixel([x0, y])[1];
+        let _ = write!(axes, "M0,{py:.1} h{:.1} ", -tick);
         let _ = writeln!(
             s,
-            r#"<rect x="{:.0}" y="{:.1}" width="{font:.1}" height="{:.1}" fill="{}"/><text x="{:.0}" y="{y:.1}" font-family="sans-serif" font-size="{font:.1}">{}</text>"#,
+            r#"<text x="{:.1}" y="{:.1}" text-anchor="end" font-family="{}" font-size="{small:.1}">{}</text>"#,
+            -tick * 1.5,
+            py + small * 0.35,
+            text::FAMILY,
+            tick_label(y, step)
+        );
+    }
+    if !axes.is_empty() {
+        let _ = writeln!(
+            s,
+            r#"<path d="{axes}" stroke="black" stroke-width="{:.2}" fill="none"/><rect width="{w}" height="{h}" fill="none" stroke="black" stroke-width="{:.2}"/>"#,
+            font * 0.08,
+            font * 0.06
+        );
+    }
+    // A scale bar under the map, about a fifth of its width.
+    let bar_m = nice_step(w as f64 * res, 5.0);
+    let bar = bar_m / res;
+    let bar_y = h as f64 + if xs.is_empty() { 0.0 } else { small * 1.6 } + font * 1.1;
+    let _ = writeln!(
+        s,
+        r#"<path d="M0,{bar_y:.1} h{bar:.1} M0,{:.1} v{:.1} M{bar:.1},{:.1} v{:.1}" stroke="black" stroke-width="{:.2}" fill="none"/>"#,
+        bar_y - font * 0.3,
+        font * 0.6,
+        bar_y - font * 0.3,
+        font * 0.6,
+        font * 0.15
+    );
+    let _ = writeln!(
+        s,
+        r#"<text x="{:.1}" y="{:.1}" font-family="{}" font-size="{small:.1}">{} m{}</text>"#,
+        bar + font * 0.5,
+        bar_y + small * 0.35,
+        text::FAMILY,
+        tick_label(bar_m, bar_m),
+        if xs.is_empty() {
+            ""
+        } else {
+            " (axes in metres)"
+        }
+    );
+    s.push_str("</g>\n");
+    let mut y = font * 1.3;
+    lines(&mut s, font * 0.5, y, font, true, &title);
+    y += title.len() as f64 * font * 1.3;
+    for (colour, text_lines) in &legend {
+        let _ = writeln!(
+            s,
+            r#"<rect x="{:.1}" y="{:.1}" width="{:.1}" height="{:.1}" fill="{}"/>"#,
             font * 0.5,
             y - font * 0.8,
+            font * 0.9,
             font * 0.8,
-            hex(*colour),
-            font * 2.0,
-            escape(text)
+            hex(*colour)
         );
-        y += font * 1.3;
+        lines(&mut s, font * 2.0, y, font, false, text_lines);
+        y += text_lines.len() as f64 * font * 1.3;
     }
     s.push_str("</svg>\n");
-    (s, w as f64, total)
+    (s, width, total)
 }
 
 fn points_attr(p: &Picture, points: &[[f64; 2]]) -> String {
@@ -173,12 +300,6 @@ fn points_attr(p: &Picture, points: &[[f64; 2]]) -> String {
 
 fn hex(c: Colour) -> String {
     format!("#{:02x}{:02x}{:02x}", c.0, c.1, c.2)
-}
-
-fn escape(t: &str) -> String {
-    t.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
 }
 
 /// Standard base64 with padding.

@@ -9,6 +9,7 @@
 
 pub mod analysis;
 mod episode;
+pub mod evidence;
 pub mod judge;
 pub mod sweep;
 

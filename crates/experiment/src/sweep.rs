@@ -159,6 +159,8 @@ pub struct Demonstration {
     pub route: Circuit,
     /// The trace the learner reads.
     pub trace: Trace,
+    /// The trace file it was read from (MCAP, uncompressed), as recorded.
+    pub trace_file: Vec<u8>,
     /// What the teacher's own run measured.
     pub metrics: RunMetrics,
     /// The teacher's own run, judged like a controller's.
@@ -223,14 +225,15 @@ pub fn demonstrate(
             recorder.record(&StepRecord::from(step))
         },
     )?;
-    let bytes = recorder.finish()?;
-    let trace = trace::read_trace(&bytes, &trace::ReadOptions::default())?;
+    let trace_file = recorder.finish()?;
+    let trace = trace::read_trace(&trace_file, &trace::ReadOptions::default())?;
     let starts = random_starts(&route, config, &sim)?;
     Ok(Demonstration {
         style,
         sense,
         name: demo_name(style, sense),
         trace,
+        trace_file,
         metrics: episode.metrics,
         teacher_judgement: judge.finish(config.demo_duration_s),
         route,
@@ -400,14 +403,9 @@ pub struct Job {
     pub bits: u8,
 }
 
-/// Learns the controller of `bits` from `demo` as `bfuse learn --types … --seed` does; with
-/// the number of BACs learned.
-pub fn learn_controller(
-    demo: &Demonstration,
-    bits: u8,
-    config: &SweepConfig,
-) -> Result<(behaviors::Controller, usize), SweepError> {
-    let learn_config = learn::LearnConfig {
+/// How the sweep learns the subset `bits` (as `bfuse learn --types …` with its defaults).
+pub fn learn_config(bits: u8, config: &SweepConfig) -> learn::LearnConfig {
+    learn::LearnConfig {
         data: learn::DataConfig {
             primitives: PrimitiveSet::from_types(subset_types(bits)),
             primitive_config: PrimitiveConfig::default(),
@@ -415,15 +413,39 @@ pub fn learn_controller(
         },
         min_steps: config.min_steps,
         threads: 1,
-    };
+    }
+}
+
+/// Learns the subset `bits` from `trace` (the demonstration `demo`'s, or a part of it) as
+/// `bfuse learn --types … --seed` does: the controller and the learning report.
+pub fn learn_subset(
+    demo: &str,
+    trace: &Trace,
+    bits: u8,
+    config: &SweepConfig,
+) -> Result<learn::Learned, SweepError> {
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(config.learn_seed);
-    let learned = learn::learn(&demo.trace, &learn_config, &config.estimator, &mut rng).map_err(
-        |source| SweepError::Learn {
-            demo: demo.name.clone(),
-            types: subset_name(bits),
-            source,
-        },
-    )?;
+    learn::learn(
+        trace,
+        &learn_config(bits, config),
+        &config.estimator,
+        &mut rng,
+    )
+    .map_err(|source| SweepError::Learn {
+        demo: demo.to_string(),
+        types: subset_name(bits),
+        source,
+    })
+}
+
+/// Learns the controller of `bits` from `demo` as `bfuse learn --types … --seed` does; with
+/// the number of BACs learned.
+pub fn learn_controller(
+    demo: &Demonstration,
+    bits: u8,
+    config: &SweepConfig,
+) -> Result<(behaviors::Controller, usize), SweepError> {
+    let learned = learn_subset(&demo.name, &demo.trace, bits, config)?;
     let bacs = learned.report.nodes.iter().map(|n| n.bacs.len()).sum();
     Ok((learned.controller, bacs))
 }

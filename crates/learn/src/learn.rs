@@ -29,7 +29,7 @@ pub enum LearnError {
     #[error(transparent)]
     Data(#[from] DataError),
     /// No step had the robot moving.
-    #[error("the trace has no step where the demonstrator drove (all {0} steps idle)")]
+    #[error("the trace has no step where the demonstrator drove (steps: {0}, every one idle)")]
     NothingToLearn(usize),
     /// The learned weights did not make a valid controller (a bug, reported plainly).
     #[error("assembling the controller: {0}")]
@@ -120,10 +120,23 @@ struct Job<'a> {
 
 /// Runs the estimator on every job, on up to `threads` threads, in a result order (and
 /// with random streams) independent of the thread count.
-fn estimate_all(jobs: &[Job], estimator: &dyn Estimator, threads: usize) -> Vec<Estimate> {
+fn estimate_all(
+    jobs: &[Job],
+    estimator: &dyn Estimator,
+    threads: usize,
+    progress: &Progress<'_>,
+) -> Vec<Estimate> {
+    let total: u64 = jobs.iter().map(|j| j.data.samples.len() as u64).sum();
+    let done = std::sync::atomic::AtomicU64::new(0);
     let run = |job: &Job| {
         let mut rng = Xoshiro256PlusPlus::seed_from_u64(job.seed);
-        estimator.estimate(job.data, &mut rng)
+        let estimate = estimator.estimate(job.data, &mut rng);
+        let samples = job.data.samples.len() as u64;
+        progress(
+            done.fetch_add(samples, std::sync::atomic::Ordering::Relaxed) + samples,
+            total,
+        );
+        estimate
     };
     let threads = threads.clamp(1, jobs.len().max(1));
     if threads == 1 {
@@ -142,12 +155,27 @@ fn estimate_all(jobs: &[Job], estimator: &dyn Estimator, threads: usize) -> Vec<
     })
 }
 
+/// Told, from any thread, how far learning is: (steps of the BACs estimated so far, steps
+/// of all BACs to estimate).
+pub type Progress<'a> = dyn Fn(u64, u64) + Sync + 'a;
+
 /// Learns a controller from `trace` with `estimator`, drawing randomness from `rng`.
 pub fn learn(
     trace: &Trace,
     config: &LearnConfig,
     estimator: &dyn Estimator,
     rng: &mut impl Rng,
+) -> Result<Learned, LearnError> {
+    learn_with_progress(trace, config, estimator, rng, &|_, _| {})
+}
+
+/// [`learn`], telling `progress` as each BAC's estimate is done (the result is the same).
+pub fn learn_with_progress(
+    trace: &Trace,
+    config: &LearnConfig,
+    estimator: &dyn Estimator,
+    rng: &mut impl Rng,
+    progress: &Progress<'_>,
 ) -> Result<Learned, LearnError> {
     let (segments, idle) = data::segments(trace, &config.data)?;
     let steps: usize = segments
@@ -168,7 +196,7 @@ pub fn learn(
             seed: rng.next_u64(),
         })
         .collect();
-    let mut estimates = estimate_all(&jobs, estimator, config.threads).into_iter();
+    let mut estimates = estimate_all(&jobs, estimator, config.threads, progress).into_iter();
 
     let mut nodes = Vec::with_capacity(segments.len());
     let mut reports = Vec::with_capacity(segments.len());

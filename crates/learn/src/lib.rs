@@ -27,7 +27,8 @@ mod score;
 pub use data::{BacData, DataConfig, DataError, Sample, Segment, segments};
 pub use estimator::{Estimate, Estimator};
 pub use learn::{
-    BacReport, LearnConfig, LearnError, Learned, NodeReport, Report, WeightReport, learn,
+    BacReport, LearnConfig, LearnError, Learned, NodeReport, Progress, Report, WeightReport, learn,
+    learn_with_progress,
 };
 pub use ls::LeastSquares;
 pub use nm::NelderMead;

@@ -10,7 +10,9 @@
 //! are checked ([`protocol`]) and a bad one is answered with an error and ignored.
 //!
 //! With the binary, this crate is the edge: it alone (beside the binary) touches the
-//! network, and it writes recordings and learned controllers into the folder it is given.
+//! network, and it writes recordings and learned controllers into the folder it is given
+//! (created with the first recording). With [`Options::log`] it says on stderr what happens:
+//! each request, each session opened and closed, each recording and each controller learned.
 
 pub mod protocol;
 mod session;
@@ -19,8 +21,9 @@ pub use session::{Session, World};
 
 use axum::Router;
 use axum::extract::ws::{Message, WebSocket, WebSocketUpgrade};
-use axum::extract::{Path as UrlPath, State};
+use axum::extract::{Path as UrlPath, Request, State};
 use axum::http::{StatusCode, header};
+use axum::middleware::Next;
 use axum::response::{Html, IntoResponse, Response};
 use axum::routing::get;
 use protocol::{ClientMessage, ServerMessage};
@@ -43,6 +46,8 @@ pub struct Options {
     /// Wall time per simulated step: 0.1 s (the simulator's `dt`) is real time; tests step
     /// faster.
     pub tick: Duration,
+    /// Whether to log requests, sessions, recordings and learning to stderr, one line each.
+    pub log: bool,
 }
 
 /// What every connection shares.
@@ -50,6 +55,27 @@ struct Shared {
     worlds: &'static [World],
     options: Options,
     next_session: AtomicU64,
+}
+
+impl Shared {
+    /// One log line, stamped with the UTC time of day.
+    fn log(&self, text: &str) {
+        if self.options.log {
+            let seconds = std::time::SystemTime::now()
+                .duration_since(std::time::UNIX_EPOCH)
+                .map_or(0, |d| d.as_secs());
+            let (h, m, s) = (seconds / 3600 % 24, seconds / 60 % 60, seconds % 60);
+            eprintln!("{h:02}:{m:02}:{s:02} {text}");
+        }
+    }
+}
+
+/// Logs every request with the status it got.
+async fn log_request(State(shared): State<Arc<Shared>>, request: Request, next: Next) -> Response {
+    let (method, path) = (request.method().clone(), request.uri().path().to_string());
+    let response = next.run(request).await;
+    shared.log(&format!("{method} {path} {}", response.status().as_u16()));
+    response
 }
 
 /// Serves the app on `listener` until the process ends: worlds from `worlds`, recordings
@@ -69,6 +95,10 @@ pub async fn serve(
         .route("/map/{file}", get(map_picture))
         .route("/ws", get(upgrade))
         .fallback(|| async { (StatusCode::NOT_FOUND, "not found") })
+        .layer(axum::middleware::from_fn_with_state(
+            shared.clone(),
+            log_request,
+        ))
         .with_state(shared);
     axum::serve(listener, app).await
 }
@@ -104,13 +134,27 @@ async fn send(socket: &mut WebSocket, message: &ServerMessage) -> bool {
 async fn connection(mut socket: WebSocket, shared: Arc<Shared>) {
     let id = shared.next_session.fetch_add(1, Ordering::Relaxed);
     let mut session = Session::new(shared.worlds, &shared.options.dir, id);
-    if !send(&mut socket, &session.hello()).await || !send(&mut socket, &session.recordings()).await
-    {
-        return;
+    shared.log(&format!("session {id} opened"));
+    let opened = std::time::Instant::now();
+    if send(&mut socket, &session.hello()).await && send(&mut socket, &session.recordings()).await {
+        talk(&mut socket, &mut session, &shared).await;
     }
+    if let Some(file) = session.recording_file() {
+        shared.log(&format!("session {id}: {file} closed with the tab"));
+    }
+    shared.log(&format!(
+        "session {id} closed after {:.0} s",
+        opened.elapsed().as_secs_f64()
+    ));
+}
+
+/// The tab's messages and the session's ticks, until the tab goes away.
+async fn talk(socket: &mut WebSocket, session: &mut Session<'_>, shared: &Shared) {
+    let id = session.id();
     let mut ticker = tokio::time::interval(shared.options.tick);
     ticker.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Delay);
     loop {
+        let recording = session.recording_file().map(str::to_string);
         let replies = tokio::select! {
             _ = ticker.tick() => tokio::task::block_in_place(|| session.tick()),
             incoming = socket.recv() => match incoming {
@@ -127,10 +171,38 @@ async fn connection(mut socket: WebSocket, shared: Arc<Shared>) {
                 _ => break,
             },
         };
+        log_outcome(shared, id, recording, session, &replies);
         for reply in &replies {
-            if !send(&mut socket, reply).await {
+            if !send(socket, reply).await {
                 return;
             }
+        }
+    }
+}
+
+/// Logs what a message did: a recording started or finished, a controller learned, a
+/// problem answered.
+fn log_outcome(
+    shared: &Shared,
+    id: u64,
+    recording_before: Option<String>,
+    session: &Session,
+    replies: &[ServerMessage],
+) {
+    match (recording_before, session.recording_file()) {
+        (None, Some(file)) => shared.log(&format!("session {id}: recording {file}")),
+        (Some(file), None) => shared.log(&format!("session {id}: recorded {file}")),
+        _ => {}
+    }
+    for reply in replies {
+        match reply {
+            ServerMessage::Learned {
+                file, controller, ..
+            } => shared.log(&format!("session {id}: learned {controller} from {file}")),
+            ServerMessage::Error { message } => {
+                shared.log(&format!("session {id}: refused: {message}"))
+            }
+            _ => {}
         }
     }
 }

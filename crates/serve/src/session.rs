@@ -176,6 +176,16 @@ impl<'w> Session<'w> {
         }
     }
 
+    /// This session's number.
+    pub fn id(&self) -> u64 {
+        self.id
+    }
+
+    /// The file being recorded into, if a recording runs.
+    pub fn recording_file(&self) -> Option<&str> {
+        self.recording.as_ref().map(|r| r.file.as_str())
+    }
+
     /// The recordings in the folder, as a message for the page.
     pub fn recordings(&self) -> ServerMessage {
         ServerMessage::Recordings {
@@ -274,6 +284,8 @@ impl<'w> Session<'w> {
     fn start_recording(&mut self) -> Result<(), String> {
         let file = format!("demo-{}-{}.mcap", self.id, self.recordings_made + 1);
         let path = self.dir.join(&file);
+        // The folder is made by the first recording, not by starting the server.
+        std::fs::create_dir_all(&self.dir).map_err(|e| format!("{}: {e}", self.dir.display()))?;
         let out = File::create(&path).map_err(|e| format!("{}: {e}", path.display()))?;
         let world = &self.worlds[self.world];
         let header = TraceHeader {

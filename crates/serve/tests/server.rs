@@ -45,6 +45,7 @@ async fn start(dir: &Path) -> std::net::SocketAddr {
     let options = serve::Options {
         dir: dir.to_path_buf(),
         tick: Duration::from_millis(2),
+        log: false,
     };
     tokio::spawn(serve::serve(listener, worlds(), options));
     address

@@ -5,7 +5,7 @@
 //! one of the world's circuits (a random point, heading along it ± 30°, SPEC §10) when the
 //! world has annotations — with `-cw` / `-ccw` only the circuits going round in that sense,
 //! the demonstrated direction of a style — else on a random cell at least 0.6 m from any
-//! obstacle with a random heading. Every start is checked against the map: a pose inside a wall is refused.
+//! obstacle with a random heading (`random` only: a sense without its circuits is refused). Every start is checked against the map: a pose inside a wall is refused.
 
 use rand::{Rng, RngExt};
 use robot::Pose;
@@ -59,6 +59,14 @@ pub enum StartError {
     /// No free pose was found.
     #[error("start: found no free random pose in this world")]
     NoFreePose,
+    /// `random-cw` / `random-ccw` in a world with no circuit going round in that sense.
+    #[error(
+        "start: random-{sense} needs a circuit going round {sense} in the world's annotations, and this world has none (use random)"
+    )]
+    NoCircuit {
+        /// `cw` or `ccw`.
+        sense: &'static str,
+    },
 }
 
 impl FromStr for Start {
@@ -145,6 +153,15 @@ pub fn resolve_start(
             if !circuits.is_empty() {
                 let c = circuits[rng.random_range(0..circuits.len())];
                 return random_pose_on_circuit(c, collides, rng);
+            }
+            if let Some(sense) = sense {
+                // A sense means "along a circuit": dropping it silently would start anywhere.
+                return Err(StartError::NoCircuit {
+                    sense: match sense {
+                        Sense::Cw => "cw",
+                        Sense::Ccw => "ccw",
+                    },
+                });
             }
             let cells = geometry.cells_with_clearance(RANDOM_CLEARANCE);
             if cells.is_empty() {

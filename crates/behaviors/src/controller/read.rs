@@ -45,8 +45,10 @@ fn syntax(e: serde_json::Error) -> ControllerError {
         .strip_suffix(&suffix)
         .unwrap_or(&message)
         .to_string();
+    // serde_json counts columns from 1 but says 0 for an error right after a newline (at
+    // the end of the input): that is the first column of the line.
     ControllerError::new(
-        format!("line {}, column {}", e.line(), e.column()),
+        format!("line {}, column {}", e.line(), e.column().max(1)),
         ControllerErrorKind::Syntax(message),
     )
 }

@@ -118,7 +118,7 @@ fn every_refusal_names_its_place() {
         (
             "[0.5, 1.0]",
             "[0.5, 1.0, 2.0]",
-            "nodes[0].bacs[\"ROF+AO_L\"].weights: 3 weights for 2 active primitives",
+            "nodes[0].bacs[\"ROF+AO_L\"].weights: expected 2 (one per active primitive), got 3",
         ),
         // Negative weight: the example of the brief, to the character.
         (
