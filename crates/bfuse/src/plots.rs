@@ -123,7 +123,7 @@ pub fn weights(report: &learn::Report, title: &str) -> Chart {
     Chart::bars(
         title,
         "primitive",
-        "learned weight (± posterior spread; largest of a BAC = 1)",
+        "weight (± posterior spread; largest = 1)",
         primitives,
         series,
     )

@@ -1050,6 +1050,25 @@ mod experiment {
             ok(&["learn", s(&trace), "--types", "ROF,AOS,AO", "-o", s(&out)]);
             std::fs::read_to_string(out).unwrap()
         };
+        // The plots, linked from report.md, inline in index.html, with a PNG beside each.
+        for plot in [
+            "success-by-size",
+            "type-effect",
+            "weights",
+            "convergence",
+            "held-out",
+        ] {
+            assert!(
+                report.contains(&format!("({plot}.svg)")),
+                "{plot} not linked"
+            );
+            let png = std::fs::read(dir.join(format!("{plot}.png"))).unwrap();
+            assert_eq!(&png[..4], b"\x89PNG", "{plot}");
+        }
+        assert!(
+            html.matches("<figure><svg").count() == 6 && !html.contains("<img"),
+            "every figure inline"
+        );
         for name in ["left-cw", "centre-cw"] {
             let file = format!("{name}.mcap");
             assert_eq!(
@@ -1189,6 +1208,41 @@ mod first_hour {
             s(&out),
         ]);
         assert!(e.contains("GiB") && e.contains("--particles"), "{e}");
+    }
+
+    #[test]
+    fn learn_plots_the_weights_as_svg_or_png() {
+        let dir = scratch("learn-plot");
+        let controller = dir.join("c.json");
+        for file in ["w.svg", "w.png"] {
+            let plot = dir.join(file);
+            let out = ok(&[
+                "learn",
+                &bag(),
+                "--types",
+                "AOS,ROT",
+                "-o",
+                s(&controller),
+                "--plot",
+                s(&plot),
+            ]);
+            assert!(out.contains(&format!("wrote {}", s(&plot))), "{out}");
+        }
+        let svg = std::fs::read_to_string(dir.join("w.svg")).unwrap();
+        assert!(
+            svg.contains("Learned weights") && svg.contains("AOS_"),
+            "{svg}"
+        );
+        assert_eq!(&std::fs::read(dir.join("w.png")).unwrap()[..4], b"\x89PNG");
+        let e = fails(&[
+            "learn",
+            &bag(),
+            "-o",
+            s(&controller),
+            "--plot",
+            s(&dir.join("w.gif")),
+        ]);
+        assert!(e.contains(".svg or .png"), "{e}");
     }
 
     #[test]

@@ -394,10 +394,17 @@ impl Chart {
             text::FAMILY,
             text::escape(&self.x_label)
         );
+        // The y label runs along the plot's height: smaller type if it is longer.
         let (yx, yy) = (10.0 + FONT, top + PLOT_HEIGHT / 2.0);
+        let long = text::width(&self.y_label, FONT, false);
+        let size = if long > PLOT_HEIGHT {
+            FONT * PLOT_HEIGHT / long
+        } else {
+            FONT
+        };
         let _ = writeln!(
             s,
-            r#"<text x="{yx:.1}" y="{yy:.1}" text-anchor="middle" transform="rotate(-90 {yx:.1} {yy:.1})" font-family="{}" font-size="{FONT}">{}</text>"#,
+            r#"<text x="{yx:.1}" y="{yy:.1}" text-anchor="middle" transform="rotate(-90 {yx:.1} {yy:.1})" font-family="{}" font-size="{size:.1}">{}</text>"#,
             text::FAMILY,
             text::escape(&self.y_label)
         );

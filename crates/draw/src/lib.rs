@@ -283,3 +283,40 @@ fn encode_png(width: usize, height: usize, colour: png::ColorType, data: &[u8]) 
     }
     out
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A PNG's height (RGB, as this crate writes) and its rows that hold a dark pixel.
+    fn dark_rows(png_bytes: &[u8]) -> (usize, Vec<usize>) {
+        let mut reader = png::Decoder::new(std::io::Cursor::new(png_bytes))
+            .read_info()
+            .unwrap();
+        let mut buffer = vec![0; reader.output_buffer_size().unwrap()];
+        let info = reader.next_frame(&mut buffer).unwrap();
+        let row = info.width as usize * 3;
+        let dark = (0..info.height as usize)
+            .filter(|y| buffer[y * row..(y + 1) * row].iter().any(|&v| v < 100))
+            .collect();
+        (info.height as usize, dark)
+    }
+
+    #[test]
+    fn the_png_shows_the_title_and_legend_above_the_map() {
+        let map = world::World::builtin("office").unwrap().map;
+        let mut picture = Picture::new(&map);
+        let (bare_height, bare) = dark_rows(&picture.to_png(1));
+        picture.title = "A title".into();
+        picture.legend(Colour::RED, "a legend entry");
+        let (height, titled) = dark_rows(&picture.to_png(1));
+        let band = height - bare_height;
+        assert!(band > 20, "two lines of text above the map: {band} px");
+        assert!(bare[0] > 2, "nothing dark above the bare map");
+        let text_rows = titled.iter().filter(|&&y| y < band).count();
+        assert!(
+            text_rows > 10,
+            "the title and legend are drawn: {text_rows} rows"
+        );
+    }
+}

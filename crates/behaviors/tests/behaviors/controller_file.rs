@@ -241,7 +241,9 @@ fn every_refusal_names_its_place() {
         "top level: expected an object, found an array"
     );
     assert!(refusal("{\"format\": ").starts_with("line 1, column 11: malformed JSON"));
-    assert!(refusal("").starts_with("line 1, column 0: malformed JSON"));
+    // Columns count from 1, also where serde_json says 0 (nothing read on the line yet).
+    assert!(refusal("").starts_with("line 1, column 1: malformed JSON"));
+    assert!(refusal("{\n").starts_with("line 2, column 1: malformed JSON"));
 }
 
 #[test]
