@@ -183,7 +183,11 @@ async fn a_tab_drives_records_learns_and_watches_its_controller() {
     behaviors::parse_controller(&bytes).expect("a valid controller file");
 
     send(&mut tab, json!({"type": "run"})).await;
-    let start = next_of(&mut tab, "state").await;
+    // States queued before the run (the person's) are skipped: a loaded machine leaves some.
+    let mut start = next_of(&mut tab, "state").await;
+    while start["mode"] != "controller" {
+        start = next_of(&mut tab, "state").await;
+    }
     let end = drive(&mut tab, 0.0, 0.0, 100).await;
     assert_eq!(end["mode"], "controller");
     assert!(
