@@ -7,12 +7,14 @@
 mod annotating;
 mod bench;
 mod bench_annotate;
+mod bounds;
 mod cli;
 mod controllers;
 mod demo;
 mod judging;
 mod learning;
 mod picture;
+mod plots;
 mod progress;
 mod recording;
 mod reproduce;
@@ -22,6 +24,7 @@ mod sweeping;
 mod teleop;
 mod traces;
 mod web;
+mod words;
 mod worlds;
 
 use std::process::ExitCode;

@@ -118,7 +118,7 @@ fn every_refusal_names_its_place() {
         (
             "[0.5, 1.0]",
             "[0.5, 1.0, 2.0]",
-            "nodes[0].bacs[\"ROF+AO_L\"].weights: 3 weights for 2 active primitives",
+            "nodes[0].bacs[\"ROF+AO_L\"].weights: expected 2 (one per active primitive), got 3",
         ),
         // Negative weight: the example of the brief, to the character.
         (
@@ -241,7 +241,9 @@ fn every_refusal_names_its_place() {
         "top level: expected an object, found an array"
     );
     assert!(refusal("{\"format\": ").starts_with("line 1, column 11: malformed JSON"));
-    assert!(refusal("").starts_with("line 1, column 0: malformed JSON"));
+    // Columns count from 1, also where serde_json says 0 (nothing read on the line yet).
+    assert!(refusal("").starts_with("line 1, column 1: malformed JSON"));
+    assert!(refusal("{\n").starts_with("line 2, column 1: malformed JSON"));
 }
 
 #[test]
