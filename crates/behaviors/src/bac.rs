@@ -59,6 +59,11 @@ impl Bac {
         Some(Bac { active })
     }
 
+    /// The BAC of the mirror image (left ↔ right versions swapped).
+    pub fn mirrored(self) -> Bac {
+        Bac::new(self.active.mirrored())
+    }
+
     /// How many primitives differ in activity between the two BACs.
     pub fn hamming_distance(self, other: Bac) -> u32 {
         self.active.symmetric_difference_len(other.active)

@@ -9,11 +9,12 @@
 //! always trusted.
 //!
 //! Fallback, for a BAC that is absent or seen fewer than `min_steps` steps: the neighbour is
-//! the trusted BAC nearest in Hamming distance (ties: the most-seen, then the lowest table
-//! index); if no BAC is trusted, the most-seen one serves. Primitives active in both take the
-//! neighbour's weights; a primitive active only now takes its mean weight over all BACs of the
-//! table where it is active (1 if none). The BAC with nothing active needs no weights and
-//! never falls back.
+//! the trusted BAC nearest in Hamming distance (ties: the most-seen; when several are still
+//! tied, all of them, their weights averaged — a choice by table order would not be
+//! mirror-symmetric); if no BAC is trusted, the most-seen one serves. Primitives active in
+//! both take the neighbour's weights; a primitive active only now takes its mean weight over
+//! all BACs of the table where it is active (1 if none). The BAC with nothing active needs no
+//! weights and never falls back.
 
 use crate::bac::Bac;
 use crate::evaluator::Outputs;
@@ -166,6 +167,29 @@ impl FusionPrimitive {
         self
     }
 
+    /// The mirror image: left ↔ right versions swapped in the primitives, every BAC and its
+    /// weights, and the goal; step counts kept.
+    pub fn mirrored(&self) -> FusionPrimitive {
+        let mut mirror = FusionPrimitive::new(self.primitives.mirrored(), self.min_steps)
+            .with_goal(self.goal.map(Goal::mirrored));
+        for e in &self.table {
+            let bac = e.bac.mirrored();
+            // Weights follow the mirrored BAC's canonical order.
+            let weights = bac
+                .active()
+                .iter()
+                .map(|p| {
+                    let at = e.bac.active().position(p.mirrored()).unwrap_or(0);
+                    e.weights.weights[at]
+                })
+                .collect();
+            mirror
+                .insert(bac, weights, e.weights.steps)
+                .unwrap_or_else(|_| unreachable!("a mirrored table is as valid as its original"));
+        }
+        mirror
+    }
+
     /// The primitives in use.
     pub fn primitives(&self) -> PrimitiveSet {
         self.primitives
@@ -250,31 +274,31 @@ impl FusionPrimitive {
 
     /// The weights a step in `bac` uses, with the fallback of the module header.
     pub fn resolve(&self, bac: Bac) -> ResolvedWeights {
-        let source = match self.find(bac) {
-            Some(own) if own.weights.seen() >= self.min_steps || bac.active().is_empty() => {
-                Some(own)
-            }
-            _ if bac.active().is_empty() => None,
-            _ => self.neighbour(bac),
+        let own = self
+            .find(bac)
+            .filter(|own| own.weights.seen() >= self.min_steps || bac.active().is_empty());
+        let sources: Vec<&Entry> = match own {
+            Some(own) => vec![own],
+            None if bac.active().is_empty() => Vec::new(),
+            None => self.neighbours(bac),
         };
         let mut weights = [0.0; Primitive::COUNT];
-        // The source's weights of the primitives active now, walking its active set in order
-        // (no position look-ups); those it lacks take their mean weight.
-        let mut lacking = bac.active();
-        if let Some(source) = source {
-            for (p, &w) in source.bac.active().iter().zip(&source.weights.weights) {
-                if bac.active().contains(p) {
-                    weights[p.index()] = w;
-                }
-            }
-            lacking = lacking.difference(source.bac.active());
+        for p in bac.active().iter() {
+            // The sources' weights of the primitives active now (the mean over tied
+            // neighbours that have it); those no source has take their mean weight.
+            let (sum, count) = sources
+                .iter()
+                .filter_map(|e| e.bac.active().position(p).map(|i| e.weights.weights[i]))
+                .fold((0.0, 0u32), |(sum, count), w| (sum + w, count + 1));
+            weights[p.index()] = if count == 0 {
+                self.mean_weight(p)
+            } else {
+                sum / f64::from(count)
+            };
         }
-        for p in lacking.iter() {
-            weights[p.index()] = self.mean_weight(p);
-        }
-        let from = match source {
-            Some(own) if own.bac == bac => WeightsFrom::Own,
-            Some(other) => WeightsFrom::Neighbour(other.bac),
+        let from = match sources.first() {
+            Some(first) if first.bac == bac => WeightsFrom::Own,
+            Some(first) => WeightsFrom::Neighbour(first.bac),
             None if bac.active().is_empty() => WeightsFrom::Own,
             None => WeightsFrom::Untrained,
         };
@@ -329,16 +353,30 @@ impl FusionPrimitive {
         Some(&self.table[slot])
     }
 
-    /// The entry whose weights stand in for an untrusted `bac` (see the module header).
-    fn neighbour(&self, bac: Bac) -> Option<&Entry> {
+    /// The entries whose weights stand in for an untrusted `bac` (see the module header):
+    /// the nearest trusted ones seen longest, all of them when several tie, in table order.
+    /// Taking every tied one (their weights averaged) rather than the first in table order
+    /// keeps the fallback mirror-symmetric: the table order of a BAC and of its mirror image
+    /// differ, so any choice by order would break ties one way on the left and another way on
+    /// the right.
+    fn neighbours(&self, bac: Bac) -> Vec<&Entry> {
         let unseen = |e: &Entry| u64::MAX - e.weights.seen();
-        // `min_by_key` keeps the first of equal keys: the lowest table index.
-        let nearest = self
-            .table
-            .iter()
-            .filter(|e| e.weights.seen() >= self.min_steps)
-            .min_by_key(|e| (e.bac.hamming_distance(bac), unseen(e)));
-        nearest.or_else(|| self.table.iter().min_by_key(|e| unseen(e)))
+        let trusted = |e: &&Entry| e.weights.seen() >= self.min_steps;
+        let key = |e: &Entry| (e.bac.hamming_distance(bac), unseen(e));
+        let tied = |key: &dyn Fn(&Entry) -> (u32, u64), pool: &dyn Fn(&&Entry) -> bool| {
+            let best = self.table.iter().filter(pool).map(key).min();
+            self.table
+                .iter()
+                .filter(pool)
+                .filter(|e| Some(key(e)) == best)
+                .collect::<Vec<_>>()
+        };
+        let nearest = tied(&key, &trusted);
+        if nearest.is_empty() {
+            tied(&|e: &Entry| (0, unseen(e)), &|_: &&Entry| true)
+        } else {
+            nearest
+        }
     }
 }
 

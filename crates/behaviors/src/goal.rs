@@ -78,6 +78,23 @@ pub enum Goal {
 }
 
 impl Goal {
+    /// The goal of the mirror image: an opening's side swapped; the others are symmetric or,
+    /// for a region, in the world's frame (whose mirror axis the goal does not know).
+    pub fn mirrored(self) -> Goal {
+        match self {
+            Goal::Opening {
+                side,
+                range,
+                half_width_deg,
+            } => Goal::Opening {
+                side: side.mirrored(),
+                range,
+                half_width_deg,
+            },
+            other => other,
+        }
+    }
+
     /// An opening on `side` with the default range and window.
     pub fn opening(side: Side) -> Goal {
         Goal::Opening {

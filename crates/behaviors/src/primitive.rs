@@ -326,6 +326,11 @@ impl PrimitiveSet {
         Ok(set)
     }
 
+    /// The set with every primitive replaced by its left ↔ right mirror.
+    pub fn mirrored(self) -> PrimitiveSet {
+        self.iter().map(Primitive::mirrored).collect()
+    }
+
     /// Whether `primitive` is in the set.
     pub fn contains(self, primitive: Primitive) -> bool {
         self.bits & (1 << primitive.index()) != 0
@@ -351,7 +356,7 @@ impl PrimitiveSet {
     }
 
     /// The primitives of `self` not in `other`.
-    pub(crate) fn difference(self, other: PrimitiveSet) -> PrimitiveSet {
+    pub fn difference(self, other: PrimitiveSet) -> PrimitiveSet {
         PrimitiveSet {
             bits: self.bits & !other.bits,
         }

@@ -495,6 +495,10 @@ pub struct ExperimentArgs {
     /// Threads (default: all cores); results do not depend on it.
     #[arg(long)]
     pub threads: Option<usize>,
+    /// The world: a built-in one (`bfuse world list`: `office`, `office-4m`, or
+    /// `office:corridor=W` for corridors W m wide) or a map YAML with its annotations.
+    #[command(flatten)]
+    pub world: WorldArgs,
 }
 
 #[derive(Debug, Args)]

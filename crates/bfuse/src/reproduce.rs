@@ -340,6 +340,9 @@ fn blocks(args: &ReproduceArgs, plan: &Plan, swept: &Swept, figure: Option<Block
     if args.experiment.quick {
         rerun.push_str(" --quick");
     }
+    if args.experiment.world.world != "office" {
+        let _ = write!(rerun, " --world {}", args.experiment.world.world);
+    }
     b.push(Block::Para(format!(
         "bfuse {}; to rerun exactly (the result does not depend on the thread count):",
         env!("CARGO_PKG_VERSION")
@@ -631,11 +634,18 @@ pub fn reproduce(args: &ReproduceArgs) -> Result<()> {
     let started = std::time::Instant::now();
     let dir = &args.output;
     crate::sweeping::create_folder(dir)?;
-    let world = crate::sweeping::office()?;
+    let world = crate::sweeping::world(&args.experiment)?;
     let (plan, swept) =
         crate::sweeping::sweep_into(&args.experiment, &dir.join("results"), None, &world)?;
     let fig = figure(dir, &swept, &plan, &world)?;
-    let blocks = blocks(args, &plan, &swept, fig);
+    let mut blocks = blocks(args, &plan, &swept, fig);
+    blocks.insert(0, Block::Para(world_sentence(&world.world)));
+    blocks.extend(stall_section(
+        dir,
+        &swept,
+        &plan,
+        &crate::sweeping::scene_of(&world)?,
+    )?);
     let title = "bfuse: the paper's experiment, rerun";
     crate::worlds::write_file(
         &dir.join("report.md"),
@@ -654,4 +664,139 @@ pub fn reproduce(args: &ReproduceArgs) -> Result<()> {
         started.elapsed().as_secs_f64()
     );
     Ok(())
+}
+
+/// The stall classification (issue 15): every stalled run replayed to its first refused
+/// move; a table per demonstration and `stalls.csv` with every case.
+fn stall_section(
+    dir: &Path,
+    swept: &Swept,
+    plan: &Plan,
+    scene: &sweep::Scene,
+) -> Result<Vec<Block>> {
+    use experiment::stalls::{self, StallCase, StallClass};
+    use rayon::prelude::*;
+    let stalled: Vec<(usize, u8, usize)> = swept
+        .results
+        .iter()
+        .flat_map(|r| {
+            let demo = swept.demos.iter().position(|d| d.name == r.demo);
+            r.runs
+                .iter()
+                .enumerate()
+                .filter(|(_, run)| run.reasons.iter().any(|x| x == "stall"))
+                .filter_map(move |(i, _)| demo.map(|d| (d, r.bits, i)))
+        })
+        .collect();
+    let cases: Vec<StallCase> = stalled
+        .par_iter()
+        .map(|&(d, bits, run)| stalls::stall_case(scene, &swept.demos[d], bits, &plan.config, run))
+        .collect::<Result<Vec<_>, _>>()?
+        .into_iter()
+        .flatten()
+        .collect();
+    let mut csv = String::from(
+        "demo,types,run,time_s,x,y,theta_deg,bac,bac_steps,fallback_from,fallback_distance,mean_weighted,heading_deg,zero_fused,obstacle_deg,obstacle_m,v,omega_deg_s,class\n",
+    );
+    for c in &cases {
+        let _ = writeln!(
+            csv,
+            "{},\"{}\",{},{:.1},{:.2},{:.2},{:.1},{},{},{},{},{},{:.1},{},{:.1},{:.2},{:.3},{:.1},{}",
+            c.demo,
+            sweep::subset_name(c.bits),
+            c.run,
+            c.time_s,
+            c.pose.x,
+            c.pose.y,
+            c.pose.theta.to_degrees(),
+            c.bac,
+            c.bac_steps.map_or(String::new(), |s| s.to_string()),
+            c.fallback_from.as_deref().unwrap_or(""),
+            c.fallback_distance.map_or(String::new(), |s| s.to_string()),
+            c.mean_weighted.join("+"),
+            c.heading_deg,
+            c.zero_fused,
+            c.obstacle_deg,
+            c.obstacle_m,
+            c.v,
+            c.omega_deg_s,
+            c.class.name().replace(' ', "_"),
+        );
+    }
+    crate::worlds::write_file(&dir.join("stalls.csv"), csv.as_bytes())?;
+    let mut b = vec![Block::Heading("Why runs stalled".into())];
+    b.push(Block::Para(format!(
+        "Every stalled run ({} of them) replayed to its first refused move with the same controller, simulator and random stream. At that step: was the BAC in force learned for itself, or did it fall back to a neighbour (SPEC §4; primitives the neighbour lacks take their mean weight, §10)? Where did the fused heading point against the nearest reading (laser or rear sonar), and what was the command? **Into the obstacle**: forward with the heading within 90° of the nearest reading; **turning on the spot**: v = 0, the turn swept a corner of the body into the wall; **grazing**: forward, heading away, the body clipped. Every case is in `stalls.csv`.",
+        cases.len()
+    )));
+    let rows = swept
+        .demos
+        .iter()
+        .filter_map(|d| {
+            let of: Vec<&StallCase> = cases.iter().filter(|c| c.demo == d.name).collect();
+            if of.is_empty() {
+                return None;
+            }
+            let n = of.len();
+            let count = |f: &dyn Fn(&StallCase) -> bool| of.iter().filter(|c| f(c)).count();
+            let class = |k: StallClass| count(&|c: &StallCase| c.class == k);
+            let mut near: Vec<f64> = of.iter().map(|c| c.obstacle_m).collect();
+            near.sort_by(f64::total_cmp);
+            let top = |items: Vec<String>| {
+                counted(items.into_iter())
+                    .into_iter()
+                    .take(2)
+                    .map(|(k, c)| format!("{k} ({c})"))
+                    .collect::<Vec<_>>()
+                    .join("; ")
+            };
+            Some(vec![
+                d.name.clone(),
+                n.to_string(),
+                share(count(&|c: &StallCase| c.fell_back()), n),
+                share(count(&|c: &StallCase| !c.mean_weighted.is_empty()), n),
+                format!(
+                    "{} / {} / {}",
+                    class(StallClass::IntoObstacle),
+                    class(StallClass::TurningOnTheSpot),
+                    class(StallClass::Grazing)
+                ),
+                format!("{:.2}", near[n / 2]),
+                top(of.iter().map(|c| c.bac.clone()).collect()),
+                top(of.iter().filter_map(|c| c.fallback_from.clone()).collect()),
+            ])
+        })
+        .collect();
+    b.push(table(
+        &[
+            "demonstration",
+            "stalled runs",
+            "on a neighbour's weights",
+            "with mean-weighted primitives",
+            "into / turning / grazing",
+            "median nearest reading, m",
+            "commonest BACs",
+            "commonest neighbours",
+        ],
+        rows,
+    ));
+    Ok(b)
+}
+
+/// The world the report's experiment ran in, with its dimensions.
+fn world_sentence(world: &world::World) -> String {
+    let size = format!(
+        "{:.1} × {:.1} m at {} cm cells",
+        world.map.width as f64 * world.map.meta.resolution,
+        world.map.height as f64 * world.map.meta.resolution,
+        world.map.meta.resolution * 100.0
+    );
+    let junctions = world.annotations.as_ref().map_or(0, |a| a.junctions.len());
+    match world.office_dimensions() {
+        Some(d) => format!(
+            "World: `{}`, the built-in office with **{} m corridors** ({size}, {junctions} junctions); the first office, with 4 m corridors, is `office-4m`.",
+            world.name, d.corridor_width
+        ),
+        None => format!("World: `{}` ({size}, {junctions} junctions).", world.name),
+    }
 }

@@ -32,6 +32,14 @@ pub struct SweepMeta {
     pub seed: u64,
     /// Whether it is the quick subset.
     pub quick: bool,
+    /// The world swept in (absent in folders written before worlds could be chosen: the
+    /// office).
+    #[serde(default = "default_world")]
+    pub world: String,
+}
+
+fn default_world() -> String {
+    "office".to_string()
 }
 
 const META: &str = "sweep.json";
@@ -73,6 +81,7 @@ pub fn plan(args: &ExperimentArgs) -> Plan {
             version: env!("CARGO_PKG_VERSION").to_string(),
             seed: args.seed,
             quick: args.quick,
+            world: args.world.world.clone(),
         },
     }
 }
@@ -166,10 +175,11 @@ fn prepare(dir: &Path, meta: &SweepMeta) -> Result<()> {
     match read_meta(dir)? {
         Some(found) if found == *meta => Ok(()),
         Some(found) => bail!(
-            "{}: holds the results of another sweep (seed {}, {}, bfuse {}); use another folder or delete it",
+            "{}: holds the results of another sweep (seed {}, {}, world {}, bfuse {}); use another folder or delete it",
             dir.display(),
             found.seed,
             if found.quick { "quick" } else { "full" },
+            found.world,
             found.version
         ),
         None => {
@@ -324,12 +334,9 @@ pub fn scene_of(world: &crate::simulate::Scene) -> Result<Scene<'_>> {
     })
 }
 
-/// The built-in office, where the paper's experiment runs.
-pub fn office() -> Result<crate::simulate::Scene> {
-    crate::simulate::Scene::load(&crate::cli::WorldArgs {
-        world: "office".to_string(),
-        unknown_free: false,
-    })
+/// The world the experiment runs in (the built-in office by default).
+pub fn world(args: &ExperimentArgs) -> Result<crate::simulate::Scene> {
+    crate::simulate::Scene::load(&args.world)
 }
 
 /// Runs the experiment into a results folder, printing its summary.
@@ -348,7 +355,12 @@ pub fn sweep_into(
 
 pub fn sweep(args: &SweepArgs) -> Result<()> {
     let shard = args.shard.as_deref().map(parse_shard).transpose()?;
-    sweep_into(&args.experiment, &args.output, shard, &office()?)?;
+    sweep_into(
+        &args.experiment,
+        &args.output,
+        shard,
+        &world(&args.experiment)?,
+    )?;
     println!("results in {}", args.output.join(RESULTS).display());
     Ok(())
 }
@@ -413,6 +425,10 @@ pub fn merge(args: &MergeArgs) -> Result<()> {
             seed: meta.seed,
             quick: meta.quick,
             threads: None,
+            world: crate::cli::WorldArgs {
+                world: meta.world.clone(),
+                unknown_free: false,
+            },
         };
         let plan = plan(&quick);
         plan.demos.len() * plan.subsets.len()

@@ -8,14 +8,16 @@ use world::{Annotations, OccupancyMap, World};
 
 /// A built-in world by name, or a map YAML file (with annotations beside it, if any).
 pub fn load(spec: &str) -> Result<World> {
-    if let Some(world) = World::builtin(spec) {
-        return Ok(world);
+    match World::from_spec(spec) {
+        Some(Ok(world)) => return Ok(world),
+        Some(Err(e)) => bail!("world: {e}"),
+        None => {}
     }
     let path = Path::new(spec);
     let is_file_like = path.extension().is_some_and(|e| e == "yaml" || e == "yml");
     if !is_file_like {
         bail!(
-            "world: no built-in world \"{spec}\" (built-in: {}); give a map_server YAML file to load a map",
+            "world: no built-in world \"{spec}\" (built-in: {}, or office:corridor=W); give a map_server YAML file to load a map",
             world::BUILTIN.join(", ")
         );
     }
@@ -60,7 +62,11 @@ pub fn list() -> Result<()> {
         let w = World::builtin(name).expect("listed built-in worlds exist");
         let a = w.annotations.as_ref();
         println!(
-            "{name}\t{:.1} × {:.1} m at {} cm cells, {} junctions, {} named starts, {} circuits",
+            "{name}\t{}{:.1} × {:.1} m at {} cm cells, {} junctions, {} named starts, {} circuits",
+            w.office_dimensions().map_or(String::new(), |d| format!(
+                "{} m corridors, ",
+                d.corridor_width
+            )),
             w.map.width as f64 * w.map.meta.resolution,
             w.map.height as f64 * w.map.meta.resolution,
             w.map.meta.resolution * 100.0,
@@ -69,6 +75,11 @@ pub fn list() -> Result<()> {
             a.map_or(0, |a| a.circuits.len()),
         );
     }
+    println!(
+        "office:corridor=W\tthe office with corridors W m wide ({}…{} m), annotations derived for it",
+        world::CORRIDOR_WIDTHS.start(),
+        world::CORRIDOR_WIDTHS.end()
+    );
     Ok(())
 }
 

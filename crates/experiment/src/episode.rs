@@ -8,7 +8,7 @@
 //! `fallback_share` = share of steps that ran on a neighbouring BAC's weights. A mean with no
 //! reading (a run too short, or with only openings) is NaN, written `null` in JSON.
 
-use behaviors::{BehaviorNetwork, StepContext};
+use behaviors::{BehaviorNetwork, NetworkStep, StepContext};
 use rand::Rng;
 use robot::{HeadingMap, Percept, Pose};
 use serde::Serialize;
@@ -187,8 +187,14 @@ pub struct NetworkPilot {
     pub heading_map: HeadingMap,
 }
 
-impl Pilot for NetworkPilot {
-    fn decide(&mut self, percept: &Percept, state: &RobotState) -> Decision {
+impl NetworkPilot {
+    /// [`Pilot::decide`], with the network's step (BAC, fused vector, where the weights came
+    /// from) for callers that look inside, such as the stall classification.
+    pub fn decide_step(
+        &mut self,
+        percept: &Percept,
+        state: &RobotState,
+    ) -> (Decision, NetworkStep) {
         let context = StepContext {
             time: state.time,
             pose: Some(state.pose),
@@ -205,11 +211,18 @@ impl Pilot for NetworkPilot {
             )],
             _ => Vec::new(),
         };
-        Decision {
+        let decision = Decision {
             command: self.heading_map.command_for_vector(step.heading),
             used_fallback: step.used_fallback(),
             events,
-        }
+        };
+        (decision, step)
+    }
+}
+
+impl Pilot for NetworkPilot {
+    fn decide(&mut self, percept: &Percept, state: &RobotState) -> Decision {
+        self.decide_step(percept, state).0
     }
 }
 

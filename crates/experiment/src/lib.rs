@@ -10,6 +10,7 @@
 pub mod analysis;
 mod episode;
 pub mod judge;
+pub mod stalls;
 pub mod sweep;
 
 pub use episode::{Episode, NetworkPilot, RunMetrics, run_episode};

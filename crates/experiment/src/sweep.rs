@@ -459,6 +459,24 @@ pub fn trajectory(
     Ok(episode.states.iter().map(|s| s.pose).collect())
 }
 
+/// The simulator a judged run of `controller` steps in: the scene with the short sensing
+/// horizon that leaves every primitive unchanged.
+pub(crate) fn judged_simulator<'a>(
+    scene: &Scene<'a>,
+    controller: &behaviors::Controller,
+) -> Simulator<'a> {
+    let sim = Simulator::new(scene.geometry, RobotParams::default());
+    let horizon = crate::judge::horizon(&sim, &controller.config());
+    sim.with_horizon(horizon)
+}
+
+/// The random stream of judged run `run` (0-based; the lap is run `starts`). Sensor noise is
+/// off; the stream is still per run so that turning it on stays independent of the order of
+/// runs.
+pub(crate) fn run_stream(config: &SweepConfig, run: usize) -> Xoshiro256PlusPlus {
+    Xoshiro256PlusPlus::seed_from_u64(config.eval_seed.wrapping_add(run as u64))
+}
+
 /// Learns the controller of `bits` from `demo` and judges it.
 pub fn evaluate(
     scene: &Scene,
@@ -474,17 +492,13 @@ pub fn evaluate(
         rule: demo.style.turn_rule(demo.sense),
         route: &demo.route,
     };
-    let sim = Simulator::new(scene.geometry, params);
-    let horizon = crate::judge::horizon(&sim, &controller.config());
-    let mut sim = sim.with_horizon(horizon);
+    let mut sim = judged_simulator(scene, &controller);
     let mut judged = |start: Pose, run: usize, duration_s: f64, until: RunUntil| {
         let mut pilot = NetworkPilot {
             network: BehaviorNetwork::new(controller.clone()),
             heading_map,
         };
-        // Sensor noise is off; the stream is still per run so that turning it on stays
-        // independent of the order of runs.
-        let mut rng = Xoshiro256PlusPlus::seed_from_u64(config.eval_seed.wrapping_add(run as u64));
+        let mut rng = run_stream(config, run);
         let judge = new_judge(demonstrated, scene, &sim);
         judged_run(
             &mut sim, &mut pilot, start, duration_s, judge, until, &mut rng,

@@ -112,3 +112,86 @@ fn a_controller_s_result_depends_only_on_the_seeds() {
     assert_eq!(a.runs.len(), 5);
     assert_eq!(a.types, "AOS,AO");
 }
+
+/// The office mirrored left ↔ right about x = 0: cell column i becomes W − 1 − i, and the
+/// origin moves so that world point (x, y) of the office is (−x, y) of the mirror.
+fn mirrored_map(map: &world::OccupancyMap) -> world::OccupancyMap {
+    let (w, h) = (map.width, map.height);
+    let occupied = map.occupied(true);
+    let cells: Vec<bool> = (0..w * h)
+        .map(|i| occupied[(i / w) * w + (w - 1 - i % w)])
+        .collect();
+    let r = map.meta.resolution;
+    let [ox, oy, _] = map.meta.origin;
+    world::OccupancyMap::from_occupancy(w, h, r, [-(ox + w as f64 * r), oy, 0.0], &cells)
+}
+
+fn mirrored_pose(p: robot::Pose) -> robot::Pose {
+    robot::Pose::new(-p.x, p.y, std::f64::consts::PI - p.theta)
+}
+
+/// Issue 15, mirror symmetry as a property: a learned controller (all eight types, many BACs
+/// and fallbacks) and its mirror image, run from mirrored starts in the office and in the
+/// office's mirror image, drive mirrored trajectories step for step.
+#[test]
+fn a_mirrored_controller_in_the_mirrored_world_drives_the_mirrored_trajectory() {
+    let (world, geometry) = office();
+    let scene = scene(&world, &geometry);
+    let mirror_map = mirrored_map(&world.map);
+    let mirror_geometry = Geometry::new(&mirror_map, true);
+    let config = SweepConfig::default();
+    let params = RobotParams::default();
+    for (style, bits) in [(Style::Left, 255u8), (Style::Centre, 0b0000_1101)] {
+        let demo = sweep::demonstrate(&scene, style, Sense::Cw, &config).unwrap();
+        let (controller, _) = sweep::learn_controller(&demo, bits, &config).unwrap();
+        let run = |geometry: &Geometry, controller: behaviors::Controller, start| {
+            let mut sim = Simulator::new(geometry, params.clone());
+            let mut pilot = experiment::NetworkPilot {
+                network: behaviors::BehaviorNetwork::new(controller),
+                heading_map: robot::HeadingMap::for_limits(&params.limits),
+            };
+            let mut rng = Xoshiro256PlusPlus::seed_from_u64(7);
+            let mut fallbacks = 0;
+            let episode = experiment::run_episode(
+                &mut sim,
+                &mut pilot,
+                start,
+                60.0,
+                None,
+                &mut rng,
+                |step| {
+                    fallbacks += usize::from(step.decision.used_fallback);
+                    Ok::<(), ()>(())
+                },
+            )
+            .unwrap();
+            (episode, fallbacks)
+        };
+        for &start in &demo.starts {
+            let (original, fallbacks) = run(&geometry, controller.clone(), start);
+            let (mirror, mirror_fallbacks) = run(
+                &mirror_geometry,
+                controller.mirrored(),
+                mirrored_pose(start),
+            );
+            assert_eq!(
+                fallbacks, mirror_fallbacks,
+                "{style} {bits}: fallback steps"
+            );
+            for (i, (a, b)) in original.states.iter().zip(&mirror.states).enumerate() {
+                let m = mirrored_pose(a.pose);
+                let turn = robot::wrap_angle(m.theta - b.pose.theta);
+                assert!(
+                    (m.x - b.pose.x).abs() < 1e-6
+                        && (m.y - b.pose.y).abs() < 1e-6
+                        && turn.abs() < 1e-6,
+                    "{style} {bits}, step {i} from {start:?}: {:?} mirrors to {:?}, the mirror drove to {:?}",
+                    a.pose,
+                    m,
+                    b.pose
+                );
+                assert_eq!(a.stalled, b.stalled, "step {i}");
+            }
+        }
+    }
+}

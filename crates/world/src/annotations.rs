@@ -245,7 +245,7 @@ mod tests {
     /// panic on an empty range.
     #[test]
     fn degenerate_circuits_are_refused() {
-        let (_, good) = crate::office::office();
+        let (_, good) = crate::office::office(crate::OfficeDimensions::default());
         for points in [
             vec![[14.0, 0.0]; 3],
             vec![[0.0, 0.0], [1e308, 0.0], [-1e308, 0.0]],
@@ -270,7 +270,7 @@ mod tests {
         #[test]
         fn mutated_files_never_panic(keep in 1usize..4000, byte in any::<u8>(), at in 0usize..100_000) {
             static OFFICE: std::sync::OnceLock<Vec<u8>> = std::sync::OnceLock::new();
-            let mut bytes = OFFICE.get_or_init(|| crate::office::office().1.to_json().into_bytes()).clone();
+            let mut bytes = OFFICE.get_or_init(|| crate::office::office(crate::OfficeDimensions::default()).1.to_json().into_bytes()).clone();
             let at = at % bytes.len();
             bytes[at] = byte;
             bytes.truncate(keep * bytes.len() / 4000 + 1);

@@ -1,6 +1,7 @@
 //! The built-in world `office`, modelled on the paper's building.
 //!
-//! The building is a corridor graph: 4 m wide corridors along the edges below, drawn at
+//! The building is a corridor graph: corridors along the edges below, as wide as its
+//! [`OfficeDimensions`] say ([`CORRIDOR_WIDTH`] by default; the first office had 4 m), drawn at
 //! 5 cm cells, between solid office blocks. Corridor centres lie on the lines x, y ∈
 //! {0, 7, 21, 28} m plus one diagonal, giving a loop round the building, eight T
 //! junctions on its outside, four crossings inside and a Y junction at each end of the
@@ -18,12 +19,32 @@ use crate::mapfile::OccupancyMap;
 
 /// Cell size of the office, metres.
 pub const RESOLUTION: f64 = 0.05;
-/// Corridor width, metres.
+/// The default corridor width, metres (the derivation is in `docs/experiment.md`).
 pub const CORRIDOR_WIDTH: f64 = 4.0;
+/// The first office's corridor width, metres (kept as the world `office-4m`).
+pub const FIRST_CORRIDOR_WIDTH: f64 = 4.0;
+/// The corridor widths the generator accepts, metres: the robot (0.511 m long) must turn in
+/// a corridor, and the office blocks between corridors (7 m apart) must stay solid.
+pub const CORRIDOR_WIDTHS: std::ops::RangeInclusive<f64> = 1.5..=5.0;
 /// Free margin of solid wall around the building, metres.
 const MARGIN: f64 = 1.0;
-/// Radius of a junction region, metres: the crossing square plus an approach.
-const JUNCTION_RADIUS: f64 = 3.5;
+/// How far a junction region reaches beyond the crossing square, metres (the approach).
+const JUNCTION_APPROACH: f64 = 1.5;
+
+/// The office's dimensions, the parameters of its generator.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct OfficeDimensions {
+    /// Corridor width, metres, within [`CORRIDOR_WIDTHS`].
+    pub corridor_width: f64,
+}
+
+impl Default for OfficeDimensions {
+    fn default() -> Self {
+        OfficeDimensions {
+            corridor_width: CORRIDOR_WIDTH,
+        }
+    }
+}
 
 /// Junction and corner points of the corridor graph, metres.
 const NODES: &[[f64; 2]] = &[
@@ -78,16 +99,17 @@ const EDGES: &[(usize, usize)] = &[
     (6, 9),
 ];
 
-/// Door recesses: centre on a wall line, the wall's outward normal, metres.
-const RECESSES: [([f64; 2], [f64; 2]); 8] = [
-    ([3.5, -2.0], [0.0, -1.0]),
-    ([14.0, -2.0], [0.0, -1.0]),
-    ([30.0, 3.5], [1.0, 0.0]),
-    ([30.0, 14.0], [1.0, 0.0]),
-    ([14.0, 30.0], [0.0, 1.0]),
-    ([24.5, 30.0], [0.0, 1.0]),
-    ([-2.0, 14.0], [-1.0, 0.0]),
-    ([14.0, 19.0], [0.0, 1.0]),
+/// Door recesses: a point on a corridor's centre line and the outward normal of the wall
+/// (half a corridor away) the recess is cut into, metres. (The first office listed an eighth
+/// at (14, 19) cut toward the corridor, which carved nothing; it is left out.)
+const RECESSES: [([f64; 2], [f64; 2]); 7] = [
+    ([3.5, 0.0], [0.0, -1.0]),
+    ([14.0, 0.0], [0.0, -1.0]),
+    ([28.0, 3.5], [1.0, 0.0]),
+    ([28.0, 14.0], [1.0, 0.0]),
+    ([14.0, 28.0], [0.0, 1.0]),
+    ([24.5, 28.0], [0.0, 1.0]),
+    ([0.0, 14.0], [-1.0, 0.0]),
 ];
 
 /// Named starts: corridor, fraction along it.
@@ -102,14 +124,23 @@ const STARTS: [(&str, usize, usize, f64); 8] = [
     ("diagonal", 6, 9, 0.5),
 ];
 
-/// The office's occupancy map and annotations.
-pub fn office() -> (OccupancyMap, Annotations) {
-    (rasterise(EDGES), annotate(EDGES))
+/// The office's occupancy map and annotations, of the given dimensions.
+///
+/// # Panics
+///
+/// If the corridor width is outside [`CORRIDOR_WIDTHS`] (callers check user input first).
+pub fn office(dimensions: OfficeDimensions) -> (OccupancyMap, Annotations) {
+    assert!(
+        CORRIDOR_WIDTHS.contains(&dimensions.corridor_width),
+        "corridor width {} m",
+        dimensions.corridor_width
+    );
+    let half = 0.5 * dimensions.corridor_width;
+    (rasterise(EDGES, half), annotate(EDGES, half))
 }
 
-/// Draws the corridors and recesses as free cells into solid ground.
-fn rasterise(edges: &[(usize, usize)]) -> OccupancyMap {
-    let half = 0.5 * CORRIDOR_WIDTH;
+/// Draws the corridors (half-width `half`) and recesses as free cells into solid ground.
+fn rasterise(edges: &[(usize, usize)], half: f64) -> OccupancyMap {
     let lo = -half - MARGIN;
     let hi = 28.0 + half + MARGIN;
     let cells = ((hi - lo) / RESOLUTION).round() as usize;
@@ -145,8 +176,9 @@ fn rasterise(edges: &[(usize, usize)]) -> OccupancyMap {
         let mid = [0.5 * (p[0] + q[0]), 0.5 * (p[1] + q[1])];
         carve(mid, along, 0.5 * len + cap, half);
     }
-    for (centre, normal) in RECESSES {
-        let inward = [centre[0] + 0.15 * normal[0], centre[1] + 0.15 * normal[1]];
+    for (line, normal) in RECESSES {
+        let depth = half + 0.15;
+        let inward = [line[0] + depth * normal[0], line[1] + depth * normal[1]];
         carve(inward, [normal[1], -normal[0]], 0.5, 0.15);
     }
     OccupancyMap::from_occupancy(cells, cells, RESOLUTION, [lo, lo, 0.0], &occupied)
@@ -171,7 +203,7 @@ fn neighbours(edges: &[(usize, usize)], n: usize) -> Vec<usize> {
         .collect()
 }
 
-fn annotate(edges: &[(usize, usize)]) -> Annotations {
+fn annotate(edges: &[(usize, usize)], half: f64) -> Annotations {
     let mut junctions = Vec::new();
     for (n, &centre) in NODES.iter().enumerate() {
         let nb = neighbours(edges, n);
@@ -195,7 +227,7 @@ fn annotate(edges: &[(usize, usize)]) -> Annotations {
             name: format!("J{}", junctions.len() + 1),
             kind,
             centre,
-            radius: JUNCTION_RADIUS,
+            radius: half + JUNCTION_APPROACH,
             branches_deg: branches,
         });
     }
@@ -299,7 +331,7 @@ mod tests {
 
     #[test]
     fn office_has_the_junctions_the_paper_needs() {
-        let (_, a) = office();
+        let (_, a) = office(OfficeDimensions::default());
         let count = |k| a.junctions.iter().filter(|j| j.kind == k).count();
         assert_eq!(count(JunctionKind::T), 8);
         assert_eq!(count(JunctionKind::Y), 2);
@@ -309,7 +341,7 @@ mod tests {
 
     #[test]
     fn junctions_are_at_most_15_m_apart_along_every_circuit() {
-        let (_, a) = office();
+        let (_, a) = office(OfficeDimensions::default());
         for c in &a.circuits {
             let total = c.length();
             let mut marks: Vec<f64> = a
@@ -330,12 +362,24 @@ mod tests {
     }
 
     #[test]
-    fn corridors_are_four_metres_wide_and_starts_are_free() {
-        let (map, a) = office();
-        let g = crate::Geometry::new(&map, true);
-        for s in &a.starts {
-            let c = g.clearance(s.centre);
-            assert!((1.9..=2.1).contains(&c), "{}: clearance {c}", s.name);
+    fn corridors_are_as_wide_as_asked_and_starts_are_free() {
+        for width in [2.5, 3.2, 3.6, 4.0] {
+            let half = width / 2.0;
+            let (map, a) = office(OfficeDimensions {
+                corridor_width: width,
+            });
+            let g = crate::Geometry::new(&map, true);
+            for s in &a.starts {
+                let c = g.clearance(s.centre);
+                assert!(
+                    (half - 0.1..=half + 0.1).contains(&c),
+                    "{width} m, {}: clearance {c}",
+                    s.name
+                );
+            }
+            for j in &a.junctions {
+                assert!((j.radius - (half + JUNCTION_APPROACH)).abs() < 1e-12);
+            }
         }
     }
 }

@@ -102,6 +102,16 @@ impl Controller {
         self
     }
 
+    /// The mirror image of this controller (left ↔ right primitives, BACs, weights and
+    /// goals' sides): in a mirrored world it drives the mirrored trajectory.
+    pub fn mirrored(&self) -> Controller {
+        Controller {
+            description: self.description.clone(),
+            config: self.config,
+            nodes: self.nodes.iter().map(FusionPrimitive::mirrored).collect(),
+        }
+    }
+
     /// The free-text description, if any.
     pub fn description(&self) -> Option<&str> {
         self.description.as_deref()

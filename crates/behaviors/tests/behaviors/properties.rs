@@ -167,3 +167,65 @@ proptest! {
         prop_assert!(l == 0.0 || (l - 1.0).abs() < 1e-12, "length {l}");
     }
 }
+
+/// A fusion table over `in_use` with BACs of any shape, weights and step counts drawn from
+/// few values (so that ties in distance and steps are common), hand-set entries among them.
+fn any_table() -> impl Strategy<Value = FusionPrimitive> {
+    let entry = (
+        0u16..(1 << Primitive::COUNT),
+        prop::collection::vec(
+            prop_oneof![Just(0.5), Just(1.0), 0.0..2.0f64],
+            Primitive::COUNT,
+        ),
+        prop_oneof![
+            Just(None),
+            Just(Some(3u64)),
+            Just(Some(10)),
+            Just(Some(40)),
+            (0u64..60).prop_map(Some)
+        ],
+    );
+    (
+        1u16..(1 << Primitive::COUNT),
+        prop::collection::vec(entry, 0..12),
+        prop_oneof![Just(1u64), Just(10)],
+    )
+        .prop_map(|(in_use, entries, min_steps)| {
+            let in_use = set_of_bits(in_use);
+            let mut fp = FusionPrimitive::new(in_use, min_steps);
+            for (bits, weights, steps) in entries {
+                let bac = Bac::new(set_of_bits(bits).intersection(in_use));
+                let own = bac.active().iter().map(|p| weights[p.index()]).collect();
+                // A BAC drawn twice keeps its first weights.
+                let _ = fp.insert(bac, own, steps);
+            }
+            fp
+        })
+}
+
+fn set_of_bits(bits: u16) -> PrimitiveSet {
+    Primitive::ALL
+        .into_iter()
+        .filter(|p| bits >> p.index() & 1 == 1)
+        .collect()
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(2048))]
+
+    /// Issue 15: the Hamming fallback treats a BAC and its mirror image alike — the mirrored
+    /// table gives the mirrored BAC the mirrored weights, however the neighbours tie.
+    #[test]
+    fn the_fallback_is_mirror_symmetric(fp in any_table(), query in 0u16..(1 << Primitive::COUNT)) {
+        let bac = Bac::new(set_of_bits(query).intersection(fp.primitives()));
+        let mirror = fp.mirrored();
+        let (r, m) = (fp.resolve(bac), mirror.resolve(bac.mirrored()));
+        prop_assert_eq!(r.from.is_fallback(), m.from.is_fallback());
+        for p in Primitive::ALL {
+            // Means are summed in table order, which mirroring changes: equal up to rounding.
+            let (w, wm) = (r.weights[p.index()], m.weights[p.mirrored().index()]);
+            prop_assert!((w - wm).abs() <= 1e-12 * w.abs().max(1.0), "{} of {}: {:?} vs {:?}", p, bac, r, m);
+        }
+        prop_assert_eq!(mirror.mirrored(), fp);
+    }
+}
