@@ -294,7 +294,7 @@ pub fn learn(args: &LearnBenchArgs) -> Result<()> {
     let config = experiment::sweep::SweepConfig::default();
     let demo =
         experiment::sweep::demonstrate(&scene, teacher::Style::Left, world::Sense::Cw, &config)?;
-    let estimator = &config.estimator;
+    let estimator = config.estimator.as_estimator();
     // Work-stealing over the subsets (as the sweep): their costs differ tenfold.
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(args.threads)

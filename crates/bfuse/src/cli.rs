@@ -481,7 +481,7 @@ pub struct PrimitivesArgs {
 }
 
 /// What every experiment command shares.
-#[derive(Debug, Args)]
+#[derive(Debug, Args, Clone)]
 pub struct ExperimentArgs {
     /// Seed of the demonstrations (as `bfuse demo --seed`), of learning (as `bfuse learn
     /// --seed`) and of the random starts.
@@ -499,6 +499,17 @@ pub struct ExperimentArgs {
     /// `office:corridor=W` for corridors W m wide) or a map YAML with its annotations.
     #[command(flatten)]
     pub world: WorldArgs,
+    /// The estimator: pf (the paper's particle filter), pf-gauss (the filter with a Gaussian
+    /// likelihood, σ = 0.1), ls (least squares), nm (Nelder–Mead). `reproduce` takes a list
+    /// (e.g. pf,pf-gauss,ls,nm): the first makes the report, and a table sets all of them
+    /// side by side on the same judge.
+    #[arg(
+        long,
+        default_value = "pf",
+        value_delimiter = ',',
+        value_name = "NAME[,NAME…]"
+    )]
+    pub estimator: Vec<String>,
 }
 
 #[derive(Debug, Args)]
@@ -612,6 +623,10 @@ pub struct RecordArgs {
 pub struct ReproduceArgs {
     #[command(flatten)]
     pub experiment: ExperimentArgs,
+    /// Demonstration seeds to set side by side (e.g. 1,2,3): the first makes the report (in
+    /// place of --seed), and a table shows how far the counts move with the demonstration.
+    #[arg(long, value_delimiter = ',', value_name = "N[,N…]")]
+    pub seeds: Vec<u64>,
     /// The report folder (created if missing).
     #[arg(short, long, value_name = "DIR", default_value = "report")]
     pub output: PathBuf,

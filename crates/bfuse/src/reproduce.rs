@@ -316,12 +316,12 @@ fn blocks(args: &ReproduceArgs, plan: &Plan, swept: &Swept, figure: Option<Block
         .map(|(_, o)| o);
     let c = &plan.config;
     b.push(Block::Para(format!(
-        "Each of {} demonstrations ({} simulated seconds of the scripted teacher, seed {}) was learned with {} type subsets by the particle filter ({} particles, seed {}); each controller was judged from {} random starts on the demonstrated route for {} simulated seconds, and succeeds when at least {} of its runs do. {}",
+        "Each of {} demonstrations ({} simulated seconds of the scripted teacher, seed {}) was learned with {} type subsets by {} (seed {}); each controller was judged from {} random starts on the demonstrated route for {} simulated seconds, and succeeds when at least {} of its runs do. {}",
         swept.demos.len(),
         c.demo_duration_s,
         c.demo_seed,
         plan.subsets.len(),
-        c.estimator.particles,
+        c.estimator.as_estimator().name(),
         c.learn_seed,
         c.starts,
         c.run_duration_s,
@@ -342,6 +342,17 @@ fn blocks(args: &ReproduceArgs, plan: &Plan, swept: &Swept, figure: Option<Block
     }
     if args.experiment.world.world != "office" {
         let _ = write!(rerun, " --world {}", args.experiment.world.world);
+    }
+    if args.experiment.estimator != ["pf"] {
+        let _ = write!(
+            rerun,
+            " --estimator {}",
+            args.experiment.estimator.join(",")
+        );
+    }
+    if !args.seeds.is_empty() {
+        let seeds: Vec<String> = args.seeds.iter().map(u64::to_string).collect();
+        let _ = write!(rerun, " --seeds {}", seeds.join(","));
     }
     b.push(Block::Para(format!(
         "bfuse {}; to rerun exactly (the result does not depend on the thread count):",
@@ -635,17 +646,26 @@ pub fn reproduce(args: &ReproduceArgs) -> Result<()> {
     let dir = &args.output;
     crate::sweeping::create_folder(dir)?;
     let world = crate::sweeping::world(&args.experiment)?;
+    // Names checked before anything runs.
+    for name in &args.experiment.estimator {
+        crate::sweeping::estimator(name)?;
+    }
+    let mut main = args.experiment.clone();
+    if let Some(&first) = args.seeds.first() {
+        main.seed = first;
+    }
+    let args = &ReproduceArgs {
+        experiment: main,
+        seeds: args.seeds.clone(),
+        output: args.output.clone(),
+    };
     let (plan, swept) =
         crate::sweeping::sweep_into(&args.experiment, &dir.join("results"), None, &world)?;
     let fig = figure(dir, &swept, &plan, &world)?;
     let mut blocks = blocks(args, &plan, &swept, fig);
     blocks.insert(0, Block::Para(world_sentence(&world.world)));
-    blocks.extend(stall_section(
-        dir,
-        &swept,
-        &plan,
-        &crate::sweeping::scene_of(&world)?,
-    )?);
+    blocks.extend(side_by_side(args, &swept, &world)?);
+    blocks.extend(stall_section(dir, &swept)?);
     let title = "bfuse: the paper's experiment, rerun";
     crate::worlds::write_file(
         &dir.join("report.md"),
@@ -666,34 +686,14 @@ pub fn reproduce(args: &ReproduceArgs) -> Result<()> {
     Ok(())
 }
 
-/// The stall classification (issue 15): every stalled run replayed to its first refused
-/// move; a table per demonstration and `stalls.csv` with every case.
-fn stall_section(
-    dir: &Path,
-    swept: &Swept,
-    plan: &Plan,
-    scene: &sweep::Scene,
-) -> Result<Vec<Block>> {
-    use experiment::stalls::{self, StallCase, StallClass};
-    use rayon::prelude::*;
-    let stalled: Vec<(usize, u8, usize)> = swept
+/// The stall classification (issue 15): every stalled run at its first refused move (kept
+/// by the sweep); a table per demonstration and `stalls.csv` with every case.
+fn stall_section(dir: &Path, swept: &Swept) -> Result<Vec<Block>> {
+    use experiment::stalls::{StallCase, StallClass};
+    let cases: Vec<&StallCase> = swept
         .results
         .iter()
-        .flat_map(|r| {
-            let demo = swept.demos.iter().position(|d| d.name == r.demo);
-            r.runs
-                .iter()
-                .enumerate()
-                .filter(|(_, run)| run.reasons.iter().any(|x| x == "stall"))
-                .filter_map(move |(i, _)| demo.map(|d| (d, r.bits, i)))
-        })
-        .collect();
-    let cases: Vec<StallCase> = stalled
-        .par_iter()
-        .map(|&(d, bits, run)| stalls::stall_case(scene, &swept.demos[d], bits, &plan.config, run))
-        .collect::<Result<Vec<_>, _>>()?
-        .into_iter()
-        .flatten()
+        .flat_map(|r| r.runs.iter().filter_map(|run| run.stall.as_ref()))
         .collect();
     let mut csv = String::from(
         "demo,types,run,time_s,x,y,theta_deg,bac,bac_steps,fallback_from,fallback_distance,mean_weighted,heading_deg,zero_fused,obstacle_deg,obstacle_m,v,omega_deg_s,class\n",
@@ -726,14 +726,14 @@ fn stall_section(
     crate::worlds::write_file(&dir.join("stalls.csv"), csv.as_bytes())?;
     let mut b = vec![Block::Heading("Why runs stalled".into())];
     b.push(Block::Para(format!(
-        "Every stalled run ({} of them) replayed to its first refused move with the same controller, simulator and random stream. At that step: was the BAC in force learned for itself, or did it fall back to a neighbour (SPEC §4; primitives the neighbour lacks take their mean weight, §10)? Where did the fused heading point against the nearest reading (laser or rear sonar), and what was the command? **Into the obstacle**: forward with the heading within 90° of the nearest reading; **turning on the spot**: v = 0, the turn swept a corner of the body into the wall; **grazing**: forward, heading away, the body clipped. Every case is in `stalls.csv`.",
+        "Every stalled run ({} of them) at its first refused move, where the judged run stopped. At that step: was the BAC in force learned for itself, or did it fall back to a neighbour (SPEC §4; primitives the neighbour lacks take their mean weight, §10)? Where did the fused heading point against the nearest reading (laser or rear sonar), and what was the command? **Into the obstacle**: forward with the heading within 90° of the nearest reading; **turning on the spot**: v = 0, the turn swept a corner of the body into the wall; **grazing**: forward, heading away, the body clipped. Every case is in `stalls.csv`.",
         cases.len()
     )));
     let rows = swept
         .demos
         .iter()
         .filter_map(|d| {
-            let of: Vec<&StallCase> = cases.iter().filter(|c| c.demo == d.name).collect();
+            let of: Vec<&StallCase> = cases.iter().copied().filter(|c| c.demo == d.name).collect();
             if of.is_empty() {
                 return None;
             }
@@ -799,4 +799,111 @@ fn world_sentence(world: &world::World) -> String {
         ),
         None => format!("World: `{}` ({size}, {junctions} junctions).", world.name),
     }
+}
+
+/// One row's figures for a sweep: successes per demonstration, stalls' share of the failure
+/// reasons, and agreement with left-follow clockwise over all subsets with Cohen's kappa.
+fn figures_of(swept: &Swept, demo: &str, seed: u64) -> String {
+    let o = Outcomes::of(&swept.results, demo);
+    let reasons: Vec<&String> = sweep::results_of(&swept.results, demo)
+        .flat_map(|r| r.runs.iter().flat_map(|x| &x.reasons))
+        .collect();
+    let stalls = reasons.iter().filter(|r| r.as_str() == "stall").count();
+    let mut cell = format!(
+        "{} · stalls {}",
+        share(o.successes().len(), o.len()),
+        share(stalls, reasons.len())
+    );
+    if demo != "left-cw" {
+        let reference = Outcomes::of(&swept.results, "left-cw");
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
+        let a = analysis::agreement(&reference, &o, demo, &mut rng);
+        let _ = write!(
+            cell,
+            " · agreement {} κ {}",
+            share(a.all.0, a.all.1),
+            a.kappa.map_or("–".into(), |k| format!("{k:.2}"))
+        );
+    }
+    cell
+}
+
+/// The other estimators and demonstration seeds asked for, each swept into a folder of its
+/// own beside `results/`, set side by side with the report's own sweep.
+fn side_by_side(
+    args: &ReproduceArgs,
+    main: &Swept,
+    world: &crate::simulate::Scene,
+) -> Result<Vec<Block>> {
+    let dir = &args.output;
+    let e = &args.experiment;
+    let mut b = Vec::new();
+    let sweep_with = |seed: u64, estimator: &str| -> Result<Swept> {
+        let variant = crate::cli::ExperimentArgs {
+            seed,
+            estimator: vec![estimator.to_string()],
+            ..e.clone()
+        };
+        let folder = dir.join(format!("results-seed{seed}-{estimator}"));
+        Ok(crate::sweeping::sweep_into(&variant, &folder, None, world)?.1)
+    };
+    let table_of = |label: &str, columns: &[(String, &Swept, u64)]| {
+        let mut head = vec!["demonstration".to_string()];
+        head.extend(columns.iter().map(|(name, _, _)| format!("{label} {name}")));
+        let rows = main
+            .demos
+            .iter()
+            .map(|d| {
+                let mut row = vec![d.name.clone()];
+                row.extend(
+                    columns
+                        .iter()
+                        .map(|(_, swept, seed)| figures_of(swept, &d.name, *seed)),
+                );
+                row
+            })
+            .collect();
+        Block::Table { head, rows }
+    };
+    if e.estimator.len() > 1 {
+        let others: Vec<Swept> = e.estimator[1..]
+            .iter()
+            .map(|name| sweep_with(e.seed, name))
+            .collect::<Result<_>>()?;
+        let mut columns = vec![(e.estimator[0].clone(), main, e.seed)];
+        columns.extend(
+            e.estimator[1..]
+                .iter()
+                .cloned()
+                .zip(&others)
+                .map(|(n, s)| (n, s, e.seed)),
+        );
+        b.push(Block::Heading("Estimators side by side".into()));
+        b.push(Block::Para(format!(
+            "The same demonstrations (seed {}), subsets, starts and judge; only the estimator differs: pf is the paper's particle filter with its likelihood α = (2 − D)/2, pf-gauss the same filter with a Gaussian likelihood (σ = {}), ls non-negative least squares, nm Nelder–Mead on the paper's likelihood. Each cell: successful subsets · stalls among the failure reasons · agreement with left-follow clockwise over all subsets and Cohen's kappa.",
+            e.seed,
+            sweep::GAUSSIAN_SIGMA
+        )));
+        b.push(table_of("estimator", &columns));
+    }
+    if args.seeds.len() > 1 {
+        let estimator = &e.estimator[0];
+        let others: Vec<Swept> = args.seeds[1..]
+            .iter()
+            .map(|&seed| sweep_with(seed, estimator))
+            .collect::<Result<_>>()?;
+        let mut columns = vec![(args.seeds[0].to_string(), main, args.seeds[0])];
+        columns.extend(
+            args.seeds[1..]
+                .iter()
+                .zip(&others)
+                .map(|(seed, s)| (seed.to_string(), s, *seed)),
+        );
+        b.push(Block::Heading("Demonstration seeds side by side".into()));
+        b.push(Block::Para(format!(
+            "The experiment with estimator {estimator} for each seed (of the teacher's imperfections, of learning and of the starts): how far the counts move with the demonstration is part of the result. Each cell as above."
+        )));
+        b.push(table_of("seed", &columns));
+    }
+    Ok(b)
 }

@@ -36,10 +36,17 @@ pub struct SweepMeta {
     /// office).
     #[serde(default = "default_world")]
     pub world: String,
+    /// The estimator's short name (absent in older folders: the particle filter).
+    #[serde(default = "default_estimator")]
+    pub estimator: String,
 }
 
 fn default_world() -> String {
     "office".to_string()
+}
+
+fn default_estimator() -> String {
+    "pf".to_string()
 }
 
 const META: &str = "sweep.json";
@@ -54,12 +61,25 @@ pub struct Plan {
     pub meta: SweepMeta,
 }
 
-/// The full experiment, or its quick subset.
-pub fn plan(args: &ExperimentArgs) -> Plan {
+/// The estimator `name` stands for, or a one-line error.
+pub fn estimator(name: &str) -> Result<sweep::SweepEstimator> {
+    match sweep::SweepEstimator::from_name(name) {
+        Some(e) => Ok(e),
+        None => bail!(
+            "--estimator: expected {}, got {name:?}",
+            sweep::SweepEstimator::NAMES.join(", ")
+        ),
+    }
+}
+
+/// The full experiment, or its quick subset, with the first estimator named.
+pub fn plan(args: &ExperimentArgs) -> Result<Plan> {
+    let name = args.estimator.first().map_or("pf", String::as_str);
     let mut config = SweepConfig {
         demo_seed: args.seed,
         learn_seed: args.seed,
         eval_seed: args.seed,
+        estimator: estimator(name)?,
         ..SweepConfig::default()
     };
     let (demos, subsets) = if args.quick {
@@ -72,7 +92,7 @@ pub fn plan(args: &ExperimentArgs) -> Plan {
     } else {
         (DEMONSTRATIONS.to_vec(), sweep::SUBSETS.collect())
     };
-    Plan {
+    Ok(Plan {
         config,
         demos,
         subsets,
@@ -82,8 +102,9 @@ pub fn plan(args: &ExperimentArgs) -> Plan {
             seed: args.seed,
             quick: args.quick,
             world: args.world.world.clone(),
+            estimator: name.to_string(),
         },
-    }
+    })
 }
 
 /// A sweep's results and its demonstrations.
@@ -175,11 +196,12 @@ fn prepare(dir: &Path, meta: &SweepMeta) -> Result<()> {
     match read_meta(dir)? {
         Some(found) if found == *meta => Ok(()),
         Some(found) => bail!(
-            "{}: holds the results of another sweep (seed {}, {}, world {}, bfuse {}); use another folder or delete it",
+            "{}: holds the results of another sweep (seed {}, {}, world {}, estimator {}, bfuse {}); use another folder or delete it",
             dir.display(),
             found.seed,
             if found.quick { "quick" } else { "full" },
             found.world,
+            found.estimator,
             found.version
         ),
         None => {
@@ -347,13 +369,16 @@ pub fn sweep_into(
     world: &crate::simulate::Scene,
 ) -> Result<(Plan, Swept)> {
     let scene = scene_of(world)?;
-    let plan = plan(args);
+    let plan = plan(args)?;
     let swept = run(&scene, &plan, dir, shard, args.threads)?;
     summary(&swept, &plan);
     Ok((plan, swept))
 }
 
 pub fn sweep(args: &SweepArgs) -> Result<()> {
+    if args.experiment.estimator.len() > 1 {
+        bail!("--estimator: sweep takes one estimator (reproduce sets several side by side)");
+    }
     let shard = args.shard.as_deref().map(parse_shard).transpose()?;
     sweep_into(
         &args.experiment,
@@ -429,8 +454,9 @@ pub fn merge(args: &MergeArgs) -> Result<()> {
                 world: meta.world.clone(),
                 unknown_free: false,
             },
+            estimator: vec![meta.estimator.clone()],
         };
-        let plan = plan(&quick);
+        let plan = plan(&quick)?;
         plan.demos.len() * plan.subsets.len()
     };
     let total = already.len() + added;

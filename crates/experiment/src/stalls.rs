@@ -1,9 +1,8 @@
-//! Why judged runs stall (issue 15): every stalled run replayed to its first refused move,
-//! and what the controller was doing there.
+//! Why judged runs stall (issue 15): what the controller was doing at a run's first refused
+//! move.
 //!
-//! A run is replayed with the very controller, simulator and random stream the sweep judged
-//! it with, so it refuses the same move at the same step. At that step we keep the BAC in
-//! force, whether its weights were learned for it or borrowed from a neighbouring BAC (and
+//! A judged run stops at its first refused move (a stall decides the verdict), so the last
+//! step a [`Watched`] pilot saw is that move. From it we keep the BAC in force, whether its weights were learned for it or borrowed from a neighbouring BAC (and
 //! which, how many of the active primitives that neighbour lacked: those take their mean
 //! weight, SPEC §10), the fused heading against the direction of the nearest reading, and
 //! the command. The class says what kind of move was refused:
@@ -15,13 +14,10 @@
 //!   obstacle (a corner of the rectangle, or an obstacle beyond the laser's 180° field).
 
 use crate::NetworkPilot;
-use crate::sweep::{
-    Demonstration, Scene, SweepConfig, SweepError, judged_simulator, learn_controller, run_stream,
-};
-use behaviors::{BehaviorNetwork, NetworkStep, WeightsFrom};
-use robot::{HeadingMap, Percept, Pose};
+use behaviors::{NetworkStep, WeightsFrom};
+use robot::{Percept, Pose};
 use serde::{Deserialize, Serialize};
-use sim::{Decision, Pilot, RobotParams, RobotState};
+use sim::{Decision, Pilot, RobotState};
 
 /// What kind of move was refused (see the module header).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -98,10 +94,11 @@ impl StallCase {
     }
 }
 
-/// A network pilot that keeps its last step.
-struct Watched {
-    pilot: NetworkPilot,
-    last: Option<(NetworkStep, Nearest)>,
+/// A network pilot that keeps its last step: the state it started from, what the network did
+/// and the nearest reading.
+pub(crate) struct Watched {
+    pub(crate) pilot: NetworkPilot,
+    last: Option<(RobotState, NetworkStep, Nearest, robot::Command)>,
 }
 
 /// The nearest reading of a percept: direction (radians) and range.
@@ -139,94 +136,69 @@ fn nearest(percept: &Percept) -> Nearest {
 impl Pilot for Watched {
     fn decide(&mut self, percept: &Percept, state: &RobotState) -> Decision {
         let (decision, step) = self.pilot.decide_step(percept, state);
-        self.last = Some((step, nearest(percept)));
+        self.last = Some((*state, step, nearest(percept), decision.command));
         decision
     }
 }
 
-/// Replays judged run `run` of the controller of `bits` learned from `demo` to its first
-/// refused move; `None` when it never refuses one within the run's time.
-pub fn stall_case(
-    scene: &Scene,
-    demo: &Demonstration,
-    bits: u8,
-    config: &SweepConfig,
-    run: usize,
-) -> Result<Option<StallCase>, SweepError> {
-    let Some(&start) = demo.starts.get(run) else {
-        return Ok(None);
-    };
-    let (controller, _) = learn_controller(demo, bits, config)?;
-    let node = controller.nodes()[0].clone();
-    let mut sim = judged_simulator(scene, &controller);
-    let params = RobotParams::default();
-    let mut watched = Watched {
-        pilot: NetworkPilot {
-            network: BehaviorNetwork::new(controller),
-            heading_map: HeadingMap::for_limits(&params.limits),
-        },
-        last: None,
-    };
-    let mut rng = run_stream(config, run);
-    let steps = (config.run_duration_s / params.dt).round() as usize;
-    /// Ends the drive loop at the refused move.
-    struct Refused(RobotState, robot::Command);
-    let outcome = sim::drive(&mut sim, &mut watched, start, steps, &mut rng, |step| {
-        if step.after.stalled {
-            Err(Refused(*step.before, step.after.command))
+impl Watched {
+    /// A watched pilot.
+    pub(crate) fn new(pilot: NetworkPilot) -> Watched {
+        Watched { pilot, last: None }
+    }
+
+    /// The stall case of the last step, for a run that stopped at a refused move: `demo`
+    /// and `bits` name the controller, `run` the judged run.
+    pub(crate) fn stall_case(&self, demo: &str, bits: u8, run: usize) -> Option<StallCase> {
+        let (before, step, near, command) = self.last?;
+        let node = &self.pilot.network.controller().nodes()[step.node];
+        let bac = step.fused.bac;
+        let (fallback_from, fallback_distance, mean_weighted) = match step.fused.weights_from {
+            WeightsFrom::Neighbour(other) => (
+                Some(other.to_string()),
+                Some(other.hamming_distance(bac)),
+                bac.active()
+                    .difference(other.active())
+                    .iter()
+                    .map(|p| p.name().to_string())
+                    .collect(),
+            ),
+            WeightsFrom::Untrained => (
+                Some("nothing (untrained)".to_string()),
+                None,
+                bac.active().iter().map(|p| p.name().to_string()).collect(),
+            ),
+            WeightsFrom::Own => (None, None, Vec::new()),
+        };
+        let v = command.v;
+        let heading = step.heading[1].atan2(step.heading[0]);
+        let off = (heading - near.angle + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU)
+            - std::f64::consts::PI;
+        let class = if v <= 1e-9 {
+            StallClass::TurningOnTheSpot
+        } else if off.abs() < std::f64::consts::FRAC_PI_2 {
+            StallClass::IntoObstacle
         } else {
-            Ok(())
-        }
-    });
-    let (Err(Refused(before, command)), Some((step, near))) = (outcome, watched.last) else {
-        return Ok(None);
-    };
-    let bac = step.fused.bac;
-    let (fallback_from, fallback_distance, mean_weighted) = match step.fused.weights_from {
-        WeightsFrom::Neighbour(other) => (
-            Some(other.to_string()),
-            Some(other.hamming_distance(bac)),
-            bac.active()
-                .difference(other.active())
-                .iter()
-                .map(|p| p.name().to_string())
-                .collect(),
-        ),
-        WeightsFrom::Untrained => (
-            Some("nothing (untrained)".to_string()),
-            None,
-            bac.active().iter().map(|p| p.name().to_string()).collect(),
-        ),
-        WeightsFrom::Own => (None, None, Vec::new()),
-    };
-    let v = command.v;
-    let heading = step.heading[1].atan2(step.heading[0]);
-    let off = (heading - near.angle + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU)
-        - std::f64::consts::PI;
-    let class = if v <= 1e-9 {
-        StallClass::TurningOnTheSpot
-    } else if off.abs() < std::f64::consts::FRAC_PI_2 {
-        StallClass::IntoObstacle
-    } else {
-        StallClass::Grazing
-    };
-    Ok(Some(StallCase {
-        demo: demo.name.clone(),
-        bits,
-        run,
-        time_s: before.time,
-        pose: before.pose,
-        bac: bac.to_string(),
-        bac_steps: node.get(bac).and_then(|w| w.steps),
-        fallback_from,
-        fallback_distance,
-        mean_weighted,
-        heading_deg: heading.to_degrees(),
-        zero_fused: step.went_straight_on_zero(),
-        obstacle_deg: near.angle.to_degrees(),
-        obstacle_m: near.range,
-        v,
-        omega_deg_s: command.omega.to_degrees(),
-        class,
-    }))
+            StallClass::Grazing
+        };
+        Some(StallCase {
+            demo: demo.to_string(),
+            bits,
+            run,
+            time_s: before.time,
+            pose: before.pose,
+            bac: bac.to_string(),
+            bac_steps: node.get(bac).and_then(|w| w.steps),
+            fallback_from,
+            fallback_distance,
+            mean_weighted,
+            heading_deg: heading.to_degrees(),
+            zero_fused: step.went_straight_on_zero(),
+            obstacle_deg: near.angle.to_degrees(),
+            obstacle_m: near.range,
+            v,
+            omega_deg_s: command.omega.to_degrees(),
+            class,
+        })
+    }
 }

@@ -9,7 +9,7 @@
 //! pool; each draws its randomness from seeds fixed before any job runs, so results do not
 //! depend on the thread count or on which jobs ran before (shards, resumed sweeps).
 
-use crate::judge::{Demonstrated, Judge, Judgement, RunUntil, judged_run};
+use crate::judge::{Demonstrated, Failure, Judge, Judgement, RunUntil, judged_run};
 use crate::{NetworkPilot, RunMetrics};
 use behaviors::{BehaviorNetwork, PrimitiveConfig, PrimitiveSet, PrimitiveType};
 use rand::SeedableRng;
@@ -118,7 +118,7 @@ pub struct SweepConfig {
     /// Longest full lap for the paper's wall means, simulated seconds.
     pub lap_limit_s: f64,
     /// The estimator.
-    pub estimator: learn::ParticleFilter,
+    pub estimator: SweepEstimator,
     /// BACs seen for fewer steps fall back to a neighbour (as `bfuse learn --min-steps`).
     pub min_steps: u64,
 }
@@ -133,8 +133,56 @@ impl Default for SweepConfig {
             starts: 5,
             run_duration_s: 120.0,
             lap_limit_s: 600.0,
-            estimator: learn::ParticleFilter::default(),
+            estimator: SweepEstimator::Filter(learn::ParticleFilter::default()),
             min_steps: 10,
+        }
+    }
+}
+
+/// The estimators the experiment can learn with (SPEC §8): the paper's particle filter (with
+/// its likelihood or a Gaussian one), least squares, Nelder–Mead.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum SweepEstimator {
+    /// The particle filter.
+    Filter(learn::ParticleFilter),
+    /// Linear least squares.
+    LeastSquares(learn::LeastSquares),
+    /// Nelder–Mead on the paper's likelihood.
+    NelderMead(learn::NelderMead),
+}
+
+/// σ of the filter's Gaussian likelihood in `--estimator pf-gauss`, in units of D (the
+/// distance between unit vectors): 0.1 is a heading error of about 6°, the spread of a
+/// careful person's steering; α = (2 − D)/2 instead barely tells 6° from 60°.
+pub const GAUSSIAN_SIGMA: f64 = 0.1;
+
+impl SweepEstimator {
+    /// The short names `--estimator` takes, the paper's filter first.
+    pub const NAMES: [&'static str; 4] = ["pf", "pf-gauss", "ls", "nm"];
+
+    /// The estimator of a short name (see [`SweepEstimator::NAMES`]), with defaults.
+    pub fn from_name(name: &str) -> Option<SweepEstimator> {
+        let filter = learn::ParticleFilter::default();
+        Some(match name {
+            "pf" => SweepEstimator::Filter(filter),
+            "pf-gauss" => SweepEstimator::Filter(learn::ParticleFilter {
+                likelihood: learn::Likelihood::Gaussian {
+                    sigma: GAUSSIAN_SIGMA,
+                },
+                ..filter
+            }),
+            "ls" => SweepEstimator::LeastSquares(learn::LeastSquares::default()),
+            "nm" => SweepEstimator::NelderMead(learn::NelderMead::default()),
+            _ => return None,
+        })
+    }
+
+    /// As an estimator.
+    pub fn as_estimator(&self) -> &dyn learn::Estimator {
+        match self {
+            SweepEstimator::Filter(e) => e,
+            SweepEstimator::LeastSquares(e) => e,
+            SweepEstimator::NelderMead(e) => e,
         }
     }
 }
@@ -295,6 +343,10 @@ pub struct RunResult {
     pub shown: Option<String>,
     /// Share of steps run on a neighbouring BAC's weights.
     pub fallback_share: f64,
+    /// What the controller did at the refused move, for a run that stalled (absent in
+    /// results written before it was kept).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stall: Option<crate::stalls::StallCase>,
 }
 
 impl From<&Judgement> for RunResult {
@@ -311,6 +363,7 @@ impl From<&Judgement> for RunResult {
             junctions_correct: j.passes.iter().filter(|p| p.correct()).count(),
             shown: j.shown.clone(),
             fallback_share: j.metrics.fallback_share,
+            stall: None,
         }
     }
 }
@@ -417,13 +470,17 @@ pub fn learn_controller(
         threads: 1,
     };
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(config.learn_seed);
-    let learned = learn::learn(&demo.trace, &learn_config, &config.estimator, &mut rng).map_err(
-        |source| SweepError::Learn {
-            demo: demo.name.clone(),
-            types: subset_name(bits),
-            source,
-        },
-    )?;
+    let learned = learn::learn(
+        &demo.trace,
+        &learn_config,
+        config.estimator.as_estimator(),
+        &mut rng,
+    )
+    .map_err(|source| SweepError::Learn {
+        demo: demo.name.clone(),
+        types: subset_name(bits),
+        source,
+    })?;
     let bacs = learned.report.nodes.iter().map(|n| n.bacs.len()).sum();
     Ok((learned.controller, bacs))
 }
@@ -461,10 +518,7 @@ pub fn trajectory(
 
 /// The simulator a judged run of `controller` steps in: the scene with the short sensing
 /// horizon that leaves every primitive unchanged.
-pub(crate) fn judged_simulator<'a>(
-    scene: &Scene<'a>,
-    controller: &behaviors::Controller,
-) -> Simulator<'a> {
+fn judged_simulator<'a>(scene: &Scene<'a>, controller: &behaviors::Controller) -> Simulator<'a> {
     let sim = Simulator::new(scene.geometry, RobotParams::default());
     let horizon = crate::judge::horizon(&sim, &controller.config());
     sim.with_horizon(horizon)
@@ -473,7 +527,7 @@ pub(crate) fn judged_simulator<'a>(
 /// The random stream of judged run `run` (0-based; the lap is run `starts`). Sensor noise is
 /// off; the stream is still per run so that turning it on stays independent of the order of
 /// runs.
-pub(crate) fn run_stream(config: &SweepConfig, run: usize) -> Xoshiro256PlusPlus {
+fn run_stream(config: &SweepConfig, run: usize) -> Xoshiro256PlusPlus {
     Xoshiro256PlusPlus::seed_from_u64(config.eval_seed.wrapping_add(run as u64))
 }
 
@@ -494,33 +548,47 @@ pub fn evaluate(
     };
     let mut sim = judged_simulator(scene, &controller);
     let mut judged = |start: Pose, run: usize, duration_s: f64, until: RunUntil| {
-        let mut pilot = NetworkPilot {
+        let mut pilot = crate::stalls::Watched::new(NetworkPilot {
             network: BehaviorNetwork::new(controller.clone()),
             heading_map,
-        };
+        });
         let mut rng = run_stream(config, run);
         let judge = new_judge(demonstrated, scene, &sim);
-        judged_run(
+        let judgement = judged_run(
             &mut sim, &mut pilot, start, duration_s, judge, until, &mut rng,
-        )
+        );
+        // A stall decides the verdict (it is then the first failure), so the run stopped at
+        // the refused move.
+        let stalled = matches!(judgement.failures.first(), Some(Failure::Stall { .. }));
+        let stall = stalled
+            .then(|| pilot.stall_case(&demo.name, bits, run))
+            .flatten();
+        (judgement, stall)
     };
     let runs: Vec<RunResult> = demo
         .starts
         .iter()
         .enumerate()
         .map(|(i, &start)| {
-            RunResult::from(&judged(start, i, config.run_duration_s, RunUntil::Decided))
+            let (judgement, stall) = judged(start, i, config.run_duration_s, RunUntil::Decided);
+            RunResult {
+                stall,
+                ..RunResult::from(&judgement)
+            }
         })
         .collect();
     let successes = runs.iter().filter(|r| r.success).count();
     let success = successes >= config.needed();
     let lap = match demo.starts.first() {
-        Some(&start) if success => Some(LapResult::from(&judged(
-            start,
-            demo.starts.len(),
-            config.lap_limit_s,
-            RunUntil::LapClosed,
-        ))),
+        Some(&start) if success => Some(LapResult::from(
+            &judged(
+                start,
+                demo.starts.len(),
+                config.lap_limit_s,
+                RunUntil::LapClosed,
+            )
+            .0,
+        )),
         _ => None,
     };
     Ok(ControllerResult {
