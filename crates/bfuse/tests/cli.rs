@@ -70,6 +70,37 @@ mod worlds {
         let out = ok(&["world", "list"]);
         assert!(out.starts_with("office\t"), "{out}");
         assert!(out.contains("14 junctions"), "{out}");
+        assert!(out.contains("\noffice-4m\t4 m corridors"), "{out}");
+        assert!(out.contains("office:corridor=W"), "{out}");
+    }
+
+    /// Issue 15: the office's corridor width is a parameter; bad values are one-line errors.
+    #[test]
+    fn the_office_is_generated_for_a_corridor_width() {
+        let dir = scratch("office-width");
+        ok(&["world", "export", "office:corridor=3.2", "-o", s(&dir)]);
+        let yaml = dir.join("office-3.2m.yaml");
+        assert!(dir.join("office-3.2m.annotations.json").exists());
+        // The exported files load back as a map with its annotations.
+        ok(&["world", "show", s(&yaml), "-o", s(&dir.join("o.png"))]);
+        assert!(dir.join("o.png").exists());
+        for bad in [
+            "office:corridor=9",
+            "office:corridor=wide",
+            "office:width=3",
+        ] {
+            let err = fails(&["world", "show", bad, "-o", s(&dir.join("x.png"))]);
+            assert!(err.contains(bad), "{err}");
+        }
+        let err = fails(&[
+            "sweep",
+            "--quick",
+            "--world",
+            "office:corridor=0.5",
+            "-o",
+            s(&dir.join("r")),
+        ]);
+        assert!(err.contains("corridor width"), "{err}");
     }
 
     #[test]
@@ -1037,10 +1068,72 @@ mod experiment {
             report.contains("| left-cw |") && report.contains("| yes |"),
             "{report}"
         );
+        // Issue 15: the report names its world and classifies every stalled run.
+        assert!(report.contains("World: `office`, the built-in office with **4 m corridors**"));
+        assert!(report.contains("## Why runs stalled"), "{report}");
+        let stalls = lines(&dir.join("stalls.csv"));
+        assert!(stalls[0].starts_with("demo,types,run,"));
+        let stalled_runs = json
+            .as_array()
+            .unwrap()
+            .iter()
+            .flat_map(|c| c["runs"].as_array().unwrap())
+            .filter(|r| {
+                r["reasons"]
+                    .as_array()
+                    .unwrap()
+                    .iter()
+                    .any(|x| x == "stall")
+            })
+            .count();
+        assert_eq!(stalls.len(), 1 + stalled_runs, "one case per stalled run");
         // A rerun finds everything cached and reports the same results.
         let again = ok(&["reproduce", "--quick", "-o", s(&dir)]);
         assert!(again.contains("0 controllers run now"), "{again}");
         assert_eq!(lines(&dir.join("results.csv")), csv);
+    }
+
+    /// Issue 15: estimators and demonstration seeds side by side, each in its own folder.
+    #[test]
+    fn reproduce_sets_estimators_and_seeds_side_by_side() {
+        let dir = scratch("side-by-side");
+        let err = fails(&[
+            "reproduce",
+            "--quick",
+            "--estimator",
+            "pf,kalman",
+            "-o",
+            s(&dir),
+        ]);
+        assert!(
+            err.contains("kalman") && err.contains("pf, pf-gauss, ls, nm"),
+            "{err}"
+        );
+        let err = fails(&["sweep", "--quick", "--estimator", "pf,ls", "-o", s(&dir)]);
+        assert!(err.contains("one estimator"), "{err}");
+        ok(&[
+            "reproduce",
+            "--quick",
+            "--estimator",
+            "pf,ls",
+            "--seeds",
+            "2,1",
+            "-o",
+            s(&dir),
+        ]);
+        let report = std::fs::read_to_string(dir.join("report.md")).unwrap();
+        for needle in [
+            "## Estimators side by side",
+            "| demonstration | estimator pf | estimator ls |",
+            "## Demonstration seeds side by side",
+            "| demonstration | seed 2 | seed 1 |",
+            "--estimator pf,ls --seeds 2,1",
+            "teacher, seed 2",
+        ] {
+            assert!(report.contains(needle), "{needle} missing: {report}");
+        }
+        assert!(dir.join("results-seed2-ls").join("results.jsonl").exists());
+        assert!(dir.join("results-seed1-pf").join("results.jsonl").exists());
     }
 
     #[test]
