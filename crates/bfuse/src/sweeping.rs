@@ -46,6 +46,9 @@ pub struct SweepMeta {
     pub seed: u64,
     /// Whether it is the quick subset.
     pub quick: bool,
+    /// The estimator's short name.
+    #[serde(default)]
+    pub estimator: String,
 }
 
 const META: &str = "sweep.json";
@@ -74,6 +77,9 @@ impl SweepMeta {
                 self.seed,
                 if self.quick { "quick" } else { "full" }
             ));
+        }
+        if self.estimator != wanted.estimator {
+            return Some(format!("was swept with another estimator ({})", self.estimator));
         }
         if self.world != wanted.world || self.map != wanted.map {
             return Some(format!(
@@ -114,12 +120,25 @@ pub struct Plan {
     pub meta: SweepMeta,
 }
 
-/// The full experiment, or its quick subset.
-pub fn plan(args: &ExperimentArgs) -> Plan {
+/// The estimator `name` stands for, or a one-line error.
+pub fn estimator(name: &str) -> Result<sweep::SweepEstimator> {
+    match sweep::SweepEstimator::from_name(name) {
+        Some(e) => Ok(e),
+        None => bail!(
+            "--estimator: expected {}, got {name:?}",
+            sweep::SweepEstimator::NAMES.join(", ")
+        ),
+    }
+}
+
+/// The full experiment, or its quick subset, with the first estimator named.
+pub fn plan(args: &ExperimentArgs) -> Result<Plan> {
+    let name = args.estimator.first().map_or("pf", String::as_str);
     let mut config = SweepConfig {
         demo_seed: args.seed,
         learn_seed: args.seed,
         eval_seed: args.seed,
+        estimator: estimator(name)?,
         ..SweepConfig::default()
     };
     let (demos, subsets) = if args.quick {
@@ -134,7 +153,7 @@ pub fn plan(args: &ExperimentArgs) -> Plan {
     };
     let settings =
         experiment::fingerprint::hex(format!("{config:?} {demos:?} {subsets:?}").as_bytes());
-    Plan {
+    Ok(Plan {
         meta: SweepMeta {
             format: FORMAT.to_string(),
             version: env!("CARGO_PKG_VERSION").to_string(),
@@ -144,11 +163,12 @@ pub fn plan(args: &ExperimentArgs) -> Plan {
             map: String::new(),
             seed: args.seed,
             quick: args.quick,
+            estimator: name.to_string(),
         },
         config,
         demos,
         subsets,
-    }
+    })
 }
 
 /// A sweep's results and its demonstrations.
@@ -390,7 +410,7 @@ pub fn sweep_into(
     world: &crate::simulate::Scene,
 ) -> Result<(Plan, Swept)> {
     let scene = scene_of(world).with_context(|| format!("--world {}", args.world.world))?;
-    let mut plan = plan(args);
+    let mut plan = plan(args)?;
     plan.meta.map = world_fingerprint(world);
     plan.demos.retain(
         |&(style, sense)| match teacher::route(scene.annotations, style, sense) {
@@ -417,6 +437,9 @@ pub fn sweep_into(
 }
 
 pub fn sweep(args: &SweepArgs) -> Result<()> {
+    if args.experiment.estimator.len() > 1 {
+        bail!("--estimator: sweep takes one estimator (reproduce sets several side by side)");
+    }
     let shard = args.shard.as_deref().map(parse_shard).transpose()?;
     sweep_into(
         &args.experiment,
@@ -497,8 +520,9 @@ pub fn merge(args: &MergeArgs) -> Result<()> {
                 world: meta.world.clone(),
                 unknown_free: false,
             },
+            estimator: vec![meta.estimator.clone()],
         };
-        let plan = plan(&quick);
+        let plan = plan(&quick)?;
         plan.demos.len() * plan.subsets.len()
     };
     let total = already.len() + added;

@@ -6,7 +6,7 @@
 //! sweep's estimator), so they measure what `bfuse learn` does, on the sweep's data.
 
 use crate::sweep::{Demonstration, SweepConfig, SweepError, learn_config, learn_subset};
-use learn::{BacData, Estimator};
+use learn::BacData;
 use rand::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
 
@@ -100,7 +100,7 @@ pub fn convergence(
                 ..busiest.clone()
             };
             let mut rng = Xoshiro256PlusPlus::seed_from_u64(config.learn_seed);
-            (n, config.estimator.estimate(&part, &mut rng).weights)
+            (n, config.estimator.as_estimator().estimate(&part, &mut rng).weights)
         })
         .collect();
     Ok(Some(Convergence {

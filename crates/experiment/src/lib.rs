@@ -12,6 +12,7 @@ mod episode;
 pub mod evidence;
 pub mod fingerprint;
 pub mod judge;
+pub mod stalls;
 pub mod summary;
 pub mod sweep;
 pub mod verdict;

@@ -1454,7 +1454,7 @@ mod tests {
 
     #[test]
     fn the_office_s_derived_annotations_match_its_built_in_ones() {
-        let (map, built_in) = crate::office::office();
+        let (map, built_in) = crate::office::office(crate::office::OfficeDimensions::default());
         let derived = annotate(&map, &AnnotateOptions::default()).unwrap();
         let d = &derived.annotations;
         assert_eq!(
@@ -1531,7 +1531,7 @@ mod tests {
 
     #[test]
     fn annotating_is_deterministic() {
-        let (map, _) = crate::office::office();
+        let (map, _) = crate::office::office(crate::office::OfficeDimensions::default());
         let a = annotate(&map, &AnnotateOptions::default()).unwrap();
         let b = annotate(&map, &AnnotateOptions::default()).unwrap();
         assert_eq!(a.annotations.to_json(), b.annotations.to_json());
