@@ -128,26 +128,31 @@ pub enum Command {
     ///
     /// Example: bfuse serve --world office --world my_map.yaml --dir recordings/
     Serve(ServeArgs),
-    /// Drive a live ROS 1 robot with a controller: each scan in, a velocity command out.
+    /// Drive a live ROS 2 or ROS 1 robot with a controller: each scan in, a velocity command
+    /// out.
     ///
     /// Safety first: no scan for --watchdog seconds ⇒ zero command and a warning; speed
     /// and acceleration limited (a Pioneer's by default); a std_msgs/Bool true on
     /// --estop-topic stops the robot at once (until false); Ctrl-C, SIGTERM, a shutdown
     /// from the master or any error ⇒ a final zero command. --dry-run publishes only on
-    /// --preview-topic. The master is ROS_MASTER_URI; peers reach this machine by ROS_IP or
-    /// ROS_HOSTNAME (default localhost). See docs/real-robot.md.
+    /// --preview-topic. ROS 2 (--ros2, the default unless ROS_MASTER_URI is set) joins
+    /// ROS_DOMAIN_ID; ROS 1 (--ros1) uses the master at ROS_MASTER_URI, and peers reach this
+    /// machine by ROS_IP or ROS_HOSTNAME (default localhost). See docs/real-robot.md.
     ///
-    /// Example: bfuse drive --controller learned.json --scan-topic /base_scan --dry-run
+    /// Example: bfuse drive --ros2 --controller learned.json --scan-topic /base_scan --dry-run
     #[command(allow_negative_numbers = true)]
     Drive(DriveArgs),
-    /// Record a live demonstration from a ROS 1 robot into a trace (MCAP, ROS 2 messages):
+    /// Record a live demonstration from a ROS 2 or ROS 1 robot into a trace (MCAP, ROS 2
+    /// messages):
     /// its scan, sonar, odometry and transforms, and the person's velocity commands from any
     /// teleop node. Stop it with Ctrl-C; a killed recording keeps all but its last second.
     ///
     /// Topics are stored under the trace's names (/scan, /cmd_vel, /sonar, /odom, /tf,
     /// /tf_static), so `bfuse learn demo.mcap` needs no topic flags.
     ///
-    /// Example: bfuse record -o demo.mcap --scan-topic /base_scan --cmd-topic /teleop/cmd_vel
+    /// ROS 2 (--ros2) is the default unless ROS_MASTER_URI is set; then ROS 1 (--ros1).
+    ///
+    /// Example: bfuse record --ros2 -o demo.mcap --scan-topic /base_scan --cmd-topic /teleop/cmd_vel
     Record(RecordArgs),
     /// Inspect traces: MCAP files of bfuse or any ROS 2 bag (MCAP or .db3) with a
     /// LaserScan and a Twist topic.
@@ -243,6 +248,7 @@ pub struct RunSetup {
 }
 
 #[derive(Debug, Args)]
+#[command(group = clap::ArgGroup::new("live").args(["ros1", "ros2"]))]
 pub struct SimArgs {
     #[command(flatten)]
     pub setup: RunSetup,
@@ -259,11 +265,17 @@ pub struct SimArgs {
     /// /bfuse/events, follow /cmd_vel (zero after 0.5 s without one), and set
     /// /use_sim_time. The master is ROS_MASTER_URI; peers reach this machine by ROS_IP or
     /// ROS_HOSTNAME.
-    #[arg(long)]
+    #[arg(long, conflicts_with = "ros2")]
     pub ros1: bool,
-    /// With --ros1: simulated seconds per wall-clock second (1 = real time); 0 runs as fast
-    /// as it can [default: 1].
-    #[arg(long, value_name = "FACTOR", requires = "ros1")]
+    /// Run as a ROS 2 node (bfuse_sim) in place of a Gazebo robot: the same topics as
+    /// --ros1 (plus /bfuse/markers), /tf_static and /map transient-local, following
+    /// /cmd_vel. The node joins ROS_DOMAIN_ID; ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST (or
+    /// ROS_LOCALHOST_ONLY=1) keeps it on this machine.
+    #[arg(long)]
+    pub ros2: bool,
+    /// With --ros1 or --ros2: simulated seconds per wall-clock second (1 = real time); 0
+    /// runs as fast as it can [default: 1].
+    #[arg(long, value_name = "FACTOR", requires = "live")]
     pub rate: Option<f64>,
     /// Turn on Stage-style sensor noise: "CONST,PROP,ANGLE_DEG" standard deviations
     /// (metres, fraction of the range, degrees), e.g. 0.01,0.01,0.5.
@@ -584,6 +596,8 @@ pub struct DriveArgs {
     pub duration: Option<f64>,
     #[command(flatten)]
     pub mounting: MountingArgs,
+    #[command(flatten)]
+    pub link: crate::ros::LinkArgs,
 }
 
 #[derive(Debug, Args)]
@@ -602,6 +616,12 @@ pub struct RecordArgs {
     /// Stop after this many wall-clock seconds (default: until Ctrl-C).
     #[arg(long, value_name = "S")]
     pub duration: Option<f64>,
+    /// ROS 2: stamp messages on /clock's time, as a node with use_sim_time:=true does (ROS 1
+    /// reads the /use_sim_time parameter).
+    #[arg(long)]
+    pub use_sim_time: bool,
+    #[command(flatten)]
+    pub link: crate::ros::LinkArgs,
 }
 
 #[derive(Debug, Args)]

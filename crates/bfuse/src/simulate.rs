@@ -95,7 +95,7 @@ pub fn command_line() -> String {
 
 pub fn sim(args: &SimArgs) -> Result<()> {
     let params = params(args)?;
-    if args.ros1 {
+    if args.ros1 || args.ros2 {
         return crate::ros::sim(args, params);
     }
     let duration = args.duration.unwrap_or(60.0);

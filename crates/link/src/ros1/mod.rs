@@ -7,7 +7,7 @@ mod tcpros;
 mod types;
 mod xmlrpc;
 
-use crate::{Delivery, Link, LinkError, Outlet, Sample};
+use crate::{Delivery, Link, LinkError, Middleware, Outlet, Qos, Sample};
 use std::collections::{BTreeMap, BTreeSet};
 use std::io::Write;
 use std::net::{Shutdown, TcpListener, TcpStream};
@@ -412,6 +412,7 @@ impl Link for Ros1Node {
         &self,
         topic: &str,
         type_name: Option<&str>,
+        _qos: Qos,
     ) -> Result<Receiver<Delivery>, LinkError> {
         let topic = &global(topic);
         let kind = type_name.map(ros1_type).transpose()?;
@@ -446,10 +447,11 @@ impl Link for Ros1Node {
         &self,
         topic: &str,
         type_name: &str,
-        latched: bool,
+        qos: Qos,
     ) -> Result<Box<dyn Outlet>, LinkError> {
         let topic = &global(topic);
         let kind = ros1_type(type_name)?;
+        let latched = qos == Qos::Latched;
         let p = Arc::new(Publication {
             topic: topic.to_string(),
             kind,
@@ -471,6 +473,10 @@ impl Link for Ros1Node {
 
     fn stop_requested(&self) -> bool {
         self.inner.stop_requested.load(Ordering::SeqCst)
+    }
+
+    fn middleware(&self) -> Middleware {
+        Middleware::Ros1
     }
 }
 
@@ -635,16 +641,20 @@ mod tests {
         let (master, _) = master();
         let (a, b) = (node(&master, "/a"), node(&master, "/b"));
         // Subscriber first: the master tells it of the publisher later (publisherUpdate).
-        let early = b.subscribe("/early", Some("std_msgs/msg/Bool")).unwrap();
-        let out = a.advertise("/early", "std_msgs/msg/Bool", false).unwrap();
+        let early = b
+            .subscribe("/early", Some("std_msgs/msg/Bool"), Qos::Reliable)
+            .unwrap();
+        let out = a
+            .advertise("/early", "std_msgs/msg/Bool", Qos::Reliable)
+            .unwrap();
         let got = first(&*out, &early, &bool_cdr(true));
         assert_eq!(got.type_name, "std_msgs/msg/Bool");
         assert_eq!(got.cdr, bool_cdr(true));
         // Publisher first: registration hands the subscriber its URI.
         let out = a
-            .advertise("/late", "geometry_msgs/msg/Twist", false)
+            .advertise("/late", "geometry_msgs/msg/Twist", Qos::Reliable)
             .unwrap();
-        let any_type = b.subscribe("/late", None).unwrap();
+        let any_type = b.subscribe("/late", None, Qos::Reliable).unwrap();
         let twist = trace::live::twist(robot::Command {
             v: 0.3,
             omega: -0.1,
@@ -662,9 +672,13 @@ mod tests {
     fn a_latched_topic_hands_its_last_message_to_late_subscribers() {
         let (master, _) = master();
         let (a, b) = (node(&master, "/a"), node(&master, "/b"));
-        let out = a.advertise("/latched", "std_msgs/msg/Bool", true).unwrap();
+        let out = a
+            .advertise("/latched", "std_msgs/msg/Bool", Qos::Latched)
+            .unwrap();
         out.publish(&bool_cdr(true)).unwrap();
-        let rx = b.subscribe("/latched", Some("std_msgs/msg/Bool")).unwrap();
+        let rx = b
+            .subscribe("/latched", Some("std_msgs/msg/Bool"), Qos::Reliable)
+            .unwrap();
         let got = rx.recv_timeout(Duration::from_secs(5)).unwrap().unwrap();
         assert_eq!(got.cdr, bool_cdr(true));
     }
@@ -673,9 +687,11 @@ mod tests {
     fn a_subscriber_of_another_type_is_refused_with_a_reason() {
         let (master, _) = master();
         let (a, b) = (node(&master, "/a"), node(&master, "/b"));
-        let _out = a.advertise("/scan", "std_msgs/msg/Bool", false).unwrap();
+        let _out = a
+            .advertise("/scan", "std_msgs/msg/Bool", Qos::Reliable)
+            .unwrap();
         let rx = b
-            .subscribe("/scan", Some("sensor_msgs/msg/LaserScan"))
+            .subscribe("/scan", Some("sensor_msgs/msg/LaserScan"), Qos::Reliable)
             .unwrap();
         let error = rx
             .recv_timeout(Duration::from_secs(5))
@@ -693,8 +709,12 @@ mod tests {
         assert_eq!(a.get_param("/use_sim_time").unwrap(), None);
         a.set_param("/use_sim_time", true).unwrap();
         assert_eq!(a.get_param("/use_sim_time").unwrap(), Some(true));
-        let _out = a.advertise("/x", "std_msgs/msg/Bool", false).unwrap();
-        let _rx = a.subscribe("/y", Some("std_msgs/msg/Bool")).unwrap();
+        let _out = a
+            .advertise("/x", "std_msgs/msg/Bool", Qos::Reliable)
+            .unwrap();
+        let _rx = a
+            .subscribe("/y", Some("std_msgs/msg/Bool"), Qos::Reliable)
+            .unwrap();
         drop(a);
         let calls = lock(&registry).calls.clone();
         assert!(
@@ -730,7 +750,7 @@ mod tests {
         let (master, _) = master();
         let a = node(&master, "/a");
         assert!(matches!(
-            a.advertise("/img", "sensor_msgs/msg/Image", false),
+            a.advertise("/img", "sensor_msgs/msg/Image", Qos::Reliable),
             Err(LinkError::UnsupportedType(_))
         ));
     }

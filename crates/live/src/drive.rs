@@ -1,0 +1,313 @@
+//! A controller driving a live robot: scan → percept (read as from a file) → behavior
+//! network → heading map → [`Governor`] → velocity command. The [`Driver`] holds the rules
+//! with time passed in; [`drive`] is the loop around it on a link, and commands zero on every
+//! way out ([`ZeroOnExit`]).
+
+use crate::governor::{Governor, Halt, Limits};
+use crate::types::{BOOL, LASER_SCAN, RANGE, TF, TWIST};
+use crate::{Ending, LiveError, Notice, ending, past, usable};
+use behaviors::{BehaviorNetwork, Controller, StepContext};
+use link::{Link, Outlet, Qos};
+use robot::{Command, HeadingMap};
+use std::sync::atomic::AtomicBool;
+use std::sync::mpsc::{Receiver, RecvTimeoutError};
+use std::time::{Duration, Instant};
+use trace::live::{self, LivePercepts, MountingSource};
+
+/// How long `drive` waits for the robot to subscribe to its commands before warning.
+const UNHEARD_AFTER: Duration = Duration::from_secs(3);
+
+/// How often the drive loop wakes without a scan, to run the watchdog and read switches.
+const TICK: Duration = Duration::from_millis(20);
+
+/// How often the drive loop says how it goes.
+const REPORT_EVERY: Duration = Duration::from_secs(10);
+
+/// The robot's topics `drive` uses.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct DriveTopics {
+    /// sensor_msgs/LaserScan in.
+    pub scan: String,
+    /// sensor_msgs/Range in (the sonar ring), if any.
+    pub sonar: Option<String>,
+    /// std_msgs/Bool in: true holds the robot at zero.
+    pub estop: String,
+    /// geometry_msgs/Twist out.
+    pub command: String,
+}
+
+/// What `drive` needs.
+#[derive(Debug, Clone)]
+pub struct DriveSetup {
+    /// The controller.
+    pub controller: Controller,
+    /// Speed and acceleration limits.
+    pub limits: Limits,
+    /// Zero after this long without a scan.
+    pub watchdog: Duration,
+    /// The laser's mounting; `None` reads it from `/tf_static`.
+    pub mounting: Option<trace::Mounting>,
+    /// The topics.
+    pub topics: DriveTopics,
+    /// Stop after this long (wall clock), if set.
+    pub duration: Option<Duration>,
+    /// Warn when nobody subscribes to the commands (off for a dry run's preview topic).
+    pub expect_listener: bool,
+}
+
+/// How a drive went.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DriveSummary {
+    /// Why it ended.
+    pub ending: Ending,
+    /// Scans that produced a command.
+    pub scans_driven: u64,
+    /// Seconds it ran.
+    pub seconds: f64,
+}
+
+/// The rules of a drive, message by message, with time passed in.
+pub struct Driver {
+    network: BehaviorNetwork,
+    heading_map: HeadingMap,
+    percepts: LivePercepts,
+    governor: Governor,
+    scan_topic: String,
+    watchdog: Duration,
+    topic_list: &'static str,
+    /// Where the mounting last reported came from (said again when that changes).
+    mounting_said: Option<MountingSource>,
+    halted: Option<Halt>,
+    scans_driven: u64,
+}
+
+impl Driver {
+    /// A drive that begins at `now`; `topic_list` names the tool that lists the topics.
+    pub fn new(setup: &DriveSetup, now: Instant, topic_list: &'static str) -> Driver {
+        Driver {
+            network: BehaviorNetwork::new(setup.controller.clone()),
+            heading_map: HeadingMap::for_limits(&setup.limits.speed),
+            percepts: LivePercepts::new(setup.mounting, setup.watchdog.as_secs_f64()),
+            governor: Governor::new(setup.limits, setup.watchdog, now),
+            scan_topic: setup.topics.scan.clone(),
+            watchdog: setup.watchdog,
+            topic_list,
+            mounting_said: None,
+            halted: None,
+            scans_driven: 0,
+        }
+    }
+
+    /// The governor (what was commanded, whether the e-stop is on).
+    pub fn governor(&self) -> &Governor {
+        &self.governor
+    }
+
+    /// Scans that produced a command.
+    pub fn scans_driven(&self) -> u64 {
+        self.scans_driven
+    }
+
+    /// Takes `/tf_static`.
+    pub fn transforms(&mut self, cdr: &[u8]) -> Result<(), trace::CdrError> {
+        self.percepts.transforms(cdr)
+    }
+
+    /// Takes a sonar reading.
+    pub fn sonar(&mut self, cdr: &[u8]) -> Result<(), trace::CdrError> {
+        self.percepts.sonar(cdr)
+    }
+
+    /// The e-stop says `on`: the command to send at once, if any.
+    pub fn estop(&mut self, on: bool, notify: &mut dyn FnMut(Notice)) -> Option<Command> {
+        if on != self.governor.estopped() {
+            notify(Notice::EStop { on });
+        }
+        self.governor.on_estop(on)
+    }
+
+    /// A scan arrived at `now`: the command to send, or `None` when it could not be read.
+    pub fn scan(
+        &mut self,
+        cdr: &[u8],
+        now: Instant,
+        notify: &mut dyn FnMut(Notice),
+    ) -> Option<Command> {
+        let (stamp, percept) = match self.percepts.scan(cdr) {
+            Ok(scan) => scan,
+            Err(e) => {
+                notify(Notice::Unreadable {
+                    topic: self.scan_topic.clone(),
+                    reason: e.to_string(),
+                });
+                return None;
+            }
+        };
+        if let Some((mounting, source)) = self.percepts.mounting()
+            && self.mounting_said != Some(source)
+        {
+            self.mounting_said = Some(source);
+            notify(Notice::Mounting { mounting, source });
+        }
+        let stamp = stamp as f64 * 1e-9;
+        let context = StepContext {
+            time: stamp,
+            pose: None,
+        };
+        let heading = self.network.step(&percept, &context).heading;
+        let wanted = self.heading_map.command_for_vector(heading);
+        self.scans_driven += 1;
+        Some(self.governor.on_scan(now, stamp, wanted))
+    }
+
+    /// The watchdog at `now`: `Some(zero)` to send while no scan comes; says when it fires
+    /// and when scans return.
+    pub fn watch(&mut self, now: Instant, notify: &mut dyn FnMut(Notice)) -> Option<Command> {
+        let halt = self.governor.check(now);
+        let was = std::mem::replace(&mut self.halted, halt);
+        match halt {
+            Some(Halt::Stale) => {
+                if was != Some(Halt::Stale) {
+                    notify(Notice::Stale {
+                        topic: self.scan_topic.clone(),
+                        watchdog: self.watchdog.as_secs_f64(),
+                        never: !self.governor.has_scanned(),
+                        topic_list: self.topic_list,
+                    });
+                }
+                Some(Command::default())
+            }
+            None if was == Some(Halt::Stale) => {
+                notify(Notice::ScansBack {
+                    topic: self.scan_topic.clone(),
+                });
+                None
+            }
+            _ => None,
+        }
+    }
+
+    /// How long the loop may wait for a scan before the watchdog must be run.
+    pub fn wait(&self, now: Instant) -> Duration {
+        // Wake at the watchdog's deadline, not a tick after it.
+        self.governor.until_stale(now).map_or(TICK, |w| w.min(TICK))
+    }
+}
+
+/// Publishes a zero command when dropped: on every way out of `drive`, unwinding included.
+pub struct ZeroOnExit<'a>(pub &'a dyn Outlet);
+
+impl Drop for ZeroOnExit<'_> {
+    fn drop(&mut self) {
+        if let Err(e) = self.0.publish(&live::twist(Command::default())) {
+            eprintln!("error: the final zero command was not sent: {e}");
+        }
+    }
+}
+
+fn send(outlet: &dyn Outlet, command: Command) -> Result<(), LiveError> {
+    Ok(outlet.publish(&live::twist(command))?)
+}
+
+/// Drives the robot on `link` until `stop` is raised, the robot's side asks, or the
+/// duration passes; commands zero on the way out, whichever it is.
+pub fn drive(
+    link: &dyn Link,
+    setup: &DriveSetup,
+    stop: &AtomicBool,
+    notify: &mut dyn FnMut(Notice),
+) -> Result<DriveSummary, LiveError> {
+    let topics = &setup.topics;
+    let outlet = link.advertise(&topics.command, TWIST, Qos::Reliable)?;
+    let _zero = ZeroOnExit(&*outlet);
+    let scans = link.subscribe(&topics.scan, Some(LASER_SCAN), Qos::Sensor)?;
+    let sonar = match &topics.sonar {
+        Some(t) => Some(link.subscribe(t, Some(RANGE), Qos::Sensor)?),
+        None => None,
+    };
+    // Best effort hears an e-stop from publishers of either reliability.
+    let estop = link.subscribe(&topics.estop, Some(BOOL), Qos::Sensor)?;
+    // The mounting comes from /tf_static unless the setup gives it.
+    let tf_static = match setup.mounting {
+        Some(_) => None,
+        None => Some(link.subscribe("/tf_static", Some(TF), Qos::Latched)?),
+    };
+    let middleware = link.middleware();
+    let mut driver = Driver::new(setup, Instant::now(), middleware.topic_list());
+    // /tf_static is latched: when the robot has one it comes at once; read it before the
+    // first scan so that scan is read with the right mounting.
+    if let Some(tf) = &tf_static
+        && let Ok(delivery) = tf.recv_timeout(Duration::from_secs(1))
+    {
+        usable(delivery, "/tf_static", notify, |cdr| driver.transforms(cdr));
+    }
+    let started = Instant::now();
+    let mut last_report = started;
+    let mut warned_unheard = false;
+    let ending = loop {
+        if let Some(why) = ending(stop, link, past(started, setup.duration)) {
+            break why;
+        }
+        for delivery in estop.try_iter() {
+            if let Some(on) = usable(delivery, &topics.estop, notify, live::read_bool)
+                && let Some(zero) = driver.estop(on, notify)
+            {
+                send(&*outlet, zero)?;
+            }
+        }
+        for delivery in tf_static.iter().flat_map(Receiver::try_iter) {
+            usable(delivery, "/tf_static", notify, |cdr| driver.transforms(cdr));
+        }
+        if let (Some(sonar), Some(topic)) = (&sonar, &topics.sonar) {
+            for delivery in sonar.try_iter() {
+                usable(delivery, topic, notify, |cdr| driver.sonar(cdr));
+            }
+        }
+        match scans.recv_timeout(driver.wait(Instant::now())) {
+            Ok(Ok(sample)) => {
+                if let Some(command) = driver.scan(&sample.cdr, Instant::now(), notify) {
+                    send(&*outlet, command)?;
+                }
+            }
+            Ok(Err(e)) => notify(Notice::LinkTrouble {
+                topic: topics.scan.clone(),
+                error: e.to_string(),
+            }),
+            Err(RecvTimeoutError::Timeout) => {}
+            Err(RecvTimeoutError::Disconnected) => return Err(LiveError::Closed),
+        }
+        if let Some(zero) = driver.watch(Instant::now(), notify) {
+            send(&*outlet, zero)?;
+        }
+        if setup.expect_listener
+            && !warned_unheard
+            && started.elapsed() >= UNHEARD_AFTER
+            && outlet.subscribers() == 0
+        {
+            warned_unheard = true;
+            notify(Notice::Unheard {
+                topic: topics.command.clone(),
+                after: UNHEARD_AFTER.as_secs(),
+                hint: middleware.unheard_hint(),
+            });
+        }
+        if last_report.elapsed() >= REPORT_EVERY {
+            last_report = Instant::now();
+            let c = driver.governor().commanded();
+            notify(Notice::Progress {
+                elapsed: started.elapsed().as_secs_f64(),
+                what: format!(
+                    "{} scans driven; now v {:.2} m/s, ω {:.0}°/s",
+                    driver.scans_driven(),
+                    c.v,
+                    c.omega.to_degrees()
+                ),
+            });
+        }
+    };
+    Ok(DriveSummary {
+        ending,
+        scans_driven: driver.scans_driven(),
+        seconds: started.elapsed().as_secs_f64(),
+    })
+}

@@ -1,0 +1,353 @@
+//! The live loops on a link within this process: a simulated robot publishes what a real one
+//! would, and `drive`, `Recording` and `serve_sim` run exactly as they do on a robot.
+
+use link::{Link, MemoryLink, Qos};
+use live::types::{BOOL, LASER_SCAN, TWIST};
+use live::{DriveSetup, DriveTopics, Ending, Limits, Notice, RecordSetup, Recording, SimSetup};
+use rand::SeedableRng;
+use rand_xoshiro::Xoshiro256PlusPlus;
+use robot::{Command, Pose};
+use sim::{RobotParams, Simulator};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc::Receiver;
+use std::time::{Duration, Instant};
+use trace::{Compression, StepEncoder, StepRecord, Topic, TraceHeader};
+use world::Geometry;
+
+fn controller() -> behaviors::Controller {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/left-wall.json");
+    behaviors::parse_controller(&std::fs::read(path).unwrap()).unwrap()
+}
+
+/// The office's geometry and the pose of its `south` start.
+fn office() -> (world::OccupancyMap, Geometry, Pose) {
+    let office = world::World::builtin("office").unwrap();
+    let (map, annotations) = (office.map, office.annotations.unwrap());
+    let geometry = Geometry::new(&map, true);
+    let sim = Simulator::new(&geometry, RobotParams::default());
+    let start = sim::resolve_start(
+        &"south".parse().unwrap(),
+        &geometry,
+        Some(&annotations),
+        |p| sim.collides(p),
+        &mut Xoshiro256PlusPlus::seed_from_u64(1),
+    )
+    .unwrap();
+    (map, geometry, start)
+}
+
+/// A robot that stands still.
+struct Still;
+
+impl sim::Pilot for Still {
+    fn decide(&mut self, _: &robot::Percept, _: &sim::RobotState) -> sim::Decision {
+        sim::Decision::default()
+    }
+}
+
+/// `n` scans of a robot standing at the office's south start, as CDR, 0.1 s apart.
+fn scans(n: usize) -> Vec<Vec<u8>> {
+    let (map, geometry, start) = office();
+    let params = RobotParams::default();
+    let mut sim = Simulator::new(&geometry, params.clone());
+    let header = TraceHeader {
+        laser: &params.laser,
+        sonar: params.sonar.as_ref(),
+        map: Some(&map),
+        simulated_start: Some(start),
+        dt: params.dt,
+        compression: Compression::None,
+    };
+    let mut encoder = StepEncoder::new(&header);
+    let mut pilot = Still;
+    let mut state = sim::RobotState::at(start);
+    let mut readings = sim::Readings::default();
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(2);
+    let mut out = Vec::new();
+    while out.len() < n {
+        let messages = sim::step_pilot(
+            &mut sim,
+            &mut pilot,
+            &mut state,
+            &mut readings,
+            &mut rng,
+            |s| encoder.step(&StepRecord::from(s)),
+        );
+        out.extend(
+            messages
+                .into_iter()
+                .filter(|(t, _)| *t == Topic::Scan)
+                .map(|(_, cdr)| cdr),
+        );
+    }
+    out
+}
+
+fn setup(watchdog_ms: u64) -> DriveSetup {
+    DriveSetup {
+        controller: controller(),
+        limits: Limits::new(0.5, 90.0, 0.3, 100.0).unwrap(),
+        watchdog: Duration::from_millis(watchdog_ms),
+        mounting: Some(trace::Mounting::default()),
+        topics: DriveTopics {
+            scan: "/scan".into(),
+            sonar: None,
+            estop: "/e_stop".into(),
+            command: "/cmd_vel".into(),
+        },
+        duration: None,
+        expect_listener: true,
+    }
+}
+
+fn commands(rx: &Receiver<link::Delivery>) -> Vec<Command> {
+    rx.try_iter()
+        .map(|d| trace::live::read_twist(&d.unwrap().cdr, false).unwrap())
+        .collect()
+}
+
+/// Waits until `cond` holds, up to 10 s (a failing test ends; a passing one does not wait).
+fn eventually(mut cond: impl FnMut() -> bool) -> bool {
+    let until = Instant::now() + Duration::from_secs(10);
+    while Instant::now() < until {
+        if cond() {
+            return true;
+        }
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    false
+}
+
+mod driving {
+    use super::*;
+
+    #[test]
+    fn scans_drive_the_robot_and_every_way_out_ends_at_zero() {
+        let link = MemoryLink::new();
+        let heard = link
+            .subscribe("/cmd_vel", Some(TWIST), Qos::Reliable)
+            .unwrap();
+        let scan_out = link.advertise("/scan", LASER_SCAN, Qos::Sensor).unwrap();
+        let estop_out = link.advertise("/e_stop", BOOL, Qos::Reliable).unwrap();
+        let stop = Arc::new(AtomicBool::new(false));
+        let notices = Arc::new(std::sync::Mutex::new(Vec::<Notice>::new()));
+        let driving = {
+            let (link, stop, notices) = (link.clone(), Arc::clone(&stop), Arc::clone(&notices));
+            std::thread::spawn(move || {
+                live::drive(&link, &setup(300), &stop, &mut |n| {
+                    notices.lock().unwrap().push(n)
+                })
+            })
+        };
+        let mut received = Vec::new();
+        assert!(
+            eventually(|| scan_out.subscribers() == 1),
+            "drive subscribes"
+        );
+        for cdr in scans(20) {
+            scan_out.publish(&cdr).unwrap();
+            std::thread::sleep(Duration::from_millis(10));
+        }
+        assert!(
+            eventually(|| {
+                received.extend(commands(&heard));
+                received.iter().filter(|c| c.v > 0.0).count() >= 10
+            }),
+            "the controller drives forward: {received:?}"
+        );
+        // The scans stop: zero, and a warning, once the watchdog has passed.
+        assert!(eventually(|| {
+            received.extend(commands(&heard));
+            received.last() == Some(&Command::default())
+        }));
+        assert!(
+            notices
+                .lock()
+                .unwrap()
+                .iter()
+                .any(|n| matches!(n, Notice::Stale { never: false, .. })),
+            "{:?}",
+            notices.lock().unwrap()
+        );
+        // The e-stop holds zero while scans come.
+        estop_out.publish(&[0, 1, 0, 0, 1]).unwrap();
+        assert!(eventually(|| notices
+            .lock()
+            .unwrap()
+            .contains(&Notice::EStop { on: true })));
+        received.clear();
+        for cdr in scans(5) {
+            scan_out.publish(&cdr).unwrap();
+        }
+        std::thread::sleep(Duration::from_millis(50));
+        received.extend(commands(&heard));
+        assert!(
+            !received.is_empty() && received.iter().all(|c| *c == Command::default()),
+            "{received:?}"
+        );
+        // A stop: the loop ends with a final zero.
+        stop.store(true, Ordering::SeqCst);
+        let summary = driving.join().unwrap().unwrap();
+        assert_eq!(summary.ending, Ending::Stopped);
+        assert!(summary.scans_driven >= 20, "{summary:?}");
+        assert_eq!(commands(&heard).last(), Some(&Command::default()));
+    }
+
+    #[test]
+    fn a_shutdown_from_the_robots_side_ends_the_drive_at_zero() {
+        let link = MemoryLink::new();
+        let heard = link
+            .subscribe("/cmd_vel", Some(TWIST), Qos::Reliable)
+            .unwrap();
+        let stop = AtomicBool::new(false);
+        link.request_stop();
+        let mut notices = Vec::new();
+        let summary = live::drive(&link, &setup(300), &stop, &mut |n| notices.push(n)).unwrap();
+        assert_eq!(summary.ending, Ending::Shutdown);
+        assert_eq!(commands(&heard), [Command::default()]);
+    }
+}
+
+mod recording {
+    use super::*;
+
+    #[test]
+    fn a_live_demonstration_reads_back_as_a_trace() {
+        let link = MemoryLink::new();
+        let setup = RecordSetup {
+            scan: "/base_scan".into(),
+            command: "/teleop/cmd_vel".into(),
+            sonar: None,
+            odom: None,
+            sim_time: false,
+            duration: None,
+        };
+        let stop = Arc::new(AtomicBool::new(false));
+        let scan_out = link
+            .advertise("/base_scan", LASER_SCAN, Qos::Sensor)
+            .unwrap();
+        let cmd_out = link
+            .advertise("/teleop/cmd_vel", TWIST, Qos::Reliable)
+            .unwrap();
+        let recording = Recording::start(&link, &setup).unwrap();
+        let robot = {
+            let stop = Arc::clone(&stop);
+            std::thread::spawn(move || {
+                let forward = trace::live::twist(Command { v: 0.3, omega: 0.1 });
+                for cdr in scans(30) {
+                    cmd_out.publish(&forward).unwrap();
+                    scan_out.publish(&cdr).unwrap();
+                    std::thread::sleep(Duration::from_millis(2));
+                }
+                std::thread::sleep(Duration::from_millis(100));
+                stop.store(true, Ordering::SeqCst);
+            })
+        };
+        let mut notices = Vec::new();
+        let (summary, bytes) = recording
+            .run(Vec::new(), &stop, &mut |n| notices.push(n))
+            .unwrap();
+        robot.join().unwrap();
+        assert_eq!(summary.counts.get("/scan"), Some(&30), "{summary:?}");
+        assert_eq!(summary.counts.get("/cmd_vel"), Some(&30), "{summary:?}");
+        assert!(notices.is_empty(), "{notices:?}");
+        let trace = trace::read_trace(&bytes, &trace::ReadOptions::default()).unwrap();
+        assert!(trace.steps.len() >= 29, "{}", trace.steps.len());
+        assert!(
+            trace.steps.iter().skip(1).all(|s| s.command.v == 0.3),
+            "the person's commands are in force"
+        );
+    }
+
+    #[test]
+    fn a_command_topic_of_another_type_is_refused() {
+        let link = MemoryLink::new();
+        let setup = RecordSetup {
+            scan: "/scan".into(),
+            command: "/cmd_vel".into(),
+            sonar: None,
+            odom: None,
+            sim_time: false,
+            duration: Some(Duration::from_secs(5)),
+        };
+        let out = link.advertise("/cmd_vel", BOOL, Qos::Reliable).unwrap();
+        let recording = Recording::start(&link, &setup).unwrap();
+        out.publish(&[0, 1, 0, 0, 1]).unwrap();
+        let e = recording
+            .run(Vec::new(), &AtomicBool::new(false), &mut |_| {})
+            .unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "/cmd_vel: carries std_msgs/msg/Bool, not geometry_msgs/Twist or TwistStamped (set --cmd-topic)"
+        );
+    }
+}
+
+mod simulated_robot {
+    use super::*;
+
+    #[test]
+    fn the_simulator_follows_commands_and_latches_its_map() {
+        let (map, geometry, start) = office();
+        let params = RobotParams::default();
+        let mut sim = Simulator::new(&geometry, params.clone());
+        let header = TraceHeader {
+            laser: &params.laser,
+            sonar: params.sonar.as_ref(),
+            map: Some(&map),
+            simulated_start: Some(start),
+            dt: params.dt,
+            compression: Compression::None,
+        };
+        let link = MemoryLink::new();
+        let scans = link
+            .subscribe("/scan", Some(LASER_SCAN), Qos::Sensor)
+            .unwrap();
+        let commands = link.advertise("/cmd_vel", TWIST, Qos::Reliable).unwrap();
+        let stop = Arc::new(AtomicBool::new(false));
+        let person = {
+            let (link, stop) = (link.clone(), Arc::clone(&stop));
+            std::thread::spawn(move || {
+                // Joins late: the latched topics are handed over all the same.
+                assert!(eventually(|| commands.subscribers() == 1));
+                let map = link.subscribe("/map", None, Qos::Latched).unwrap();
+                let tf_static = link.subscribe("/tf_static", None, Qos::Latched).unwrap();
+                let forward = trace::live::twist(Command { v: 0.4, omega: 0.0 });
+                for _ in 0..100 {
+                    commands.publish(&forward).unwrap();
+                    std::thread::sleep(Duration::from_millis(2));
+                }
+                stop.store(true, Ordering::SeqCst);
+                (map.try_iter().count(), tf_static.try_iter().count())
+            })
+        };
+        let setup = SimSetup {
+            rate: 20.0,
+            duration: None,
+        };
+        let summary = live::serve_sim(
+            &link,
+            &mut sim,
+            &header,
+            setup,
+            &mut Xoshiro256PlusPlus::seed_from_u64(3),
+            &stop,
+            &mut |n| panic!("{n}"),
+        )
+        .unwrap();
+        let (maps, statics) = person.join().unwrap();
+        assert_eq!((maps, statics), (1, 1));
+        assert_eq!(summary.ending, Ending::Stopped);
+        assert!(summary.distance > 0.1 && summary.stalls == 0, "{summary:?}");
+        let stamps: Vec<u64> = scans
+            .try_iter()
+            .map(|d| trace::live::read_stamp(&d.unwrap().cdr).unwrap())
+            .collect();
+        assert!(stamps.len() > 5);
+        assert!(
+            stamps.windows(2).all(|w| w[1] - w[0] == 100_000_000),
+            "10 Hz of simulated time"
+        );
+    }
+}
