@@ -4,7 +4,7 @@ the DDS of rmw_cyclonedds_cpp), with ROS 2's topic names (rt/...), type names
 (tools/ros2/run.sh sets one up).
 
     peer.py robot SECONDS     a robot in a ring corridor and the person driving it: publishes
-                              /scan (best effort for the first half, reliable for the second),
+                              /scan (360°; best effort for the first half, reliable after),
                               /odom, /tf, /tf_static (latched, before anyone listens) and
                               /cmd_vel at 10 Hz; prints how many scans it published
     peer.py watch OUT ESTOP_AT ESTOP_FOR
@@ -183,6 +183,12 @@ def yaw_quaternion(yaw):
     return Quaternion(x=0.0, y=0.0, z=math.sin(yaw / 2), w=math.cos(yaw / 2))
 
 
+def take(reader, n=100):
+    """Samples only: a writer that leaves is announced by an invalid sample, skipped here."""
+    kind = reader.topic.data_type
+    return [x for x in reader.take(N=n) if isinstance(x, kind)]
+
+
 def await_match(what, writer, timeout=30):
     until = time.time() + timeout
     while not writer.get_matched_subscriptions():
@@ -247,7 +253,8 @@ def person(x, y, th):
 
 
 def robot(total):
-    angles = [math.radians(d) for d in range(-90, 91)]
+    # A 360° scanner (as a TurtleBot 4's): the beams behind cover the rear.
+    angles = [math.radians(d) for d in range(-180, 180)]
     scan_best_effort = DataWriter(dp, topic("/scan", LaserScan), qos=SENSOR)
     scan_reliable = DataWriter(dp, topic("/scan", LaserScan), qos=RELIABLE)
     odom = DataWriter(dp, topic("/odom", Odometry), qos=RELIABLE)
@@ -271,7 +278,7 @@ def robot(total):
         header = Header(stamp=stamp(t), frame_id="laser")
         ranges = [cast(x, y, th + a) for a in angles]
         writer = scan_best_effort if k < steps // 2 else scan_reliable
-        writer.write(LaserScan(header=header, angle_min=-math.pi / 2, angle_max=math.pi / 2,
+        writer.write(LaserScan(header=header, angle_min=-math.pi, angle_max=math.radians(179),
                                angle_increment=math.radians(1), time_increment=0.0, scan_time=0.1,
                                range_min=0.02, range_max=MAX_RANGE, ranges=ranges, intensities=[]))
         published += 1
@@ -295,7 +302,7 @@ def robot(total):
             x += v * math.cos(th) * 0.1
             y += v * math.sin(th) * 0.1
         th += w * 0.1
-        clearance = min(ranges + [cast(x, y, th + math.pi)])
+        clearance = min(ranges)
         assert clearance > 0.3, f"the person drove into a wall at ({x:.2f}, {y:.2f})"
     print(f"robot: published {published} scans; ended at ({x:.2f}, {y:.2f})")
 
@@ -310,21 +317,23 @@ def watch(out, estop_at, estop_for):
     signal.signal(signal.SIGTERM, lambda *_: done.append(1))
     signal.signal(signal.SIGINT, lambda *_: done.append(1))
     start = time.time()
-    state = None
+    state, sent = None, 0.0
     while not done:
         now = time.time()
         on = estop_at <= now - start < estop_at + estop_for
-        if on != state or int(now * 10) % 2 == 0:
+        # The e-stop's state at 5 Hz, as an e-stop node repeats it, and at once on a change.
+        if on != state or now - sent >= 0.2:
             estop.write(Bool(data=on))
+            sent = now
             if on != state:
                 lines.append(f"estop {now:.4f} {int(on)}")
             state = on
-        for s in scans.take(N=100):
+        for s in take(scans, 100):
             lines.append(f"scan {now:.4f} {seconds(s.header.stamp):.4f}")
-        for o in odom.take(N=100):
+        for o in take(odom, 100):
             p = o.pose.pose.position
             lines.append(f"odom {now:.4f} {p.x:.4f} {p.y:.4f}")
-        for c in cmds.take(N=100):
+        for c in take(cmds, 100):
             lines.append(f"cmd {now:.4f} {c.linear.x:.4f} {c.angular.z:.4f}")
         time.sleep(0.005)
     with open(out, "w") as f:
@@ -344,11 +353,11 @@ def check_sim():
     got = {"scan": [], "odom": [], "clock": [], "tf_static": [], "map": []}
     start = time.time()
     while time.time() - start < 6:
-        got["scan"] += scans.take(N=100)
-        got["odom"] += odom.take(N=100)
-        got["clock"] += clock.take(N=100)
-        got["tf_static"] += tf_static.take(N=10)
-        got["map"] += grid.take(N=10)
+        got["scan"] += take(scans, 100)
+        got["odom"] += take(odom, 100)
+        got["clock"] += take(clock, 100)
+        got["tf_static"] += take(tf_static, 10)
+        got["map"] += take(grid, 10)
         time.sleep(0.01)
     problems = []
 
@@ -388,7 +397,8 @@ def check_sim():
         qos = [p.qos for p in pubs if p is not None]
         check(len(qos) == 1 and isinstance(qos[0][Policy.Reliability], Policy.Reliability.Reliable)
               and qos[0][Policy.Durability] == durability,
-              f"{name}: one publisher, reliable, {durability}: {[str(q) for q in qos]}")
+              f"{name}: one publisher, reliable, {durability}: "
+              + str([(str(q[Policy.Reliability]), str(q[Policy.Durability])) for q in qos]))
     if problems:
         sys.exit(f"{len(problems)} problem(s) with bfuse sim --ros2's topics")
 

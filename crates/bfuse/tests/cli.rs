@@ -448,6 +448,53 @@ mod live_robots {
         assert_eq!(out.status.code(), Some(2));
         assert!(String::from_utf8_lossy(&out.stderr).contains("--ros1"));
     }
+
+    /// ROS 2's settings are checked before any DDS participant exists (this test never
+    /// creates one: DDS multicasts, and tests run outside a loopback-only namespace).
+    #[test]
+    fn bad_ros2_settings_are_refused_before_joining_a_domain() {
+        let controller =
+            Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/left-wall.json");
+        let c = s(&controller);
+        let cases: [(&[&str], (&str, &str), &str); 4] = [
+            (
+                &["drive", "--ros2", "--controller", c],
+                ("ROS_DOMAIN_ID", "300"),
+                "ROS_DOMAIN_ID: must be a whole number from 0 to 232, got \"300\"",
+            ),
+            (
+                &["record", "--ros2", "-o", "x.mcap"],
+                ("ROS_AUTOMATIC_DISCOVERY_RANGE", "OFF"),
+                "ROS_AUTOMATIC_DISCOVERY_RANGE=OFF: bfuse would find no robot",
+            ),
+            (
+                &["sim", "--ros2", "--start", "south"],
+                ("ROS_AUTOMATIC_DISCOVERY_RANGE", "lan"),
+                "expected SUBNET, LOCALHOST, OFF or SYSTEM_DEFAULT",
+            ),
+            (
+                &["sim", "--ros2", "--cmd", "0.4,0"],
+                ("ROS_DOMAIN_ID", "1"),
+                "--cmd does not apply with --ros2",
+            ),
+        ];
+        for (args, (key, value), expected) in cases {
+            let out = Command::new(env!("CARGO_BIN_EXE_bfuse"))
+                .args(args)
+                .env_remove("ROS_MASTER_URI")
+                .env(key, value)
+                .output()
+                .unwrap();
+            let err = String::from_utf8_lossy(&out.stderr).into_owned();
+            assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+            assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+            assert!(err.contains(expected), "{args:?}: {err}");
+        }
+        assert!(!Path::new("x.mcap").exists());
+        // --ros1 and --ros2 exclude each other.
+        let out = bfuse(&["sim", "--ros1", "--ros2"]);
+        assert_eq!(out.status.code(), Some(2));
+    }
 }
 
 mod bad_input {
