@@ -1156,7 +1156,7 @@ mod annotating {
         let (w, h) = (cells[0].len(), cells.len());
         let mut pgm = format!("P5\n{w} {h}\n255\n").into_bytes();
         for row in cells {
-            pgm.extend(row.bytes().map(|c| if c == '#' as u8 { 0u8 } else { 254 }));
+            pgm.extend(row.bytes().map(|c| if c == b'#' { 0u8 } else { 254 }));
         }
         std::fs::write(dir.join("m.pgm"), pgm).unwrap();
         std::fs::write(

@@ -141,7 +141,7 @@ pub fn judge_recording(
         return Err(RecordingError::TooShort(poses.len()));
     }
     for (i, w) in poses.windows(2).enumerate() {
-        if !(w[1].time > w[0].time) {
+        if w[1].time.partial_cmp(&w[0].time) != Some(std::cmp::Ordering::Greater) {
             return Err(RecordingError::Time {
                 index: i + 1,
                 time: w[1].time,

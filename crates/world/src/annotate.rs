@@ -655,10 +655,12 @@ impl<'a> Annotator<'a> {
             for &c in own {
                 for k in 0..8 {
                     let q = self.neighbour(c, k);
-                    if skel[q] && node_of[q] == u32::MAX && !visited[q] {
-                        if let Some(e) = trace_from(n, c, q, &node_of, &mut visited) {
-                            edges.push(e);
-                        }
+                    if skel[q]
+                        && node_of[q] == u32::MAX
+                        && !visited[q]
+                        && let Some(e) = trace_from(n, c, q, &node_of, &mut visited)
+                    {
+                        edges.push(e);
                     }
                 }
             }
