@@ -38,7 +38,12 @@ const MAX_PROCESSES: usize = 100;
 const METHOD: &str = "distance-field ray marching with exact grid traversal near obstacles";
 
 pub fn raycast(args: &RaycastArgs) -> Result<()> {
-    count("processes", args.runs.processes, MAX_PROCESSES, "a fresh process a pass")?;
+    count(
+        "processes",
+        args.runs.processes,
+        MAX_PROCESSES,
+        "a fresh process a pass",
+    )?;
     if args.runs.processes > 1 {
         return spread::across_processes(args.runs.processes);
     }
@@ -121,7 +126,12 @@ pub fn raycast(args: &RaycastArgs) -> Result<()> {
 }
 
 pub fn step(args: &StepArgs) -> Result<()> {
-    count("processes", args.runs.processes, MAX_PROCESSES, "a fresh process a pass")?;
+    count(
+        "processes",
+        args.runs.processes,
+        MAX_PROCESSES,
+        "a fresh process a pass",
+    )?;
     if args.runs.processes > 1 {
         return spread::across_processes(args.runs.processes);
     }
@@ -222,7 +232,12 @@ fn all_primitives_controller() -> behaviors::Controller {
 }
 
 pub fn behaviors(args: &BehaviorsArgs) -> Result<()> {
-    count("processes", args.runs.processes, MAX_PROCESSES, "a fresh process a pass")?;
+    count(
+        "processes",
+        args.runs.processes,
+        MAX_PROCESSES,
+        "a fresh process a pass",
+    )?;
     if args.runs.processes > 1 {
         return spread::across_processes(args.runs.processes);
     }
@@ -329,7 +344,12 @@ fn synthetic_bac(steps: usize, rng: &mut Xoshiro256PlusPlus) -> learn::BacData {
 
 pub fn learn(args: &LearnBenchArgs) -> Result<()> {
     use learn::Estimator;
-    count("processes", args.runs.processes, MAX_PROCESSES, "a fresh process a pass")?;
+    count(
+        "processes",
+        args.runs.processes,
+        MAX_PROCESSES,
+        "a fresh process a pass",
+    )?;
     if args.runs.processes > 1 {
         return spread::across_processes(args.runs.processes);
     }

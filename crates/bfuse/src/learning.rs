@@ -134,11 +134,14 @@ pub fn learn(args: &LearnArgs) -> Result<()> {
     };
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(args.seed);
     let bar = crate::progress::Bar::new(0, "learning");
-    let learned =
-        learn::learn_with_progress(&trace.demonstration(), &config, &*estimator, &mut rng, &|done, total| {
-            bar.tick_of(done, total)
-        })
-        .with_context(|| format!("{}", args.trace.display()))?;
+    let learned = learn::learn_with_progress(
+        &trace.demonstration(),
+        &config,
+        &*estimator,
+        &mut rng,
+        &|done, total| bar.tick_of(done, total),
+    )
+    .with_context(|| format!("{}", args.trace.display()))?;
     bar.finish();
     print_report(&learned.report);
     crate::worlds::write_file(&args.output, learned.controller.to_json().as_bytes())?;

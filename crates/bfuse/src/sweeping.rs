@@ -79,7 +79,10 @@ impl SweepMeta {
             ));
         }
         if self.estimator != wanted.estimator {
-            return Some(format!("was swept with another estimator ({})", self.estimator));
+            return Some(format!(
+                "was swept with another estimator ({})",
+                self.estimator
+            ));
         }
         if self.world != wanted.world || self.map != wanted.map {
             return Some(format!(

@@ -100,7 +100,14 @@ pub fn convergence(
                 ..busiest.clone()
             };
             let mut rng = Xoshiro256PlusPlus::seed_from_u64(config.learn_seed);
-            (n, config.estimator.as_estimator().estimate(&part, &mut rng).weights)
+            (
+                n,
+                config
+                    .estimator
+                    .as_estimator()
+                    .estimate(&part, &mut rng)
+                    .weights,
+            )
         })
         .collect();
     Ok(Some(Convergence {

@@ -481,7 +481,7 @@ impl<'a> Judge<'a> {
         let turned_right = self.passes.iter().any(JunctionPass::correct);
         if !decided
             && !turned_right
-            && route_meets_a_junction(&self.demonstrated.route, self.annotations)
+            && route_meets_a_junction(self.demonstrated.route, self.annotations)
         {
             failures.push(Failure::NoJunction);
         }
