@@ -35,17 +35,27 @@ const REPEAT_WHY: &str = "the best of a few already settles";
 /// More fresh processes than this is a typing error, not a measurement.
 const MAX_PROCESSES: usize = 100;
 
-const METHOD: &str = "distance-field ray marching with exact grid traversal near obstacles";
-
-pub fn raycast(args: &RaycastArgs) -> Result<()> {
+/// Runs the benchmark in `--processes` fresh processes when more than one is asked for (the
+/// spread of their medians); whether it did.
+fn in_fresh_processes(runs: &crate::cli::ProcessesArgs) -> Result<bool> {
     count(
         "processes",
-        args.runs.processes,
+        runs.processes,
         MAX_PROCESSES,
         "a fresh process a pass",
     )?;
-    if args.runs.processes > 1 {
-        return spread::across_processes(args.runs.processes);
+    if runs.processes > 1 {
+        spread::across_processes(runs.processes)?;
+        return Ok(true);
+    }
+    Ok(false)
+}
+
+const METHOD: &str = "distance-field ray marching with exact grid traversal near obstacles";
+
+pub fn raycast(args: &RaycastArgs) -> Result<()> {
+    if in_fresh_processes(&args.runs)? {
+        return Ok(());
     }
     count(
         "rays",
@@ -126,14 +136,8 @@ pub fn raycast(args: &RaycastArgs) -> Result<()> {
 }
 
 pub fn step(args: &StepArgs) -> Result<()> {
-    count(
-        "processes",
-        args.runs.processes,
-        MAX_PROCESSES,
-        "a fresh process a pass",
-    )?;
-    if args.runs.processes > 1 {
-        return spread::across_processes(args.runs.processes);
+    if in_fresh_processes(&args.runs)? {
+        return Ok(());
     }
     count("steps", args.steps, MAX_STEPS, "50 times the default")?;
     let scene = Scene::load(&args.world)?;
@@ -232,14 +236,8 @@ fn all_primitives_controller() -> behaviors::Controller {
 }
 
 pub fn behaviors(args: &BehaviorsArgs) -> Result<()> {
-    count(
-        "processes",
-        args.runs.processes,
-        MAX_PROCESSES,
-        "a fresh process a pass",
-    )?;
-    if args.runs.processes > 1 {
-        return spread::across_processes(args.runs.processes);
+    if in_fresh_processes(&args.runs)? {
+        return Ok(());
     }
     count(
         "scans",
@@ -344,14 +342,8 @@ fn synthetic_bac(steps: usize, rng: &mut Xoshiro256PlusPlus) -> learn::BacData {
 
 pub fn learn(args: &LearnBenchArgs) -> Result<()> {
     use learn::Estimator;
-    count(
-        "processes",
-        args.runs.processes,
-        MAX_PROCESSES,
-        "a fresh process a pass",
-    )?;
-    if args.runs.processes > 1 {
-        return spread::across_processes(args.runs.processes);
+    if in_fresh_processes(&args.runs)? {
+        return Ok(());
     }
     count("repeat", args.repeat, MAX_REPEAT, REPEAT_WHY)?;
     crate::bounds::threads(Some(args.threads))?;

@@ -1024,23 +1024,7 @@ impl<'a> Annotator<'a> {
                         tour_cw[e] = Some(forward);
                     }
                 }
-                let tag = match sense {
-                    Sense::Cw => "cw",
-                    Sense::Ccw => "ccw",
-                };
-                let name = if is_tour {
-                    format!("tour-{tag}")
-                } else {
-                    block += 1;
-                    format!("block{block}-{tag}")
-                };
-                circuits.push(Circuit {
-                    name,
-                    rule,
-                    sense,
-                    tour: is_tour,
-                    waypoints: points,
-                });
+                circuits.push(Circuit::traced(rule, sense, is_tour, points, &mut block));
             }
         }
         (circuits, tour_cw)

@@ -120,6 +120,37 @@ pub struct Circuit {
     pub waypoints: Vec<[f64; 2]>,
 }
 
+impl Circuit {
+    /// A circuit traced by `rule` in `sense`, named as every annotation file names them:
+    /// `tour-cw` / `tour-ccw` for the building's outer tours, `blockN-cw` for the others,
+    /// numbered in the order given (`blocks` counts them).
+    pub fn traced(
+        rule: TurnRule,
+        sense: Sense,
+        tour: bool,
+        waypoints: Vec<[f64; 2]>,
+        blocks: &mut usize,
+    ) -> Circuit {
+        let tag = match sense {
+            Sense::Cw => "cw",
+            Sense::Ccw => "ccw",
+        };
+        let name = if tour {
+            format!("tour-{tag}")
+        } else {
+            *blocks += 1;
+            format!("block{blocks}-{tag}")
+        };
+        Circuit {
+            name,
+            rule,
+            sense,
+            tour,
+            waypoints,
+        }
+    }
+}
+
 /// Why an annotations file was refused.
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]

@@ -243,20 +243,7 @@ fn annotate(edges: &[(usize, usize)], half: f64) -> Annotations {
                 (rule, sense),
                 (TurnRule::Leftmost, Sense::Cw) | (TurnRule::Rightmost, Sense::Ccw)
             );
-            let tag = if sense == Sense::Cw { "cw" } else { "ccw" };
-            let name = if tour {
-                format!("tour-{tag}")
-            } else {
-                block += 1;
-                format!("block{block}-{tag}")
-            };
-            circuits.push(Circuit {
-                name,
-                rule,
-                sense,
-                tour,
-                waypoints: points,
-            });
+            circuits.push(Circuit::traced(rule, sense, tour, points, &mut block));
         }
     }
     let starts = STARTS
