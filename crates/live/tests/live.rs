@@ -253,7 +253,10 @@ mod recording {
         assert_eq!(summary.counts.get("/cmd_vel"), Some(&30), "{summary:?}");
         assert!(notices.is_empty(), "{notices:?}");
         let trace = trace::read_trace(&bytes, &trace::ReadOptions::default()).unwrap();
-        assert!(trace.steps.len() >= 29, "{}", trace.steps.len());
+        // The scans go out 2 ms apart but are stamped 0.1 s apart, so which of them find a
+        // command in force at their stamp depends on the threads' timing (28 of 30 in a CI
+        // run, 29 or 30 elsewhere): most do, and every one of them carries the person's.
+        assert!(trace.steps.len() >= 20, "{}", trace.steps.len());
         assert!(
             trace.steps.iter().skip(1).all(|s| s.command.v == 0.3),
             "the person's commands are in force"
