@@ -317,7 +317,7 @@ fn synthetic_bac(steps: usize, rng: &mut Xoshiro256PlusPlus) -> learn::BacData {
     let truth: Vec<f64> = (0..Primitive::COUNT)
         .map(|_| rng.random_range(0.1..1.0))
         .collect();
-    let samples = (0..steps)
+    let samples: Vec<learn::Sample> = (0..steps)
         .map(|i| {
             let vectors: Vec<[f64; 2]> = (0..Primitive::COUNT)
                 .map(|_| {
@@ -335,6 +335,7 @@ fn synthetic_bac(steps: usize, rng: &mut Xoshiro256PlusPlus) -> learn::BacData {
         .collect();
     learn::BacData {
         bac: Bac::new(PrimitiveSet::from_iter(Primitive::ALL)),
+        sources: vec![samples.len()],
         samples,
         visits: 1,
     }

@@ -89,6 +89,19 @@ pub enum Command {
     /// A real robot's bag: bfuse learn robot.db3 --scan-topic /base_scan --types AOS,AO,ROT -o mine.json
     #[command(allow_negative_numbers = true)]
     Learn(LearnArgs),
+    /// Teach by correction: the scripted teacher demonstrates, a controller is learned, and
+    /// then each round the controller drives from random route starts while the teacher
+    /// takes over wherever it errs (off its line, heading away, a wall close ahead, stalled)
+    /// until the robot is back on its line. The takeovers are recorded and the controller is
+    /// learned again from the demonstration and every correction (dataset aggregation).
+    ///
+    /// Each round prints the takeover seconds and how the controller is judged (the judge's
+    /// starts are never corrected on). DIR gets demonstration.mcap, correction-rR-NN.mcap,
+    /// controller.json (after the last round) and rounds.json.
+    ///
+    /// Example: bfuse teach --style centre --direction cw --rounds 2 --budget 60 -o taught/
+    #[command(allow_negative_numbers = true)]
+    Teach(TeachArgs),
     /// The paper's experiment, judged automatically: learn every subset of the 8 behavior
     /// types from each of the six demonstrations and judge each controller from 5 random
     /// starts on the demonstrated route (2 simulated minutes each).
@@ -402,8 +415,11 @@ pub struct DemoArgs {
 
 #[derive(Debug, Args)]
 pub struct LearnArgs {
-    /// The demonstration: .mcap (bfuse or ROS 2), a ROS 2 .db3 bag or a ROS 1 .bag.
-    pub trace: PathBuf,
+    /// The demonstration: .mcap (bfuse or ROS 2), a ROS 2 .db3 bag or a ROS 1 .bag. Give
+    /// several (a demonstration and its corrections, `bfuse teach` writes them) to pool their
+    /// steps BAC by BAC; they must meet the same goals in the same order.
+    #[arg(required = true, num_args = 1.., value_name = "TRACE")]
+    pub traces: Vec<PathBuf>,
     #[command(flatten)]
     pub read: TraceReadArgs,
     /// Behavior types to use, comma-separated, from ROF, ROR, AOS, AO, ROT, RONT, RON, AON
@@ -589,6 +605,40 @@ pub struct ExperimentArgs {
 }
 
 #[derive(Debug, Args)]
+pub struct TeachArgs {
+    /// The style taught: left, right or centre.
+    #[arg(long, value_name = "left|right|centre")]
+    pub style: String,
+    /// The sense it goes round in: cw or ccw.
+    #[arg(long, value_name = "cw|ccw")]
+    pub direction: String,
+    #[command(flatten)]
+    pub world: WorldArgs,
+    /// Behavior types to use, comma-separated (as `bfuse learn --types`).
+    #[arg(
+        long,
+        default_value = "ROF,ROR,AOS,AO,ROT,RONT,RON,AON",
+        value_name = "TYPES"
+    )]
+    pub types: String,
+    /// Rounds of correction (0: only the demonstration, as `bfuse learn`).
+    #[arg(long, default_value_t = 2)]
+    pub rounds: usize,
+    /// Simulated seconds the teacher may take over per round.
+    #[arg(long, default_value_t = 60.0, value_name = "SECONDS")]
+    pub budget: f64,
+    /// The estimator: pf, pf-gauss, ls or nm (as `bfuse reproduce --estimator`).
+    #[arg(long, default_value = "pf")]
+    pub estimator: String,
+    /// Seed of the demonstration, of learning and of the starts (as `bfuse reproduce --seed`).
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// The folder to write the traces, the controller and the rounds into.
+    #[arg(short, long, value_name = "DIR")]
+    pub output: PathBuf,
+}
+
+#[derive(Debug, Args)]
 pub struct SweepArgs {
     #[command(flatten)]
     pub experiment: ExperimentArgs,
@@ -759,6 +809,14 @@ pub struct ReproduceArgs {
     /// was learned (same demonstration, same seed), and add a transfer section.
     #[arg(long, value_name = "NAME|FILE.yaml")]
     pub transfer_world: Option<String>,
+    /// Rounds of teaching by correction (as `bfuse teach`) for every controller, after the
+    /// paper's protocol: a table of successes after 0, 1, …, R rounds, the takeover seconds
+    /// and the stall share (0: none; the report stays the paper's protocol either way).
+    #[arg(long, default_value_t = 0, value_name = "R")]
+    pub rounds: usize,
+    /// Simulated seconds of takeover per round and controller, with --rounds.
+    #[arg(long, default_value_t = 60.0, value_name = "SECONDS")]
+    pub budget: f64,
 }
 
 #[derive(Debug, Subcommand)]

@@ -1,4 +1,5 @@
-//! `bfuse learn`: a demonstration trace in, a controller file and a learning report out.
+//! `bfuse learn`: demonstration traces in (one, or a demonstration and its corrections), a
+//! controller file and a learning report out.
 
 use crate::cli::LearnArgs;
 use crate::words::count;
@@ -119,7 +120,11 @@ pub fn learn(args: &LearnArgs) -> Result<()> {
             bytes,
         )?;
     }
-    let trace = crate::traces::load(&args.trace, &args.read)?;
+    let traces = args
+        .traces
+        .iter()
+        .map(|path| Ok(crate::traces::load(path, &args.read)?.demonstration()))
+        .collect::<Result<Vec<_>>>()?;
     let config = LearnConfig {
         data: DataConfig {
             primitives,
@@ -134,16 +139,13 @@ pub fn learn(args: &LearnArgs) -> Result<()> {
     };
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(args.seed);
     let bar = crate::progress::Bar::new(0, "learning");
-    let learned = learn::learn_with_progress(
-        &trace.demonstration(),
-        &config,
-        &*estimator,
-        &mut rng,
-        &|done, total| bar.tick_of(done, total),
-    )
-    .with_context(|| format!("{}", args.trace.display()))?;
+    let learned =
+        learn::learn_with_progress(&traces, &config, &*estimator, &mut rng, &|done, total| {
+            bar.tick_of(done, total)
+        })
+        .with_context(|| names(&args.traces))?;
     bar.finish();
-    print_report(&learned.report);
+    print_report(&learned.report, &args.traces);
     crate::worlds::write_file(&args.output, learned.controller.to_json().as_bytes())?;
     println!("wrote {}", args.output.display());
     if let Some(path) = &args.report {
@@ -154,7 +156,7 @@ pub fn learn(args: &LearnArgs) -> Result<()> {
     if let Some(path) = &args.plot {
         let title = format!(
             "Learned weights, {}: {}",
-            args.trace.display(),
+            names(&args.traces),
             learned.report.estimator
         );
         crate::plots::write_one(&crate::plots::weights(&learned.report, &title), path)?;
@@ -163,7 +165,13 @@ pub fn learn(args: &LearnArgs) -> Result<()> {
     Ok(())
 }
 
-fn print_report(report: &Report) {
+/// The traces' file names, for messages: `a.mcap`, or `a.mcap + b.mcap`.
+fn names(paths: &[std::path::PathBuf]) -> String {
+    let names: Vec<String> = paths.iter().map(|p| p.display().to_string()).collect();
+    names.join(" + ")
+}
+
+fn print_report(report: &Report, paths: &[std::path::PathBuf]) {
     println!("estimator: {}", report.estimator);
     println!(
         "primitives: {}; {} learned from ({} left out)",
@@ -171,6 +179,23 @@ fn print_report(report: &Report) {
         count(report.steps, "step"),
         count(report.idle_steps, "idle step")
     );
+    if paths.len() > 1 {
+        for (path, t) in paths.iter().zip(&report.traces) {
+            let lead_in = match t.lead_in_steps {
+                0 => String::new(),
+                n => format!(
+                    ", {} of lead-in before takeovers left out",
+                    count(n, "step")
+                ),
+            };
+            println!(
+                "  {}: {} learned from, {} idle{lead_in}",
+                path.display(),
+                count(t.steps, "step"),
+                t.idle_steps
+            );
+        }
+    }
     if report.invalid_readings + report.no_return_readings > 0 {
         println!(
             "laser readings: {} with no return (taken as the maximum range), {} invalid (NaN or below range_min, left out)",
@@ -211,6 +236,10 @@ fn print_report(report: &Report) {
                 b.bac,
                 weights.join(", ")
             );
+            if b.steps_per_trace.len() > 1 {
+                let per: Vec<String> = b.steps_per_trace.iter().map(usize::to_string).collect();
+                line.push_str(&format!("  [steps per trace: {}]", per.join("+")));
+            }
             if let Some(n) = &b.falls_back_to {
                 line.push_str(&format!("  [too few steps: runs on {n}]"));
             }

@@ -21,6 +21,7 @@ mod reproduce;
 mod ros;
 mod simulate;
 mod sweeping;
+mod teaching;
 mod teleop;
 mod traces;
 mod web;
@@ -56,6 +57,7 @@ fn run(cli: cli::Cli) -> anyhow::Result<()> {
         Command::Demo(args) => demo::demo(&args),
         Command::Teleop(args) => teleop::teleop(&args),
         Command::Learn(args) => learning::learn(&args),
+        Command::Teach(args) => teaching::teach(&args),
         Command::Sweep(args) => sweeping::sweep(&args),
         Command::Merge(args) => sweeping::merge(&args),
         Command::Judge(args) => judging::judge(&args),

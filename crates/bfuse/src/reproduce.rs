@@ -716,7 +716,8 @@ fn plots(dir: &Path, swept: &Swept, plan: &Plan) -> Result<Vec<Block>> {
     if let Some(demo) = reference {
         let bits = showcase(&swept.results, &demo.name).unwrap_or(255);
         let types = sweep::subset_name(bits);
-        let learned = sweep::learn_subset(&demo.name, &demo.recorded, bits, c)?;
+        let learned =
+            sweep::learn_subset(&demo.name, std::slice::from_ref(&demo.recorded), bits, c)?;
         b.push(chart_figure(
             dir,
             "weights",
@@ -807,7 +808,17 @@ pub fn reproduce(args: &ReproduceArgs) -> Result<()> {
         seeds: args.seeds.clone(),
         output: args.output.clone(),
         transfer_world: args.transfer_world.clone(),
+        rounds: args.rounds,
+        budget: args.budget,
     };
+    let teach = experiment::teach::TeachConfig {
+        rounds: args.rounds,
+        budget_s: args.budget,
+        ..Default::default()
+    };
+    if args.rounds > 0 {
+        teach.check().context("--budget")?;
+    }
     let (plan, swept) =
         crate::sweeping::sweep_into(&args.experiment, &dir.join("results"), None, &world)?;
     let fig = figure(dir, &swept, &plan, &world)?;
@@ -833,6 +844,9 @@ pub fn reproduce(args: &ReproduceArgs) -> Result<()> {
     blocks.push(write_demonstrations(dir, &swept, args)?);
     if let Some(other) = &args.transfer_world {
         blocks.extend(transfer_blocks(args, other, &plan, &swept)?);
+    }
+    if args.rounds > 0 {
+        blocks.extend(rounds_blocks(dir, &world, args, &plan, &swept, &teach)?);
     }
     let title = "bfuse: the paper's experiment, rerun";
     crate::worlds::write_file(
@@ -917,6 +931,112 @@ fn transfer_blocks(
         rows,
     ));
     Ok(b)
+}
+
+/// Teaching by correction for every controller of the plan: successes after 0, 1, … R
+/// rounds per demonstration, the takeover seconds, the stall share; `rounds.csv` per
+/// controller and round.
+fn rounds_blocks(
+    dir: &Path,
+    world: &crate::simulate::Scene,
+    args: &ReproduceArgs,
+    plan: &Plan,
+    swept: &Swept,
+    teach: &experiment::teach::TeachConfig,
+) -> Result<Vec<Block>> {
+    use experiment::teach::stall_share;
+    let scene = crate::sweeping::scene_of(world)?;
+    let jobs: Vec<sweep::Job> = (0..swept.demos.len())
+        .flat_map(|demo| {
+            plan.subsets
+                .iter()
+                .map(move |&bits| sweep::Job { demo, bits })
+        })
+        .collect();
+    let started = std::time::Instant::now();
+    let bar = crate::progress::Bar::new(jobs.len() as u64, "teaching");
+    let done = std::sync::atomic::AtomicU64::new(0);
+    let pool = crate::sweeping::thread_pool(args.experiment.threads)?;
+    let taught = pool.install(|| {
+        experiment::teach::teach_jobs(&scene, &swept.demos, &jobs, &plan.config, teach, || {
+            bar.tick(done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1)
+        })
+    })?;
+    bar.finish();
+    let mut csv = String::from(
+        "demo,types,round,success,successes,stalls,takeover_s,takeovers,correction_fallback_share\n",
+    );
+    for rounds in &taught {
+        for r in rounds {
+            csv.push_str(&format!(
+                "{},{},{},{},{},{},{:.1},{},{:.4}\n",
+                r.result.demo,
+                r.result.types,
+                r.round,
+                r.result.success,
+                r.result.successes,
+                r.stalls(),
+                r.takeover_s,
+                r.takeovers,
+                r.correction_fallback_share
+            ));
+        }
+    }
+    crate::worlds::write_file(&dir.join("rounds.csv"), csv.as_bytes())?;
+    let percent = |x: f64| {
+        if x.is_nan() {
+            "—".to_string()
+        } else {
+            format!("{:.0}%", 100.0 * x)
+        }
+    };
+    let mut rows = Vec::new();
+    for demo in &swept.demos {
+        let of_demo: Vec<&Vec<experiment::teach::Round>> = jobs
+            .iter()
+            .zip(&taught)
+            .filter(|(j, _)| swept.demos[j.demo].name == demo.name)
+            .map(|(_, r)| r)
+            .collect();
+        let n = of_demo.len().max(1) as f64;
+        let mut row = vec![demo.name.clone()];
+        for round in 0..=teach.rounds {
+            let at = || of_demo.iter().map(move |rs| &rs[round]);
+            let successes = at().filter(|r| r.result.success).count();
+            let takeover = at().map(|r| r.takeover_s).sum::<f64>() / n;
+            let stalls = stall_share(at().map(|r| &r.result));
+            row.push(if round == 0 {
+                format!("{successes} (stalls {})", percent(stalls))
+            } else {
+                format!(
+                    "{successes} (stalls {}, {takeover:.0} s taken over)",
+                    percent(stalls)
+                )
+            });
+        }
+        rows.push(row);
+    }
+    let mut head = vec!["demonstration".to_string()];
+    head.extend((0..=teach.rounds).map(|r| match r {
+        0 => "0 rounds: the paper's protocol".to_string(),
+        1 => "after 1 round".to_string(),
+        r => format!("after {r} rounds"),
+    }));
+    let head: Vec<&str> = head.iter().map(String::as_str).collect();
+    Ok(vec![
+        Block::Heading("Teaching by correction".to_string()),
+        Block::Para(format!(
+            "Every controller was taught by correction for {} (as `bfuse teach`, {:.1} s): it drove from {} random route starts of its own per round (never the judge's), the scripted teacher took over wherever it saw the robot off its way — more than {} m off its line, heading more than {}° off, a wall within {} m ahead, or stalled — until the robot was back on its line, for at most {} s per round, and the controller was learned again from the demonstration and every correction. Each cell: subsets succeeding, the stall share of the failed runs' first reasons, and the mean takeover seconds per controller in that round. Per controller and round: rounds.csv.",
+            crate::words::count(teach.rounds, "round"),
+            started.elapsed().as_secs_f64(),
+            plan.config.starts,
+            teach.rule.off_line_m,
+            teach.rule.heading_deg,
+            teach.rule.wall_ahead_m,
+            teach.budget_s
+        )),
+        table(&head, rows),
+    ])
 }
 
 /// The stall classification (issue 15): every stalled run at its first refused move (kept

@@ -265,7 +265,7 @@ fn prepare(dir: &Path, meta: &SweepMeta) -> Result<()> {
     }
 }
 
-fn thread_pool(threads: Option<usize>) -> Result<rayon::ThreadPool> {
+pub fn thread_pool(threads: Option<usize>) -> Result<rayon::ThreadPool> {
     rayon::ThreadPoolBuilder::new()
         .num_threads(crate::bounds::threads(threads)?)
         .build()

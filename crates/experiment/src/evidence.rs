@@ -25,7 +25,7 @@ pub fn held_out_errors(
     learning
         .events
         .retain(|e| e.time <= learning.steps.last().map_or(0.0, |s| s.time));
-    let learned = learn_subset(&demo.name, &learning, bits, config)?;
+    let learned = learn_subset(&demo.name, std::slice::from_ref(&learning), bits, config)?;
     let mut held_out = demo.recorded.clone();
     held_out.steps = held_out_steps;
     held_out.events.clear();
@@ -97,6 +97,7 @@ pub fn convergence(
         .map(|n| {
             let part = BacData {
                 samples: busiest.samples[..n].to_vec(),
+                sources: vec![n],
                 ..busiest.clone()
             };
             let mut rng = Xoshiro256PlusPlus::seed_from_u64(config.learn_seed);

@@ -5,6 +5,9 @@
 //! the heading map of the robot turns that into a command, and the simulator moves. The
 //! [`Episode`] keeps the trajectory and the [`RunMetrics`] of SPEC §10.
 //!
+//! [`teach`] closes the loop: the scripted teacher takes over where a learned controller errs,
+//! and the controller learns again from the demonstration and the corrections.
+//!
 //! This crate reads no files and draws nothing; the binary does both.
 
 pub mod analysis;
@@ -15,6 +18,7 @@ pub mod judge;
 pub mod stalls;
 pub mod summary;
 pub mod sweep;
+pub mod teach;
 pub mod verdict;
 
 /// The fingerprint of the code that decides a verdict (the source of world, robot, sim,

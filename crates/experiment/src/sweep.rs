@@ -349,9 +349,19 @@ pub fn random_starts(
     config: &SweepConfig,
     sim: &Simulator,
 ) -> Result<Vec<Pose>, SweepError> {
+    starts_on(route, config.eval_seed, config.starts, sim)
+}
+
+/// `count` random poses on `route` heading along it, drawn from `seed` and the route's name.
+pub(crate) fn starts_on(
+    route: &Circuit,
+    seed: u64,
+    count: usize,
+    sim: &Simulator,
+) -> Result<Vec<Pose>, SweepError> {
     let name_hash = crate::fingerprint::fold(crate::fingerprint::EMPTY, route.name.as_bytes());
-    let mut rng = Xoshiro256PlusPlus::seed_from_u64(config.eval_seed ^ name_hash);
-    (0..config.starts)
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed ^ name_hash);
+    (0..count)
         .map(|_| {
             Ok(sim::random_pose_on_circuit(
                 route,
@@ -520,17 +530,18 @@ pub fn learn_config(bits: u8, config: &SweepConfig) -> learn::LearnConfig {
     }
 }
 
-/// Learns the subset `bits` from `trace` (the demonstration `demo`'s, or a part of it) as
-/// `bfuse learn --types … --seed` does: the controller and the learning report.
+/// Learns the subset `bits` from `traces` (the demonstration `demo`'s, a part of it, or it
+/// and its corrections) as `bfuse learn --types … --seed` does: the controller and the
+/// learning report.
 pub fn learn_subset(
     demo: &str,
-    trace: &trace::Demonstration,
+    traces: &[trace::Demonstration],
     bits: u8,
     config: &SweepConfig,
 ) -> Result<learn::Learned, SweepError> {
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(config.learn_seed);
     learn::learn(
-        trace,
+        traces,
         &learn_config(bits, config),
         config.estimator.as_estimator(),
         &mut rng,
@@ -549,7 +560,12 @@ pub fn learn_controller(
     bits: u8,
     config: &SweepConfig,
 ) -> Result<(behaviors::Controller, usize), SweepError> {
-    let learned = learn_subset(&demo.name, &demo.recorded, bits, config)?;
+    let learned = learn_subset(
+        &demo.name,
+        std::slice::from_ref(&demo.recorded),
+        bits,
+        config,
+    )?;
     let bacs = learned.report.nodes.iter().map(|n| n.bacs.len()).sum();
     Ok((learned.controller, bacs))
 }
@@ -612,6 +628,19 @@ pub fn evaluate(
     bits: u8,
     config: &SweepConfig,
 ) -> Result<ControllerResult, SweepError> {
+    let (controller, bacs) = learn_controller(demo, bits, config)?;
+    judge_controller(scene, demo, &controller, bacs, bits, config)
+}
+
+/// Judges `controller` (of the subset `bits`, with `bacs` BACs learned) from `demo`'s starts.
+pub fn judge_controller(
+    scene: &Scene,
+    demo: &Demonstration,
+    controller: &behaviors::Controller,
+    bacs: usize,
+    bits: u8,
+    config: &SweepConfig,
+) -> Result<ControllerResult, SweepError> {
     if demo.starts.is_empty() {
         return Err(SweepError::Config(format!(
             "the {} demonstration has no judged starts: every controller would pass",
@@ -620,13 +649,12 @@ pub fn evaluate(
     }
     let params = RobotParams::default();
     let heading_map = HeadingMap::for_limits(&params.limits);
-    let (controller, bacs) = learn_controller(demo, bits, config)?;
     let demonstrated = Demonstrated {
         style: demo.style,
         rule: demo.style.turn_rule(demo.sense),
         route: &demo.route,
     };
-    let mut sim = judged_simulator(scene, &controller);
+    let mut sim = judged_simulator(scene, controller);
     let mut judged = |start: Pose, run: usize, duration_s: f64, until: RunUntil| {
         let mut pilot = crate::stalls::Watched::new(NetworkPilot {
             network: BehaviorNetwork::new(controller.clone()),

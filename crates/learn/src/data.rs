@@ -1,6 +1,13 @@
-//! From a trace to what the estimators see (SPEC §5, §7): per step the active primitives'
+//! From traces to what the estimators see (SPEC §5, §7): per step the active primitives'
 //! vectors and the demonstrated heading; steps grouped by segment (goal events) and, within
 //! a segment, by BAC, with the sub-segments (runs of one BAC) counted.
+//!
+//! Several traces pool: segments are matched by goal order (the traces must meet the same
+//! goals), and each (segment, BAC) gets the steps of every trace. A trace with takeover events
+//! (`{"takeover": true}` … `{"takeover": false}`, a correction) teaches only while the
+//! corrector drove: the steps before and between takeovers are its lead-in, evaluated (the
+//! primitives' hysteresis needs them) but not learned from, since the learned controller drove
+//! them.
 
 use behaviors::{Bac, Evaluator, Goal, PrimitiveConfig, PrimitiveSet, PrimitiveType};
 use robot::HeadingMap;
@@ -27,6 +34,8 @@ pub struct BacData {
     pub samples: Vec<Sample>,
     /// How many separate runs (sub-segments) of this BAC the steps come from.
     pub visits: usize,
+    /// How many of its steps each trace gave, in the order the traces were given.
+    pub sources: Vec<usize>,
 }
 
 /// One segment: the steps between two goal events, and the goal that ended it.
@@ -60,6 +69,46 @@ pub enum DataError {
         /// Why.
         reason: String,
     },
+    /// A trace of several meets other goals than the first: its segments match none.
+    #[error(
+        "trace {trace} meets the goals {found} but the first trace meets {expected}: traces are pooled segment by segment, in goal order, so they must meet the same goals"
+    )]
+    GoalsDiffer {
+        /// Its position among the traces, from 1.
+        trace: usize,
+        /// The first trace's goals, as JSON.
+        expected: String,
+        /// This one's.
+        found: String,
+    },
+    /// Something wrong in one trace of several.
+    #[error("trace {trace}: {source}")]
+    InTrace {
+        /// Its position among the traces, from 1.
+        trace: usize,
+        /// What is wrong.
+        source: Box<DataError>,
+    },
+}
+
+/// What one trace gave to the pool.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct TraceShare {
+    /// Steps learned from.
+    pub steps: usize,
+    /// Steps left out because the demonstrator stood still.
+    pub idle: usize,
+    /// Steps left out because no one took over (a correction's lead-in).
+    pub lead_in: usize,
+}
+
+/// Several traces read into one set of segments.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Pooled {
+    /// The segments, each with the steps of every trace.
+    pub segments: Vec<Segment>,
+    /// What each trace gave, in order.
+    pub traces: Vec<TraceShare>,
 }
 
 /// How the trace is read into samples.
@@ -73,18 +122,29 @@ pub struct DataConfig {
     pub heading_map: HeadingMap,
 }
 
-/// A goal event of the trace, read.
-fn goal_events(trace: &Demonstration) -> Result<Vec<(f64, Option<Goal>)>, DataError> {
-    trace
-        .events
-        .iter()
-        .map(|e| {
-            let bad = |reason: String| DataError::BadEvent {
-                time: e.time,
-                reason,
-            };
-            let value: serde_json::Value =
-                serde_json::from_str(&e.json).map_err(|err| bad(err.to_string()))?;
+/// An event of a trace, read: a goal met (a segment ends) or a takeover starting or ending.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Event {
+    Goal(Option<Goal>),
+    Takeover(bool),
+}
+
+/// The trace's events that matter to learning, read; others are skipped.
+fn events(trace: &Demonstration) -> Result<Vec<(f64, Event)>, DataError> {
+    let mut out = Vec::new();
+    for e in &trace.events {
+        let bad = |reason: String| DataError::BadEvent {
+            time: e.time,
+            reason,
+        };
+        let value: serde_json::Value =
+            serde_json::from_str(&e.json).map_err(|err| bad(err.to_string()))?;
+        if let Some(takeover) = value.get("takeover") {
+            let on = takeover
+                .as_bool()
+                .ok_or_else(|| bad(format!("\"takeover\" is {takeover}, not true or false")))?;
+            out.push((e.time, Event::Takeover(on)));
+        } else if value.get("goal").is_some() || value.get("goal_met").is_some() {
             let goal = match value.get("goal") {
                 Some(g) if !g.is_null() => Some(
                     behaviors::parse_goal(g.to_string().as_bytes())
@@ -92,9 +152,10 @@ fn goal_events(trace: &Demonstration) -> Result<Vec<(f64, Option<Goal>)>, DataEr
                 ),
                 _ => None,
             };
-            Ok((e.time, goal))
-        })
-        .collect()
+            out.push((e.time, Event::Goal(goal)));
+        }
+    }
+    Ok(out)
 }
 
 /// Whether a step shows the demonstrator driving (not standing idle).
@@ -107,6 +168,91 @@ pub fn segments(
     trace: &Demonstration,
     config: &DataConfig,
 ) -> Result<(Vec<Segment>, usize), DataError> {
+    let pooled = pool(std::slice::from_ref(trace), config)?;
+    Ok((pooled.segments, pooled.traces[0].idle))
+}
+
+/// The steps of several traces pooled by (segment, BAC); segments are matched by goal order.
+pub fn pool(traces: &[Demonstration], config: &DataConfig) -> Result<Pooled, DataError> {
+    let in_trace = |index: usize| {
+        move |e: DataError| match traces.len() {
+            1 => e,
+            _ => DataError::InTrace {
+                trace: index + 1,
+                source: Box::new(e),
+            },
+        }
+    };
+    let mut pooled = Pooled {
+        segments: Vec::new(),
+        traces: Vec::with_capacity(traces.len()),
+    };
+    let goals_of = |segments: &[Segment]| {
+        let goals: Vec<String> = segments
+            .iter()
+            .filter_map(|s| s.goal.map(|g| g.to_json()))
+            .collect();
+        format!("[{}]", goals.join(", "))
+    };
+    for (index, trace) in traces.iter().enumerate() {
+        let (segments, share) =
+            one_trace(trace, index, traces.len(), config).map_err(in_trace(index))?;
+        if index == 0 {
+            pooled.segments = segments;
+        } else {
+            let same = segments.len() == pooled.segments.len()
+                && segments
+                    .iter()
+                    .zip(&pooled.segments)
+                    .all(|(a, b)| a.goal == b.goal);
+            if !same {
+                return Err(DataError::GoalsDiffer {
+                    trace: index + 1,
+                    expected: goals_of(&pooled.segments),
+                    found: goals_of(&segments),
+                });
+            }
+            for (into, from) in pooled.segments.iter_mut().zip(segments) {
+                merge(into, from, config);
+            }
+        }
+        pooled.traces.push(share);
+    }
+    Ok(pooled)
+}
+
+/// Adds `from`'s steps to `into`, a segment with the same goal.
+fn merge(into: &mut Segment, from: Segment, config: &DataConfig) {
+    let mut bacs: BTreeMap<usize, BacData> = std::mem::take(&mut into.bacs)
+        .into_iter()
+        .map(|b| (b.bac.index(config.primitives), b))
+        .collect();
+    for data in from.bacs {
+        match bacs.entry(data.bac.index(config.primitives)) {
+            std::collections::btree_map::Entry::Vacant(v) => {
+                v.insert(data);
+            }
+            std::collections::btree_map::Entry::Occupied(mut o) => {
+                let have = o.get_mut();
+                have.samples.extend(data.samples);
+                have.visits += data.visits;
+                for (a, b) in have.sources.iter_mut().zip(data.sources) {
+                    *a += b;
+                }
+            }
+        }
+    }
+    into.bacs = bacs.into_values().collect();
+    into.subsegments += from.subsegments;
+}
+
+/// One trace's segments; `index` of `count` traces (for the steps' sources).
+fn one_trace(
+    trace: &Demonstration,
+    index: usize,
+    count: usize,
+    config: &DataConfig,
+) -> Result<(Vec<Segment>, TraceShare), DataError> {
     let ror = config
         .primitives
         .intersection(PrimitiveSet::from_types([PrimitiveType::Ror]));
@@ -116,33 +262,47 @@ pub fn segments(
             reason: "the trace has no rear sonar and no laser beams beyond ±90°; leave ROR out of --types".to_string(),
         });
     }
-    let events = goal_events(trace)?;
+    let events = events(trace)?;
+    // A correction teaches only while someone took over; a plain demonstration throughout.
+    let mut taken_over = !events.iter().any(|(_, e)| matches!(e, Event::Takeover(_)));
     let mut evaluator = Evaluator::new(config.primitive_config);
     let mut segments = Vec::new();
     let mut current: BTreeMap<usize, BacData> = BTreeMap::new();
     let mut subsegments = 0;
     let mut last_bac: Option<Bac> = None;
     let mut next_event = 0;
-    let mut idle = 0;
+    let mut share = TraceShare::default();
     let finish = |bacs: BTreeMap<usize, BacData>, goal, subsegments| Segment {
         goal,
         bacs: bacs.into_values().collect(),
         subsegments,
     };
     for step in &trace.steps {
-        // A goal met at or before this step ends the segment.
+        // An event at or before this step: a goal met ends the segment.
         while next_event < events.len() && events[next_event].0 <= step.time + 1e-9 {
-            let goal = events[next_event].1;
-            segments.push(finish(std::mem::take(&mut current), goal, subsegments));
-            subsegments = 0;
-            last_bac = None;
+            match events[next_event].1 {
+                Event::Goal(goal) => {
+                    segments.push(finish(std::mem::take(&mut current), goal, subsegments));
+                    subsegments = 0;
+                    last_bac = None;
+                }
+                Event::Takeover(on) => {
+                    taken_over = on;
+                    last_bac = None;
+                }
+            }
             next_event += 1;
         }
         let outputs = evaluator.evaluate(&step.percept);
-        if !is_driving(step) {
-            idle += 1;
+        if !taken_over {
+            share.lead_in += 1;
             continue;
         }
+        if !is_driving(step) {
+            share.idle += 1;
+            continue;
+        }
+        share.steps += 1;
         let bac = outputs.bac(config.primitives);
         let new_run = last_bac != Some(bac);
         subsegments += usize::from(new_run);
@@ -158,11 +318,13 @@ pub fn segments(
                 bac,
                 samples: Vec::new(),
                 visits: 0,
+                sources: vec![0; count],
             });
         entry.visits += usize::from(new_run);
+        entry.sources[index] += 1;
         entry.samples.push(sample);
         last_bac = Some(bac);
     }
     segments.push(finish(current, None, subsegments));
-    Ok((segments, idle))
+    Ok((segments, share))
 }

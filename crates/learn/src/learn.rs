@@ -1,5 +1,6 @@
-//! From a trace to a controller: segment, estimate every (segment, BAC), assemble the
-//! network, and report what was learned and how well it fits.
+//! From traces to a controller: segment (pooling several traces by goal order), estimate
+//! every (segment, BAC), assemble the network, and report what was learned, from which trace,
+//! and how well it fits.
 
 use crate::data::{self, BacData, DataConfig, DataError, Segment};
 use crate::estimator::{Estimate, Estimator};
@@ -54,6 +55,8 @@ pub struct BacReport {
     pub bac: String,
     /// Training steps in this BAC.
     pub steps: usize,
+    /// How many of them each trace gave, in the order the traces were given.
+    pub steps_per_trace: Vec<usize>,
     /// Separate runs (sub-segments) they came from.
     pub visits: usize,
     /// The weights (empty when no primitive is active).
@@ -95,12 +98,27 @@ pub struct Report {
     pub steps: usize,
     /// Steps left out because the demonstrator stood still.
     pub idle_steps: usize,
+    /// What each trace gave, in the order given (one entry for a single demonstration).
+    pub traces: Vec<TraceReport>,
     /// Laser readings left out of the trace (NaN, below the scanner's minimum range).
     pub invalid_readings: usize,
     /// Laser readings with no return (infinite), taken as the maximum range.
     pub no_return_readings: usize,
     /// The nodes, in network order.
     pub nodes: Vec<NodeReport>,
+}
+
+/// What one trace gave to learning.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct TraceReport {
+    /// Its length, seconds.
+    pub duration_s: f64,
+    /// Steps learned from.
+    pub steps: usize,
+    /// Steps left out because the demonstrator stood still.
+    pub idle_steps: usize,
+    /// Steps left out because no one had taken over (a correction's lead-in).
+    pub lead_in_steps: usize,
 }
 
 /// A learned controller and its report.
@@ -159,25 +177,30 @@ fn estimate_all(
 /// of all BACs to estimate).
 pub type Progress<'a> = dyn Fn(u64, u64) + Sync + 'a;
 
-/// Learns a controller from `trace` with `estimator`, drawing randomness from `rng`.
+/// Learns a controller from `traces` (a demonstration, and any corrections of it) with
+/// `estimator`, drawing randomness from `rng`.
 pub fn learn(
-    trace: &Demonstration,
+    traces: &[Demonstration],
     config: &LearnConfig,
     estimator: &dyn Estimator,
     rng: &mut impl Rng,
 ) -> Result<Learned, LearnError> {
-    learn_with_progress(trace, config, estimator, rng, &|_, _| {})
+    learn_with_progress(traces, config, estimator, rng, &|_, _| {})
 }
 
 /// [`learn`], telling `progress` as each BAC's estimate is done (the result is the same).
 pub fn learn_with_progress(
-    trace: &Demonstration,
+    traces: &[Demonstration],
     config: &LearnConfig,
     estimator: &dyn Estimator,
     rng: &mut impl Rng,
     progress: &Progress<'_>,
 ) -> Result<Learned, LearnError> {
-    let (segments, idle) = data::segments(trace, &config.data)?;
+    let data::Pooled {
+        segments,
+        traces: shares,
+    } = data::pool(traces, &config.data)?;
+    let idle = shares.iter().map(|s| s.idle).sum();
     let steps: usize = segments
         .iter()
         .flat_map(|s| &s.bacs)
@@ -227,10 +250,14 @@ pub fn learn_with_progress(
         reports.push(node_report(index, segment, &fp, &notes));
         nodes.push(fp);
     }
+    let seconds: f64 = traces.iter().map(Demonstration::duration).sum();
+    let from = match traces.len() {
+        1 => format!("a demonstration of {seconds:.0} s"),
+        n => format!("{n} traces of {seconds:.0} s in all"),
+    };
     let controller =
         Controller::new(config.data.primitive_config, nodes)?.with_description(format!(
-            "Learned by bfuse from a demonstration of {:.0} s ({steps} steps), {}.",
-            trace.duration(),
+            "Learned by bfuse from {from} ({steps} steps), {}.",
             estimator.name()
         ));
     Ok(Learned {
@@ -245,8 +272,18 @@ pub fn learn_with_progress(
                 .collect(),
             steps,
             idle_steps: idle,
-            invalid_readings: trace.invalid_readings,
-            no_return_readings: trace.no_return_readings,
+            traces: traces
+                .iter()
+                .zip(&shares)
+                .map(|(t, s)| TraceReport {
+                    duration_s: t.duration(),
+                    steps: s.steps,
+                    idle_steps: s.idle,
+                    lead_in_steps: s.lead_in,
+                })
+                .collect(),
+            invalid_readings: traces.iter().map(|t| t.invalid_readings).sum(),
+            no_return_readings: traces.iter().map(|t| t.no_return_readings).sum(),
             nodes: reports,
         },
     })
@@ -289,6 +326,7 @@ fn node_report(
             BacReport {
                 bac: data.bac.to_string(),
                 steps: data.samples.len(),
+                steps_per_trace: data.sources.clone(),
                 visits: data.visits,
                 weights,
                 heading_error_median_deg: score::quantile(&errors, 0.5),

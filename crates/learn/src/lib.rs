@@ -1,6 +1,7 @@
 //! Learning a controller from one demonstration (SPEC §7–8): the paper's contribution.
 //!
-//! [`segments`] reads a [`trace::Demonstration`] into learning data: every step's active primitives
+//! [`segments`] reads a [`trace::Demonstration`] ([`pool`] several: a demonstration and its
+//! corrections) into learning data: every step's active primitives
 //! (recomputed from the scan) and the demonstrated heading (from the command, through the
 //! inverse of the robot's heading map); goal events split the trace into segments (one
 //! fusion-primitive node each, in the order met); within a segment the steps are grouped by
@@ -25,11 +26,13 @@ mod nm;
 mod pf;
 mod score;
 
-pub use data::{BacData, DataConfig, DataError, Sample, Segment, segments};
+pub use data::{
+    BacData, DataConfig, DataError, Pooled, Sample, Segment, TraceShare, pool, segments,
+};
 pub use estimator::{Estimate, Estimator};
 pub use learn::{
-    BacReport, LearnConfig, LearnError, Learned, NodeReport, Progress, Report, WeightReport, learn,
-    learn_with_progress,
+    BacReport, LearnConfig, LearnError, Learned, NodeReport, Progress, Report, TraceReport,
+    WeightReport, learn, learn_with_progress,
 };
 pub use ls::LeastSquares;
 pub use nm::NelderMead;

@@ -188,7 +188,13 @@ mod known_controller {
         ];
         for (name, estimator) in estimators {
             let mut rng = Xoshiro256PlusPlus::seed_from_u64(1);
-            let learned = learn::learn(&learning, &config(TYPES), &*estimator, &mut rng).unwrap();
+            let learned = learn::learn(
+                std::slice::from_ref(&learning),
+                &config(TYPES),
+                &*estimator,
+                &mut rng,
+            )
+            .unwrap();
             let judged: Vec<_> = held_out_errors(&learned.controller, &held_out, TYPES)
                 .into_iter()
                 .filter(|(_, n, _, _)| *n >= 50)
@@ -227,7 +233,7 @@ mod known_controller {
             s.command = map.command(phi);
         }
         let learned = learn::learn(
-            &learning,
+            std::slice::from_ref(&learning),
             &config(TYPES),
             &ParticleFilter::default(),
             &mut rng,
@@ -257,10 +263,15 @@ mod known_controller {
                 threads,
                 ..config(TYPES)
             };
-            learn::learn(&trace, &config, &ParticleFilter::default(), &mut rng)
-                .unwrap()
-                .controller
-                .to_json()
+            learn::learn(
+                std::slice::from_ref(&trace),
+                &config,
+                &ParticleFilter::default(),
+                &mut rng,
+            )
+            .unwrap()
+            .controller
+            .to_json()
         };
         let one = run(1);
         assert_eq!(one, run(2));
@@ -334,7 +345,7 @@ mod identifiable {
         let (segments, _) = learn::segments(&trace, &config(SUBSET).data).unwrap();
         let mut rng = Xoshiro256PlusPlus::seed_from_u64(2);
         let learned = learn::learn(
-            &trace,
+            std::slice::from_ref(&trace),
             &config(SUBSET),
             &ParticleFilter::default(),
             &mut rng,
@@ -403,6 +414,7 @@ mod recurring {
         }
         BacData {
             bac,
+            sources: vec![samples.len()],
             samples,
             visits: 3,
         }
@@ -427,6 +439,119 @@ mod recurring {
                 estimate.weights
             );
         }
+    }
+}
+
+mod pooling {
+    use super::*;
+    use trace::TraceEvent;
+
+    fn event(time: f64, json: &str) -> TraceEvent {
+        TraceEvent {
+            time,
+            json: json.to_string(),
+        }
+    }
+
+    #[test]
+    fn two_traces_pool_every_step_and_the_report_says_which_trace_gave_how_many() {
+        let truth = known_controller(TYPES, true_weight);
+        let trace = recorded_run(&truth, 2, 40.0);
+        let (first, rest) = split(&trace, 0.6);
+        let second = Demonstration {
+            steps: rest,
+            ..trace.clone()
+        };
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(3);
+        let pooled = learn::learn(
+            &[first.clone(), second.clone()],
+            &config(TYPES),
+            &LeastSquares::default(),
+            &mut rng,
+        )
+        .unwrap();
+        let report = &pooled.report;
+        assert_eq!(report.traces.len(), 2);
+        assert_eq!(report.traces[0].steps, first.steps.len());
+        assert_eq!(report.traces[1].steps, second.steps.len());
+        assert_eq!(report.steps, trace.steps.len());
+        for bac in report.nodes.iter().flat_map(|n| &n.bacs) {
+            assert_eq!(bac.steps_per_trace.len(), 2);
+            assert_eq!(
+                bac.steps_per_trace.iter().sum::<usize>(),
+                bac.steps,
+                "{}",
+                bac.bac
+            );
+        }
+        // A BAC the second trace alone shows is learned only because it was pooled.
+        let (alone, _) = learn::segments(&first, &config(TYPES).data).unwrap();
+        let pooled_bacs: usize = report.nodes.iter().map(|n| n.bacs.len()).sum();
+        assert!(pooled_bacs >= alone[0].bacs.len());
+    }
+
+    #[test]
+    fn traces_that_meet_other_goals_are_refused_with_both_goal_lists() {
+        let truth = known_controller(TYPES, true_weight);
+        let plain = recorded_run(&truth, 1, 10.0);
+        let mut with_goal = plain.clone();
+        with_goal.events.push(event(
+            5.0,
+            r#"{"goal_met": true, "node": 0, "goal": {"kind": "time", "seconds": 5}}"#,
+        ));
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(1);
+        let err = learn::learn(
+            &[plain, with_goal],
+            &config(TYPES),
+            &LeastSquares::default(),
+            &mut rng,
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(err.contains("trace 2 meets the goals"), "{err}");
+        assert!(err.contains("the first trace meets []"), "{err}");
+    }
+
+    #[test]
+    fn a_correction_teaches_only_while_taken_over_its_lead_in_is_left_out() {
+        let truth = known_controller(TYPES, true_weight);
+        let mut correction = recorded_run(&truth, 1, 20.0);
+        let t0 = correction.steps[0].time;
+        correction.events = vec![
+            event(t0 + 5.0, r#"{"takeover": true}"#),
+            event(t0 + 9.0, r#"{"takeover": false}"#),
+            event(t0 + 15.0, r#"{"takeover": true}"#),
+        ];
+        let taken = |t: f64| {
+            let t = t - t0;
+            (5.0 - 1e-9..9.0 - 1e-9).contains(&t) || t >= 15.0 - 1e-9
+        };
+        let expected = correction.steps.iter().filter(|s| taken(s.time)).count();
+        let pooled = learn::pool(std::slice::from_ref(&correction), &config(TYPES).data).unwrap();
+        assert_eq!(pooled.segments.len(), 1, "a takeover is no goal");
+        let share = pooled.traces[0];
+        assert_eq!(share.steps + share.idle, expected);
+        assert_eq!(share.lead_in, correction.steps.len() - expected);
+        let learned_times: Vec<f64> = pooled.segments[0]
+            .bacs
+            .iter()
+            .flat_map(|b| b.samples.iter().map(|s| s.time))
+            .collect();
+        assert!(learned_times.iter().all(|&t| taken(t)));
+    }
+
+    #[test]
+    fn a_takeover_event_that_is_not_true_or_false_is_a_clear_error() {
+        let truth = known_controller(TYPES, true_weight);
+        let mut trace = recorded_run(&truth, 1, 5.0);
+        trace.events = vec![event(1.0, r#"{"takeover": "yes"}"#)];
+        let err = learn::pool(std::slice::from_ref(&trace), &config(TYPES).data)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("\"takeover\" is \"yes\", not true or false"),
+            "{err}"
+        );
     }
 }
 

@@ -348,8 +348,13 @@ impl<'w> Session<'w> {
             threads: 1,
         };
         let mut rng = Xoshiro256PlusPlus::seed_from_u64(1);
-        let learned = learn::learn(&trace.demonstration(), &config, &*estimator, &mut rng)
-            .map_err(|e| format!("{file}: {e}"))?;
+        let learned = learn::learn(
+            std::slice::from_ref(&trace.demonstration()),
+            &config,
+            &*estimator,
+            &mut rng,
+        )
+        .map_err(|e| format!("{file}: {e}"))?;
         let stem = file.trim_end_matches(".mcap");
         let controller = format!("{stem}-learned.json");
         let out = self.dir.join(&controller);

@@ -279,6 +279,73 @@ impl TeacherConfig {
     }
 }
 
+/// What the teacher sees of a robot driven by someone else ([`Teacher::watch`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Watch {
+    /// Distance from the line the teacher would drive, metres.
+    pub off_line_m: f64,
+    /// Angle between the robot's heading and the one the teacher would take, radians (≥ 0).
+    pub heading_error_rad: f64,
+    /// Whether the robot faces against the route's sense.
+    pub wrong_way: bool,
+    /// The wall straight ahead, metres ([`WALL_SEARCH_M`] when none is that near).
+    pub wall_ahead_m: f64,
+}
+
+/// When the teacher, watching a learned controller drive, takes over and when it hands
+/// back: what a person at the joystick would see, never the judge's verdict.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TakeoverRule {
+    /// Takes over when the robot is this far off its line, metres.
+    pub off_line_m: f64,
+    /// … or its heading this far off, degrees.
+    pub heading_deg: f64,
+    /// … or a wall this near straight ahead, metres.
+    pub wall_ahead_m: f64,
+    /// Hands back only when the robot is within this share of each of those limits …
+    pub back_on_line_share: f64,
+    /// … and has been for this long, seconds (and never before this long a takeover).
+    pub settle_s: f64,
+}
+
+impl Default for TakeoverRule {
+    /// A person who lets the robot wander a little: a metre off the line (the corridor's
+    /// quarter, the style plainly lost), 60° off the heading (turning away, not wobbling: the
+    /// teacher's own noise and over-corrections stay far below), a wall within 0.6 m straight
+    /// ahead (closer than the robot's length plus a stopping margin at 0.5 m/s). Hands back
+    /// within a third of each limit, held 1.5 s.
+    fn default() -> TakeoverRule {
+        TakeoverRule {
+            off_line_m: 1.0,
+            heading_deg: 60.0,
+            wall_ahead_m: 0.6,
+            back_on_line_share: 1.0 / 3.0,
+            settle_s: 1.5,
+        }
+    }
+}
+
+impl TakeoverRule {
+    /// Whether what the teacher sees calls for it to take over (a robot that cannot move,
+    /// `stalled`, always does).
+    pub fn takes_over(&self, watch: &Watch, stalled: bool) -> bool {
+        stalled
+            || watch.wrong_way
+            || watch.off_line_m > self.off_line_m
+            || watch.heading_error_rad > self.heading_deg.to_radians()
+            || watch.wall_ahead_m < self.wall_ahead_m
+    }
+
+    /// Whether the robot is back on the teacher's line, well within every limit.
+    pub fn back_on_line(&self, watch: &Watch) -> bool {
+        let k = self.back_on_line_share;
+        !watch.wrong_way
+            && watch.off_line_m < k * self.off_line_m
+            && watch.heading_error_rad < k * self.heading_deg.to_radians()
+            && watch.wall_ahead_m > self.wall_ahead_m / k
+    }
+}
+
 /// The scripted teacher, driving one style along one circuit.
 #[derive(Debug, Clone)]
 pub struct Teacher<'g, R> {
@@ -429,40 +496,60 @@ impl<'g, R: Rng> Teacher<'g, R> {
     /// corner the style's line is shorter than the centre line, and a target too close makes
     /// pure pursuit circle round it.
     pub fn ideal_heading(&mut self, pose: &Pose) -> f64 {
-        const SEARCH_STEP_M: f64 = 0.25;
         let (s, _) = self.circuit.project([pose.x, pose.y]);
-        let mut target = [pose.x, pose.y];
-        let mut ahead = LOOKAHEAD_M;
-        while ahead <= 4.0 * LOOKAHEAD_M {
-            let (c, heading) = self.circuit.point_at(s + ahead);
-            let o = match self.style_offset(c, heading) {
-                Some(o) => o,
-                None => self.offset.unwrap_or(0.0),
-            };
-            if ahead == LOOKAHEAD_M {
-                // Low-pass: a person does not jump to a new line at once.
-                let last = self.offset.unwrap_or(o);
-                self.offset = Some(last + 0.3 * (o - last));
-            }
-            let o = self.offset.unwrap_or(0.0) + self.drift;
+        let (c, heading) = self.circuit.point_at(s + LOOKAHEAD_M);
+        let o = self.style_offset(c, heading).or(self.offset).unwrap_or(0.0);
+        // Low-pass: a person does not jump to a new line at once.
+        let last = self.offset.unwrap_or(o);
+        self.offset = Some(last + 0.3 * (o - last));
+        self.aim(pose, s, self.offset.unwrap_or(0.0) + self.drift)
+    }
+
+    /// The heading (robot frame, radians) toward the target on the line `offset` metres left
+    /// of the circuit, from `pose` projected at arc length `s` (see [`Teacher::ideal_heading`]).
+    fn aim(&self, pose: &Pose, s: f64, offset: f64) -> f64 {
+        const SEARCH_STEP_M: f64 = 0.25;
+        let on_line = |along: f64| {
+            let (c, heading) = self.circuit.point_at(along);
             let (sin, cos) = heading.sin_cos();
-            target = [c[0] - sin * o, c[1] + cos * o];
-            if (target[0] - pose.x).hypot(target[1] - pose.y) >= LOOKAHEAD_M {
-                break;
-            }
+            [c[0] - sin * offset, c[1] + cos * offset]
+        };
+        let mut ahead = LOOKAHEAD_M;
+        let mut target = on_line(s + ahead);
+        while ahead < 4.0 * LOOKAHEAD_M
+            && (target[0] - pose.x).hypot(target[1] - pose.y) < LOOKAHEAD_M
+        {
             ahead += SEARCH_STEP_M;
+            target = on_line(s + ahead);
         }
         // A target behind a wall's corner (a narrow corridor turning) is not aimed at through
         // the wall: the target moves back along the line until the robot can see it.
         let mut back = ahead;
         while back > SEARCH_STEP_M && !self.visible(pose, target) {
             back -= SEARCH_STEP_M;
-            let (c, heading) = self.circuit.point_at(s + back);
-            let o = self.offset.unwrap_or(0.0) + self.drift;
-            let (sin, cos) = heading.sin_cos();
-            target = [c[0] - sin * o, c[1] + cos * o];
+            target = on_line(s + back);
         }
         wrap_angle((target[1] - pose.y).atan2(target[0] - pose.x) - pose.theta)
+    }
+
+    /// What the teacher sees of a robot at `pose` that someone else drives: how far it is off
+    /// the teacher's line, how far its heading is off the one the teacher would take, and how
+    /// near the wall ahead is. It changes nothing (the teacher's imperfections are not in it).
+    pub fn watch(&self, pose: &Pose) -> Watch {
+        let (s, _) = self.circuit.project([pose.x, pose.y]);
+        let (c, heading) = self.circuit.point_at(s);
+        let (sin, cos) = heading.sin_cos();
+        let lateral = -(pose.x - c[0]) * sin + (pose.y - c[1]) * cos;
+        let line = self.style_offset(c, heading).or(self.offset).unwrap_or(0.0);
+        let along = heading - pose.theta;
+        Watch {
+            off_line_m: (lateral - line).abs(),
+            heading_error_rad: self.aim(pose, s, line).abs(),
+            wrong_way: wrap_angle(along).abs() > std::f64::consts::FRAC_PI_2,
+            wall_ahead_m: self
+                .geometry
+                .cast([pose.x, pose.y], pose.theta, WALL_SEARCH_M),
+        }
     }
 
     /// Whether nothing stands between the robot and `target`.

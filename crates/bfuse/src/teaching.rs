@@ -1,0 +1,135 @@
+//! `bfuse teach`: teaching by correction. The scripted teacher demonstrates, a controller is
+//! learned, and then, round by round, the controller drives while the teacher takes over
+//! where it errs; every correction is recorded and the controller learned again.
+
+use crate::cli::TeachArgs;
+use crate::words::count;
+use anyhow::{Context, Result, bail};
+use behaviors::{PrimitiveSet, PrimitiveType};
+use experiment::sweep::{self, SweepConfig};
+use experiment::teach::{Round, TeachConfig};
+use teacher::Style;
+
+/// Most rounds one call runs (each learns again from every correction before it).
+const MAX_ROUNDS: usize = 20;
+/// Most takeover seconds per round: an hour of a person's driving.
+const MAX_BUDGET_S: f64 = 3600.0;
+
+/// The subset mask of a `--types` list (bit i = [`PrimitiveType::ALL`]`[i]`).
+fn bits_of(types: &str) -> Result<u8> {
+    let set = PrimitiveSet::parse_types(types).context("--types")?;
+    let bits = PrimitiveType::ALL
+        .iter()
+        .enumerate()
+        .filter(|(_, t)| PrimitiveSet::from_types([**t]).is_subset(set))
+        .fold(0u8, |bits, (i, _)| bits | 1 << i);
+    Ok(bits)
+}
+
+/// One round's line: what the teacher spent, then how the controller is judged.
+fn describe(round: &Round, needed: usize) -> String {
+    let r = &round.result;
+    let made = if round.round == 0 {
+        "learned from the demonstration alone".to_string()
+    } else {
+        format!(
+            "{:.1} s taken over in {} (the learner drove {:.0}% of its steps on a neighbour's weights)",
+            round.takeover_s,
+            count(round.takeovers, "takeover"),
+            100.0 * round.correction_fallback_share
+        )
+    };
+    let fallback = r.runs.iter().map(|run| run.fallback_share).sum::<f64>() / r.runs.len() as f64;
+    format!(
+        "round {}: {made}; judged: {} of {} runs succeed ({}, {} needed), {} stalled, fallback {:.0}%",
+        round.round,
+        r.successes,
+        r.runs.len(),
+        if r.success { "success" } else { "failure" },
+        needed,
+        round.stalls(),
+        100.0 * fallback
+    )
+}
+
+pub fn teach(args: &TeachArgs) -> Result<()> {
+    let style: Style = args.style.parse().context("--style")?;
+    let sense = crate::demo::parse_sense(&args.direction)?;
+    let bits = bits_of(&args.types)?;
+    if args.rounds > MAX_ROUNDS {
+        bail!(
+            "--rounds: at most {MAX_ROUNDS} (each round learns again from every correction), got {}",
+            args.rounds
+        );
+    }
+    if !(args.budget.is_finite() && args.budget > 0.0 && args.budget <= MAX_BUDGET_S) {
+        bail!(
+            "--budget: must be a number of seconds in (0, {MAX_BUDGET_S}], got {}",
+            args.budget
+        );
+    }
+    let teach = TeachConfig {
+        rounds: args.rounds,
+        budget_s: args.budget,
+        ..TeachConfig::default()
+    };
+    let config = SweepConfig {
+        demo_seed: args.seed,
+        learn_seed: args.seed,
+        eval_seed: args.seed,
+        estimator: crate::sweeping::estimator(&args.estimator)?,
+        ..SweepConfig::default()
+    };
+    crate::sweeping::create_folder(&args.output)?;
+    let world = crate::simulate::Scene::load(&args.world)?;
+    let scene = crate::sweeping::scene_of(&world).with_context(|| {
+        format!(
+            "--world {} (annotate it: bfuse world annotate)",
+            args.world.world
+        )
+    })?;
+    let demo = sweep::demonstrate(&scene, style, sense, &config)
+        .with_context(|| format!("--world {}", args.world.world))?;
+    let demo_path = args.output.join("demonstration.mcap");
+    crate::worlds::write_file(&demo_path, &demo.trace_file)?;
+    println!(
+        "{}: the teacher demonstrated {style} {} on {} for {:.0} s; wrote {}",
+        sweep::subset_name(bits),
+        args.direction,
+        demo.route.name,
+        config.demo_duration_s,
+        demo_path.display()
+    );
+    let needed = config.needed();
+    let taught = experiment::teach::teach(&scene, &demo, bits, &config, &teach, |round| {
+        println!("{}", describe(round, needed));
+    })?;
+    let mut corrections = Vec::new();
+    for (i, (round, file)) in taught.corrections.iter().enumerate() {
+        let path = args
+            .output
+            .join(format!("correction-r{round}-{:02}.mcap", i + 1));
+        crate::worlds::write_file(&path, file)?;
+        corrections.push(path);
+    }
+    let controller = args.output.join("controller.json");
+    crate::worlds::write_file(&controller, taught.controller.to_json().as_bytes())?;
+    let rounds = args.output.join("rounds.json");
+    let json = serde_json::to_string_pretty(&taught.rounds).context("rounds.json")?;
+    crate::worlds::write_file(&rounds, json.as_bytes())?;
+    println!(
+        "wrote {}, {} and {} in {}",
+        controller.display(),
+        rounds.display(),
+        count(corrections.len(), "correction trace"),
+        args.output.display()
+    );
+    println!(
+        "the same controller again: bfuse learn {}/demonstration.mcap {}/correction-*.mcap --types {} --seed {} -o again.json",
+        args.output.display(),
+        args.output.display(),
+        sweep::subset_name(bits),
+        args.seed
+    );
+    Ok(())
+}

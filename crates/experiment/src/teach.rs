@@ -1,0 +1,474 @@
+//! Teaching by correction: dataset aggregation (DAgger: Ross, Gordon and Bagnell, 2011) with
+//! the scripted teacher as the corrector.
+//!
+//! A round runs the current controller from random route starts. The teacher watches every
+//! step ([`teacher::Teacher::watch`]) and, whenever its [`TakeoverRule`] sees the robot off its
+//! way — off its line, heading away, a wall close ahead, stalled; what a person at the
+//! joystick would see, never the judge's verdict — takes over until the robot is back on its
+//! line. Each takeover is recorded with [`LEAD_IN_S`] of the learned controller's driving
+//! before it (the primitives' hysteresis needs it; the learner leaves it out), and marked by
+//! `/bfuse/events` takeover events. The controller is then learned again from the
+//! demonstration plus every correction so far. A round stops taking over once its budget of
+//! takeover seconds is spent.
+//!
+//! The correction starts come from a stream of their own, never the judge's starts, so the
+//! judged runs are never corrected on. Everything is seeded; learning uses one thread per
+//! controller, so nothing depends on the thread count.
+
+use crate::NetworkPilot;
+use crate::sweep::{
+    ControllerResult, Demonstration, Job, Scene, SweepConfig, SweepError, judge_controller,
+    learn_subset, read_back, starts_on,
+};
+use behaviors::{BehaviorNetwork, Controller};
+use rand_xoshiro::Xoshiro256PlusPlus;
+use rayon::prelude::*;
+use robot::{Command, HeadingMap, Percept, Pose};
+use serde::Serialize;
+use sim::{Decision, Pilot, RobotParams, RobotState, Simulator, StepView};
+use std::collections::VecDeque;
+use teacher::{Imperfections, TakeoverRule, Teacher, TeacherConfig};
+use trace::{Compression, Recorder, StepRecord, TraceHeader};
+
+/// Seconds of the learned controller's driving recorded before each takeover.
+pub const LEAD_IN_S: f64 = 1.0;
+
+/// What a takeover event says when the corrector takes over, and when it hands back.
+const TAKEOVER_ON: &str = "\"takeover\": true";
+const TAKEOVER_OFF: &str = "\"takeover\": false";
+
+/// How to teach.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TeachConfig {
+    /// Rounds of correction.
+    pub rounds: usize,
+    /// Simulated seconds of takeover per round, at most.
+    pub budget_s: f64,
+    /// When the teacher takes over and hands back.
+    pub rule: TakeoverRule,
+}
+
+impl Default for TeachConfig {
+    /// Two rounds of at most a minute of takeover each.
+    fn default() -> TeachConfig {
+        TeachConfig {
+            rounds: 2,
+            budget_s: 60.0,
+            rule: TakeoverRule::default(),
+        }
+    }
+}
+
+impl TeachConfig {
+    /// Refuses a budget that is not a positive time.
+    pub fn check(&self) -> Result<(), SweepError> {
+        if !(self.budget_s.is_finite() && self.budget_s > 0.0) {
+            return Err(SweepError::Config(format!(
+                "the takeover budget must be a positive number of seconds, not {}",
+                self.budget_s
+            )));
+        }
+        Ok(())
+    }
+}
+
+/// A takeover event's JSON.
+fn takeover_event(time: f64, on: bool) -> String {
+    if on {
+        format!("{{\"time\": {time}, {TAKEOVER_ON}, \"by\": \"teacher\"}}")
+    } else {
+        format!("{{\"time\": {time}, {TAKEOVER_OFF}}}")
+    }
+}
+
+/// The learned controller driving, the teacher watching and taking over when its rule says.
+#[derive(Debug)]
+pub struct Corrector<'g> {
+    learner: NetworkPilot,
+    teacher: Teacher<'g, Xoshiro256PlusPlus>,
+    rule: TakeoverRule,
+    dt: f64,
+    /// When the current takeover began, and since when the robot has been back on the line.
+    takeover: Option<(f64, Option<f64>)>,
+    /// Takeover seconds left.
+    budget_s: f64,
+    /// Takeover seconds spent, and takeovers begun.
+    spent_s: f64,
+    takeovers: usize,
+    /// Steps the learner drove, and of those on a neighbour's weights.
+    learner_steps: usize,
+    fallback_steps: usize,
+}
+
+impl<'g> Corrector<'g> {
+    /// `controller` watched by `teacher` under `rule`, with `budget_s` takeover seconds.
+    pub fn new(
+        controller: Controller,
+        teacher: Teacher<'g, Xoshiro256PlusPlus>,
+        rule: TakeoverRule,
+        params: &RobotParams,
+        budget_s: f64,
+    ) -> Corrector<'g> {
+        Corrector {
+            learner: NetworkPilot {
+                network: BehaviorNetwork::new(controller),
+                heading_map: HeadingMap::for_limits(&params.limits),
+            },
+            teacher,
+            rule,
+            dt: params.dt,
+            takeover: None,
+            budget_s,
+            spent_s: 0.0,
+            takeovers: 0,
+            learner_steps: 0,
+            fallback_steps: 0,
+        }
+    }
+
+    /// Whether the teacher drives now.
+    pub fn taking_over(&self) -> bool {
+        self.takeover.is_some()
+    }
+}
+
+impl Pilot for Corrector<'_> {
+    fn decide(&mut self, percept: &Percept, state: &RobotState) -> Decision {
+        // Both decide every step, so that each keeps its own state (the network's node and
+        // hysteresis, the teacher's lag and line) whoever drives.
+        let learner = self.learner.decide(percept, state);
+        let teacher: Command = self.teacher.command(&state.pose);
+        let watch = self.teacher.watch(&state.pose);
+        let t = state.time;
+        let mut events = learner.events;
+        match &mut self.takeover {
+            None => {
+                if self.budget_s > 0.0 && self.rule.takes_over(&watch, state.stalled) {
+                    self.takeover = Some((t, None));
+                    self.takeovers += 1;
+                    events.push(takeover_event(t, true));
+                }
+            }
+            Some((since, settled)) => {
+                *settled = if self.rule.back_on_line(&watch) {
+                    settled.or(Some(t))
+                } else {
+                    None
+                };
+                let settle = self.rule.settle_s - 1e-9;
+                let handed_back = settled.is_some_and(|s| t - s >= settle) && t - *since >= settle;
+                if handed_back || self.budget_s <= 0.0 {
+                    self.takeover = None;
+                    events.push(takeover_event(t, false));
+                }
+            }
+        }
+        if self.takeover.is_some() {
+            self.budget_s -= self.dt;
+            self.spent_s += self.dt;
+            Decision {
+                command: teacher,
+                used_fallback: false,
+                events,
+            }
+        } else {
+            self.learner_steps += 1;
+            self.fallback_steps += usize::from(learner.used_fallback);
+            Decision {
+                command: learner.command,
+                used_fallback: learner.used_fallback,
+                events,
+            }
+        }
+    }
+}
+
+/// A step as recorded, owned (kept for the lead-in before a takeover).
+struct OwnedStep {
+    time: f64,
+    laser: Vec<f64>,
+    sonar: Vec<f64>,
+    command: Command,
+    pose: Pose,
+    events: Vec<String>,
+}
+
+impl OwnedStep {
+    fn of(step: &StepView) -> OwnedStep {
+        let r = StepRecord::from(step);
+        OwnedStep {
+            time: r.time,
+            laser: r.laser.to_vec(),
+            sonar: r.sonar.to_vec(),
+            command: r.command,
+            pose: r.pose,
+            events: r.events.to_vec(),
+        }
+    }
+
+    fn record(&self) -> StepRecord<'_> {
+        StepRecord {
+            time: self.time,
+            laser: &self.laser,
+            sonar: &self.sonar,
+            command: self.command,
+            pose: self.pose,
+            events: &self.events,
+        }
+    }
+}
+
+/// One round's corrections.
+#[derive(Debug, Clone)]
+pub struct Correction {
+    /// A correction trace per run with a takeover: what the learner reads.
+    pub traces: Vec<trace::Demonstration>,
+    /// The same as trace files (MCAP, uncompressed), as recorded.
+    pub files: Vec<Vec<u8>>,
+    /// Simulated seconds the teacher drove.
+    pub takeover_s: f64,
+    /// Takeovers begun.
+    pub takeovers: usize,
+    /// Share of the learner's steps on a neighbouring BAC's weights.
+    pub fallback_share: f64,
+}
+
+/// The seed of round `round`'s correction starts: a stream of their own (not the judge's).
+fn correction_seed(config: &SweepConfig, round: usize) -> u64 {
+    const CORRECTION_STREAM: u64 = 0xC022_EC71_0000_0000;
+    config.eval_seed ^ CORRECTION_STREAM ^ (round as u64 + 1)
+}
+
+/// Runs `controller` from `config.starts` random route starts of `demo`'s route, the teacher
+/// taking over under `teach.rule` until `teach.budget_s` is spent; records the takeovers.
+pub fn correct(
+    scene: &Scene,
+    demo: &Demonstration,
+    controller: &Controller,
+    config: &SweepConfig,
+    teach: &TeachConfig,
+    round: usize,
+) -> Result<Correction, SweepError> {
+    teach.check()?;
+    let params = RobotParams::default();
+    let teacher_config =
+        TeacherConfig::new(demo.style, demo.sense, Imperfections::default(), &params);
+    let mut sim = Simulator::new(scene.geometry, params.clone());
+    let seed = correction_seed(config, round);
+    let starts = starts_on(&demo.route, seed, config.starts, &sim)?;
+    let lead_in = (LEAD_IN_S / params.dt).round() as usize;
+    let mut correction = Correction {
+        traces: Vec::new(),
+        files: Vec::new(),
+        takeover_s: 0.0,
+        takeovers: 0,
+        fallback_share: 0.0,
+    };
+    let (mut learner_steps, mut fallback_steps) = (0, 0);
+    for (run, &start) in starts.iter().enumerate() {
+        let budget = teach.budget_s - correction.takeover_s;
+        if budget <= 0.0 {
+            break;
+        }
+        let stream = seed.wrapping_add(run as u64);
+        let (mut rng, teacher_rng) = crate::sweep::demonstration_streams(stream);
+        let teacher = Teacher::new(
+            scene.geometry,
+            scene.annotations,
+            &teacher_config,
+            teacher_rng,
+        )?;
+        let mut corrector =
+            Corrector::new(controller.clone(), teacher, teach.rule, &params, budget);
+        let header = TraceHeader {
+            laser: &params.laser,
+            sonar: params.sonar.as_ref(),
+            map: Some(scene.map),
+            simulated_start: Some(start),
+            dt: params.dt,
+            compression: Compression::None,
+        };
+        let mut recorder = Recorder::new(Vec::new(), &header)?;
+        let mut recent: VecDeque<OwnedStep> = VecDeque::with_capacity(lead_in + 1);
+        let mut recording = false;
+        let mut recorded = 0;
+        crate::run_episode(
+            &mut sim,
+            &mut corrector,
+            start,
+            config.run_duration_s,
+            Some(scene.annotations),
+            &mut rng,
+            |step| -> Result<(), trace::RecordError> {
+                let events = &step.decision.events;
+                if !recording && events.iter().any(|e| e.contains(TAKEOVER_ON)) {
+                    recording = true;
+                    for s in recent.drain(..) {
+                        recorder.record(&s.record())?;
+                        recorded += 1;
+                    }
+                }
+                if recording {
+                    // The hand-back step too: its event ends the takeover in the trace.
+                    recorder.record(&StepRecord::from(step))?;
+                    recorded += 1;
+                    recording = !events.iter().any(|e| e.contains(TAKEOVER_OFF));
+                } else {
+                    if recent.len() == lead_in {
+                        recent.pop_front();
+                    }
+                    recent.push_back(OwnedStep::of(step));
+                }
+                Ok(())
+            },
+        )?;
+        correction.takeover_s += corrector.spent_s;
+        correction.takeovers += corrector.takeovers;
+        learner_steps += corrector.learner_steps;
+        fallback_steps += corrector.fallback_steps;
+        if recorded > 0 {
+            let file = recorder.finish()?;
+            let name = format!("{} correction", demo.name);
+            correction
+                .traces
+                .push(read_back(&name, &file)?.demonstration());
+            correction.files.push(file);
+        }
+    }
+    correction.fallback_share = if learner_steps == 0 {
+        0.0
+    } else {
+        fallback_steps as f64 / learner_steps as f64
+    };
+    Ok(correction)
+}
+
+/// The controller after a number of rounds, judged, and what its round of correction cost.
+#[derive(Debug, Clone, Serialize)]
+pub struct Round {
+    /// Rounds of correction behind it (0: learned from the demonstration alone).
+    pub round: usize,
+    /// Its judged result.
+    pub result: ControllerResult,
+    /// Seconds the teacher drove in the round that made it (0 for round 0).
+    pub takeover_s: f64,
+    /// Takeovers in that round.
+    pub takeovers: usize,
+    /// Share of the steps the learner drove in that round on a neighbour's weights.
+    pub correction_fallback_share: f64,
+}
+
+impl Round {
+    /// Judged runs that stalled (a stall is then their first failure).
+    pub fn stalls(&self) -> usize {
+        self.result
+            .runs
+            .iter()
+            .filter(|r| r.reasons.first().is_some_and(|f| f == "stall"))
+            .count()
+    }
+}
+
+/// What teaching made: the judged controller of every round, the last controller, and the
+/// correction trace files in the order recorded.
+#[derive(Debug, Clone)]
+pub struct Taught {
+    /// Round 0 (the demonstration alone), 1, … `rounds`.
+    pub rounds: Vec<Round>,
+    /// The controller after the last round.
+    pub controller: Controller,
+    /// Every correction's trace file, with the round that recorded it (from 1).
+    pub corrections: Vec<(usize, Vec<u8>)>,
+}
+
+/// Learns the subset `bits` from `demo`, then `teach.rounds` times corrects it and learns
+/// again from the demonstration and every correction so far; judges every round's controller
+/// and tells `on_round` as each is judged.
+pub fn teach(
+    scene: &Scene,
+    demo: &Demonstration,
+    bits: u8,
+    config: &SweepConfig,
+    teach: &TeachConfig,
+    mut on_round: impl FnMut(&Round),
+) -> Result<Taught, SweepError> {
+    teach.check()?;
+    let mut traces = vec![demo.recorded.clone()];
+    let mut corrections = Vec::new();
+    let mut rounds = Vec::with_capacity(teach.rounds + 1);
+    let mut made = (0.0, 0, 0.0);
+    let mut round = 0;
+    loop {
+        let learned = learn_subset(&demo.name, &traces, bits, config)?;
+        let bacs = learned.report.nodes.iter().map(|n| n.bacs.len()).sum();
+        let result = judge_controller(scene, demo, &learned.controller, bacs, bits, config)?;
+        let judged = Round {
+            round,
+            result,
+            takeover_s: made.0,
+            takeovers: made.1,
+            correction_fallback_share: made.2,
+        };
+        on_round(&judged);
+        rounds.push(judged);
+        if round == teach.rounds {
+            return Ok(Taught {
+                rounds,
+                controller: learned.controller,
+                corrections,
+            });
+        }
+        round += 1;
+        let correction = correct(scene, demo, &learned.controller, config, teach, round)?;
+        made = (
+            correction.takeover_s,
+            correction.takeovers,
+            correction.fallback_share,
+        );
+        traces.extend(correction.traces);
+        corrections.extend(correction.files.into_iter().map(|f| (round, f)));
+    }
+}
+
+/// Teaches every job in parallel on rayon's pool (each from seeds of its own, so nothing
+/// depends on the thread count), calling `tick` as each finishes; the rounds in job order.
+pub fn teach_jobs(
+    scene: &Scene,
+    demos: &[Demonstration],
+    jobs: &[Job],
+    config: &SweepConfig,
+    teach_config: &TeachConfig,
+    tick: impl Fn() + Sync,
+) -> Result<Vec<Vec<Round>>, SweepError> {
+    jobs.par_iter()
+        .map(|job| {
+            let taught = teach(
+                scene,
+                &demos[job.demo],
+                job.bits,
+                config,
+                teach_config,
+                |_| {},
+            )?;
+            tick();
+            Ok(taught.rounds)
+        })
+        .collect()
+}
+
+/// Of the failed judged runs in `results`, the share whose first failure is a stall (NaN
+/// when none failed).
+pub fn stall_share<'a>(results: impl IntoIterator<Item = &'a ControllerResult>) -> f64 {
+    let (mut failed, mut stalled) = (0usize, 0usize);
+    for run in results.into_iter().flat_map(|r| &r.runs) {
+        if let Some(first) = run.reasons.first() {
+            failed += 1;
+            stalled += usize::from(first == "stall");
+        }
+    }
+    if failed == 0 {
+        f64::NAN
+    } else {
+        stalled as f64 / failed as f64
+    }
+}
