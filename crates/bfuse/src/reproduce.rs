@@ -969,7 +969,7 @@ fn rounds_blocks(
     for rounds in &taught {
         for r in rounds {
             csv.push_str(&format!(
-                "{},{},{},{},{},{},{:.1},{},{:.4}\n",
+                "{},\"{}\",{},{},{},{},{:.1},{},{:.4}\n",
                 r.result.demo,
                 r.result.types,
                 r.round,

@@ -1092,6 +1092,131 @@ mod learning {
     }
 }
 
+mod teaching {
+    use super::*;
+
+    #[test]
+    fn teach_writes_its_traces_and_learn_on_them_gives_the_same_controller() {
+        let dir = scratch("teach");
+        let out = ok(&[
+            "teach",
+            "--style",
+            "centre",
+            "--direction",
+            "cw",
+            "--rounds",
+            "1",
+            "--seed",
+            "1",
+            "-o",
+            s(&dir),
+        ]);
+        assert!(
+            out.contains("round 0: learned from the demonstration alone"),
+            "{out}"
+        );
+        assert!(
+            out.contains("round 1: ") && out.contains("s taken over in "),
+            "{out}"
+        );
+        let mut traces: Vec<PathBuf> = std::fs::read_dir(&dir)
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .filter(|p| p.to_string_lossy().contains("correction-r1-"))
+            .collect();
+        traces.sort();
+        assert!(!traces.is_empty(), "{out}");
+        let again = dir.join("again.json");
+        let report = dir.join("again-report.json");
+        let mut args = vec![
+            "learn".to_string(),
+            s(&dir.join("demonstration.mcap")).to_string(),
+        ];
+        args.extend(traces.iter().map(|p| s(p).to_string()));
+        args.extend(["--seed", "1", "-o", s(&again), "--report", s(&report)].map(String::from));
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
+        let learned = ok(&args);
+        assert!(
+            learned.contains("lead-in before takeovers left out"),
+            "{learned}"
+        );
+        assert_eq!(
+            std::fs::read_to_string(&again).unwrap(),
+            std::fs::read_to_string(dir.join("controller.json")).unwrap()
+        );
+        let report: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
+        assert_eq!(report["traces"].as_array().unwrap().len(), 1 + traces.len());
+        let rounds: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(dir.join("rounds.json")).unwrap())
+                .unwrap();
+        assert_eq!(rounds.as_array().unwrap().len(), 2);
+    }
+
+    #[test]
+    fn bad_teaching_settings_get_one_line_each() {
+        let dir = scratch("teach-bad");
+        let base = [
+            "teach",
+            "--style",
+            "left",
+            "--direction",
+            "cw",
+            "-o",
+            s(&dir),
+        ];
+        let with = |extra: &[&str]| {
+            let mut a = base.to_vec();
+            a.extend_from_slice(extra);
+            fails(&a)
+        };
+        assert!(with(&["--budget", "0"]).contains("--budget"));
+        assert!(with(&["--budget", "nan"]).contains("--budget"));
+        assert!(with(&["--rounds", "99"]).contains("--rounds: at most 20"));
+        assert!(with(&["--types", "ROF,XYZ"]).contains("--types"));
+        assert!(with(&["--estimator", "magic"]).contains("--estimator"));
+    }
+
+    #[test]
+    fn learning_from_several_traces_says_how_many_steps_each_gave() {
+        let dir = scratch("pool");
+        let (a, b) = (dir.join("a.mcap"), dir.join("b.mcap"));
+        for (path, seed) in [(&a, "1"), (&b, "2")] {
+            ok(&[
+                "demo",
+                "--style",
+                "left",
+                "--direction",
+                "cw",
+                "--duration",
+                "40",
+                "--seed",
+                seed,
+                "-o",
+                s(path),
+            ]);
+        }
+        let out = ok(&[
+            "learn",
+            s(&a),
+            s(&b),
+            "--types",
+            "AOS,AO",
+            "-o",
+            s(&dir.join("c.json")),
+        ]);
+        assert!(
+            out.contains(&format!("{}: 400 steps learned from", s(&a))),
+            "{out}"
+        );
+        assert!(
+            out.contains(&format!("{}: 400 steps learned from", s(&b))),
+            "{out}"
+        );
+        assert!(out.contains("steps per trace: "), "{out}");
+    }
+}
+
 mod experiment {
     use super::*;
 

@@ -290,6 +290,8 @@ pub struct Watch {
     pub wrong_way: bool,
     /// The wall straight ahead, metres ([`WALL_SEARCH_M`] when none is that near).
     pub wall_ahead_m: f64,
+    /// The nearest wall in any direction from the robot's centre, metres.
+    pub clearance_m: f64,
 }
 
 /// When the teacher, watching a learned controller drive, takes over and when it hands
@@ -302,6 +304,8 @@ pub struct TakeoverRule {
     pub heading_deg: f64,
     /// … or a wall this near straight ahead, metres.
     pub wall_ahead_m: f64,
+    /// … or a wall this near the robot's centre in any direction, metres.
+    pub near_wall_m: f64,
     /// Hands back only when the robot is within this share of each of those limits …
     pub back_on_line_share: f64,
     /// … and has been for this long, seconds (and never before this long a takeover).
@@ -312,13 +316,16 @@ impl Default for TakeoverRule {
     /// A person who lets the robot wander a little: a metre off the line (the corridor's
     /// quarter, the style plainly lost), 60° off the heading (turning away, not wobbling: the
     /// teacher's own noise and over-corrections stay far below), a wall within 0.6 m straight
-    /// ahead (closer than the robot's length plus a stopping margin at 0.5 m/s). Hands back
-    /// within a third of each limit, held 1.5 s.
+    /// ahead (closer than the robot's length plus a stopping margin at 0.5 m/s), or a wall
+    /// within 0.45 m of its centre (0.15 m from scraping it with a corner: the Pioneer's
+    /// half-diagonal is 0.30 m). Hands back within a third of each limit (and 0.2 m clear of
+    /// the near-wall one, which a narrow corridor would never let a third of), held 1.5 s.
     fn default() -> TakeoverRule {
         TakeoverRule {
             off_line_m: 1.0,
             heading_deg: 60.0,
             wall_ahead_m: 0.6,
+            near_wall_m: 0.45,
             back_on_line_share: 1.0 / 3.0,
             settle_s: 1.5,
         }
@@ -334,6 +341,7 @@ impl TakeoverRule {
             || watch.off_line_m > self.off_line_m
             || watch.heading_error_rad > self.heading_deg.to_radians()
             || watch.wall_ahead_m < self.wall_ahead_m
+            || watch.clearance_m < self.near_wall_m
     }
 
     /// Whether the robot is back on the teacher's line, well within every limit.
@@ -343,6 +351,7 @@ impl TakeoverRule {
             && watch.off_line_m < k * self.off_line_m
             && watch.heading_error_rad < k * self.heading_deg.to_radians()
             && watch.wall_ahead_m > self.wall_ahead_m / k
+            && watch.clearance_m > self.near_wall_m + 0.2
     }
 }
 
@@ -549,6 +558,7 @@ impl<'g, R: Rng> Teacher<'g, R> {
             wall_ahead_m: self
                 .geometry
                 .cast([pose.x, pose.y], pose.theta, WALL_SEARCH_M),
+            clearance_m: self.geometry.clearance([pose.x, pose.y]),
         }
     }
 

@@ -185,3 +185,74 @@ fn each_style_s_turn_rule_alone_picks_its_route() {
         );
     }
 }
+
+mod watching {
+    use super::*;
+    use robot::Pose;
+    use teacher::TakeoverRule;
+
+    fn office_teacher<'g>(
+        geometry: &'g Geometry,
+        world: &World,
+        style: Style,
+    ) -> Teacher<'g, Xoshiro256PlusPlus> {
+        let config = TeacherConfig::new(
+            style,
+            Sense::Cw,
+            Imperfections::default(),
+            &RobotParams::default(),
+        );
+        let rng = Xoshiro256PlusPlus::seed_from_u64(3);
+        Teacher::new(geometry, world.annotations.as_ref().unwrap(), &config, rng).unwrap()
+    }
+
+    #[test]
+    fn watching_changes_nothing_the_teacher_does() {
+        let world = World::builtin("office").unwrap();
+        let geometry = Geometry::new(&world.map, true);
+        let mut plain = office_teacher(&geometry, &world, Style::Left);
+        let mut watching = office_teacher(&geometry, &world, Style::Left);
+        let mut pose = plain.start_pose();
+        for _ in 0..300 {
+            let _ = watching.watch(&Pose::new(pose.x + 0.3, pose.y - 0.2, pose.theta + 0.5));
+            let a = plain.command(&pose);
+            let b = watching.command(&pose);
+            assert_eq!(a, b);
+            pose = pose.advance(a, 0.1);
+        }
+    }
+
+    #[test]
+    fn the_teacher_takes_over_off_its_line_facing_a_wall_or_the_wrong_way_and_not_on_it() {
+        let world = World::builtin("office").unwrap();
+        let geometry = Geometry::new(&world.map, true);
+        let teacher = office_teacher(&geometry, &world, Style::Centre);
+        let rule = TakeoverRule::default();
+        let on_line = teacher.start_pose();
+        let watch = teacher.watch(&on_line);
+        assert!(!rule.takes_over(&watch, false), "{watch:?}");
+        assert!(rule.back_on_line(&watch), "{watch:?}");
+        assert!(
+            rule.takes_over(&watch, true),
+            "a stalled robot is taken over"
+        );
+        let (sin, cos) = on_line.theta.sin_cos();
+        let aside = Pose::new(on_line.x - 1.5 * sin, on_line.y + 1.5 * cos, on_line.theta);
+        assert!(teacher.watch(&aside).off_line_m > 1.4);
+        assert!(rule.takes_over(&teacher.watch(&aside), false));
+        let turned = Pose::new(on_line.x, on_line.y, on_line.theta + 1.3);
+        assert!(rule.takes_over(&teacher.watch(&turned), false));
+        let back = Pose::new(on_line.x, on_line.y, on_line.theta + std::f64::consts::PI);
+        assert!(teacher.watch(&back).wrong_way);
+        // Facing the corridor's side wall, 2 m away on the centre line of a 4 m corridor:
+        // closer than 0.6 m only after driving at it.
+        let wall = Pose::new(
+            on_line.x + 1.6 * -sin,
+            on_line.y + 1.6 * cos,
+            on_line.theta + std::f64::consts::FRAC_PI_2,
+        );
+        let w = teacher.watch(&wall);
+        assert!(w.wall_ahead_m < 0.6, "{w:?}");
+        assert!(rule.takes_over(&w, false));
+    }
+}
