@@ -422,14 +422,8 @@ pub struct LearnArgs {
     pub traces: Vec<PathBuf>,
     #[command(flatten)]
     pub read: TraceReadArgs,
-    /// Behavior types to use, comma-separated, from ROF, ROR, AOS, AO, ROT, RONT, RON, AON
-    /// (each brings its left and right versions).
-    #[arg(
-        long,
-        default_value = "ROF,ROR,AOS,AO,ROT,RONT,RON,AON",
-        value_name = "TYPES"
-    )]
-    pub types: String,
+    #[command(flatten)]
+    pub selection: TypesArgs,
     /// pf (the paper's particle filter), ls (least squares) or nm (Nelder–Mead).
     #[arg(long, default_value = "pf", value_name = "pf|ls|nm")]
     pub estimator: String,
@@ -555,10 +549,9 @@ pub struct TraceRenderArgs {
     pub output: PathBuf,
 }
 
+/// The behavior types a command uses.
 #[derive(Debug, Args)]
-pub struct PrimitivesArgs {
-    #[command(flatten)]
-    pub setup: RunSetup,
+pub struct TypesArgs {
     /// Behavior types to use, comma-separated, from ROF, ROR, AOS, AO, ROT, RONT, RON, AON
     /// (each brings its left and right versions).
     #[arg(
@@ -567,6 +560,14 @@ pub struct PrimitivesArgs {
         value_name = "TYPES"
     )]
     pub types: String,
+}
+
+#[derive(Debug, Args)]
+pub struct PrimitivesArgs {
+    #[command(flatten)]
+    pub setup: RunSetup,
+    #[command(flatten)]
+    pub selection: TypesArgs,
     /// Near/far threshold of the preconditions, metres.
     #[arg(long, default_value_t = 2.0)]
     pub dmax: f64,
@@ -614,13 +615,8 @@ pub struct TeachArgs {
     pub direction: String,
     #[command(flatten)]
     pub world: WorldArgs,
-    /// Behavior types to use, comma-separated (as `bfuse learn --types`).
-    #[arg(
-        long,
-        default_value = "ROF,ROR,AOS,AO,ROT,RONT,RON,AON",
-        value_name = "TYPES"
-    )]
-    pub types: String,
+    #[command(flatten)]
+    pub selection: TypesArgs,
     /// Rounds of correction (0: only the demonstration, as `bfuse learn`).
     #[arg(long, default_value_t = 2)]
     pub rounds: usize,

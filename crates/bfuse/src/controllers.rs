@@ -86,7 +86,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
 }
 
 pub fn primitives(args: &PrimitivesArgs) -> Result<()> {
-    let types = behaviors::PrimitiveSet::parse_types(&args.types).context("--types")?;
+    let types = behaviors::PrimitiveSet::parse_types(&args.selection.types).context("--types")?;
     if !(args.dmax.is_finite() && args.dmax > 0.0) {
         anyhow::bail!(
             "--dmax: must be a positive number of metres, got {}",

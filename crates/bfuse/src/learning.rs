@@ -96,7 +96,7 @@ fn estimator(args: &LearnArgs) -> Result<Box<dyn Estimator>> {
 }
 
 pub fn learn(args: &LearnArgs) -> Result<()> {
-    let primitives = PrimitiveSet::parse_types(&args.types).context("--types")?;
+    let primitives = PrimitiveSet::parse_types(&args.selection.types).context("--types")?;
     let estimator = estimator(args)?;
     if !(args.dmax.is_finite() && args.dmax > 0.0) {
         bail!(

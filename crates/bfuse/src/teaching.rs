@@ -55,7 +55,7 @@ fn describe(round: &Round, needed: usize) -> String {
 pub fn teach(args: &TeachArgs) -> Result<()> {
     let style: Style = args.style.parse().context("--style")?;
     let sense = crate::demo::parse_sense(&args.direction)?;
-    let bits = bits_of(&args.types)?;
+    let bits = bits_of(&args.selection.types)?;
     if args.rounds > MAX_ROUNDS {
         bail!(
             "--rounds: at most {MAX_ROUNDS} (each round learns again from every correction), got {}",
