@@ -957,10 +957,46 @@ fn rounds_blocks(
     let bar = crate::progress::Bar::new(jobs.len() as u64, "teaching");
     let done = std::sync::atomic::AtomicU64::new(0);
     let pool = crate::sweeping::thread_pool(args.experiment.threads)?;
-    let taught = pool.install(|| {
-        experiment::teach::teach_jobs(&scene, &swept.demos, &jobs, &plan.config, teach, || {
-            bar.tick(done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1)
+    let other = args
+        .transfer_world
+        .as_ref()
+        .map(|name| {
+            crate::simulate::Scene::load(&crate::cli::WorldArgs {
+                world: name.clone(),
+                unknown_free: args.experiment.world.unknown_free,
+            })
         })
+        .transpose()?;
+    let other_scene = other
+        .as_ref()
+        .map(crate::sweeping::scene_of)
+        .transpose()
+        .context("--transfer-world")?;
+    let carried = other_scene
+        .as_ref()
+        .map(|o| {
+            swept
+                .demos
+                .iter()
+                .map(|d| experiment::verdict::carried_to(d, o, &plan.config))
+                .collect::<Result<Vec<_>, _>>()
+        })
+        .transpose()
+        .context("--transfer-world")?;
+    let transfer = other_scene
+        .as_ref()
+        .zip(carried.as_deref())
+        .map(|(scene, demos)| experiment::teach::TransferTo { scene, demos });
+    let taught = pool.install(|| {
+        experiment::teach::teach_jobs(
+            &scene,
+            &swept.demos,
+            &jobs,
+            &plan.config,
+            teach,
+            transfer,
+            || bar.tick(done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1),
+        )
     })?;
     bar.finish();
     let mut csv = String::from(
@@ -1005,11 +1041,19 @@ fn rounds_blocks(
             let successes = at().filter(|r| r.result.success).count();
             let takeover = at().map(|r| r.takeover_s).sum::<f64>() / n;
             let stalls = stall_share(at().map(|r| &r.result));
+            let moved = match (&other, transfer) {
+                (Some(o), Some(_)) => format!(
+                    ", {} also in {}",
+                    at().filter(|r| r.transferred == Some(true)).count(),
+                    o.world.name
+                ),
+                _ => String::new(),
+            };
             row.push(if round == 0 {
-                format!("{successes} (stalls {})", percent(stalls))
+                format!("{successes} (stalls {}{moved})", percent(stalls))
             } else {
                 format!(
-                    "{successes} (stalls {}, {takeover:.0} s taken over)",
+                    "{successes} (stalls {}, {takeover:.0} s taken over{moved})",
                     percent(stalls)
                 )
             });
@@ -1026,7 +1070,7 @@ fn rounds_blocks(
     Ok(vec![
         Block::Heading("Teaching by correction".to_string()),
         Block::Para(format!(
-            "Every controller was taught by correction for {} (as `bfuse teach`, {:.1} s): it drove from {} random route starts of its own per round (never the judge's), the scripted teacher took over wherever it saw the robot off its way — more than {} m off its line, heading more than {}° off, a wall within {} m ahead, or stalled — until the robot was back on its line, for at most {} s per round, and the controller was learned again from the demonstration and every correction. Each cell: subsets succeeding, the stall share of the failed runs' first reasons, and the mean takeover seconds per controller in that round. Per controller and round: rounds.csv.",
+            "Every controller was taught by correction for {} (as `bfuse teach`, {:.1} s): it drove from {} random route starts of its own per round (never the judge's), the scripted teacher took over wherever it saw the robot off its way — more than {} m off its line, heading more than {}° off, a wall within {} m ahead, or stalled — until the robot was back on its line, for at most {} s per round, and the controller was learned again from the demonstration and every correction. Each cell: subsets succeeding, the stall share of the failed runs' first reasons, and the mean takeover seconds per controller in that round; with --transfer-world, how many of the successful ones also succeed there (judged as in the transfer section). Per controller and round: rounds.csv.",
             crate::words::count(teach.rounds, "round"),
             started.elapsed().as_secs_f64(),
             plan.config.starts,

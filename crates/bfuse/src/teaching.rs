@@ -113,7 +113,11 @@ pub fn teach(args: &TeachArgs) -> Result<()> {
         corrections.push(path);
     }
     let controller = args.output.join("controller.json");
-    crate::worlds::write_file(&controller, taught.controller.to_json().as_bytes())?;
+    let last = taught
+        .controllers
+        .last()
+        .expect("teaching learns at least the zero-round controller");
+    crate::worlds::write_file(&controller, last.to_json().as_bytes())?;
     let rounds = args.output.join("rounds.json");
     let json = serde_json::to_string_pretty(&taught.rounds).context("rounds.json")?;
     crate::worlds::write_file(&rounds, json.as_bytes())?;

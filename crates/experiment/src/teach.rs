@@ -356,6 +356,10 @@ pub struct Round {
     pub takeovers: usize,
     /// Share of the steps the learner drove in that round on a neighbour's weights.
     pub correction_fallback_share: f64,
+    /// Whether it also succeeds in the transfer world, for a controller that succeeded here
+    /// when one was given ([`teach_jobs`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub transferred: Option<bool>,
 }
 
 impl Round {
@@ -375,8 +379,8 @@ impl Round {
 pub struct Taught {
     /// Round 0 (the demonstration alone), 1, … `rounds`.
     pub rounds: Vec<Round>,
-    /// The controller after the last round.
-    pub controller: Controller,
+    /// The controller of every round, in the same order (the last: after the last round).
+    pub controllers: Vec<Controller>,
     /// Every correction's trace file, with the round that recorded it (from 1).
     pub corrections: Vec<(usize, Vec<u8>)>,
 }
@@ -396,6 +400,7 @@ pub fn teach(
     let mut traces = vec![demo.recorded.clone()];
     let mut corrections = Vec::new();
     let mut rounds = Vec::with_capacity(teach.rounds + 1);
+    let mut controllers = Vec::with_capacity(teach.rounds + 1);
     let mut made = (0.0, 0, 0.0);
     let mut round = 0;
     loop {
@@ -408,18 +413,21 @@ pub fn teach(
             takeover_s: made.0,
             takeovers: made.1,
             correction_fallback_share: made.2,
+            transferred: None,
         };
         on_round(&judged);
         rounds.push(judged);
+        controllers.push(learned.controller);
         if round == teach.rounds {
             return Ok(Taught {
                 rounds,
-                controller: learned.controller,
+                controllers,
                 corrections,
             });
         }
         round += 1;
-        let correction = correct(scene, demo, &learned.controller, config, teach, round)?;
+        let last = &controllers[controllers.len() - 1];
+        let correction = correct(scene, demo, last, config, teach, round)?;
         made = (
             correction.takeover_s,
             correction.takeovers,
@@ -430,14 +438,26 @@ pub fn teach(
     }
 }
 
+/// Another world to judge taught controllers in: its scene and the demonstrations carried
+/// there ([`crate::verdict::carried_to`], in the order of the teaching world's).
+#[derive(Debug, Clone, Copy)]
+pub struct TransferTo<'a> {
+    /// The other world.
+    pub scene: &'a Scene<'a>,
+    /// The demonstrations with their routes and starts there.
+    pub demos: &'a [Demonstration],
+}
+
 /// Teaches every job in parallel on rayon's pool (each from seeds of its own, so nothing
 /// depends on the thread count), calling `tick` as each finishes; the rounds in job order.
+/// With `transfer`, every round's controller that succeeded is judged there too.
 pub fn teach_jobs(
     scene: &Scene,
     demos: &[Demonstration],
     jobs: &[Job],
     config: &SweepConfig,
     teach_config: &TeachConfig,
+    transfer: Option<TransferTo>,
     tick: impl Fn() + Sync,
 ) -> Result<Vec<Vec<Round>>, SweepError> {
     jobs.par_iter()
@@ -450,8 +470,24 @@ pub fn teach_jobs(
                 teach_config,
                 |_| {},
             )?;
+            let mut rounds = taught.rounds;
+            if let Some(to) = transfer {
+                for (round, controller) in rounds.iter_mut().zip(&taught.controllers) {
+                    if round.result.success {
+                        let there = judge_controller(
+                            to.scene,
+                            &to.demos[job.demo],
+                            controller,
+                            round.result.bacs,
+                            job.bits,
+                            config,
+                        )?;
+                        round.transferred = Some(there.success);
+                    }
+                }
+            }
             tick();
-            Ok(taught.rounds)
+            Ok(rounds)
         })
         .collect()
 }

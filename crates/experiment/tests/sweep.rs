@@ -501,11 +501,49 @@ mod teaching {
                 .build()
                 .unwrap();
             let rounds = pool
-                .install(|| teach::teach_jobs(&scene, &demos, &jobs, &config, &teach_config, || {}))
+                .install(|| {
+                    teach::teach_jobs(&scene, &demos, &jobs, &config, &teach_config, None, || {})
+                })
                 .unwrap();
             serde_json::to_string(&rounds).unwrap()
         };
         assert_eq!(on(1), on(2));
+    }
+
+    #[test]
+    fn taught_controllers_judged_again_in_their_own_world_transfer_wherever_they_succeed() {
+        let (world, geometry) = office();
+        let scene = scene(&world, &geometry);
+        let config = quick();
+        let demo = sweep::demonstrate(&scene, Style::Centre, Sense::Cw, &config).unwrap();
+        let carried = [experiment::verdict::carried_to(&demo, &scene, &config).unwrap()];
+        let demos = [demo];
+        let jobs = [Job {
+            demo: 0,
+            bits: ALL_TYPES,
+        }];
+        let to = teach::TransferTo {
+            scene: &scene,
+            demos: &carried,
+        };
+        let rounds = teach::teach_jobs(
+            &scene,
+            &demos,
+            &jobs,
+            &config,
+            &TeachConfig::default(),
+            Some(to),
+            || {},
+        )
+        .unwrap();
+        assert!(
+            rounds[0].iter().any(|r| r.result.success),
+            "nothing succeeded to carry"
+        );
+        for r in &rounds[0] {
+            let expected = r.result.success.then_some(true);
+            assert_eq!(r.transferred, expected, "round {}", r.round);
+        }
     }
 
     #[test]
