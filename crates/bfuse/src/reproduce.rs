@@ -1049,14 +1049,10 @@ fn rounds_blocks(
                 ),
                 _ => String::new(),
             };
-            row.push(if round == 0 {
-                format!("{successes} (stalls {}{moved})", percent(stalls))
-            } else {
-                format!(
-                    "{successes} (stalls {}, {takeover:.0} s taken over{moved})",
-                    percent(stalls)
-                )
-            });
+            row.push(format!(
+                "{successes} (stalls {}, {takeover:.0} s taken over{moved})",
+                percent(stalls)
+            ));
         }
         rows.push(row);
     }
@@ -1070,7 +1066,7 @@ fn rounds_blocks(
     Ok(vec![
         Block::Heading("Teaching by correction".to_string()),
         Block::Para(format!(
-            "Every controller was taught by correction for {} (as `bfuse teach`, {:.1} s): it drove from {} random route starts of its own per round (never the judge's), the scripted teacher took over wherever it saw the robot off its way — more than {} m off its line, heading more than {}° off, a wall within {} m ahead, or stalled — until the robot was back on its line, for at most {} s per round, and the controller was learned again from the demonstration and every correction. Each cell: subsets succeeding, the stall share of the failed runs' first reasons, and the mean takeover seconds per controller in that round; with --transfer-world, how many of the successful ones also succeed there (judged as in the transfer section). Per controller and round: rounds.csv.",
+            "Every controller was taught by correction for {} (as `bfuse teach`, {:.1} s): it drove from {} random route starts of its own per round (never the judge's), the scripted teacher took over wherever it saw the robot off its way — more than {} m off its line, heading more than {}° off, a wall within {} m ahead, or stalled — until the robot was back on its line, for at most {} s per round, and a candidate was learned again from the demonstration and every correction. Each candidate is measured by its own correction pass, and the one the teacher took over least from is kept (DAgger's best policy; the newer on a tie). Each cell: subsets whose kept controller succeeds, the stall share of the failed runs' first reasons, and the teacher's mean takeover seconds with that round's candidate; with --transfer-world, how many of the successful ones also succeed there (judged as in the transfer section). Per controller and round: rounds.csv.",
             crate::words::count(teach.rounds, "round"),
             started.elapsed().as_secs_f64(),
             plan.config.starts,

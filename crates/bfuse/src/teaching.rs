@@ -26,23 +26,25 @@ fn bits_of(types: &str) -> Result<u8> {
     Ok(bits)
 }
 
-/// One round's line: what the teacher spent, then how the controller is judged.
+/// One round's line: what the teacher spent on the round's candidate, which is kept, and how
+/// the judge rates the kept controller.
 fn describe(round: &Round, needed: usize) -> String {
     let r = &round.result;
-    let made = if round.round == 0 {
-        "learned from the demonstration alone".to_string()
+    let kept = if round.kept == round.round {
+        "kept".to_string()
     } else {
         format!(
-            "{:.1} s taken over in {} (the learner drove {:.0}% of its steps on a neighbour's weights)",
-            round.takeover_s,
-            count(round.takeovers, "takeover"),
-            100.0 * round.correction_fallback_share
+            "round {}'s kept (the teacher took over less there)",
+            round.kept
         )
     };
     let fallback = r.runs.iter().map(|run| run.fallback_share).sum::<f64>() / r.runs.len() as f64;
     format!(
-        "round {}: {made}; judged: {} of {} runs succeed ({}, {} needed), {} stalled, fallback {:.0}%",
+        "round {}: the teacher took over {:.1} s in {} (the candidate drove {:.0}% of its steps on a neighbour's weights); {kept}; judged: {} of {} runs succeed ({}, {} needed), {} stalled, fallback {:.0}%",
         round.round,
+        round.takeover_s,
+        count(round.takeovers, "takeover"),
+        100.0 * round.correction_fallback_share,
         r.successes,
         r.runs.len(),
         if r.success { "success" } else { "failure" },

@@ -343,21 +343,24 @@ pub fn correct(
     Ok(correction)
 }
 
-/// The controller after a number of rounds, judged, and what its round of correction cost.
+/// The controller kept after a number of rounds, judged, and what the round's candidate
+/// cost the teacher.
 #[derive(Debug, Clone, Serialize)]
 pub struct Round {
     /// Rounds of correction behind it (0: learned from the demonstration alone).
     pub round: usize,
-    /// Its judged result.
+    /// The round whose candidate is kept: the one the teacher took over least from so far.
+    pub kept: usize,
+    /// The kept controller's judged result.
     pub result: ControllerResult,
-    /// Seconds the teacher drove in the round that made it (0 for round 0).
+    /// Seconds the teacher drove when this round's candidate drove (its correction pass).
     pub takeover_s: f64,
-    /// Takeovers in that round.
+    /// Takeovers in that pass.
     pub takeovers: usize,
-    /// Share of the steps the learner drove in that round on a neighbour's weights.
+    /// Share of the steps the candidate drove in that pass on a neighbour's weights.
     pub correction_fallback_share: f64,
-    /// Whether it also succeeds in the transfer world, for a controller that succeeded here
-    /// when one was given ([`teach_jobs`]).
+    /// Whether the kept controller also succeeds in the transfer world, when it succeeded
+    /// here and one was given ([`teach_jobs`]).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub transferred: Option<bool>,
 }
@@ -373,21 +376,28 @@ impl Round {
     }
 }
 
-/// What teaching made: the judged controller of every round, the last controller, and the
-/// correction trace files in the order recorded.
+/// What teaching made: the judged controller of every round, the controller kept, and the
+/// correction trace files it was learned from, in the order recorded.
 #[derive(Debug, Clone)]
 pub struct Taught {
     /// Round 0 (the demonstration alone), 1, … `rounds`.
     pub rounds: Vec<Round>,
-    /// The controller of every round, in the same order (the last: after the last round).
+    /// The controller kept after every round, in the same order.
     pub controllers: Vec<Controller>,
-    /// Every correction's trace file, with the round that recorded it (from 1).
+    /// The correction trace files the last kept controller was learned from, with the round
+    /// that recorded each (from 1).
     pub corrections: Vec<(usize, Vec<u8>)>,
 }
 
-/// Learns the subset `bits` from `demo`, then `teach.rounds` times corrects it and learns
-/// again from the demonstration and every correction so far; judges every round's controller
-/// and tells `on_round` as each is judged.
+/// Learns the subset `bits` from `demo`; then, `teach.rounds` times, corrects the current
+/// candidate and learns a new one from the demonstration and every correction so far.
+///
+/// Each candidate is measured by its own correction pass (the teacher's takeover seconds on
+/// fresh starts, never the judge's), and the one the teacher took over least from is kept,
+/// the newer on a tie: DAgger returns the best of its policies, since aggregated
+/// corrections can make a small subset worse where its weights cannot take the teacher's
+/// way. The last candidate gets a pass of its own to be measured. Every round's kept
+/// controller is judged and told to `on_round`.
 pub fn teach(
     scene: &Scene,
     demo: &Demonstration,
@@ -398,44 +408,54 @@ pub fn teach(
 ) -> Result<Taught, SweepError> {
     teach.check()?;
     let mut traces = vec![demo.recorded.clone()];
-    let mut corrections = Vec::new();
-    let mut rounds = Vec::with_capacity(teach.rounds + 1);
+    let mut files = Vec::new();
+    let mut rounds: Vec<Round> = Vec::with_capacity(teach.rounds + 1);
     let mut controllers = Vec::with_capacity(teach.rounds + 1);
-    let mut made = (0.0, 0, 0.0);
-    let mut round = 0;
-    loop {
+    // The kept candidate: its round, controller, takeover seconds and files learned from.
+    let mut kept: Option<(usize, Controller, f64, usize)> = None;
+    for round in 0..=teach.rounds {
         let learned = learn_subset(&demo.name, &traces, bits, config)?;
-        let bacs = learned.report.nodes.iter().map(|n| n.bacs.len()).sum();
-        let result = judge_controller(scene, demo, &learned.controller, bacs, bits, config)?;
+        let bacs: usize = learned.report.nodes.iter().map(|n| n.bacs.len()).sum();
+        let correction = correct(scene, demo, &learned.controller, config, teach, round + 1)?;
+        let better = kept
+            .as_ref()
+            .is_none_or(|(_, _, cost, _)| correction.takeover_s <= *cost);
+        let result = if better {
+            kept = Some((
+                round,
+                learned.controller.clone(),
+                correction.takeover_s,
+                files.len(),
+            ));
+            judge_controller(scene, demo, &learned.controller, bacs, bits, config)?
+        } else {
+            rounds[rounds.len() - 1].result.clone()
+        };
+        let (kept_round, controller, _, _) = kept.as_ref().expect("set in the first round");
         let judged = Round {
             round,
+            kept: *kept_round,
             result,
-            takeover_s: made.0,
-            takeovers: made.1,
-            correction_fallback_share: made.2,
+            takeover_s: correction.takeover_s,
+            takeovers: correction.takeovers,
+            correction_fallback_share: correction.fallback_share,
             transferred: None,
         };
         on_round(&judged);
         rounds.push(judged);
-        controllers.push(learned.controller);
-        if round == teach.rounds {
-            return Ok(Taught {
-                rounds,
-                controllers,
-                corrections,
-            });
+        controllers.push(controller.clone());
+        if round < teach.rounds {
+            traces.extend(correction.traces);
+            files.extend(correction.files.into_iter().map(|f| (round + 1, f)));
         }
-        round += 1;
-        let last = &controllers[controllers.len() - 1];
-        let correction = correct(scene, demo, last, config, teach, round)?;
-        made = (
-            correction.takeover_s,
-            correction.takeovers,
-            correction.fallback_share,
-        );
-        traces.extend(correction.traces);
-        corrections.extend(correction.files.into_iter().map(|f| (round, f)));
     }
+    let learned_from = kept.map_or(0, |(_, _, _, n)| n);
+    files.truncate(learned_from);
+    Ok(Taught {
+        rounds,
+        controllers,
+        corrections: files,
+    })
 }
 
 /// Another world to judge taught controllers in: its scene and the demonstrations carried
