@@ -743,6 +743,10 @@ pub struct DriveArgs {
     /// The emergency stop (std_msgs/Bool): true stops the robot at once, false releases.
     #[arg(long, default_value = "/e_stop", value_name = "TOPIC")]
     pub estop_topic: String,
+    /// A person's teleop node (geometry_msgs/Twist): a non-zero command on it takes over from
+    /// the controller and goes to the robot while fresh; a second without one hands back.
+    #[arg(long, value_name = "TOPIC")]
+    pub teleop_topic: Option<String>,
     /// Publish commands only on --preview-topic, never on --cmd-topic.
     #[arg(long)]
     pub dry_run: bool,

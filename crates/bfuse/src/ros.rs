@@ -165,14 +165,19 @@ pub fn drive(args: &DriveArgs) -> Result<()> {
     let limits = parse_limits(&args.limits)?;
     let mounting = args.mounting.mounting()?;
     let controller = crate::controllers::load(&args.controller)?;
-    let target = Target::of(args.link.middleware(), "bfuse_drive")?;
-    let stop = stop_signal()?;
-    let node = target.connect()?;
     let command = if args.dry_run {
         &args.preview_topic
     } else {
         &args.cmd_topic
     };
+    if args.teleop_topic.as_ref() == Some(command) {
+        bail!(
+            "--teleop-topic {command}: drive publishes its commands there, so it would hear itself; remap the teleop node's output to a topic of its own"
+        );
+    }
+    let target = Target::of(args.link.middleware(), "bfuse_drive")?;
+    let stop = stop_signal()?;
+    let node = target.connect()?;
     let setup = DriveSetup {
         controller,
         limits,
@@ -183,6 +188,7 @@ pub fn drive(args: &DriveArgs) -> Result<()> {
             sonar: Some(args.topics.sonar_topic.clone()).filter(|t| !t.is_empty()),
             estop: args.estop_topic.clone(),
             command: command.clone(),
+            teleop: args.teleop_topic.clone(),
         },
         duration: args.duration.map(Duration::from_secs_f64),
         expect_listener: !args.dry_run,
@@ -198,10 +204,22 @@ pub fn drive(args: &DriveArgs) -> Result<()> {
         limits.accel,
         limits.turn_accel.to_degrees()
     );
+    if let Some(teleop) = &args.teleop_topic {
+        eprintln!(
+            "a non-zero command on {teleop} takes over; {} s without one hands back to the controller",
+            trace::takeover::HAND_BACK_S
+        );
+    }
     let summary = live::drive(node.link(), &setup, &stop, &mut print)?;
     eprintln!(
-        "{}: {} scans driven in {:.1} s; commanding zero",
-        summary.ending, summary.scans_driven, summary.seconds
+        "{}: {} scans driven in {:.1} s{}; commanding zero",
+        summary.ending,
+        summary.scans_driven,
+        summary.seconds,
+        match (&args.teleop_topic, summary.takeovers) {
+            (None, _) => String::new(),
+            (Some(_), n) => format!(", {}", crate::words::count(n as usize, "takeover")),
+        }
     );
     Ok(())
 }

@@ -11,6 +11,9 @@
 //! demonstration plus every correction so far. A round stops taking over once its budget of
 //! takeover seconds is spent.
 //!
+//! A person corrects the same way ([`Corrected`]): any input of theirs takes over, letting go
+//! for [`trace::takeover::HAND_BACK_S`] hands back (`bfuse serve`, `bfuse teleop`).
+//!
 //! The correction starts come from a stream of their own, never the judge's starts, so the
 //! judged runs are never corrected on. Everything is seeded; learning uses one thread per
 //! controller, so nothing depends on the thread count.
@@ -23,19 +26,15 @@ use crate::sweep::{
 use behaviors::{BehaviorNetwork, Controller};
 use rand_xoshiro::Xoshiro256PlusPlus;
 use rayon::prelude::*;
-use robot::{Command, HeadingMap, Percept, Pose};
+use robot::{Command, HeadingMap, Percept};
 use serde::Serialize;
-use sim::{Decision, Pilot, RobotParams, RobotState, Simulator, StepView};
-use std::collections::VecDeque;
+use sim::{Decision, Pilot, RobotParams, RobotState, Simulator};
 use teacher::{Imperfections, TakeoverRule, Teacher, TeacherConfig};
+use trace::takeover::{LeadIn, Takeover, takeover_off, takeover_on, takeover_switch};
 use trace::{Compression, Recorder, StepRecord, TraceHeader};
 
 /// Seconds of the learned controller's driving recorded before each takeover.
 pub const LEAD_IN_S: f64 = 1.0;
-
-/// What a takeover event says when the corrector takes over, and when it hands back.
-const TAKEOVER_ON: &str = "\"takeover\": true";
-const TAKEOVER_OFF: &str = "\"takeover\": false";
 
 /// How to teach.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -69,15 +68,6 @@ impl TeachConfig {
             )));
         }
         Ok(())
-    }
-}
-
-/// A takeover event's JSON.
-fn takeover_event(time: f64, on: bool) -> String {
-    if on {
-        format!("{{\"time\": {time}, {TAKEOVER_ON}, \"by\": \"teacher\"}}")
-    } else {
-        format!("{{\"time\": {time}, {TAKEOVER_OFF}}}")
     }
 }
 
@@ -146,7 +136,7 @@ impl Pilot for Corrector<'_> {
                 if self.budget_s > 0.0 && self.rule.takes_over(&watch, state.stalled) {
                     self.takeover = Some((t, None));
                     self.takeovers += 1;
-                    events.push(takeover_event(t, true));
+                    events.push(takeover_on(t, "teacher"));
                 }
             }
             Some((since, settled)) => {
@@ -159,7 +149,7 @@ impl Pilot for Corrector<'_> {
                 let handed_back = settled.is_some_and(|s| t - s >= settle) && t - *since >= settle;
                 if handed_back || self.budget_s <= 0.0 {
                     self.takeover = None;
-                    events.push(takeover_event(t, false));
+                    events.push(takeover_off(t));
                 }
             }
         }
@@ -183,37 +173,39 @@ impl Pilot for Corrector<'_> {
     }
 }
 
-/// A step as recorded, owned (kept for the lead-in before a takeover).
-struct OwnedStep {
-    time: f64,
-    laser: Vec<f64>,
-    sonar: Vec<f64>,
-    command: Command,
-    pose: Pose,
-    events: Vec<String>,
+/// A person's pilot: what they command, and whether they give any input now (a key held, a
+/// stick moved).
+pub trait PersonPilot: Pilot {
+    /// Whether the person gives input now (asked after they decided the step).
+    fn input(&self) -> bool;
 }
 
-impl OwnedStep {
-    fn of(step: &StepView) -> OwnedStep {
-        let r = StepRecord::from(step);
-        OwnedStep {
-            time: r.time,
-            laser: r.laser.to_vec(),
-            sonar: r.sonar.to_vec(),
-            command: r.command,
-            pose: r.pose,
-            events: r.events.to_vec(),
-        }
-    }
+/// The learned controller driving and a person taking over by their input under `takeover`.
+/// Both decide every step, so that each keeps its state (the network's node and hysteresis,
+/// the person's ramps) whoever drives; the takeover events come with the step that switches.
+pub struct Corrected<'a, P> {
+    /// The learned controller.
+    pub learner: &'a mut NetworkPilot,
+    /// The person.
+    pub person: &'a mut P,
+    /// Who drives.
+    pub takeover: &'a mut Takeover,
+}
 
-    fn record(&self) -> StepRecord<'_> {
-        StepRecord {
-            time: self.time,
-            laser: &self.laser,
-            sonar: &self.sonar,
-            command: self.command,
-            pose: self.pose,
-            events: &self.events,
+impl<P: PersonPilot> Pilot for Corrected<'_, P> {
+    fn decide(&mut self, percept: &Percept, state: &RobotState) -> Decision {
+        let person = self.person.decide(percept, state);
+        let learner = self.learner.decide(percept, state);
+        let mut events = learner.events;
+        events.extend(self.takeover.update(state.time, self.person.input()));
+        if self.takeover.taken_over() {
+            Decision {
+                command: person.command,
+                used_fallback: false,
+                events,
+            }
+        } else {
+            Decision { events, ..learner }
         }
     }
 }
@@ -256,7 +248,6 @@ pub fn correct(
     let mut sim = Simulator::new(scene.geometry, params.clone());
     let seed = correction_seed(config, round);
     let starts = starts_on(&demo.route, seed, config.starts, &sim)?;
-    let lead_in = (LEAD_IN_S / params.dt).round() as usize;
     let mut correction = Correction {
         traces: Vec::new(),
         files: Vec::new(),
@@ -289,7 +280,7 @@ pub fn correct(
             compression: Compression::None,
         };
         let mut recorder = Recorder::new(Vec::new(), &header)?;
-        let mut recent: VecDeque<OwnedStep> = VecDeque::with_capacity(lead_in + 1);
+        let mut lead_in = LeadIn::new(LEAD_IN_S, params.dt);
         let mut recording = false;
         let mut recorded = 0;
         crate::run_episode(
@@ -301,9 +292,10 @@ pub fn correct(
             &mut rng,
             |step| -> Result<(), trace::RecordError> {
                 let events = &step.decision.events;
-                if !recording && events.iter().any(|e| e.contains(TAKEOVER_ON)) {
+                let switch = |on| events.iter().any(|e| takeover_switch(e) == Some(on));
+                if !recording && switch(true) {
                     recording = true;
-                    for s in recent.drain(..) {
+                    for s in lead_in.take() {
                         recorder.record(&s.record())?;
                         recorded += 1;
                     }
@@ -312,12 +304,9 @@ pub fn correct(
                     // The hand-back step too: its event ends the takeover in the trace.
                     recorder.record(&StepRecord::from(step))?;
                     recorded += 1;
-                    recording = !events.iter().any(|e| e.contains(TAKEOVER_OFF));
+                    recording = !switch(false);
                 } else {
-                    if recent.len() == lead_in {
-                        recent.pop_front();
-                    }
-                    recent.push_back(OwnedStep::of(step));
+                    lead_in.push(&StepRecord::from(step));
                 }
                 Ok(())
             },

@@ -2,6 +2,12 @@
 //! network → heading map → [`Governor`] → velocity command. The [`Driver`] holds the rules
 //! with time passed in; [`drive`] is the loop around it on a link, and commands zero on every
 //! way out ([`ZeroOnExit`]).
+//!
+//! A person corrects the controller through a teleop node's topic
+//! ([`DriveTopics::teleop`]): a non-zero command on it takes over, and the robot gets the
+//! person's command (through the same governor) while it is fresh — younger than the watchdog;
+//! zero when it is not. [`HAND_BACK_S`] without a fresh non-zero command hands back. The
+//! network steps on every scan all the same, so it takes over again where it is.
 
 use crate::governor::{Governor, Halt, Limits};
 use crate::types::{BOOL, LASER_SCAN, RANGE, TF, TWIST};
@@ -13,6 +19,7 @@ use std::sync::atomic::AtomicBool;
 use std::sync::mpsc::{Receiver, RecvTimeoutError};
 use std::time::{Duration, Instant};
 use trace::live::{self, LivePercepts, MountingSource};
+use trace::takeover::{HAND_BACK_S, Takeover};
 
 /// How long `drive` waits for the robot to subscribe to its commands before warning.
 const UNHEARD_AFTER: Duration = Duration::from_secs(3);
@@ -34,6 +41,8 @@ pub struct DriveTopics {
     pub estop: String,
     /// geometry_msgs/Twist out.
     pub command: String,
+    /// geometry_msgs/Twist in from a person's teleop node, if any: its commands take over.
+    pub teleop: Option<String>,
 }
 
 /// What `drive` needs.
@@ -64,6 +73,8 @@ pub struct DriveSummary {
     pub scans_driven: u64,
     /// Seconds it ran.
     pub seconds: f64,
+    /// Times the person took over.
+    pub takeovers: u64,
 }
 
 /// The rules of a drive, message by message, with time passed in.
@@ -79,6 +90,12 @@ pub struct Driver {
     mounting_said: Option<MountingSource>,
     halted: Option<Halt>,
     scans_driven: u64,
+    /// When the drive began: takeover time counts from here.
+    since: Instant,
+    /// The person's last command on the teleop topic, and when it came.
+    person: Option<(Instant, Command)>,
+    takeover: Takeover,
+    takeovers: u64,
 }
 
 impl Driver {
@@ -95,7 +112,34 @@ impl Driver {
             mounting_said: None,
             halted: None,
             scans_driven: 0,
+            since: now,
+            person: None,
+            takeover: Takeover::new("person", HAND_BACK_S),
+            takeovers: 0,
         }
+    }
+
+    /// Whether the person drives.
+    pub fn taken_over(&self) -> bool {
+        self.takeover.taken_over()
+    }
+
+    /// Times the person took over.
+    pub fn takeovers(&self) -> u64 {
+        self.takeovers
+    }
+
+    /// Takes the person's command from the teleop topic, arrived at `now`.
+    pub fn teleop(&mut self, cdr: &[u8], now: Instant) -> Result<(), trace::CdrError> {
+        self.person = Some((now, live::read_twist(cdr, false)?));
+        Ok(())
+    }
+
+    /// The person's command at `now` if it is fresh (younger than the watchdog).
+    fn fresh_person(&self, now: Instant) -> Option<Command> {
+        self.person
+            .filter(|(at, _)| now.duration_since(*at) < self.watchdog)
+            .map(|(_, command)| command)
     }
 
     /// The governor (what was commanded, whether the e-stop is on).
@@ -155,7 +199,19 @@ impl Driver {
             pose: None,
         };
         let heading = self.network.step(&percept, &context).heading;
-        let wanted = self.heading_map.command_for_vector(heading);
+        let person = self.fresh_person(now);
+        let input = person.is_some_and(|c| c.v != 0.0 || c.omega != 0.0);
+        let time = now.duration_since(self.since).as_secs_f64();
+        if self.takeover.update(time, input).is_some() {
+            let on = self.takeover.taken_over();
+            self.takeovers += u64::from(on);
+            notify(Notice::Takeover { on });
+        }
+        let wanted = if self.takeover.taken_over() {
+            person.unwrap_or_default()
+        } else {
+            self.heading_map.command_for_vector(heading)
+        };
         self.scans_driven += 1;
         Some(self.governor.on_scan(now, stamp, wanted))
     }
@@ -227,6 +283,10 @@ pub fn drive(
     };
     // Best effort hears an e-stop from publishers of either reliability.
     let estop = link.subscribe(&topics.estop, Some(BOOL), Qos::Sensor)?;
+    let teleop = match &topics.teleop {
+        Some(t) => Some((t, link.subscribe(t, Some(TWIST), Qos::Sensor)?)),
+        None => None,
+    };
     // The mounting comes from /tf_static unless the setup gives it.
     let tf_static = match setup.mounting {
         Some(_) => None,
@@ -253,6 +313,13 @@ pub fn drive(
                 && let Some(zero) = driver.estop(on, notify)
             {
                 send(&*outlet, zero)?;
+            }
+        }
+        if let Some((topic, person)) = &teleop {
+            for delivery in person.try_iter() {
+                usable(delivery, topic, notify, |cdr| {
+                    driver.teleop(cdr, Instant::now())
+                });
             }
         }
         for delivery in tf_static.iter().flat_map(Receiver::try_iter) {
@@ -297,10 +364,15 @@ pub fn drive(
             notify(Notice::Progress {
                 elapsed: started.elapsed().as_secs_f64(),
                 what: format!(
-                    "{} scans driven; now v {:.2} m/s, ω {:.0}°/s",
+                    "{} scans driven; now v {:.2} m/s, ω {:.0}°/s{}",
                     driver.scans_driven(),
                     c.v,
-                    c.omega.to_degrees()
+                    c.omega.to_degrees(),
+                    if driver.taken_over() {
+                        " (you drive)"
+                    } else {
+                        ""
+                    }
                 ),
             });
         }
@@ -309,5 +381,6 @@ pub fn drive(
         ending,
         scans_driven: driver.scans_driven(),
         seconds: started.elapsed().as_secs_f64(),
+        takeovers: driver.takeovers(),
     })
 }

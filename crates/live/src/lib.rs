@@ -2,7 +2,8 @@
 //! tests): what bfuse does with it, written once.
 //!
 //! - [`drive()`]: a controller drives the robot — scan → percept → behavior network →
-//!   [`Governor`] → velocity command — and every way out commands zero;
+//!   [`Governor`] → velocity command — and every way out commands zero; a person's teleop
+//!   topic takes over while it commands;
 //! - [`Recording`]: a person's demonstration on the robot, into a trace;
 //! - [`serve_sim()`]: the simulator stands in for a robot, publishing what a trace records;
 //! - [`teleop`]: the model of a person at the keyboard (keys → ramped heading and speed).
@@ -26,6 +27,7 @@ pub use simnode::{SimSetup, SimSummary, serve_sim};
 use link::{Delivery, Link, LinkError};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Duration;
+use trace::takeover::HAND_BACK_S;
 
 /// The message types the live loops speak, ROS 2 spelling.
 pub mod types {
@@ -149,6 +151,11 @@ pub enum Notice {
         /// How to list the robot's topics.
         topic_list: &'static str,
     },
+    /// The person took over from the controller (`on`) or handed back.
+    Takeover {
+        /// Taken over, or handed back.
+        on: bool,
+    },
     /// Scans came again after the watchdog fired.
     ScansBack {
         /// The scan topic.
@@ -228,6 +235,13 @@ impl std::fmt::Display for Notice {
                 "warning: no scan on {topic} for {watchdog} s: commanding zero until scans come again"
             ),
             Notice::ScansBack { topic } => write!(f, "scans on {topic} again: driving"),
+            Notice::Takeover { on: true } => {
+                write!(f, "you drive: took over from the controller")
+            }
+            Notice::Takeover { on: false } => write!(
+                f,
+                "the controller drives: handed back after {HAND_BACK_S} s without a command from you"
+            ),
             Notice::Unheard { topic, after, hint } => write!(
                 f,
                 "warning: nobody subscribes to {topic} after {after} s: the robot's base listens elsewhere (set --cmd-topic) {hint}"

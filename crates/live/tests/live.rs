@@ -3,7 +3,9 @@
 
 use link::{Link, MemoryLink, Qos};
 use live::types::{BOOL, LASER_SCAN, TWIST};
-use live::{DriveSetup, DriveTopics, Ending, Limits, Notice, RecordSetup, Recording, SimSetup};
+use live::{
+    DriveSetup, DriveTopics, Driver, Ending, Limits, Notice, RecordSetup, Recording, SimSetup,
+};
 use rand::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
 use robot::{Command, Pose};
@@ -95,6 +97,7 @@ fn setup(watchdog_ms: u64) -> DriveSetup {
             sonar: None,
             estop: "/e_stop".into(),
             command: "/cmd_vel".into(),
+            teleop: None,
         },
         duration: None,
         expect_listener: true,
@@ -191,6 +194,121 @@ mod driving {
         let summary = driving.join().unwrap().unwrap();
         assert_eq!(summary.ending, Ending::Stopped);
         assert!(summary.scans_driven >= 20, "{summary:?}");
+        assert_eq!(commands(&heard).last(), Some(&Command::default()));
+    }
+
+    /// Whether two commands agree to rounding (the governor's steps add and subtract).
+    fn near(a: Command, b: Command) -> bool {
+        (a.v - b.v).abs() < 1e-9 && (a.omega - b.omega).abs() < 1e-9
+    }
+
+    /// A drive with a person's teleop topic, accelerating fast enough that each command is
+    /// the one wanted.
+    fn corrected_setup() -> DriveSetup {
+        let mut setup = setup(500);
+        setup.limits = Limits::new(0.5, 90.0, 100.0, 10_000.0).unwrap();
+        setup.topics.teleop = Some("/teleop/cmd_vel".into());
+        setup
+    }
+
+    #[test]
+    fn a_fresh_teleop_command_takes_over_and_a_second_without_one_hands_back() {
+        let setup = corrected_setup();
+        let t0 = Instant::now();
+        let at = |k: u64| t0 + Duration::from_millis(100 * k);
+        let mut driver = Driver::new(&setup, t0, "ros2 topic list");
+        let mut notices = Vec::new();
+        let scans = scans(30);
+        let person = Command {
+            v: 0.2,
+            omega: -0.3,
+        };
+        let scan = |driver: &mut Driver, k: u64, notices: &mut Vec<Notice>| {
+            driver
+                .scan(&scans[k as usize], at(k), &mut |n| notices.push(n))
+                .unwrap()
+        };
+        // The governor's first command is zero (no time to accelerate in yet).
+        scan(&mut driver, 1, &mut notices);
+        let controller = scan(&mut driver, 2, &mut notices);
+        assert!(controller.v > 0.0 && controller != person, "{controller:?}");
+        // The person commands: the robot gets it, from the first scan on.
+        for k in 3..=6 {
+            driver.teleop(&trace::live::twist(person), at(k)).unwrap();
+            let command = scan(&mut driver, k, &mut notices);
+            assert!(near(command, person), "scan {k}: {command:?}");
+        }
+        let takeovers = |notices: &[Notice]| -> Vec<Notice> {
+            let takeover = |n: &&Notice| matches!(n, Notice::Takeover { .. });
+            notices.iter().filter(takeover).cloned().collect()
+        };
+        assert_eq!(takeovers(&notices), [Notice::Takeover { on: true }]);
+        // The teleop node falls silent: its last command holds while fresh (the watchdog,
+        // 0.5 s), then zero, and a second later the controller drives again.
+        let mut after: Vec<Command> = (7..=20)
+            .map(|k| scan(&mut driver, k, &mut notices))
+            .collect();
+        assert!(after[..4].iter().all(|c| near(*c, person)), "{after:?}");
+        assert!(
+            after[4..].iter().all(|c| *c == Command::default()),
+            "{after:?}"
+        );
+        assert!(driver.taken_over());
+        after.push(scan(&mut driver, 21, &mut notices));
+        assert!(!driver.taken_over(), "{after:?}");
+        assert_eq!(
+            takeovers(&notices),
+            [
+                Notice::Takeover { on: true },
+                Notice::Takeover { on: false }
+            ]
+        );
+        assert!(after[14].v > 0.0, "the controller drives: {after:?}");
+        // A teleop node that publishes zero when let go does not take over.
+        driver
+            .teleop(&trace::live::twist(Command::default()), at(22))
+            .unwrap();
+        let next = scan(&mut driver, 22, &mut notices);
+        assert!(next.v > 0.0 && !driver.taken_over(), "{next:?}");
+        assert_eq!(driver.takeovers(), 1);
+    }
+
+    #[test]
+    fn drive_commands_the_persons_twist_while_it_is_fresh() {
+        let link = MemoryLink::new();
+        let heard = link
+            .subscribe("/cmd_vel", Some(TWIST), Qos::Reliable)
+            .unwrap();
+        let scan_out = link.advertise("/scan", LASER_SCAN, Qos::Sensor).unwrap();
+        let teleop_out = link
+            .advertise("/teleop/cmd_vel", TWIST, Qos::Reliable)
+            .unwrap();
+        let stop = Arc::new(AtomicBool::new(false));
+        let driving = {
+            let (link, stop) = (link.clone(), Arc::clone(&stop));
+            std::thread::spawn(move || live::drive(&link, &corrected_setup(), &stop, &mut |_| {}))
+        };
+        assert!(
+            eventually(|| scan_out.subscribers() == 1 && teleop_out.subscribers() == 1),
+            "drive subscribes"
+        );
+        let person = Command { v: 0.1, omega: 0.4 };
+        let mut received = Vec::new();
+        for cdr in scans(20) {
+            teleop_out.publish(&trace::live::twist(person)).unwrap();
+            scan_out.publish(&cdr).unwrap();
+            std::thread::sleep(Duration::from_millis(10));
+        }
+        assert!(
+            eventually(|| {
+                received.extend(commands(&heard));
+                received.iter().filter(|c| near(**c, person)).count() >= 10
+            }),
+            "the robot gets the person's command: {received:?}"
+        );
+        stop.store(true, Ordering::SeqCst);
+        let summary = driving.join().unwrap().unwrap();
+        assert_eq!(summary.takeovers, 1, "{summary:?}");
         assert_eq!(commands(&heard).last(), Some(&Command::default()));
     }
 

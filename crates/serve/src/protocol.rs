@@ -1,7 +1,8 @@
 //! The WebSocket messages, both ways, as JSON objects tagged by `type`.
 //!
-//! From the page: `drive` (analog axes), `record` (start / stop), `learn`, `run`, `stop`,
-//! `world`, `reset`. To the page: `hello` (worlds, limits, primitives), `state` (10 Hz),
+//! From the page: `drive` (analog axes; while the learned controller drives, any input takes
+//! over), `record` (start / stop), `learn`, `learn_again` (the last demonstration plus its
+//! corrections), `run`, `stop`, `world`, `reset`. To the page: `hello` (worlds, limits, primitives), `state` (10 Hz),
 //! `recordings`, `learned`, `error`. Every incoming message is checked before it is used:
 //! at most [`MAX_MESSAGE_BYTES`], a known `type`, no unknown fields, numbers in range, names
 //! from the lists the server sent; a bad one is answered with an `error` and ignored.
@@ -37,7 +38,10 @@ pub enum ClientMessage {
         /// `pf`, `ls` or `nm`.
         estimator: String,
     },
-    /// Let the learned controller drive.
+    /// Learn again from the demonstration learned last and every correction recorded since;
+    /// the new controller drives on.
+    LearnAgain {},
+    /// Let the learned controller drive (the person takes over by driving).
     Run {},
     /// Stop the controller; the keyboard drives again.
     Stop {},
@@ -142,12 +146,17 @@ pub enum ServerMessage {
         fused: [f64; 2],
         /// The BAC over all 14 primitives, one character per primitive ('1' = active).
         bac: String,
-        /// `teleop` or `controller`.
+        /// `teleop` or `controller`: what the session runs.
         mode: &'static str,
+        /// Who drives now: `person` or `controller` (in `controller` mode the person drives
+        /// while taking over).
+        driving: &'static str,
         /// The driver's axes in force (forward, turn), as last received.
         axes: [f64; 2],
         /// Whether a recording is running, and its steps so far.
         recording: Option<u64>,
+        /// Whether a correction trace is being recorded, and its steps so far.
+        correction: Option<u64>,
         /// Whether the last move was refused.
         stalled: bool,
     },
@@ -164,6 +173,9 @@ pub enum ServerMessage {
         controller: String,
         /// A line per BAC: steps, median heading error.
         summary: Vec<String>,
+        /// A line per trace learned from (the demonstration, then each correction): the
+        /// steps it gave.
+        traces: Vec<String>,
     },
     /// Something the page asked for could not be done (or the message was bad).
     Error {
@@ -192,6 +204,31 @@ mod tests {
                 Err(_) => prop_assert!(!(0.0..=1.0).contains(&forward) || !(-1.0..=1.0).contains(&turn)),
             }
         }
+
+        /// Every message without fields parses to itself, and to nothing with a field added.
+        #[test]
+        fn messages_without_fields_parse_only_bare(
+            kind in prop::sample::select(vec!["run", "stop", "reset", "learn_again"]),
+            field in prop::option::of("[a-z]{1,8}"),
+        ) {
+            let text = match &field {
+                None => format!(r#"{{"type":"{kind}"}}"#),
+                Some(f) => format!(r#"{{"type":"{kind}","{f}":1}}"#),
+            };
+            let parsed = ClientMessage::parse(&text);
+            match field {
+                Some(_) => prop_assert!(parsed.is_err(), "{text}: {parsed:?}"),
+                None => {
+                    let expected = match kind {
+                        "run" => ClientMessage::Run {},
+                        "stop" => ClientMessage::Stop {},
+                        "reset" => ClientMessage::Reset {},
+                        _ => ClientMessage::LearnAgain {},
+                    };
+                    prop_assert_eq!(parsed, Ok(expected));
+                }
+            }
+        }
     }
 
     #[test]
@@ -207,6 +244,10 @@ mod tests {
             ClientMessage::parse(r#"{"type":"run"}"#),
             Ok(ClientMessage::Run {})
         );
+        assert_eq!(
+            ClientMessage::parse(r#"{"type":"learn_again"}"#),
+            Ok(ClientMessage::LearnAgain {})
+        );
     }
 
     #[test]
@@ -217,6 +258,7 @@ mod tests {
             (r#"{"type":"fly"}"#, "bad message"),
             (r#"{"type":"drive","forward":0.5}"#, "bad message"),
             (r#"{"type":"run","extra":1}"#, "bad message"),
+            (r#"{"type":"learn_again","file":"x"}"#, "bad message"),
             (r#"{"type":"drive","forward":2,"turn":0}"#, "forward"),
             (r#"{"type":"drive","forward":0.1,"turn":-7}"#, "turn"),
             (long.as_str(), "at most 4096"),

@@ -5,9 +5,17 @@
 //! session records into files of its own name (`demo-<session>-<n>.mcap`), so several tabs
 //! never mix their recordings; a session dropped mid-recording (the tab closed) finishes the
 //! file, so it is closed and readable.
+//!
+//! While the learned controller drives, the person corrects it: any input (a key, the stick)
+//! takes over, [`HAND_BACK_S`] without input hands back. Each run with takeovers is recorded
+//! as a correction trace (`correction-<session>-<n>.mcap`): every takeover with
+//! [`LEAD_IN_S`] of the controller's driving before it, marked by takeover events (`"by":
+//! "person"`). "Learn again" learns from the demonstration learned last plus every
+//! correction since, and the new controller drives on.
 
 use crate::protocol::{ClientMessage, PrimitiveView, ServerMessage};
 use behaviors::{BehaviorNetwork, Controller, Evaluator, Primitive, PrimitiveConfig, PrimitiveSet};
+use experiment::teach::{Corrected, LEAD_IN_S, PersonPilot};
 use rand::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
 use robot::{Command, HeadingMap, Percept, Pose};
@@ -15,6 +23,7 @@ use sim::{Decision, Pilot, Readings, RobotParams, RobotState, Simulator};
 use std::fs::File;
 use std::io::BufWriter;
 use std::path::{Path, PathBuf};
+use trace::takeover::{HAND_BACK_S, LeadIn, OwnedStep, Takeover, takeover_switch};
 use trace::{Compression, Recorder, StepRecord, TraceHeader};
 use world::{Geometry, OccupancyMap};
 
@@ -100,10 +109,133 @@ impl Pilot for Axes {
     }
 }
 
+impl PersonPilot for Axes {
+    fn input(&self) -> bool {
+        self.forward != 0.0 || self.turn != 0.0
+    }
+}
+
 /// A recording being written.
 struct Recording {
     recorder: Recorder<BufWriter<File>>,
     file: String,
+}
+
+impl Recording {
+    /// Creates `dir/file` and writes a trace header for a run from `start`.
+    fn create(
+        dir: &Path,
+        file: String,
+        params: &RobotParams,
+        map: &OccupancyMap,
+        start: Pose,
+    ) -> Result<Recording, String> {
+        let path = dir.join(&file);
+        // The folder is made by the first recording, not by starting the server.
+        std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+        let out = File::create(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+        let header = TraceHeader {
+            laser: &params.laser,
+            sonar: params.sonar.as_ref(),
+            map: Some(map),
+            simulated_start: Some(start),
+            dt: params.dt,
+            compression: Compression::Zstd,
+        };
+        let recorder = Recorder::new(BufWriter::new(out), &header)
+            .map_err(|e| format!("{}: {e}", path.display()))?;
+        Ok(Recording { recorder, file })
+    }
+
+    /// Writes the summary and closes the file: its name, or why it failed.
+    fn finish(self) -> Result<String, String> {
+        let file = self.file;
+        self.recorder
+            .finish()
+            .map_err(|e| e.to_string())
+            .and_then(|out| out.into_inner().map_err(|e| e.error().to_string()))
+            .map(|_| file.clone())
+            .map_err(|e| format!("{file}: {e}"))
+    }
+}
+
+/// The person's corrections of the learned controller: the trace of this run's takeovers
+/// (opened at the first), the lead-in kept for the next one, and the files recorded since a
+/// demonstration was last learned from.
+struct Corrections {
+    lead_in: LeadIn,
+    /// The correction trace of this run, once someone took over.
+    current: Option<Recording>,
+    /// Whether the steps now are a takeover's (recorded) or not (kept as lead-in).
+    recording: bool,
+    made: usize,
+    since_learned: Vec<String>,
+}
+
+impl Corrections {
+    /// Takes a step of the controller's run: kept as lead-in, or recorded while taken over
+    /// (from the lead-in before the takeover to the hand-back step, whose event ends it).
+    fn observe(
+        &mut self,
+        step: &StepRecord,
+        dir: &Path,
+        id: u64,
+        params: &RobotParams,
+        map: &OccupancyMap,
+    ) -> Result<(), String> {
+        let switch = |on| step.events.iter().any(|e| takeover_switch(e) == Some(on));
+        if !self.recording && switch(true) {
+            let lead_in: Vec<OwnedStep> = self.lead_in.take().collect();
+            if self.current.is_none() {
+                let start = lead_in.first().map_or(step.pose, |s| s.record().pose);
+                let file = format!("correction-{id}-{}.mcap", self.made + 1);
+                self.current = Some(Recording::create(dir, file, params, map, start)?);
+                self.made += 1;
+            }
+            let recording = self.current.as_mut().expect("opened above");
+            for s in &lead_in {
+                recording
+                    .recorder
+                    .record(&s.record())
+                    .map_err(|e| e.to_string())?;
+            }
+            self.recording = true;
+        }
+        match (&mut self.current, self.recording) {
+            (Some(recording), true) => {
+                recording.recorder.record(step).map_err(|e| e.to_string())?;
+                self.recording = !switch(false);
+            }
+            _ => self.lead_in.push(step),
+        }
+        Ok(())
+    }
+
+    /// Ends this run's correction trace, if any: kept for learning again, or why it failed.
+    fn finish(&mut self) -> Result<(), String> {
+        self.lead_in.clear();
+        self.recording = false;
+        match self.current.take() {
+            Some(recording) => {
+                self.since_learned.push(recording.finish()?);
+                Ok(())
+            }
+            None => Ok(()),
+        }
+    }
+
+    /// Steps in the correction trace being written.
+    fn steps(&self) -> Option<u64> {
+        self.current.as_ref().map(|r| r.recorder.steps())
+    }
+}
+
+/// What the controller was last learned with: the demonstration, the types and estimator.
+#[derive(Debug, Clone)]
+struct Lesson {
+    file: String,
+    types: String,
+    estimator: String,
 }
 
 /// One tab's robot.
@@ -123,11 +255,22 @@ pub struct Session<'w> {
     recording: Option<Recording>,
     recordings_made: usize,
     learned: Option<Controller>,
+    lesson: Option<Lesson>,
+    takeover: Takeover,
+    corrections: Corrections,
 }
 
 fn problem(message: impl Into<String>) -> ServerMessage {
     ServerMessage::Error {
         message: message.into(),
+    }
+}
+
+/// The replies to an action: its message if it has one, or the problem.
+fn replies(outcome: Result<Option<ServerMessage>, String>) -> Vec<ServerMessage> {
+    match outcome {
+        Ok(message) => message.into_iter().collect(),
+        Err(e) => vec![problem(e)],
     }
 }
 
@@ -156,6 +299,15 @@ impl<'w> Session<'w> {
             recording: None,
             recordings_made: 0,
             learned: None,
+            lesson: None,
+            takeover: Takeover::new("person", HAND_BACK_S),
+            corrections: Corrections {
+                lead_in: LeadIn::new(LEAD_IN_S, params.dt),
+                current: None,
+                recording: false,
+                made: 0,
+                since_learned: Vec::new(),
+            },
             params,
         }
     }
@@ -229,36 +381,47 @@ impl<'w> Session<'w> {
                 file,
                 types,
                 estimator,
-            } => match self.learn(&file, &types, &estimator) {
-                Ok(reply) => vec![reply],
-                Err(e) => vec![problem(e)],
-            },
+            } => {
+                let lesson = Lesson {
+                    file,
+                    types,
+                    estimator,
+                };
+                replies(self.learn_lesson(lesson))
+            }
+            ClientMessage::LearnAgain {} => replies(self.learn_again()),
             ClientMessage::Run {} => match &self.learned {
                 Some(c) => {
-                    self.driver = Driver::Controller(Box::new(experiment::NetworkPilot {
-                        network: BehaviorNetwork::new(c.clone()),
-                        heading_map: self.axes.heading_map,
-                    }));
+                    let finished = self.corrections.finish();
+                    self.driver = Driver::Controller(Box::new(self.pilot(c.clone())));
+                    // The person's last axes do not take over the new run.
+                    self.axes.forward = 0.0;
+                    self.axes.turn = 0.0;
                     self.reset();
-                    Vec::new()
+                    replies(finished.map(|()| None))
                 }
                 None => vec![problem("nothing learned yet: record, then learn")],
             },
             ClientMessage::Stop {} => {
                 self.driver = Driver::Person;
-                Vec::new()
+                let finished = self.corrections.finish();
+                replies(finished.map(|()| None))
             }
             ClientMessage::World { name } => {
                 match self.worlds.iter().position(|w| w.name == name) {
                     Some(i) => {
                         // A recording belongs to one world: finish it first.
                         let finished = self.finish_recording();
+                        let corrected = self.corrections.finish();
                         self.world = i;
                         self.sim = Simulator::new(&self.worlds[i].geometry, self.params.clone());
                         self.driver = Driver::Person;
                         self.reset();
                         let mut replies = vec![self.hello()];
                         if let Some(Err(e)) = finished {
+                            replies.push(problem(e));
+                        }
+                        if let Err(e) = corrected {
                             replies.push(problem(e));
                         }
                         replies
@@ -273,9 +436,18 @@ impl<'w> Session<'w> {
         }
     }
 
+    /// `controller` as the pilot it drives with.
+    fn pilot(&self, controller: Controller) -> experiment::NetworkPilot {
+        experiment::NetworkPilot {
+            network: BehaviorNetwork::new(controller),
+            heading_map: self.axes.heading_map,
+        }
+    }
+
     fn reset(&mut self) {
         self.state = RobotState::at(self.worlds[self.world].start);
         self.evaluator.reset();
+        self.takeover.reset();
         if let Driver::Controller(pilot) = &mut self.driver {
             pilot.network.reset();
         }
@@ -283,46 +455,71 @@ impl<'w> Session<'w> {
 
     fn start_recording(&mut self) -> Result<(), String> {
         let file = format!("demo-{}-{}.mcap", self.id, self.recordings_made + 1);
-        let path = self.dir.join(&file);
-        // The folder is made by the first recording, not by starting the server.
-        std::fs::create_dir_all(&self.dir).map_err(|e| format!("{}: {e}", self.dir.display()))?;
-        let out = File::create(&path).map_err(|e| format!("{}: {e}", path.display()))?;
-        let world = &self.worlds[self.world];
-        let header = TraceHeader {
-            laser: &self.params.laser,
-            sonar: self.params.sonar.as_ref(),
-            map: Some(&world.map),
-            simulated_start: Some(self.state.pose),
-            dt: self.params.dt,
-            compression: Compression::Zstd,
-        };
-        let recorder = Recorder::new(BufWriter::new(out), &header)
-            .map_err(|e| format!("{}: {e}", path.display()))?;
+        let map = &self.worlds[self.world].map;
+        let recording = Recording::create(&self.dir, file, &self.params, map, self.state.pose)?;
         self.recordings_made += 1;
-        self.recording = Some(Recording { recorder, file });
+        self.recording = Some(recording);
         Ok(())
     }
 
     /// Closes the recording, if one runs: the file's name, or why it failed.
     fn finish_recording(&mut self) -> Option<Result<String, String>> {
-        let recording = self.recording.take()?;
-        let file = recording.file;
-        Some(
-            recording
-                .recorder
-                .finish()
-                .map_err(|e| e.to_string())
-                .and_then(|out| out.into_inner().map_err(|e| e.error().to_string()))
-                .map(|_| file.clone())
-                .map_err(|e| format!("{file}: {e}")),
-        )
+        Some(self.recording.take()?.finish())
     }
 
-    fn learn(&mut self, file: &str, types: &str, estimator: &str) -> Result<ServerMessage, String> {
+    /// Learns from a demonstration the page names; corrections of earlier controllers no
+    /// longer count.
+    fn learn_lesson(&mut self, lesson: Lesson) -> Result<Option<ServerMessage>, String> {
         // Only a listed recording: a name, never a path.
-        if !self.recording_files().iter().any(|f| f == file) {
-            return Err(format!("learn: no recording named {file:?}"));
+        if !self.recording_files().contains(&lesson.file) {
+            return Err(format!("learn: no recording named {:?}", lesson.file));
         }
+        let stem = lesson.file.trim_end_matches(".mcap");
+        let controller = format!("{stem}-learned.json");
+        let reply = self.learn(&lesson, std::slice::from_ref(&lesson.file), controller)?;
+        self.corrections.finish()?;
+        self.corrections.since_learned.clear();
+        self.lesson = Some(lesson);
+        Ok(Some(reply))
+    }
+
+    /// Learns again from the last demonstration and every correction since; the new
+    /// controller drives on if the controller is driving.
+    fn learn_again(&mut self) -> Result<Option<ServerMessage>, String> {
+        let lesson = self
+            .lesson
+            .clone()
+            .ok_or("learn again: nothing learned yet: record, then learn")?;
+        self.corrections.finish()?;
+        let corrections = &self.corrections.since_learned;
+        if corrections.is_empty() {
+            return Err(
+                "learn again: no corrections yet: run the learned controller and take over where it errs"
+                    .to_string(),
+            );
+        }
+        let files: Vec<String> = std::iter::once(lesson.file.clone())
+            .chain(corrections.iter().cloned())
+            .collect();
+        let stem = lesson.file.trim_end_matches(".mcap");
+        let controller = format!("{stem}-corrected-{}.json", corrections.len());
+        let reply = self.learn(&lesson, &files, controller)?;
+        if let (Driver::Controller(pilot), Some(c)) = (&mut self.driver, &self.learned) {
+            pilot.network = BehaviorNetwork::new(c.clone());
+            self.takeover.reset();
+        }
+        Ok(Some(reply))
+    }
+
+    /// Learns from `files` (the demonstration first) as `lesson` says, writes the controller
+    /// as `controller` and makes it the one to run.
+    fn learn(
+        &mut self,
+        lesson: &Lesson,
+        files: &[String],
+        controller: String,
+    ) -> Result<ServerMessage, String> {
+        let (types, estimator) = (lesson.types.as_str(), lesson.estimator.as_str());
         let primitives = if types.trim().is_empty() {
             PrimitiveSet::ALL
         } else {
@@ -334,10 +531,16 @@ impl<'w> Session<'w> {
             "nm" => Box::new(learn::NelderMead::default()),
             other => return Err(format!("estimator: expected pf, ls or nm, got {other:?}")),
         };
-        let path = self.dir.join(file);
-        let bytes = std::fs::read(&path).map_err(|e| format!("{file}: {e}"))?;
-        let trace = trace::read_trace(&bytes, &trace::ReadOptions::default())
-            .map_err(|e| format!("{file}: {e}"))?;
+        let traces = files
+            .iter()
+            .map(|file| {
+                let bytes =
+                    std::fs::read(self.dir.join(file)).map_err(|e| format!("{file}: {e}"))?;
+                let trace = trace::read_trace(&bytes, &trace::ReadOptions::default())
+                    .map_err(|e| format!("{file}: {e}"))?;
+                Ok(trace.demonstration())
+            })
+            .collect::<Result<Vec<_>, String>>()?;
         let config = learn::LearnConfig {
             data: learn::DataConfig {
                 primitives,
@@ -348,15 +551,9 @@ impl<'w> Session<'w> {
             threads: 1,
         };
         let mut rng = Xoshiro256PlusPlus::seed_from_u64(1);
-        let learned = learn::learn(
-            std::slice::from_ref(&trace.demonstration()),
-            &config,
-            &*estimator,
-            &mut rng,
-        )
-        .map_err(|e| format!("{file}: {e}"))?;
-        let stem = file.trim_end_matches(".mcap");
-        let controller = format!("{stem}-learned.json");
+        let file = &files[0];
+        let learned = learn::learn(&traces, &config, &*estimator, &mut rng)
+            .map_err(|e| format!("{file}: {e}"))?;
         let out = self.dir.join(&controller);
         std::fs::write(&out, learned.controller.to_json())
             .map_err(|e| format!("{}: {e}", out.display()))?;
@@ -372,19 +569,31 @@ impl<'w> Session<'w> {
                 )
             })
             .collect();
+        let traces = files
+            .iter()
+            .zip(&learned.report.traces)
+            .map(|(file, t)| match t.lead_in_steps {
+                0 => format!("{file}: {} steps learned from", t.steps),
+                lead_in => format!(
+                    "{file}: {} steps taken over learned from, {lead_in} steps of the controller's left out",
+                    t.steps
+                ),
+            })
+            .collect();
         self.learned = Some(learned.controller);
         Ok(ServerMessage::Learned {
             file: file.to_string(),
             controller,
             summary,
+            traces,
         })
     }
 
-    /// One simulated step; the state to show (and a problem, if the recording failed).
+    /// One simulated step; the state to show (and a problem, if a recording failed).
     pub fn tick(&mut self) -> Vec<ServerMessage> {
         let recording = &mut self.recording;
         let heading_map = self.axes.heading_map;
-        let (written, fused, outputs) = match &mut self.driver {
+        let (written, corrected, fused, outputs) = match &mut self.driver {
             Driver::Person => {
                 let evaluator = &mut self.evaluator;
                 sim::step_pilot(
@@ -395,26 +604,48 @@ impl<'w> Session<'w> {
                     &mut self.rng,
                     |step| {
                         let (written, fused) = observe(recording, heading_map, step);
-                        (written, fused, *evaluator.evaluate(step.percept))
+                        (written, Ok(()), fused, *evaluator.evaluate(step.percept))
                     },
                 )
             }
             Driver::Controller(pilot) => {
-                let (written, fused) = sim::step_pilot(
+                let mut corrected = Corrected {
+                    learner: pilot.as_mut(),
+                    person: &mut self.axes,
+                    takeover: &mut self.takeover,
+                };
+                let corrections = &mut self.corrections;
+                let (dir, id, params) = (&self.dir, self.id, &self.params);
+                let map = &self.worlds[self.world].map;
+                let (written, corrected, fused) = sim::step_pilot(
                     &mut self.sim,
-                    pilot.as_mut(),
+                    &mut corrected,
                     &mut self.state,
                     &mut self.readings,
                     &mut self.rng,
-                    |step| observe(recording, heading_map, step),
+                    |step| {
+                        let corrected =
+                            corrections.observe(&StepRecord::from(step), dir, id, params, map);
+                        let (written, fused) = observe(recording, heading_map, step);
+                        (written, corrected, fused)
+                    },
                 );
-                (written, fused, *pilot.network.outputs())
+                (written, corrected, fused, *pilot.network.outputs())
             }
         };
         let mut replies = vec![self.state_view(&outputs, fused)];
         if let Err(e) = written {
             let file = self.recording.take().map(|r| r.file).unwrap_or_default();
             replies.push(problem(format!("{file}: recording stopped: {e}")));
+        }
+        if let Err(e) = corrected {
+            // A correction that cannot be written is dropped; the next takeover starts anew.
+            let file = self.corrections.current.take().map(|r| r.file);
+            self.corrections.recording = false;
+            replies.push(problem(format!(
+                "{}: recording stopped: {e}",
+                file.unwrap_or_default()
+            )));
         }
         replies
     }
@@ -457,8 +688,13 @@ impl<'w> Session<'w> {
                 Driver::Person => "teleop",
                 Driver::Controller(_) => "controller",
             },
+            driving: match self.driver {
+                Driver::Controller(_) if !self.takeover.taken_over() => "controller",
+                _ => "person",
+            },
             axes: [self.axes.forward, self.axes.turn],
             recording: self.recording.as_ref().map(|r| r.recorder.steps()),
+            correction: self.corrections.steps(),
             stalled: self.state.stalled,
         }
     }
@@ -491,5 +727,6 @@ impl Drop for Session<'_> {
     /// A tab closed mid-recording leaves a closed, readable file.
     fn drop(&mut self) {
         let _ = self.finish_recording();
+        let _ = self.corrections.finish();
     }
 }

@@ -1,6 +1,7 @@
 //! The web app over a real socket: the page and the map are served and nothing else; a tab
-//! drives, records, learns and watches its controller; bad messages are refused; tabs keep
-//! their recordings apart; a tab closed mid-recording leaves a readable file.
+//! drives, records, learns and watches its controller; the person takes over from it and
+//! hands back, the correction is recorded and learned from again; bad messages are refused;
+//! tabs keep their recordings apart; a tab closed mid-recording leaves a readable file.
 
 use futures_util::{SinkExt, StreamExt};
 use serde_json::{Value, json};
@@ -147,6 +148,40 @@ async fn the_page_and_the_map_are_served_and_no_other_path() {
     }
 }
 
+/// The next state that satisfies `wanted`, within `states` states.
+async fn state_where(socket: &mut Socket, states: usize, wanted: impl Fn(&Value) -> bool) -> Value {
+    for _ in 0..states {
+        let state = next_of(socket, "state").await;
+        if wanted(&state) {
+            return state;
+        }
+    }
+    panic!("no such state within {states} states");
+}
+
+/// Records a demonstration along the south corridor (weaving a little so that turns are seen
+/// too) and learns from it with least squares; returns the first state, the last recorded
+/// one, the recording's name and the `learned` message.
+async fn demonstrate_and_learn(tab: &mut Socket, dir: &Path) -> (Value, Value, String, Value) {
+    let first = next_of(tab, "state").await;
+    send(tab, json!({"type": "record", "on": true})).await;
+    let mut last = first.clone();
+    for (turn, states) in [(0.0, 40), (0.15, 15), (-0.15, 30), (0.15, 15), (0.0, 40)] {
+        last = drive(tab, 1.0, turn, states).await;
+    }
+    send(tab, json!({"type": "record", "on": false})).await;
+    let listed = next_of(tab, "recordings").await;
+    let file = listed["files"][0].as_str().unwrap().to_string();
+    assert!(dir.join(&file).exists());
+    send(
+        tab,
+        json!({"type": "learn", "file": file, "types": "ROF,AOS,AO", "estimator": "ls"}),
+    )
+    .await;
+    let learned = next_of(tab, "learned").await;
+    (first, last, file, learned)
+}
+
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_tab_drives_records_learns_and_watches_its_controller() {
     let dir = scratch("flow");
@@ -157,27 +192,13 @@ async fn a_tab_drives_records_learns_and_watches_its_controller() {
     let first = next_of(&mut tab, "state").await;
     assert_eq!(first["primitives"].as_array().unwrap().len(), 14);
     assert_eq!(first["bac"].as_str().unwrap().len(), 14);
+    assert_eq!(first["driving"], "person");
 
-    send(&mut tab, json!({"type": "record", "on": true})).await;
-    // Along the south corridor, weaving a little so that turns are seen too.
-    let mut last = first.clone();
-    for (turn, states) in [(0.0, 40), (0.15, 15), (-0.15, 30), (0.15, 15), (0.0, 40)] {
-        last = drive(&mut tab, 1.0, turn, states).await;
-    }
+    let (_, last, _, learned) = demonstrate_and_learn(&mut tab, &dir).await;
     assert_eq!(last["stalled"], false, "{last}");
     assert!(last["recording"].as_u64().unwrap() >= 130, "{last}");
     assert!(distance(&first, &last) > 5.0, "the robot moved: {last}");
-    send(&mut tab, json!({"type": "record", "on": false})).await;
-    let listed = next_of(&mut tab, "recordings").await;
-    let file = listed["files"][0].as_str().unwrap().to_string();
-    assert!(dir.join(&file).exists());
-
-    send(
-        &mut tab,
-        json!({"type": "learn", "file": file, "types": "ROF,AOS,AO", "estimator": "ls"}),
-    )
-    .await;
-    let learned = next_of(&mut tab, "learned").await;
+    assert_eq!(learned["traces"].as_array().unwrap().len(), 1, "{learned}");
     let controller = learned["controller"].as_str().unwrap();
     let bytes = std::fs::read(dir.join(controller)).unwrap();
     behaviors::parse_controller(&bytes).expect("a valid controller file");
@@ -188,8 +209,10 @@ async fn a_tab_drives_records_learns_and_watches_its_controller() {
     while start["mode"] != "controller" {
         start = next_of(&mut tab, "state").await;
     }
+    assert_eq!(start["driving"], "controller", "{start}");
     let end = drive(&mut tab, 0.0, 0.0, 100).await;
     assert_eq!(end["mode"], "controller");
+    assert_eq!(end["correction"], Value::Null, "nobody took over: {end}");
     assert!(
         distance(&start, &end) > 2.0,
         "the learned controller drove: {end}"
@@ -197,6 +220,110 @@ async fn a_tab_drives_records_learns_and_watches_its_controller() {
     // Stopped, the person drives again (states queued before the stop still say controller).
     send(&mut tab, json!({"type": "stop"})).await;
     while next_of(&mut tab, "state").await["mode"] != "teleop" {}
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn the_person_takes_over_hands_back_and_the_correction_is_learned_again() {
+    let dir = scratch("correct");
+    let address = start(&dir).await;
+    let mut tab = connect(address).await;
+    next_of(&mut tab, "hello").await;
+    let (_, _, demo, _) = demonstrate_and_learn(&mut tab, &dir).await;
+    send(&mut tab, json!({"type": "learn_again"})).await;
+    let refused = next_of(&mut tab, "error").await;
+    assert!(
+        refused["message"]
+            .as_str()
+            .unwrap()
+            .contains("no corrections"),
+        "{refused}"
+    );
+
+    send(&mut tab, json!({"type": "run"})).await;
+    state_where(&mut tab, 1000, |s| s["driving"] == "controller").await;
+    // The controller drives a while (the lead-in), then the person steers.
+    drive(&mut tab, 0.0, 0.0, 20).await;
+    let taken = drive(&mut tab, 1.0, 0.2, 20).await;
+    assert_eq!(
+        (taken["mode"].as_str(), taken["driving"].as_str()),
+        (Some("controller"), Some("person")),
+        "{taken}"
+    );
+    // Lead-in, then the takeover's steps.
+    assert!(taken["correction"].as_u64().unwrap() >= 25, "{taken}");
+    // Let go: about a second of steps later the controller drives again.
+    let released = drive(&mut tab, 0.0, 0.0, 1).await;
+    assert_eq!(released["driving"], "person", "not yet: {released}");
+    let mut waited = 1;
+    let mut state = released;
+    while state["driving"] == "person" {
+        state = next_of(&mut tab, "state").await;
+        waited += 1;
+        assert!(waited <= 12, "no hand-back after {waited} steps: {state}");
+    }
+    assert!(waited >= 10, "handed back after {waited} steps");
+    let handed_back = state["correction"].as_u64().unwrap();
+    // Not recorded while the controller drives on.
+    let later = drive(&mut tab, 0.0, 0.0, 10).await;
+    assert_eq!(later["correction"].as_u64(), Some(handed_back), "{later}");
+
+    send(&mut tab, json!({"type": "learn_again"})).await;
+    let learned = next_of(&mut tab, "learned").await;
+    let traces = learned["traces"].as_array().unwrap();
+    assert_eq!(traces.len(), 2, "{learned}");
+    let correction = "correction-1-1.mcap";
+    assert!(
+        traces[1].as_str().unwrap().starts_with(correction),
+        "{learned}"
+    );
+    assert!(dir.join(learned["controller"].as_str().unwrap()).exists());
+
+    // The correction reads back with its takeover events and pools with the demonstration.
+    let read = |file: &str| {
+        let bytes = std::fs::read(dir.join(file)).unwrap();
+        trace::read_trace(&bytes, &trace::ReadOptions::default()).unwrap()
+    };
+    let fixed = read(correction);
+    assert!(!fixed.truncated);
+    assert_eq!(fixed.steps.len() as u64, handed_back);
+    let switches: Vec<(bool, String)> = fixed
+        .events
+        .iter()
+        .filter_map(|e| Some((trace::takeover::takeover_switch(&e.json)?, e.json.clone())))
+        .collect();
+    assert_eq!(switches.len(), 2, "{switches:?}");
+    assert!(
+        switches[0].0 && switches[0].1.contains("\"by\": \"person\""),
+        "{switches:?}"
+    );
+    assert!(!switches[1].0, "{switches:?}");
+    let config = learn::DataConfig {
+        primitives: behaviors::PrimitiveSet::parse_types("ROF,AOS,AO").unwrap(),
+        primitive_config: behaviors::PrimitiveConfig::default(),
+        heading_map: robot::HeadingMap::for_limits(&sim::RobotParams::default().limits),
+    };
+    let pooled = learn::pool(
+        &[read(&demo).demonstration(), fixed.demonstration()],
+        &config,
+    )
+    .unwrap();
+    let share = pooled.traces[1];
+    // Ten steps of lead-in and the hand-back step are the controller's.
+    assert_eq!(share.lead_in, 11, "{share:?}");
+    assert!(
+        share.steps + share.idle + share.lead_in == fixed.steps.len(),
+        "{share:?}"
+    );
+    assert!(share.steps >= 20, "{share:?}");
+
+    // The new controller drives on, its correction trace closed.
+    let after = drive(&mut tab, 0.0, 0.0, 10).await;
+    assert_eq!(
+        (after["mode"].as_str(), after["driving"].as_str()),
+        (Some("controller"), Some("controller")),
+        "{after}"
+    );
+    assert_eq!(after["correction"], Value::Null, "{after}");
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]

@@ -10,6 +10,8 @@
 //! For live robots: [`ros1`] converts ROS 1 messages to and from CDR, [`live`] reads a live
 //! scan as a trace reads one, [`TopicRecorder`] writes a robot's topics as they arrive, and
 //! [`StepEncoder`] gives the messages of a simulated step to whoever publishes them.
+//! [`takeover`] writes and reads the events that mark a correction, and holds the rule of a
+//! person taking over from a controller.
 //!
 //! This crate touches no files: it writes to any `Write` and reads from bytes. **Primitive
 //! outputs in a trace are for viewers only; readers recompute them from the scan**, so a real
@@ -23,6 +25,7 @@ mod read;
 mod record;
 pub mod ros1;
 mod rosbag1;
+pub mod takeover;
 
 pub use cdr::CdrError;
 pub use read::{
