@@ -1,6 +1,7 @@
 // End-to-end test of `bfuse serve` in a real (headless) chromium: load the page, drive with
-// the keyboard, record, learn, run the learned controller; assert that the robot moved, that
-// the files exist and that the page shows no error; save a screenshot.
+// the keyboard, record, learn, run the learned controller, take over from it with a key and
+// hand back, learn again from the correction; assert that the robot moved, that the page says
+// who drives, that the files exist and that the page shows no error; save a screenshot.
 //
 // Usage: node e2e.mjs URL RECORDINGS_DIR SCREENSHOT.png
 import { chromium } from "playwright-core";
@@ -55,15 +56,29 @@ try {
   const driven = Math.hypot(run.at(-1)[0] - run[0][0], run.at(-1)[1] - run[0][1]);
   if (driven < 1.0) fail(`the learned controller moved only ${driven.toFixed(2)} m`);
 
-  const learned = await page.evaluate(() => window.bfuse.learned);
-  for (const file of [learned.file, learned.controller]) {
+  // Take over with a key: the page says you drive; let go: the controller drives again.
+  const says = async (text) => page.waitForFunction((t) => document.getElementById("mode").textContent.startsWith(t), text, patience);
+  await page.keyboard.down("ArrowRight");
+  await page.waitForFunction(() => window.bfuse.state.driving === "person" && window.bfuse.state.correction > 15, null, patience);
+  await says("you drive");
+  await page.keyboard.up("ArrowRight");
+  await page.waitForFunction(() => window.bfuse.state.driving === "controller", null, patience);
+  await says("the learned controller drives");
+  const learnedFirst = await page.evaluate(() => window.bfuse.learned);
+  await page.click("#again");
+  await page.waitForFunction((c) => window.bfuse.learned.controller !== c, learnedFirst.controller, patience);
+  const again = await page.evaluate(() => window.bfuse.learned);
+  if (again.traces.length !== 2) fail(`learned again from ${again.traces.length} traces: ${again.traces}`);
+
+  const learned = learnedFirst;
+  for (const file of [learned.file, learned.controller, again.controller, again.traces[1].split(":")[0]]) {
     if (!fs.existsSync(path.join(dir, file))) fail(`${file} is not in ${dir}`);
   }
   const errors = await page.evaluate(() => window.bfuse.errors);
   problems.push(...errors.map((e) => `shown: ${e}`));
   await page.screenshot({ path: screenshot });
   if (problems.length) fail(problems.join("\n"));
-  console.log(`browser e2e: recorded ${demo.length} states (${moved.toFixed(1)} m), learned ${learned.controller}, the controller drove ${driven.toFixed(1)} m; screenshot ${screenshot}`);
+  console.log(`browser e2e: recorded ${demo.length} states (${moved.toFixed(1)} m), learned ${learned.controller}, the controller drove ${driven.toFixed(1)} m, took over and handed back, learned ${again.controller} again; screenshot ${screenshot}`);
 } finally {
   await browser.close();
 }

@@ -41,6 +41,13 @@
 //! (typically 0.5–0.66 s) passes, so holding an arrow ramps φ smoothly and letting go
 //! decays it.
 //!
+//! **Correcting a learned controller.** With `--controller FILE.json` the controller drives
+//! and you watch; any steering key takes over (you drive, at the speed factor ↑/↓ set, full
+//! speed to begin with), and a second without one hands back. Every step is recorded, the
+//! takeovers marked by takeover events (`"by": "person"`), so the trace is a correction:
+//! `bfuse learn demo.mcap this.mcap` learns from the steps you drove, the controller's
+//! steps before them being the lead-in. The view says who drives.
+//!
 //! The terminal is restored on every way out (q, an error, a panic); the trace is finished
 //! on q and on errors, and it is written a chunk per second, so even a killed session keeps
 //! all but its last second.
@@ -50,6 +57,7 @@ use crate::recording::TraceFile;
 use crate::simulate::{Scene, check_duration};
 use anyhow::{Context, Result, anyhow, bail};
 use behaviors::{Evaluator, Outputs, Primitive, PrimitiveConfig, PrimitiveSet, PrimitiveType};
+use experiment::teach::{Corrected, PersonPilot};
 use live::teleop::{DriveKey, KeyRamp, TURN_LIMIT, ramped_command};
 use rand_xoshiro::Xoshiro256PlusPlus;
 use ratatui::Terminal;
@@ -74,6 +82,7 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
+use trace::takeover::{HAND_BACK_S, Takeover, takeover_switch};
 
 /// Drive the simulated robot from the keyboard in real time and record the demonstration.
 ///
@@ -97,18 +106,29 @@ pub struct TeleopArgs {
     /// No live view: one status line a second on stderr (keys are read all the same).
     #[arg(long)]
     pub no_view: bool,
+    /// Correct this learned controller (bfuse-controller/1): it drives, a steering key takes
+    /// over, a second without one hands back; the takeovers are marked in the trace.
+    #[arg(long, value_name = "FILE.json")]
+    pub controller: Option<PathBuf>,
 }
 
 /// Runs `bfuse teleop`: drives until q (or `--max-duration`), then saves the trace.
 pub fn teleop(args: &TeleopArgs) -> Result<()> {
     check_args(args)?;
+    let controller = args
+        .controller
+        .as_deref()
+        .map(crate::controllers::load)
+        .transpose()?;
     let scene = Scene::load(&args.world)?;
     let params = RobotParams::default();
     let mut sim = Simulator::new(&scene.geometry, params.clone());
     let (start, mut rng) = scene.place(&sim, &args.start)?;
     check_terminal(args)?;
     let mut file = TraceFile::create(&args.output, &params, &scene.world.map, start)?;
-    let ending = drive_session(args, &scene, &mut sim, start, &mut rng, &mut file);
+    let ending = drive_session(
+        args, &scene, &mut sim, start, &mut rng, &mut file, controller,
+    );
     // Finished on every way out, so a session that fails still leaves a readable trace.
     let saved = file.finish();
     let path = args.output.display();
@@ -185,6 +205,7 @@ fn drive_session(
     start: Pose,
     rng: &mut Xoshiro256PlusPlus,
     file: &mut TraceFile,
+    controller: Option<behaviors::Controller>,
 ) -> Result<Ending> {
     let session = TerminalSession::enter(!args.no_view).context("setting up the terminal")?;
     let mut display = if args.no_view {
@@ -206,23 +227,51 @@ fn drive_session(
     };
     let controls = Controls::default();
     let mut pilot = KeyboardPilot::new(&controls, session.releases_reported, &params);
+    let mut learner = controller.map(|c| experiment::NetworkPilot {
+        network: behaviors::BehaviorNetwork::new(c),
+        heading_map: HeadingMap::for_limits(&params.limits),
+    });
+    // Correcting: the person takes over at full speed unless ↓ said otherwise.
+    if learner.is_some() {
+        pilot.ramp.press(DriveKey::Go, 0.0);
+    }
+    let mut takeover = Takeover::new("person", HAND_BACK_S);
+    // Who drives, as the trace's takeover events say (None: no controller, the person).
+    let mut person_drives = learner.as_ref().map(|_| false);
     let mut evaluator = Evaluator::new(PrimitiveConfig::default());
     let steps = (args.max_duration / params.dt).round() as usize;
-    let result = sim::drive(sim, &mut pilot, start, steps, rng, |step| {
+    let mut observe = |step: &StepView| {
         file.record(step).map_err(Stop::Failed)?;
         if let Some(stop) = controls.stop.take() {
             return Err(stop);
+        }
+        for event in &step.decision.events {
+            if let (Some(on), Some(drives)) = (takeover_switch(event), &mut person_drives) {
+                *drives = on;
+            }
         }
         let now = Snapshot {
             step,
             outputs: *evaluator.evaluate(step.percept),
             heading: controls.heading.get(),
             speed: controls.speed.get(),
+            person_drives,
         };
         display
             .show(&view, &now)
             .map_err(|e| Stop::Failed(anyhow::Error::new(e).context("drawing the view")))
-    });
+    };
+    let result = match &mut learner {
+        Some(learner) => {
+            let mut corrected = Corrected {
+                learner,
+                person: &mut pilot,
+                takeover: &mut takeover,
+            };
+            sim::drive(sim, &mut corrected, start, steps, rng, &mut observe)
+        }
+        None => sim::drive(sim, &mut pilot, start, steps, rng, &mut observe),
+    };
     // The terminal is back to normal before the caller prints anything.
     drop(display);
     drop(session);
@@ -335,6 +384,12 @@ impl Pilot for KeyboardPilot<'_> {
             command: ramped_command(&self.heading_map, heading, speed),
             ..Decision::default()
         }
+    }
+}
+
+impl PersonPilot for KeyboardPilot<'_> {
+    fn input(&self) -> bool {
+        self.ramp.steering()
     }
 }
 
@@ -529,9 +584,22 @@ struct Snapshot<'s> {
     outputs: Outputs,
     heading: f64,
     speed: f64,
+    /// While correcting a controller: whether the person drives (`None`: no controller).
+    person_drives: Option<bool>,
 }
 
 impl Snapshot<'_> {
+    /// Who drives, in words, while correcting a controller.
+    fn driver(&self) -> Option<&'static str> {
+        self.person_drives.map(|person| {
+            if person {
+                "you (let go to hand back)"
+            } else {
+                "learned controller (steer to take over)"
+            }
+        })
+    }
+
     fn pose(&self) -> Pose {
         self.step.before.pose
     }
@@ -606,6 +674,7 @@ impl View<'_> {
         let command = step.decision.command;
         let mut lines = vec![
             field("time", format!("{:.1} s", step.before.time)),
+            field("driving", now.driver().unwrap_or("you").to_string()),
             field(
                 "pose",
                 format!(
@@ -670,8 +739,11 @@ impl View<'_> {
     fn status_line(&self, now: &Snapshot) -> String {
         let pose = now.pose();
         let command = now.step.decision.command;
+        let driver = now
+            .driver()
+            .map_or(String::new(), |d| format!("  driving: {d}"));
         format!(
-            "{:7.1} s  ({:.2}, {:.2}, {:.0}°)  v {:.2} m/s  ω {:+.0}°/s  φ {:+.0}°  speed {:.2}  BAC {}  {} steps → {}",
+            "{:7.1} s  ({:.2}, {:.2}, {:.0}°)  v {:.2} m/s  ω {:+.0}°/s  φ {:+.0}°  speed {:.2}  BAC {}  {} steps → {}{driver}",
             now.step.before.time,
             pose.x,
             pose.y,

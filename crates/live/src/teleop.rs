@@ -8,6 +8,10 @@
 //! factor toward 1 / 0 at 2 per second. Where the terminal reports no key releases, a key
 //! counts as held for 0.25 s after its last press or repeat, and after a first press φ keeps
 //! its value for up to 0.75 s while the keyboard's repeat delay passes.
+//!
+//! **Correcting a controller.** [`KeyRamp::steering`] says whether a steering key acted at
+//! the last step: what takes over from a learned controller (`trace::takeover::Takeover`),
+//! and, gone for a second, hands back.
 
 use robot::{Command, HeadingMap};
 use std::f64::consts::{FRAC_PI_2, PI};
@@ -121,6 +125,8 @@ pub struct KeyRamp {
     right: SteerKey,
     /// Whether the terminal reports key releases (otherwise holds time out).
     releases_reported: bool,
+    /// Whether a steering key acted at the last step (held, tapped, or awaiting repeat).
+    steered: bool,
     /// The speed factor's target: ↑ sets it, ↓ clears it, and it stays.
     go: bool,
     /// Desired heading, radians, robot frame (+ = left).
@@ -136,6 +142,7 @@ impl KeyRamp {
             left: SteerKey::default(),
             right: SteerKey::default(),
             releases_reported,
+            steered: false,
             go: false,
             heading: 0.0,
             speed: 0.0,
@@ -166,6 +173,7 @@ impl KeyRamp {
     pub fn step(&mut self, now: f64, dt: f64) -> (f64, f64) {
         let left = self.left.steer(now, self.releases_reported);
         let right = self.right.steer(now, self.releases_reported);
+        self.steered = left != Steer::Off || right != Steer::Off;
         self.heading = match (left, right) {
             // Both sides held cancel out.
             (Steer::Ramp, Steer::Ramp) | (Steer::Off, Steer::Off) => decay(self.heading, dt),
@@ -176,6 +184,14 @@ impl KeyRamp {
         let target = if self.go { 1.0 } else { 0.0 };
         self.speed = toward(self.speed, target, SPEED_RATE * dt);
         (self.heading, self.speed)
+    }
+}
+
+impl KeyRamp {
+    /// Whether a steering key acted at the last step: held, tapped, or (without release
+    /// events) perhaps still held, awaiting auto-repeat.
+    pub fn steering(&self) -> bool {
+        self.steered
     }
 }
 
@@ -203,6 +219,7 @@ pub fn ramped_command(map: &HeadingMap, heading: f64, speed: f64) -> Command {
 mod tests {
     use super::*;
     use sim::RobotParams;
+    use trace::takeover::{HAND_BACK_S, Takeover};
 
     const DT: f64 = 0.1;
 
@@ -313,6 +330,55 @@ mod tests {
         let after = headings(&mut ramp, 1.2, 4);
         assert!(after[3] < 90.0, "{after:?}");
         assert!(after.windows(2).all(|w| w[1] <= w[0]), "{after:?}");
+    }
+
+    /// The time of the step, from step `first` on, at which the person hands back, stepping
+    /// `ramp` and `takeover` together; `release` lets go of ← just before that time.
+    fn hands_back_at(
+        ramp: &mut KeyRamp,
+        takeover: &mut Takeover,
+        first: usize,
+        release: f64,
+    ) -> f64 {
+        for k in first..first + 60 {
+            let t = k as f64 * DT;
+            if (t - release).abs() < 1e-9 {
+                ramp.release(DriveKey::Left);
+            }
+            ramp.step(t, DT);
+            if let Some(event) = takeover.update(t, ramp.steering())
+                && trace::takeover::takeover_switch(&event) == Some(false)
+            {
+                return t;
+            }
+        }
+        panic!("never handed back");
+    }
+
+    #[test]
+    fn a_correcting_person_takes_over_by_steering_and_hands_back_a_second_after_letting_go() {
+        let mut ramp = KeyRamp::new(true);
+        let mut takeover = Takeover::new("person", HAND_BACK_S);
+        ramp.press(DriveKey::Go, 0.0);
+        ramp.step(DT, DT);
+        assert_eq!(
+            takeover.update(DT, ramp.steering()),
+            None,
+            "↑ does not take over"
+        );
+        ramp.press(DriveKey::Left, 0.15);
+        ramp.step(0.2, DT);
+        assert!(takeover.update(0.2, ramp.steering()).is_some());
+        // Let go just before 1.0 s: from that step on nothing steers, so 2.0 hands back.
+        let t = hands_back_at(&mut ramp, &mut takeover, 3, 1.0);
+        assert!((t - 2.0).abs() < 1e-9, "handed back at {t}");
+        // Without release events, a single press steers until the repeat delay has passed
+        // (the step at 0.7 s is the last within 0.75 s), so 0.8 + 1 s hands back.
+        let mut ramp = KeyRamp::new(false);
+        let mut takeover = Takeover::new("person", HAND_BACK_S);
+        ramp.press(DriveKey::Left, 0.0);
+        let t = hands_back_at(&mut ramp, &mut takeover, 1, f64::NAN);
+        assert!((t - 1.8).abs() < 1e-9, "handed back at {t}");
     }
 
     #[test]
