@@ -443,10 +443,14 @@ mod live_robots {
         let controller =
             Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/left-wall.json");
         let c = s(&controller);
-        let cases: [(&[&str], &str); 8] = [
+        let cases: [(&[&str], &str); 9] = [
             (
                 &["drive", "--controller", c, "--limits", "0.5,90,0.3"],
                 "--limits: expected 4",
+            ),
+            (
+                &["drive", "--controller", c, "--teleop-topic", "/cmd_vel"],
+                "--teleop-topic /cmd_vel: drive publishes its commands there",
             ),
             (
                 &["drive", "--controller", c, "--limits", "0.5,90,0,100"],
