@@ -238,6 +238,7 @@ fn drive_session(
     let mut takeover = Takeover::new("person", HAND_BACK_S);
     // Who drives, as the trace's takeover events say (None: no controller, the person).
     let mut person_drives = learner.as_ref().map(|_| false);
+    let mut takeovers = 0;
     let mut evaluator = Evaluator::new(PrimitiveConfig::default());
     let steps = (args.max_duration / params.dt).round() as usize;
     let mut observe = |step: &StepView| {
@@ -248,6 +249,7 @@ fn drive_session(
         for event in &step.decision.events {
             if let (Some(on), Some(drives)) = (takeover_switch(event), &mut person_drives) {
                 *drives = on;
+                takeovers += usize::from(on);
             }
         }
         let now = Snapshot {
@@ -275,6 +277,18 @@ fn drive_session(
     // The terminal is back to normal before the caller prints anything.
     drop(display);
     drop(session);
+    if learner.is_some() {
+        match takeovers {
+            0 => eprintln!(
+                "warning: you never took over: the trace holds only the controller's driving, which learning from it would learn back"
+            ),
+            n => eprintln!(
+                "{} recorded: bfuse learn DEMO.mcap {} learns from the steps you drove",
+                crate::words::count(n, "takeover"),
+                args.output.display()
+            ),
+        }
+    }
     match result {
         Ok(_) => Ok(Ending::TimeUp),
         Err(Stop::Quit) => Ok(Ending::Quit),
