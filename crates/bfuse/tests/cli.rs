@@ -1115,14 +1115,8 @@ mod teaching {
             "-o",
             s(&dir),
         ]);
-        assert!(
-            out.contains("round 0: learned from the demonstration alone"),
-            "{out}"
-        );
-        assert!(
-            out.contains("round 1: ") && out.contains("s taken over in "),
-            "{out}"
-        );
+        assert!(out.contains("round 0: the teacher took over "), "{out}");
+        assert!(out.contains("round 1: the teacher took over "), "{out}");
         let mut traces: Vec<PathBuf> = std::fs::read_dir(&dir)
             .unwrap()
             .map(|e| e.unwrap().path())
