@@ -121,6 +121,17 @@ pub struct ResolvedWeights {
     pub from: WeightsFrom,
 }
 
+impl ResolvedWeights {
+    /// The weights of `bac`'s active primitives, in its canonical order (the order of a
+    /// learning sample's vectors).
+    pub fn of_active(&self, bac: Bac) -> Vec<f64> {
+        bac.active()
+            .iter()
+            .map(|p| self.weights[p.index()])
+            .collect()
+    }
+}
+
 /// The fused result of one step.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Fused {

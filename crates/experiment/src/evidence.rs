@@ -41,13 +41,7 @@ pub fn held_out_errors(
         if bac.bac.active().len() < 2 {
             continue;
         }
-        let resolved = fusion.resolve(bac.bac);
-        let weights: Vec<f64> = bac
-            .bac
-            .active()
-            .iter()
-            .map(|p| resolved.weights[p.index()])
-            .collect();
+        let weights = fusion.resolve(bac.bac).of_active(bac.bac);
         errors.extend(
             bac.samples
                 .iter()

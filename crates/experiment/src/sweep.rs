@@ -280,15 +280,7 @@ pub fn demonstrate(
     let route = teacher.circuit().clone();
     let start = teacher.start_pose();
     let mut sim = Simulator::new(scene.geometry, params.clone());
-    let header = TraceHeader {
-        laser: &params.laser,
-        sonar: params.sonar.as_ref(),
-        map: Some(scene.map),
-        simulated_start: Some(start),
-        dt: params.dt,
-        compression: Compression::None,
-    };
-    let mut recorder = Recorder::new(Vec::new(), &header)?;
+    let mut recorder = recorder_from(scene, &params, start)?;
     let demonstrated = Demonstrated {
         style,
         rule: style.turn_rule(sense),
@@ -321,6 +313,24 @@ pub fn demonstrate(
         route,
         starts,
     })
+}
+
+/// An in-memory recorder of a run in `scene` from `start`, as `bfuse demo` records one
+/// (the map in the trace, uncompressed).
+pub(crate) fn recorder_from(
+    scene: &Scene,
+    params: &RobotParams,
+    start: Pose,
+) -> Result<Recorder<Vec<u8>>, SweepError> {
+    let header = TraceHeader {
+        laser: &params.laser,
+        sonar: params.sonar.as_ref(),
+        map: Some(scene.map),
+        simulated_start: Some(start),
+        dt: params.dt,
+        compression: Compression::None,
+    };
+    Ok(Recorder::new(Vec::new(), &header)?)
 }
 
 /// Reads a demonstration the sweep recorded. It must read back whole and without a warning;

@@ -30,8 +30,8 @@ use robot::{Command, HeadingMap, Percept};
 use serde::Serialize;
 use sim::{Decision, Pilot, RobotParams, RobotState, Simulator};
 use teacher::{Imperfections, TakeoverRule, Teacher, TeacherConfig};
+use trace::StepRecord;
 use trace::takeover::{LeadIn, Takeover, takeover_off, takeover_on, takeover_switch};
-use trace::{Compression, Recorder, StepRecord, TraceHeader};
 
 /// Seconds of the learned controller's driving recorded before each takeover.
 pub const LEAD_IN_S: f64 = 1.0;
@@ -271,15 +271,7 @@ pub fn correct(
         )?;
         let mut corrector =
             Corrector::new(controller.clone(), teacher, teach.rule, &params, budget);
-        let header = TraceHeader {
-            laser: &params.laser,
-            sonar: params.sonar.as_ref(),
-            map: Some(scene.map),
-            simulated_start: Some(start),
-            dt: params.dt,
-            compression: Compression::None,
-        };
-        let mut recorder = Recorder::new(Vec::new(), &header)?;
+        let mut recorder = crate::sweep::recorder_from(scene, &params, start)?;
         let mut lead_in = LeadIn::new(LEAD_IN_S, params.dt);
         let mut recording = false;
         let mut recorded = 0;

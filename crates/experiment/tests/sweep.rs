@@ -353,13 +353,7 @@ mod teaching {
             .bacs
             .iter()
             .flat_map(|b| {
-                let resolved = node.resolve(b.bac);
-                let used: Vec<f64> = b
-                    .bac
-                    .active()
-                    .iter()
-                    .map(|p| resolved.weights[p.index()])
-                    .collect();
+                let used = node.resolve(b.bac).of_active(b.bac);
                 b.samples
                     .iter()
                     .map(move |s| learn::heading_error_deg(&used, s))

@@ -302,12 +302,7 @@ fn node_report(
         .zip(estimates)
         .map(|(data, estimate)| {
             let resolved = fp.resolve(data.bac);
-            let used: Vec<f64> = data
-                .bac
-                .active()
-                .iter()
-                .map(|p| resolved.weights[p.index()])
-                .collect();
+            let used = resolved.of_active(data.bac);
             let errors: Vec<f64> = data
                 .samples
                 .iter()
