@@ -675,9 +675,10 @@ pub struct JudgeArgs {
     /// Simulated seconds per run of a controller.
     #[arg(long, default_value_t = 120.0)]
     pub duration: f64,
-    /// Where a recorded run's poses come from: auto (ground truth, else odometry),
-    /// ground-truth or odom.
-    #[arg(long, default_value = "auto", value_name = "auto|ground-truth|odom")]
+    /// Where a recorded run's poses come from: ground-truth (simulation), tf (a real
+    /// robot's map → odom → base_link on /tf, e.g. from AMCL), odom (/odom, which must be in
+    /// the map's frame), or auto: the first of these the recording has.
+    #[arg(long, default_value = "auto", value_name = "auto|ground-truth|tf|odom")]
     pub poses: String,
     /// The verdicts as JSON.
     #[arg(long, value_name = "FILE.json")]

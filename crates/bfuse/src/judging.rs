@@ -2,7 +2,7 @@
 
 use crate::cli::JudgeArgs;
 use crate::simulate::{Scene, check_duration};
-use anyhow::{Context, Result, bail};
+use anyhow::{Context, Result, anyhow, bail};
 use experiment::Judgement;
 use experiment::judge::Failure;
 use experiment::verdict::{self, JudgedRun, RecordedPose};
@@ -155,29 +155,63 @@ fn reason(f: &Failure) -> String {
     }
 }
 
+/// Where a recorded run's poses can come from.
+#[derive(Clone, Copy)]
+struct PoseSource {
+    /// Its name for --poses.
+    name: &'static str,
+    /// What the recording holds for it.
+    recorded_as: &'static str,
+    pose: fn(&trace::TraceStep) -> Option<robot::Pose>,
+}
+
+/// The sources, best first: `--poses auto` takes the first one recorded.
+const POSE_SOURCES: [PoseSource; 3] = [
+    PoseSource {
+        name: "ground-truth",
+        recorded_as: "/ground_truth",
+        pose: |s| s.ground_truth,
+    },
+    PoseSource {
+        name: "tf",
+        recorded_as: "/tf linking map to base_link",
+        pose: |s| s.map_pose,
+    },
+    PoseSource {
+        name: "odom",
+        recorded_as: "/odom",
+        pose: |s| s.odom,
+    },
+];
+
 /// A recorded run's poses, from the source --poses names.
 fn recorded_poses(path: &Path, args: &JudgeArgs) -> Result<Vec<RecordedPose>> {
     let trace = crate::traces::load(path, &args.read)?;
-    let has = |f: fn(&trace::TraceStep) -> bool| trace.steps.iter().any(f);
-    let truth = has(|s| s.ground_truth.is_some());
-    let odom = has(|s| s.odom.is_some());
-    let use_truth = match args.poses.as_str() {
-        "auto" if truth => true,
-        "auto" if odom => false,
-        "auto" => bail!(
-            "{}: no poses: neither /ground_truth nor /odom was recorded",
-            path.display()
-        ),
-        "ground-truth" if truth => true,
-        "ground-truth" => bail!(
-            "{}: no /ground_truth recorded (--poses odom?)",
-            path.display()
-        ),
-        "odom" if odom => false,
-        "odom" => bail!("{}: no /odom recorded", path.display()),
-        other => bail!("--poses: expected auto, ground-truth or odom, got {other:?}"),
+    let recorded = |source: &PoseSource| trace.steps.iter().any(|s| (source.pose)(s).is_some());
+    let source = match args.poses.as_str() {
+        "auto" => *POSE_SOURCES
+            .iter()
+            .find(|source| recorded(source))
+            .ok_or_else(|| {
+                anyhow!(
+                    "{}: no poses: neither /ground_truth, nor /tf linking map to base_link, nor /odom was recorded",
+                    path.display()
+                )
+            })?,
+        wanted => {
+            let source = POSE_SOURCES
+                .iter()
+                .find(|source| source.name == wanted)
+                .ok_or_else(|| {
+                    anyhow!("--poses: expected auto, ground-truth, tf or odom, got {wanted:?}")
+                })?;
+            if !recorded(source) {
+                bail!("{}: no {} recorded (--poses)", path.display(), source.recorded_as);
+            }
+            *source
+        }
     };
-    if !use_truth {
+    if source.name == "odom" {
         eprintln!(
             "warning: {}: judging odometry poses: they must be in the map's frame (odometry drifts)",
             path.display()
@@ -187,10 +221,9 @@ fn recorded_poses(path: &Path, args: &JudgeArgs) -> Result<Vec<RecordedPose>> {
         .steps
         .iter()
         .filter_map(|s| {
-            let pose = if use_truth { s.ground_truth } else { s.odom }?;
             Some(RecordedPose {
                 time: s.time,
-                pose,
+                pose: (source.pose)(s)?,
                 command: s.command,
             })
         })

@@ -2056,6 +2056,32 @@ mod annotating {
         assert!(out.contains("run 1: success"), "{out}");
         let json = std::fs::read_to_string(&report).unwrap();
         assert!(json.contains("\"successes\": 1"), "{json}");
+        // The same run judged from its transforms, as a real robot's bag would be: map → odom
+        // (static here) composed with odometry's odom → base_link.
+        let judge_from = |poses: &str| {
+            bfuse(&[
+                "judge",
+                s(&demo),
+                "--style",
+                "left",
+                "--direction",
+                "cw",
+                "--world",
+                s(&yaml),
+                "--poses",
+                poses,
+            ])
+        };
+        let out = judge_from("tf");
+        assert!(out.status.success());
+        assert!(String::from_utf8_lossy(&out.stdout).contains("run 1: success"));
+        let out = judge_from("gps");
+        assert!(!out.status.success());
+        assert!(
+            String::from_utf8_lossy(&out.stderr)
+                .contains("--poses: expected auto, ground-truth, tf or odom, got \"gps\""),
+            "{out:?}"
+        );
         // Judged as the other style it is not.
         let out = ok(&[
             "judge",

@@ -19,6 +19,7 @@
 //! [`read_trace`] panic.**
 
 mod cdr;
+mod frames;
 pub mod live;
 mod msgs;
 mod read;

@@ -539,6 +539,8 @@ pub(crate) fn decode_odometry(data: &[u8]) -> Result<(HeaderIn, Pose2), CdrError
 /// A decoded transform.
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) struct TransformIn {
+    /// The header's stamp (0 when the sender left it unset).
+    pub stamp: Nanos,
     pub parent: String,
     pub child: String,
     pub pose: Pose2,
@@ -561,6 +563,7 @@ pub(crate) fn decode_tf(data: &[u8]) -> Result<Vec<TransformIn>, CdrError> {
         let xx = 1.0 - 2.0 * (qy * qy + qz * qz);
         let xy = 2.0 * (qx * qy + qw * qz);
         out.push(TransformIn {
+            stamp: header.stamp,
             parent: header.frame,
             child,
             pose: Pose2 {

@@ -15,13 +15,15 @@
 //! - the command in force at the scan's stamp (the latest at or before it, Twist or
 //!   TwistStamped), if it is at most `max_command_age` old; scans without one are skipped and
 //!   counted in a warning;
-//! - odometry and ground truth at the scan's stamp, where recorded.
+//! - odometry and ground truth at the scan's stamp, where recorded, and the pose in the map
+//!   from the transforms (`map → odom → base_link` on `/tf` and `/tf_static`).
 //!
 //! The laser's mounting comes from the flags if given, else from `/tf_static` (the chain from
 //! the scan's frame up to `base_link` or `base_footprint`), else the laser is taken to sit at
 //! the centre facing forward, with a warning.
 
 use crate::cdr::CdrError;
+use crate::frames::FrameTree;
 use crate::msgs::{self, LaserScanIn, Nanos, Pose2, TransformIn};
 use robot::{Command, Percept, Pose, Reading, Scan, SonarConfig};
 use std::collections::BTreeMap;
@@ -76,6 +78,9 @@ pub struct TraceStep {
     pub odom: Option<Pose>,
     /// Ground-truth pose, if simulated.
     pub ground_truth: Option<Pose>,
+    /// Pose in the map from the transforms (a localiser's map → odom and odometry), if
+    /// they link the robot to the map at this scan.
+    pub map_pose: Option<Pose>,
 }
 
 /// A topic found in the file.
@@ -662,6 +667,7 @@ fn assemble(raw: Raw, options: &ReadOptions) -> Result<Trace, TraceError> {
     let odom_topic = optional("/odom", msgs::ODOMETRY.name);
     let truth_topic = optional("/ground_truth", msgs::ODOMETRY.name);
     let tf_static_topic = optional("/tf_static", msgs::TF_MESSAGE.name);
+    let tf_topic = optional("/tf", msgs::TF_MESSAGE.name);
     let events_topic = optional("/bfuse/events", msgs::STRING.name);
     let map_topic = optional("/map", msgs::OCCUPANCY_GRID.name);
     let mut map = None;
@@ -674,6 +680,7 @@ fn assemble(raw: Raw, options: &ReadOptions) -> Result<Trace, TraceError> {
     let mut odom = Vec::new();
     let mut truth = Vec::new();
     let mut statics: Vec<TransformIn> = Vec::new();
+    let mut transforms: Vec<(Nanos, TransformIn)> = Vec::new();
     let mut events = Vec::new();
     for m in &messages {
         let index = counts[m.topic];
@@ -706,6 +713,9 @@ fn assemble(raw: Raw, options: &ReadOptions) -> Result<Trace, TraceError> {
             series.push((stamp_or_log(header.stamp), pose));
         } else if Some(m.topic) == tf_static_topic {
             statics.extend(decode(name, index, msgs::decode_tf(&m.data))?);
+        } else if Some(m.topic) == tf_topic {
+            let message = decode(name, index, msgs::decode_tf(&m.data))?;
+            transforms.extend(message.into_iter().map(|t| (stamp_or_log(t.stamp), t)));
         } else if Some(m.topic) == map_topic {
             let g = decode(name, index, msgs::decode_occupancy_grid(&m.data))?;
             map = grid_to_map(g);
@@ -752,6 +762,7 @@ fn assemble(raw: Raw, options: &ReadOptions) -> Result<Trace, TraceError> {
     let commands = Series::new(commands);
     let odom = Series::new(odom);
     let truth = Series::new(truth);
+    let frames = FrameTree::new(&statics, &transforms);
     let max_age = msgs::nanos(options.max_command_age);
     let first = scans[0].0;
     let seconds = |t: Nanos| t.saturating_sub(first) as f64 * 1e-9;
@@ -792,6 +803,7 @@ fn assemble(raw: Raw, options: &ReadOptions) -> Result<Trace, TraceError> {
             command,
             odom: odom.at(*stamp).map(|(p, _)| p),
             ground_truth: truth.at(*stamp).map(|(p, _)| p),
+            map_pose: frames.robot_in_map(*stamp),
         });
     }
     // The rear ring when there is one, else the scanner's beams behind, else nothing.

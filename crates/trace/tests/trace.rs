@@ -79,6 +79,12 @@ mod round_trip {
                 let gt = step.ground_truth.unwrap();
                 assert!((gt.x - poses[i].x).abs() < 1e-12 && (gt.y - poses[i].y).abs() < 1e-12);
                 assert!((gt.theta - poses[i].theta).abs() < 1e-9);
+                // map → odom (the start, static) composed with odom → base_link on /tf.
+                let mapped = step
+                    .map_pose
+                    .expect("a pose in the map from the transforms");
+                assert!((mapped.x - gt.x).abs() < 1e-9 && (mapped.y - gt.y).abs() < 1e-9);
+                assert!(robot::wrap_angle(mapped.theta - gt.theta).abs() < 1e-9);
                 assert_eq!(step.percept.front.readings.len(), 181);
                 assert_eq!(step.percept.rear.as_ref().unwrap().readings.len(), 8);
                 assert!(step.odom.is_some());
