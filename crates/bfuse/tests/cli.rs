@@ -932,6 +932,114 @@ mod demonstrations {
         );
     }
 
+    /// The whole correction session as a person has it: in a terminal (a pseudo-terminal
+    /// from util-linux's `script`), the controller drives, an arrow key takes over, q saves;
+    /// the trace marks the takeover and learning pools it with a demonstration.
+    #[test]
+    fn a_person_takes_over_a_controller_in_the_terminal_and_the_correction_is_learned() {
+        use std::io::{BufRead, BufReader, Write};
+        use std::process::Stdio;
+        use std::sync::mpsc;
+        use std::time::Duration;
+        let dir = scratch("teleop-correct");
+        let trace = dir.join("t.mcap");
+        let controller =
+            Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/left-wall.json");
+        let quote = |p: &Path| format!("'{}'", s(p).replace('\'', r"'\''"));
+        let session = format!(
+            "{} teleop --controller {} --no-view --max-duration 60 -o {}",
+            quote(Path::new(env!("CARGO_BIN_EXE_bfuse"))),
+            quote(&controller),
+            quote(&trace)
+        );
+        let mut child = Command::new("script")
+            .args([
+                "--quiet",
+                "--flush",
+                "--return",
+                "--command",
+                &session,
+                "/dev/null",
+            ])
+            .stdin(Stdio::piped())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .expect("util-linux's script runs (it gives teleop a terminal)");
+        // The status lines arrive once a second; the test acts on them, never on a timer.
+        let (lines, seen) = mpsc::channel();
+        let stdout = child.stdout.take().unwrap();
+        std::thread::spawn(move || {
+            for line in BufReader::new(stdout).split(b'\n').map_while(Result::ok) {
+                if lines
+                    .send(String::from_utf8_lossy(&line).into_owned())
+                    .is_err()
+                {
+                    break;
+                }
+            }
+        });
+        let mut keys = child.stdin.take().unwrap();
+        let wait_for = |what: &str| {
+            loop {
+                let line = seen
+                    .recv_timeout(Duration::from_secs(30))
+                    .unwrap_or_else(|e| panic!("no status line saying {what:?}: {e}"));
+                if line.contains(what) {
+                    return line;
+                }
+            }
+        };
+        wait_for("driving: learned controller");
+        keys.write_all(b"\x1b[D").unwrap(); // ←: steer left, which takes over
+        keys.flush().unwrap();
+        let line = wait_for("driving: you");
+        assert!(line.contains("φ +"), "steering left: {line}");
+        keys.write_all(b"q").unwrap();
+        keys.flush().unwrap();
+        let rest: Vec<String> = seen.iter().collect();
+        let status = child.wait().unwrap();
+        assert!(status.success(), "{rest:?}");
+        assert!(
+            rest.iter().any(|l| l.contains("1 takeover recorded")),
+            "{rest:?}"
+        );
+        let demo = dir.join("demo.mcap");
+        ok(&[
+            "demo",
+            "--style",
+            "left",
+            "--direction",
+            "cw",
+            "--duration",
+            "30",
+            "-o",
+            s(&demo),
+        ]);
+        let out = ok(&[
+            "learn",
+            s(&demo),
+            s(&trace),
+            "--types",
+            "AOS,AO",
+            "-o",
+            s(&dir.join("c.json")),
+        ]);
+        // Only the steps the person drove (about a second, until q) are learned from the
+        // correction; the controller's steps before them are its lead-in.
+        let learned = out
+            .lines()
+            .find_map(|l| l.trim_start().strip_prefix(&format!("{}: ", s(&trace))))
+            .and_then(|l| l.split(' ').next()?.parse::<usize>().ok())
+            .unwrap_or_else(|| panic!("{out}"));
+        let recorded = ok(&["trace", "info", s(&trace)]);
+        assert!(recorded.contains("/bfuse/events"), "{recorded}");
+        assert!(
+            (1..=40).contains(&learned),
+            "{learned} steps learned from the correction: {out}"
+        );
+    }
+
     #[test]
     fn a_reader_that_stops_early_is_not_a_crash() {
         use std::process::Stdio;
