@@ -605,14 +605,21 @@ pub struct ExperimentArgs {
     pub estimator: Vec<String>,
 }
 
+/// A style and the sense it goes round in: the route judged or taught.
 #[derive(Debug, Args)]
-pub struct TeachArgs {
-    /// The style taught: left, right or centre.
+pub struct RouteArgs {
+    /// The demonstrated style: left, right or centre.
     #[arg(long, value_name = "left|right|centre")]
     pub style: String,
-    /// The sense it goes round in: cw or ccw.
+    /// The sense it goes round in: cw (clockwise) or ccw (counter-clockwise).
     #[arg(long, value_name = "cw|ccw")]
     pub direction: String,
+}
+
+#[derive(Debug, Args)]
+pub struct TeachArgs {
+    #[command(flatten)]
+    pub route: RouteArgs,
     #[command(flatten)]
     pub world: WorldArgs,
     #[command(flatten)]
@@ -658,12 +665,8 @@ pub struct JudgeArgs {
     /// A controller to run and judge (JSON, bfuse-controller/1).
     #[arg(long, value_name = "FILE.json")]
     pub controller: Option<PathBuf>,
-    /// The demonstrated style: left, right or centre.
-    #[arg(long, value_name = "left|right|centre")]
-    pub style: String,
-    /// The demonstrated sense: cw or ccw.
-    #[arg(long, value_name = "cw|ccw")]
-    pub direction: String,
+    #[command(flatten)]
+    pub route: RouteArgs,
     #[command(flatten)]
     pub world: WorldArgs,
     /// Judged runs of a controller, each from its own random start.

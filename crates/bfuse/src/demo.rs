@@ -10,7 +10,12 @@ use teacher::{Imperfections, Style, Teacher, TeacherConfig};
 use world::Sense;
 
 /// Parses `cw` / `ccw`.
-pub fn parse_sense(text: &str) -> Result<Sense> {
+/// `--style` and `--direction`.
+pub fn parse_route(style: &str, direction: &str) -> Result<(Style, Sense)> {
+    Ok((style.parse().context("--style")?, parse_sense(direction)?))
+}
+
+fn parse_sense(text: &str) -> Result<Sense> {
     match text.to_ascii_lowercase().as_str() {
         "cw" | "clockwise" => Ok(Sense::Cw),
         "ccw" | "counter-clockwise" | "counterclockwise" => Ok(Sense::Ccw),
@@ -18,7 +23,7 @@ pub fn parse_sense(text: &str) -> Result<Sense> {
     }
 }
 
-fn sense_name(sense: Sense) -> &'static str {
+pub fn sense_name(sense: Sense) -> &'static str {
     match sense {
         Sense::Cw => "cw",
         Sense::Ccw => "ccw",
@@ -42,8 +47,7 @@ pub fn demo(args: &DemoArgs) -> Result<()> {
             })
             .collect()
     } else {
-        let style: Style = args.style.parse().context("--style")?;
-        let sense = parse_sense(&args.direction)?;
+        let (style, sense) = parse_route(&args.style, &args.direction)?;
         jobs_for_one(&args.output)?;
         vec![(style, sense, args.output.clone())]
     };

@@ -8,7 +8,6 @@ use experiment::judge::Failure;
 use experiment::verdict::{self, JudgedRun, RecordedPose};
 use serde::Serialize;
 use std::path::Path;
-use teacher::Style;
 
 /// The `--report` file.
 #[derive(Serialize)]
@@ -28,8 +27,7 @@ struct Report<'a> {
 const MAX_RUNS: usize = 10_000;
 
 pub fn judge(args: &JudgeArgs) -> Result<()> {
-    let style: Style = args.style.parse().context("--style")?;
-    let sense = crate::demo::parse_sense(&args.direction)?;
+    let (style, sense) = crate::demo::parse_route(&args.route.style, &args.route.direction)?;
     if let Some(report) = &args.report {
         crate::worlds::check_parent(report)?;
     }
@@ -80,7 +78,7 @@ pub fn judge(args: &JudgeArgs) -> Result<()> {
     };
     println!(
         "{judged} as {style} {} on {} of {} ({:.0} m):",
-        args.direction,
+        crate::demo::sense_name(sense),
         route.name,
         world.world.name,
         route.length()
@@ -95,7 +93,7 @@ pub fn judge(args: &JudgeArgs) -> Result<()> {
             format: "bfuse-judge/1",
             world: &world.world.name,
             style: style.name(),
-            direction: &args.direction,
+            direction: crate::demo::sense_name(sense),
             judged,
             route: &route.name,
             successes,

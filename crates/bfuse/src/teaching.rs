@@ -8,7 +8,6 @@ use anyhow::{Context, Result, bail};
 use behaviors::{PrimitiveSet, PrimitiveType};
 use experiment::sweep::{self, SweepConfig};
 use experiment::teach::{Round, TeachConfig};
-use teacher::Style;
 
 /// Most rounds one call runs (each learns again from every correction before it).
 const MAX_ROUNDS: usize = 20;
@@ -55,8 +54,7 @@ fn describe(round: &Round, needed: usize) -> String {
 }
 
 pub fn teach(args: &TeachArgs) -> Result<()> {
-    let style: Style = args.style.parse().context("--style")?;
-    let sense = crate::demo::parse_sense(&args.direction)?;
+    let (style, sense) = crate::demo::parse_route(&args.route.style, &args.route.direction)?;
     let bits = bits_of(&args.selection.types)?;
     if args.rounds > MAX_ROUNDS {
         bail!(
@@ -97,7 +95,7 @@ pub fn teach(args: &TeachArgs) -> Result<()> {
     println!(
         "{}: the teacher demonstrated {style} {} on {} for {:.0} s; wrote {}",
         sweep::subset_name(bits),
-        args.direction,
+        crate::demo::sense_name(sense),
         demo.route.name,
         config.demo_duration_s,
         demo_path.display()
