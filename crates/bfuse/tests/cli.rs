@@ -50,6 +50,13 @@ fn scratch(name: &str) -> PathBuf {
     dir
 }
 
+/// A controller of the repository's `examples/`.
+fn example(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../examples")
+        .join(name)
+}
+
 fn vendored(name: &str) -> String {
     Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("../world/tests/data")
@@ -245,22 +252,15 @@ mod simulation {
 mod controllers {
     use super::*;
 
-    fn example(name: &str) -> String {
-        Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("../../examples")
-            .join(name)
-            .to_string_lossy()
-            .into_owned()
-    }
-
     #[test]
     fn run_writes_the_drawing_and_the_metrics() {
         let dir = scratch("run");
         let (svg, json) = (dir.join("run.svg"), dir.join("m.json"));
+        let controller = example("left-wall.json");
         let args = [
             "run",
             "--controller",
-            &example("left-wall.json"),
+            s(&controller),
             "--world",
             "office",
             "--start",
@@ -313,7 +313,7 @@ mod controllers {
             ok(&[
                 "run",
                 "--controller",
-                &example("left-wall.json"),
+                s(&example("left-wall.json")),
                 "--start",
                 "random",
                 "--seed",
@@ -419,8 +419,7 @@ mod live_robots {
 
     #[test]
     fn a_missing_master_is_named_with_the_fix() {
-        let controller =
-            Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/left-wall.json");
+        let controller = example("left-wall.json");
         let dir = scratch("no-master");
         let mcap = dir.join("demo.mcap");
         for args in [
@@ -440,8 +439,7 @@ mod live_robots {
 
     #[test]
     fn bad_switches_are_refused_before_connecting() {
-        let controller =
-            Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/left-wall.json");
+        let controller = example("left-wall.json");
         let c = s(&controller);
         let cases: [(&[&str], &str); 9] = [
             (
@@ -489,8 +487,7 @@ mod live_robots {
     /// creates one: DDS multicasts, and tests run outside a loopback-only namespace).
     #[test]
     fn bad_ros2_settings_are_refused_before_joining_a_domain() {
-        let controller =
-            Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/left-wall.json");
+        let controller = example("left-wall.json");
         let c = s(&controller);
         let cases: [(&[&str], (&str, &str), &str); 4] = [
             (
@@ -715,8 +712,7 @@ mod demonstrations {
     fn a_recorded_run_reads_back_and_renders() {
         let dir = scratch("record");
         let (trace, svg) = (dir.join("run.mcap"), dir.join("run.svg"));
-        let controller =
-            Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/left-wall.json");
+        let controller = example("left-wall.json");
         let out = ok(&[
             "run",
             "--controller",
@@ -745,8 +741,7 @@ mod demonstrations {
     fn a_network_hand_over_is_recorded_as_a_goal_event() {
         let dir = scratch("goal-event");
         let trace = dir.join("lr.mcap");
-        let controller =
-            Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/left-then-right.json");
+        let controller = example("left-then-right.json");
         ok(&[
             "run",
             "--controller",
@@ -943,8 +938,7 @@ mod demonstrations {
         use std::time::Duration;
         let dir = scratch("teleop-correct");
         let trace = dir.join("t.mcap");
-        let controller =
-            Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/left-wall.json");
+        let controller = example("left-wall.json");
         let quote = |p: &Path| format!("'{}'", s(p).replace('\'', r"'\''"));
         let session = format!(
             "{} teleop --controller {} --no-view --max-duration 60 -o {}",
@@ -1971,8 +1965,7 @@ mod first_hour {
     fn one_is_singular() {
         let dir = scratch("plural");
         let trace = dir.join("one.mcap");
-        let controller =
-            Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/left-wall.json");
+        let controller = example("left-wall.json");
         let out = ok(&[
             "run",
             "--controller",
@@ -2207,7 +2200,7 @@ mod annotating {
     #[test]
     fn a_controller_is_judged_from_random_starts_with_each_verdict_and_a_report() {
         let dir = scratch("judge");
-        let example = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/left-wall.json");
+        let example = example("left-wall.json");
         let report = dir.join("r.json");
         let args = [
             "judge",
