@@ -168,6 +168,10 @@ pub enum Command {
     /// ROS_DOMAIN_ID; ROS 1 (--ros1) uses the master at ROS_MASTER_URI, and peers reach this
     /// machine by ROS_IP or ROS_HOSTNAME (default localhost). See docs/real-robot.md.
     ///
+    /// --record writes the drive as `bfuse record` writes a demonstration, the commands sent
+    /// as /cmd_vel and each --teleop-topic takeover marked: `bfuse learn demo.mcap
+    /// drive.mcap` learns from the demonstration and where the person took over.
+    ///
     /// Example: bfuse drive --ros2 --controller learned.json --scan-topic /base_scan --dry-run
     #[command(allow_negative_numbers = true)]
     Drive(DriveArgs),
@@ -764,6 +768,12 @@ pub struct DriveArgs {
     /// Stop after this many wall-clock seconds (default: until stopped).
     #[arg(long, value_name = "S")]
     pub duration: Option<f64>,
+    /// Also write the drive as a trace, as `bfuse record` does: the scans, sonar, tf and
+    /// odometry, the commands sent and the --teleop-topic takeovers, a correction to learn from.
+    #[arg(long, value_name = "FILE.mcap")]
+    pub record: Option<PathBuf>,
+    #[command(flatten)]
+    pub trace: LiveTraceArgs,
     #[command(flatten)]
     pub mounting: MountingArgs,
     #[command(flatten)]
@@ -780,18 +790,26 @@ pub struct RecordArgs {
     /// The person's velocity commands (Twist or TwistStamped), from any teleop node.
     #[arg(long, default_value = "/cmd_vel", value_name = "TOPIC")]
     pub cmd_topic: String,
-    /// The robot's odometry (nav_msgs/Odometry); "" for none.
-    #[arg(long, default_value = "/odom", value_name = "TOPIC")]
-    pub odom_topic: String,
     /// Stop after this many wall-clock seconds (default: until Ctrl-C).
     #[arg(long, value_name = "S")]
     pub duration: Option<f64>,
+    #[command(flatten)]
+    pub trace: LiveTraceArgs,
+    #[command(flatten)]
+    pub link: crate::ros::LinkArgs,
+}
+
+/// What a live recording keeps beside the scans and commands, and on which clock.
+#[derive(Debug, Args)]
+pub struct LiveTraceArgs {
+    /// The robot's odometry (nav_msgs/Odometry), recorded as /odom (drive: with --record);
+    /// "" for none.
+    #[arg(long, default_value = "/odom", value_name = "TOPIC")]
+    pub odom_topic: String,
     /// ROS 2: stamp messages on /clock's time, as a node with use_sim_time:=true does (ROS 1
     /// reads the /use_sim_time parameter).
     #[arg(long)]
     pub use_sim_time: bool,
-    #[command(flatten)]
-    pub link: crate::ros::LinkArgs,
 }
 
 #[derive(Debug, Args)]

@@ -2,12 +2,12 @@
 //! --ros2`. This module reads the flags and the ROS environment, connects the link and
 //! prints; the loops and their safety rules are crate `live`'s.
 
-use crate::cli::{DriveArgs, RecordArgs, SimArgs};
+use crate::cli::{DriveArgs, LiveTraceArgs, RecordArgs, SimArgs};
 use anyhow::{Context, Result, anyhow, bail};
 use link::{Discovery, Link, Ros1Node, Ros1Options, Ros2Node, Ros2Options};
 use live::{DriveSetup, DriveTopics, Limits, Notice, RecordSetup, Recording, SimSetup};
 use std::fs::File;
-use std::io::BufWriter;
+use std::io::{BufWriter, Write};
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 use std::time::Duration;
@@ -164,6 +164,9 @@ pub fn drive(args: &DriveArgs) -> Result<()> {
     check_seconds("duration", args.duration)?;
     let limits = parse_limits(&args.limits)?;
     let mounting = args.mounting.mounting()?;
+    if let Some(path) = &args.record {
+        crate::worlds::check_parent(path).context("--record")?;
+    }
     let controller = crate::controllers::load(&args.controller)?;
     let command = if args.dry_run {
         &args.preview_topic
@@ -210,7 +213,40 @@ pub fn drive(args: &DriveArgs) -> Result<()> {
             trace::takeover::HAND_BACK_S
         );
     }
-    let summary = live::drive(node.link(), &setup, &stop, &mut print)?;
+    let mut out = match &args.record {
+        Some(path) => {
+            let sim_time = sim_time(&node, &args.trace)?;
+            let file =
+                File::create(path).with_context(|| format!("--record {}", path.display()))?;
+            eprintln!(
+                "recording the drive into {} ({})",
+                path.display(),
+                clock_words(sim_time)
+            );
+            Some((path, BufWriter::new(file), sim_time))
+        }
+        None => None,
+    };
+    let recording = out.as_mut().map(|(_, out, sim_time)| live::DriveRecording {
+        out,
+        odom: Some(args.trace.odom_topic.clone()).filter(|t| !t.is_empty()),
+        sim_time: *sim_time,
+    });
+    let drove = live::drive(node.link(), &setup, recording, &stop, &mut print);
+    // What was recorded reaches the file however the drive ended.
+    let flushed = match &mut out {
+        Some((path, out, _)) => out
+            .flush()
+            .with_context(|| format!("--record {}", path.display())),
+        None => Ok(()),
+    };
+    let summary = drove.map_err(|e| match (&e, &out) {
+        (live::LiveError::Record(_), Some((path, _, _))) => {
+            anyhow::Error::from(e).context(format!("--record {}", path.display()))
+        }
+        _ => e.into(),
+    })?;
+    flushed?;
     eprintln!(
         "{}: {} scans driven in {:.1} s{}; commanding zero",
         summary.ending,
@@ -221,7 +257,31 @@ pub fn drive(args: &DriveArgs) -> Result<()> {
             (Some(_), n) => format!(", {}", crate::words::count(n as usize, "takeover")),
         }
     );
+    if let (Some((path, _, _)), Some(written)) = (&out, &summary.recorded) {
+        eprintln!("recorded: {}", written.counts_line());
+        println!(
+            "recorded {} messages in {}",
+            written.messages,
+            path.display()
+        );
+    }
     Ok(())
+}
+
+/// Whether the robot runs on simulated time: ROS 1's /use_sim_time, ROS 2's flag.
+fn sim_time(node: &Connected, args: &LiveTraceArgs) -> Result<bool> {
+    Ok(match node {
+        Connected::Ros1(n) => n.get_param("/use_sim_time")?.unwrap_or(false),
+        Connected::Ros2(_) => args.use_sim_time,
+    })
+}
+
+fn clock_words(sim_time: bool) -> &'static str {
+    if sim_time {
+        "simulated time from /clock"
+    } else {
+        "wall-clock time"
+    }
 }
 
 pub fn record(args: &RecordArgs) -> Result<()> {
@@ -230,15 +290,12 @@ pub fn record(args: &RecordArgs) -> Result<()> {
     let target = Target::of(args.link.middleware(), "bfuse_record")?;
     let stop = stop_signal()?;
     let node = target.connect()?;
-    let sim_time = match &node {
-        Connected::Ros1(n) => n.get_param("/use_sim_time")?.unwrap_or(false),
-        Connected::Ros2(_) => args.use_sim_time,
-    };
+    let sim_time = sim_time(&node, &args.trace)?;
     let setup = RecordSetup {
         scan: args.topics.scan_topic.clone(),
         command: args.cmd_topic.clone(),
         sonar: Some(args.topics.sonar_topic.clone()).filter(|t| !t.is_empty()),
-        odom: Some(args.odom_topic.clone()).filter(|t| !t.is_empty()),
+        odom: Some(args.trace.odom_topic.clone()).filter(|t| !t.is_empty()),
         sim_time,
         duration: args.duration.map(Duration::from_secs_f64),
     };
@@ -249,11 +306,7 @@ pub fn record(args: &RecordArgs) -> Result<()> {
         "recording {} and {} into {path} ({}); Ctrl-C stops",
         args.topics.scan_topic,
         args.cmd_topic,
-        if sim_time {
-            "simulated time from /clock"
-        } else {
-            "wall-clock time"
-        }
+        clock_words(sim_time)
     );
     let (summary, out) = recording
         .run(BufWriter::new(file), &stop, &mut print)
@@ -265,9 +318,9 @@ pub fn record(args: &RecordArgs) -> Result<()> {
         "{}: {:.0} s: {}",
         summary.ending,
         summary.seconds,
-        summary.counts_line()
+        summary.written.counts_line()
     );
-    println!("recorded {} messages in {path}", summary.messages);
+    println!("recorded {} messages in {path}", summary.written.messages);
     Ok(())
 }
 

@@ -423,8 +423,16 @@ mod live_robots {
             Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/left-wall.json");
         let dir = scratch("no-master");
         let mcap = dir.join("demo.mcap");
+        let drive_mcap = dir.join("drive.mcap");
         for args in [
             vec!["drive", "--controller", s(&controller)],
+            vec![
+                "drive",
+                "--controller",
+                s(&controller),
+                "--record",
+                s(&drive_mcap),
+            ],
             vec!["record", "-o", s(&mcap)],
             vec!["sim", "--ros1", "--start", "south"],
         ] {
@@ -435,7 +443,10 @@ mod live_robots {
             );
             assert!(err.contains("is roscore running"), "{err}");
         }
-        assert!(!mcap.exists(), "no empty recording is left behind");
+        assert!(
+            !mcap.exists() && !drive_mcap.exists(),
+            "no empty recording is left behind"
+        );
     }
 
     #[test]
@@ -443,7 +454,7 @@ mod live_robots {
         let controller =
             Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/left-wall.json");
         let c = s(&controller);
-        let cases: [(&[&str], &str); 9] = [
+        let cases: [(&[&str], &str); 10] = [
             (
                 &["drive", "--controller", c, "--limits", "0.5,90,0.3"],
                 "--limits: expected 4",
@@ -461,6 +472,16 @@ mod live_robots {
                 "--watchdog: must be a positive",
             ),
             (&["drive", "--controller", "missing.json"], "missing.json"),
+            (
+                &[
+                    "drive",
+                    "--controller",
+                    c,
+                    "--record",
+                    "/nonexistent-dir/x.mcap",
+                ],
+                "--record: /nonexistent-dir/x.mcap: folder /nonexistent-dir does not exist",
+            ),
             (
                 &["record", "-o", "/nonexistent-dir/x.mcap"],
                 "/nonexistent-dir",

@@ -8,13 +8,21 @@
 //! person's command (through the same governor) while it is fresh — younger than the watchdog;
 //! zero when it is not. [`HAND_BACK_S`] without a fresh non-zero command hands back. The
 //! network steps on every scan all the same, so it takes over again where it is.
+//!
+//! With a [`DriveRecording`] the drive is also a trace, written as `record` writes one
+//! (`LiveTrace`): the scans, sonar, tf and odometry as they come, and as `/cmd_vel` the
+//! command sent (the governor's, whoever drives), stamped with the scan it answers; each
+//! takeover and hand-back is an event on `/bfuse/events`, so the trace is a correction that
+//! `learn` learns from only where the person drove.
 
 use crate::governor::{Governor, Halt, Limits};
-use crate::types::{BOOL, LASER_SCAN, RANGE, TF, TWIST};
-use crate::{Ending, LiveError, Notice, ending, past, usable};
+use crate::record::{LiveTrace, Merged, Source, Written, subscribe};
+use crate::types::{BOOL, LASER_SCAN, RANGE, STRING, TF, TWIST};
+use crate::{Ending, LiveError, Notice, ending, past, readable, received, usable};
 use behaviors::{BehaviorNetwork, Controller, StepContext};
 use link::{Link, Outlet, Qos};
 use robot::{Command, HeadingMap};
+use std::io::Write;
 use std::sync::atomic::AtomicBool;
 use std::sync::mpsc::{Receiver, RecvTimeoutError};
 use std::time::{Duration, Instant};
@@ -64,8 +72,18 @@ pub struct DriveSetup {
     pub expect_listener: bool,
 }
 
+/// Where a drive writes its trace, and what else it records.
+pub struct DriveRecording<'w> {
+    /// The trace (MCAP, zstd), written as the drive goes.
+    pub out: &'w mut dyn Write,
+    /// nav_msgs/Odometry to record as `/odom`, if any.
+    pub odom: Option<String>,
+    /// Whether the robot runs on simulated time (`/clock`).
+    pub sim_time: bool,
+}
+
 /// How a drive went.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct DriveSummary {
     /// Why it ended.
     pub ending: Ending,
@@ -75,6 +93,17 @@ pub struct DriveSummary {
     pub seconds: f64,
     /// Times the person took over.
     pub takeovers: u64,
+    /// What the trace holds, when recording.
+    pub recorded: Option<Written>,
+}
+
+/// What a scan decided.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Decided {
+    /// The command to send.
+    pub command: Command,
+    /// The takeover event (`trace::takeover`) when who drives changed at this scan.
+    pub takeover: Option<String>,
 }
 
 /// The rules of a drive, message by message, with time passed in.
@@ -176,7 +205,7 @@ impl Driver {
         cdr: &[u8],
         now: Instant,
         notify: &mut dyn FnMut(Notice),
-    ) -> Option<Command> {
+    ) -> Option<Decided> {
         let (stamp, percept) = match self.percepts.scan(cdr) {
             Ok(scan) => scan,
             Err(e) => {
@@ -202,7 +231,8 @@ impl Driver {
         let person = self.fresh_person(now);
         let input = person.is_some_and(|c| c.v != 0.0 || c.omega != 0.0);
         let time = now.duration_since(self.since).as_secs_f64();
-        if self.takeover.update(time, input).is_some() {
+        let takeover = self.takeover.update(time, input);
+        if takeover.is_some() {
             let on = self.takeover.taken_over();
             self.takeovers += u64::from(on);
             notify(Notice::Takeover { on });
@@ -213,7 +243,10 @@ impl Driver {
             self.heading_map.command_for_vector(heading)
         };
         self.scans_driven += 1;
-        Some(self.governor.on_scan(now, stamp, wanted))
+        Some(Decided {
+            command: self.governor.on_scan(now, stamp, wanted),
+            takeover,
+        })
     }
 
     /// The watchdog at `now`: `Some(zero)` to send while no scan comes; says when it fires
@@ -261,15 +294,93 @@ impl Drop for ZeroOnExit<'_> {
     }
 }
 
-fn send(outlet: &dyn Outlet, command: Command) -> Result<(), LiveError> {
-    Ok(outlet.publish(&live::twist(command))?)
+/// A drive's trace: what the driver reads, written as it reads it, and what only the trace
+/// keeps (tf, odometry) from subscriptions of its own.
+struct DriveTrace<'w> {
+    trace: LiveTrace<&'w mut dyn Write>,
+    sources: Vec<Source>,
+    merged: Merged,
+}
+
+impl<'w> DriveTrace<'w> {
+    /// Subscribes to what the trace keeps beside the driver's topics (`/tf_static` too
+    /// unless the driver reads it).
+    fn start(
+        link: &dyn Link,
+        recording: DriveRecording<'w>,
+        driver_reads_tf_static: bool,
+    ) -> Result<DriveTrace<'w>, LiveError> {
+        let sources = Source::frames(!driver_reads_tf_static, recording.odom.as_deref());
+        let merged = subscribe(link, &sources, recording.sim_time)?;
+        Ok(DriveTrace {
+            trace: LiveTrace::new(recording.out, recording.sim_time)?,
+            sources,
+            merged,
+        })
+    }
+
+    /// Writes what came on the trace's own subscriptions.
+    fn take_own(&mut self, notify: &mut dyn FnMut(Notice)) -> Result<(), LiveError> {
+        for message in self.merged.try_iter() {
+            self.trace.take(&self.sources, message, notify)?;
+        }
+        Ok(())
+    }
+
+    /// Writes the final zero command (the one [`ZeroOnExit`] sends) and finishes the trace.
+    fn finish(mut self) -> Result<Written, LiveError> {
+        let now = self.trace.now();
+        let zero = live::twist(Command::default());
+        self.trace.write("/cmd_vel", TWIST, now, &zero)?;
+        Ok(self.trace.finish()?.0)
+    }
+}
+
+/// Sends `command` to the robot and, when recording, writes it on `/cmd_vel` at `time` (the
+/// time of the scan it answers), else now.
+fn send(
+    outlet: &dyn Outlet,
+    trace: &mut Option<DriveTrace>,
+    command: Command,
+    time: Option<u64>,
+) -> Result<(), LiveError> {
+    let cdr = live::twist(command);
+    outlet.publish(&cdr)?;
+    if let Some(t) = trace {
+        let time = time.unwrap_or_else(|| t.trace.now());
+        t.trace.write("/cmd_vel", TWIST, time, &cdr)?;
+    }
+    Ok(())
+}
+
+/// Gives the driver a message from `topic` through `read`; when recording, writes it on
+/// `trace_topic` first.
+fn take(
+    delivery: link::Delivery,
+    topic: &str,
+    trace_topic: &'static str,
+    trace: &mut Option<DriveTrace>,
+    notify: &mut dyn FnMut(Notice),
+    read: impl FnOnce(&[u8]) -> Result<(), trace::CdrError>,
+) -> Result<(), LiveError> {
+    let Some(sample) = received(delivery, topic, notify) else {
+        return Ok(());
+    };
+    if let Some(t) = trace {
+        t.trace
+            .arrived(trace_topic, &sample.type_name, &sample.cdr)?;
+    }
+    readable(&sample, topic, notify, read);
+    Ok(())
 }
 
 /// Drives the robot on `link` until `stop` is raised, the robot's side asks, or the
-/// duration passes; commands zero on the way out, whichever it is.
+/// duration passes; commands zero on the way out, whichever it is. With `recording`, writes
+/// the drive as a trace and finishes it on every way out but a panic, an error included.
 pub fn drive(
     link: &dyn Link,
     setup: &DriveSetup,
+    recording: Option<DriveRecording<'_>>,
     stop: &AtomicBool,
     notify: &mut dyn FnMut(Notice),
 ) -> Result<DriveSummary, LiveError> {
@@ -278,7 +389,7 @@ pub fn drive(
     let _zero = ZeroOnExit(&*outlet);
     let scans = link.subscribe(&topics.scan, Some(LASER_SCAN), Qos::Sensor)?;
     let sonar = match &topics.sonar {
-        Some(t) => Some(link.subscribe(t, Some(RANGE), Qos::Sensor)?),
+        Some(t) => Some((t, link.subscribe(t, Some(RANGE), Qos::Sensor)?)),
         None => None,
     };
     // Best effort hears an e-stop from publishers of either reliability.
@@ -292,6 +403,10 @@ pub fn drive(
         Some(_) => None,
         None => Some(link.subscribe("/tf_static", Some(TF), Qos::Latched)?),
     };
+    let mut trace = match recording {
+        Some(r) => Some(DriveTrace::start(link, r, tf_static.is_some())?),
+        None => None,
+    };
     let middleware = link.middleware();
     let mut driver = Driver::new(setup, Instant::now(), middleware.topic_list());
     // /tf_static is latched: when the robot has one it comes at once; read it before the
@@ -299,88 +414,129 @@ pub fn drive(
     if let Some(tf) = &tf_static
         && let Ok(delivery) = tf.recv_timeout(Duration::from_secs(1))
     {
-        usable(delivery, "/tf_static", notify, |cdr| driver.transforms(cdr));
+        take(
+            delivery,
+            "/tf_static",
+            "/tf_static",
+            &mut trace,
+            notify,
+            |cdr| driver.transforms(cdr),
+        )?;
     }
     let started = Instant::now();
     let mut last_report = started;
     let mut warned_unheard = false;
-    let ending = loop {
-        if let Some(why) = ending(stop, link, past(started, setup.duration)) {
-            break why;
-        }
-        for delivery in estop.try_iter() {
-            if let Some(on) = usable(delivery, &topics.estop, notify, live::read_bool)
-                && let Some(zero) = driver.estop(on, notify)
-            {
-                send(&*outlet, zero)?;
+    let mut steer = || -> Result<Ending, LiveError> {
+        loop {
+            if let Some(why) = ending(stop, link, past(started, setup.duration)) {
+                return Ok(why);
             }
-        }
-        if let Some((topic, person)) = &teleop {
-            for delivery in person.try_iter() {
-                usable(delivery, topic, notify, |cdr| {
-                    driver.teleop(cdr, Instant::now())
+            // The scan first, then what came while waiting for it: the scan is driven with
+            // the person's latest command and the e-stop's latest word.
+            let scan = scans.recv_timeout(driver.wait(Instant::now()));
+            for delivery in estop.try_iter() {
+                if let Some(on) = usable(delivery, &topics.estop, notify, live::read_bool)
+                    && let Some(zero) = driver.estop(on, notify)
+                {
+                    send(&*outlet, &mut trace, zero, None)?;
+                }
+            }
+            if let Some((topic, person)) = &teleop {
+                for delivery in person.try_iter() {
+                    usable(delivery, topic, notify, |cdr| {
+                        driver.teleop(cdr, Instant::now())
+                    });
+                }
+            }
+            for delivery in tf_static.iter().flat_map(Receiver::try_iter) {
+                take(
+                    delivery,
+                    "/tf_static",
+                    "/tf_static",
+                    &mut trace,
+                    notify,
+                    |cdr| driver.transforms(cdr),
+                )?;
+            }
+            if let Some((topic, sonar)) = &sonar {
+                for delivery in sonar.try_iter() {
+                    take(delivery, topic, "/sonar", &mut trace, notify, |cdr| {
+                        driver.sonar(cdr)
+                    })?;
+                }
+            }
+            if let Some(t) = &mut trace {
+                t.take_own(notify)?;
+            }
+            match scan {
+                Ok(Ok(sample)) => {
+                    let time = match &mut trace {
+                        Some(t) => {
+                            Some(t.trace.arrived("/scan", &sample.type_name, &sample.cdr)?)
+                        }
+                        None => None,
+                    };
+                    if let Some(decided) = driver.scan(&sample.cdr, Instant::now(), notify) {
+                        if let (Some(t), Some(time), Some(event)) =
+                            (&mut trace, time, &decided.takeover)
+                        {
+                            t.trace
+                                .write("/bfuse/events", STRING, time, &live::string(event))?;
+                        }
+                        send(&*outlet, &mut trace, decided.command, time)?;
+                    }
+                }
+                Ok(Err(e)) => notify(Notice::LinkTrouble {
+                    topic: topics.scan.clone(),
+                    error: e.to_string(),
+                }),
+                Err(RecvTimeoutError::Timeout) => {}
+                Err(RecvTimeoutError::Disconnected) => return Err(LiveError::Closed),
+            }
+            if let Some(zero) = driver.watch(Instant::now(), notify) {
+                send(&*outlet, &mut trace, zero, None)?;
+            }
+            if setup.expect_listener
+                && !warned_unheard
+                && started.elapsed() >= UNHEARD_AFTER
+                && outlet.subscribers() == 0
+            {
+                warned_unheard = true;
+                notify(Notice::Unheard {
+                    topic: topics.command.clone(),
+                    after: UNHEARD_AFTER.as_secs(),
+                    hint: middleware.unheard_hint(),
+                });
+            }
+            if last_report.elapsed() >= REPORT_EVERY {
+                last_report = Instant::now();
+                let c = driver.governor().commanded();
+                notify(Notice::Progress {
+                    elapsed: started.elapsed().as_secs_f64(),
+                    what: format!(
+                        "{} scans driven; now v {:.2} m/s, ω {:.0}°/s{}",
+                        driver.scans_driven(),
+                        c.v,
+                        c.omega.to_degrees(),
+                        if driver.taken_over() {
+                            " (you drive)"
+                        } else {
+                            ""
+                        }
+                    ),
                 });
             }
         }
-        for delivery in tf_static.iter().flat_map(Receiver::try_iter) {
-            usable(delivery, "/tf_static", notify, |cdr| driver.transforms(cdr));
-        }
-        if let (Some(sonar), Some(topic)) = (&sonar, &topics.sonar) {
-            for delivery in sonar.try_iter() {
-                usable(delivery, topic, notify, |cdr| driver.sonar(cdr));
-            }
-        }
-        match scans.recv_timeout(driver.wait(Instant::now())) {
-            Ok(Ok(sample)) => {
-                if let Some(command) = driver.scan(&sample.cdr, Instant::now(), notify) {
-                    send(&*outlet, command)?;
-                }
-            }
-            Ok(Err(e)) => notify(Notice::LinkTrouble {
-                topic: topics.scan.clone(),
-                error: e.to_string(),
-            }),
-            Err(RecvTimeoutError::Timeout) => {}
-            Err(RecvTimeoutError::Disconnected) => return Err(LiveError::Closed),
-        }
-        if let Some(zero) = driver.watch(Instant::now(), notify) {
-            send(&*outlet, zero)?;
-        }
-        if setup.expect_listener
-            && !warned_unheard
-            && started.elapsed() >= UNHEARD_AFTER
-            && outlet.subscribers() == 0
-        {
-            warned_unheard = true;
-            notify(Notice::Unheard {
-                topic: topics.command.clone(),
-                after: UNHEARD_AFTER.as_secs(),
-                hint: middleware.unheard_hint(),
-            });
-        }
-        if last_report.elapsed() >= REPORT_EVERY {
-            last_report = Instant::now();
-            let c = driver.governor().commanded();
-            notify(Notice::Progress {
-                elapsed: started.elapsed().as_secs_f64(),
-                what: format!(
-                    "{} scans driven; now v {:.2} m/s, ω {:.0}°/s{}",
-                    driver.scans_driven(),
-                    c.v,
-                    c.omega.to_degrees(),
-                    if driver.taken_over() {
-                        " (you drive)"
-                    } else {
-                        ""
-                    }
-                ),
-            });
-        }
     };
+    let steered = steer();
+    // What was written is kept however the drive ended.
+    let recorded = trace.map(DriveTrace::finish).transpose();
+    let ending = steered?;
     Ok(DriveSummary {
         ending,
         scans_driven: driver.scans_driven(),
         seconds: started.elapsed().as_secs_f64(),
         takeovers: driver.takeovers(),
+        recorded: recorded?,
     })
 }

@@ -4,7 +4,8 @@
 //! - [`drive()`]: a controller drives the robot — scan → percept → behavior network →
 //!   [`Governor`] → velocity command — and every way out commands zero; a person's teleop
 //!   topic takes over while it commands;
-//! - [`Recording`]: a person's demonstration on the robot, into a trace;
+//! - [`Recording`]: a person's demonstration on the robot, into a trace; a drive records
+//!   one too ([`DriveRecording`]), the person's takeovers marked;
 //! - [`serve_sim()`]: the simulator stands in for a robot, publishing what a trace records;
 //! - [`teleop`]: the model of a person at the keyboard (keys → ramped heading and speed).
 //!
@@ -19,12 +20,12 @@ mod record;
 mod simnode;
 pub mod teleop;
 
-pub use drive::{DriveSetup, DriveSummary, DriveTopics, Driver, drive};
+pub use drive::{Decided, DriveRecording, DriveSetup, DriveSummary, DriveTopics, Driver, drive};
 pub use governor::{Governor, Halt, Limits};
-pub use record::{RecordSetup, RecordSummary, Recording, RobotClock};
+pub use record::{RecordSetup, RecordSummary, Recording, RobotClock, Written};
 pub use simnode::{SimSetup, SimSummary, serve_sim};
 
-use link::{Delivery, Link, LinkError};
+use link::{Delivery, Link, LinkError, Sample};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Duration;
 use trace::takeover::HAND_BACK_S;
@@ -41,6 +42,8 @@ pub mod types {
     pub const TWIST_STAMPED: &str = "geometry_msgs/msg/TwistStamped";
     /// std_msgs/Bool.
     pub const BOOL: &str = "std_msgs/msg/Bool";
+    /// std_msgs/String.
+    pub const STRING: &str = "std_msgs/msg/String";
     /// tf2_msgs/TFMessage.
     pub const TF: &str = "tf2_msgs/msg/TFMessage";
     /// nav_msgs/Odometry.
@@ -266,16 +269,31 @@ fn usable<T, E: std::fmt::Display>(
     notify: &mut dyn FnMut(Notice),
     read: impl FnOnce(&[u8]) -> Result<T, E>,
 ) -> Option<T> {
-    let sample = match delivery {
-        Ok(s) => s,
+    let sample = received(delivery, topic, notify)?;
+    readable(&sample, topic, notify, read)
+}
+
+/// A delivery's sample, or `None` after a notice that the link failed.
+fn received(delivery: Delivery, topic: &str, notify: &mut dyn FnMut(Notice)) -> Option<Sample> {
+    match delivery {
+        Ok(s) => Some(s),
         Err(e) => {
             notify(Notice::LinkTrouble {
                 topic: topic.to_string(),
                 error: e.to_string(),
             });
-            return None;
+            None
         }
-    };
+    }
+}
+
+/// A sample read by `read`, or `None` after a notice that it could not be.
+fn readable<T, E: std::fmt::Display>(
+    sample: &Sample,
+    topic: &str,
+    notify: &mut dyn FnMut(Notice),
+    read: impl FnOnce(&[u8]) -> Result<T, E>,
+) -> Option<T> {
     match read(&sample.cdr) {
         Ok(v) => Some(v),
         Err(e) => {

@@ -1,6 +1,7 @@
 //! A live demonstration into a trace: the robot's scans, the person's commands, tf and
 //! odometry, written as they arrive (a chunk a second, so a killed recorder loses at most
-//! that second), stamped on the robot's clock.
+//! that second), stamped on the robot's clock. The writer, [`LiveTrace`], and the merged
+//! subscriptions ([`subscribe`]) serve `drive --record` too.
 
 use crate::types::{CLOCK, LASER_SCAN, ODOMETRY, RANGE, TF, TWIST, TWIST_STAMPED};
 use crate::{Ending, LiveError, Notice, ending, past, usable};
@@ -37,15 +38,22 @@ pub struct RecordSetup {
 pub struct RecordSummary {
     /// Why it ended.
     pub ending: Ending,
-    /// Messages written.
-    pub messages: u64,
-    /// What came on each trace topic.
-    pub counts: BTreeMap<&'static str, u64>,
+    /// What was written.
+    pub written: Written,
     /// Seconds it ran.
     pub seconds: f64,
 }
 
-impl RecordSummary {
+/// What a live trace holds.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct Written {
+    /// Messages written.
+    pub messages: u64,
+    /// Messages on each trace topic.
+    pub counts: BTreeMap<&'static str, u64>,
+}
+
+impl Written {
     /// "/cmd_vel 12, /scan 40".
     pub fn counts_line(&self) -> String {
         counts_line(&self.counts)
@@ -61,34 +69,88 @@ fn counts_line(counts: &BTreeMap<&str, u64>) -> String {
 }
 
 /// A topic to record: where it comes from, where it goes in the trace, which type, which QoS.
-struct Source {
+pub(crate) struct Source {
     robot_topic: String,
     trace_topic: &'static str,
+    /// `None`: a velocity command, Twist or TwistStamped as the publisher has it.
     type_name: Option<&'static str>,
     qos: Qos,
 }
 
-impl RecordSetup {
-    fn sources(&self) -> Vec<Source> {
-        let source = |robot_topic: &str, trace_topic, type_name, qos| Source {
+impl Source {
+    pub(crate) fn new(
+        robot_topic: &str,
+        trace_topic: &'static str,
+        type_name: Option<&'static str>,
+        qos: Qos,
+    ) -> Source {
+        Source {
             robot_topic: robot_topic.to_string(),
             trace_topic,
             type_name,
             qos,
-        };
+        }
+    }
+
+    /// `/tf` and `/tf_static` (when `tf_static`), and the odometry if any: what a trace keeps
+    /// beside the scans and commands.
+    pub(crate) fn frames(tf_static: bool, odom: Option<&str>) -> Vec<Source> {
+        let mut sources = vec![Source::new("/tf", "/tf", Some(TF), Qos::Sensor)];
+        if tf_static {
+            sources.push(Source::new(
+                "/tf_static",
+                "/tf_static",
+                Some(TF),
+                Qos::Latched,
+            ));
+        }
+        if let Some(t) = odom {
+            sources.push(Source::new(t, "/odom", Some(ODOMETRY), Qos::Sensor));
+        }
+        sources
+    }
+}
+
+/// Messages of several sources merged into one channel, tagged by the source's index; the
+/// clock, when simulated, is tag `None`.
+pub(crate) type Merged = Receiver<(Option<usize>, Delivery)>;
+
+/// Subscribes to every source on `link`, and to `/clock` when `sim_time`.
+pub(crate) fn subscribe(
+    link: &dyn Link,
+    sources: &[Source],
+    sim_time: bool,
+) -> Result<Merged, LiveError> {
+    let (sender, merged) = mpsc::channel::<(Option<usize>, Delivery)>();
+    let forward = |tag: Option<usize>, receiver: Receiver<Delivery>| {
+        let sender = sender.clone();
+        std::thread::spawn(move || {
+            for d in receiver {
+                if sender.send((tag, d)).is_err() {
+                    break;
+                }
+            }
+        });
+    };
+    for (i, s) in sources.iter().enumerate() {
+        forward(Some(i), link.subscribe(&s.robot_topic, s.type_name, s.qos)?);
+    }
+    if sim_time {
+        forward(None, link.subscribe("/clock", Some(CLOCK), Qos::Sensor)?);
+    }
+    Ok(merged)
+}
+
+impl RecordSetup {
+    fn sources(&self) -> Vec<Source> {
         let mut sources = vec![
-            source(&self.scan, "/scan", Some(LASER_SCAN), Qos::Sensor),
-            // The type is the publisher's: Twist or TwistStamped.
-            source(&self.command, "/cmd_vel", None, Qos::Reliable),
-            source("/tf", "/tf", Some(TF), Qos::Sensor),
-            source("/tf_static", "/tf_static", Some(TF), Qos::Latched),
+            Source::new(&self.scan, "/scan", Some(LASER_SCAN), Qos::Sensor),
+            Source::new(&self.command, "/cmd_vel", None, Qos::Reliable),
         ];
         if let Some(t) = &self.sonar {
-            sources.push(source(t, "/sonar", Some(RANGE), Qos::Sensor));
+            sources.push(Source::new(t, "/sonar", Some(RANGE), Qos::Sensor));
         }
-        if let Some(t) = &self.odom {
-            sources.push(source(t, "/odom", Some(ODOMETRY), Qos::Sensor));
-        }
+        sources.extend(Source::frames(true, self.odom.as_deref()));
         sources
     }
 
@@ -109,37 +171,143 @@ impl RecordSetup {
     }
 }
 
+/// A trace written as a live loop goes, `record`'s and `drive`'s alike: each message stamped
+/// on the robot's clock as it arrives ([`RobotClock`], or `/clock` when simulated), counted
+/// by trace topic, a chunk closed every second.
+pub(crate) struct LiveTrace<W: Write> {
+    recorder: TopicRecorder<W>,
+    sim_time: bool,
+    /// The last `/clock` time, when simulated.
+    clock: Option<u64>,
+    robot_clock: RobotClock,
+    counts: BTreeMap<&'static str, u64>,
+}
+
+impl<W: Write> LiveTrace<W> {
+    /// Starts a trace into `out` (MCAP, zstd).
+    pub(crate) fn new(out: W, sim_time: bool) -> Result<LiveTrace<W>, LiveError> {
+        Ok(LiveTrace {
+            recorder: TopicRecorder::new(out, Compression::Zstd)?,
+            sim_time,
+            clock: None,
+            robot_clock: RobotClock::default(),
+            counts: BTreeMap::new(),
+        })
+    }
+
+    /// Messages on each trace topic so far.
+    pub(crate) fn counts(&self) -> &BTreeMap<&'static str, u64> {
+        &self.counts
+    }
+
+    /// Now, on the clock arrivals are measured by.
+    fn arrival(&self) -> u64 {
+        if self.sim_time {
+            // Before the first /clock message, simulated time is 0 in ROS.
+            self.clock.unwrap_or(0)
+        } else {
+            SystemTime::now()
+                .duration_since(SystemTime::UNIX_EPOCH)
+                .map_or(0, |d| d.as_nanos() as u64)
+        }
+    }
+
+    /// Now, on the robot's clock.
+    pub(crate) fn now(&self) -> u64 {
+        self.robot_clock.at(self.arrival())
+    }
+
+    /// Writes `cdr`, arrived now, on `trace_topic`; a scan's stamp sets the robot's clock.
+    /// Returns its time on the robot's clock.
+    pub(crate) fn arrived(
+        &mut self,
+        trace_topic: &'static str,
+        type_name: &str,
+        cdr: &[u8],
+    ) -> Result<u64, LiveError> {
+        let arrival = self.arrival();
+        if trace_topic == "/scan"
+            && let Ok(stamp) = live::read_stamp(cdr)
+        {
+            self.robot_clock.scan(stamp, arrival);
+        }
+        // A scan's time is its stamp, exactly: what answers it is written at the same time.
+        let time = self.robot_clock.at(arrival);
+        self.write(trace_topic, type_name, time, cdr)?;
+        Ok(time)
+    }
+
+    /// Writes `cdr` on `trace_topic` at `time` (the robot's clock).
+    pub(crate) fn write(
+        &mut self,
+        trace_topic: &'static str,
+        type_name: &str,
+        time: u64,
+        cdr: &[u8],
+    ) -> Result<(), LiveError> {
+        self.recorder.record(trace_topic, type_name, time, cdr)?;
+        *self.counts.entry(trace_topic).or_default() += 1;
+        Ok(())
+    }
+
+    /// Takes a message of `sources` (tag `None`: the clock) and writes it.
+    pub(crate) fn take(
+        &mut self,
+        sources: &[Source],
+        (tag, delivery): (Option<usize>, Delivery),
+        notify: &mut dyn FnMut(Notice),
+    ) -> Result<(), LiveError> {
+        let Some(i) = tag else {
+            self.clock = usable(delivery, "/clock", notify, live::read_stamp).or(self.clock);
+            return Ok(());
+        };
+        let source = &sources[i];
+        let sample = match delivery {
+            Ok(s) => s,
+            Err(e) => {
+                notify(Notice::LinkTrouble {
+                    topic: source.robot_topic.clone(),
+                    error: e.to_string(),
+                });
+                return Ok(());
+            }
+        };
+        if source.type_name.is_none()
+            && ![TWIST, TWIST_STAMPED].contains(&sample.type_name.as_str())
+        {
+            return Err(LiveError::NotACommand {
+                topic: source.robot_topic.clone(),
+                found: sample.type_name,
+            });
+        }
+        self.arrived(source.trace_topic, &sample.type_name, &sample.cdr)?;
+        Ok(())
+    }
+
+    /// Writes the summary and footer: what was written, and `out`.
+    pub(crate) fn finish(self) -> Result<(Written, W), LiveError> {
+        let written = Written {
+            messages: self.recorder.messages(),
+            counts: self.counts,
+        };
+        Ok((written, self.recorder.finish()?))
+    }
+}
+
 /// A recording subscribed to its topics, not yet writing: the output is opened only once
 /// the link has accepted the subscriptions, so a failed start leaves no empty file behind.
 pub struct Recording<'l> {
     link: &'l dyn Link,
     setup: RecordSetup,
     sources: Vec<Source>,
-    merged: Receiver<(Option<usize>, Delivery)>,
+    merged: Merged,
 }
 
 impl<'l> Recording<'l> {
     /// Subscribes to every topic of `setup` on `link`.
     pub fn start(link: &'l dyn Link, setup: &RecordSetup) -> Result<Recording<'l>, LiveError> {
         let sources = setup.sources();
-        // One channel for all, tagged by source; the clock, when simulated, is source None.
-        let (sender, merged) = mpsc::channel::<(Option<usize>, Delivery)>();
-        let forward = |tag: Option<usize>, receiver: Receiver<Delivery>| {
-            let sender = sender.clone();
-            std::thread::spawn(move || {
-                for d in receiver {
-                    if sender.send((tag, d)).is_err() {
-                        break;
-                    }
-                }
-            });
-        };
-        for (i, s) in sources.iter().enumerate() {
-            forward(Some(i), link.subscribe(&s.robot_topic, s.type_name, s.qos)?);
-        }
-        if setup.sim_time {
-            forward(None, link.subscribe("/clock", Some(CLOCK), Qos::Sensor)?);
-        }
+        let merged = subscribe(link, &sources, setup.sim_time)?;
         Ok(Recording {
             link,
             setup: setup.clone(),
@@ -163,11 +331,8 @@ impl<'l> Recording<'l> {
             merged,
         } = self;
         let topic_list = link.middleware().topic_list();
-        let mut recorder = TopicRecorder::new(out, Compression::Zstd)?;
+        let mut trace = LiveTrace::new(out, setup.sim_time)?;
         let started = Instant::now();
-        let mut clock: Option<u64> = None;
-        let mut robot_clock = RobotClock::default();
-        let mut counts: BTreeMap<&'static str, u64> = BTreeMap::new();
         let mut last_report = started;
         let ending = loop {
             if let Some(why) = ending(stop, link, past(started, setup.duration)) {
@@ -177,69 +342,28 @@ impl<'l> Recording<'l> {
                 last_report = Instant::now();
                 notify(Notice::Progress {
                     elapsed: started.elapsed().as_secs_f64(),
-                    what: counts_line(&counts),
+                    what: counts_line(trace.counts()),
                 });
                 setup
-                    .silent(&counts, topic_list)
+                    .silent(trace.counts(), topic_list)
                     .into_iter()
                     .for_each(&mut *notify);
             }
-            let (tag, delivery) = match merged.recv_timeout(Duration::from_millis(100)) {
-                Ok(m) => m,
+            match merged.recv_timeout(Duration::from_millis(100)) {
+                Ok(message) => trace.take(&sources, message, notify)?,
                 Err(RecvTimeoutError::Timeout) => continue,
                 Err(RecvTimeoutError::Disconnected) => return Err(LiveError::Closed),
-            };
-            let Some(i) = tag else {
-                clock = usable(delivery, "/clock", notify, live::read_stamp).or(clock);
-                continue;
-            };
-            let source = &sources[i];
-            let sample = match delivery {
-                Ok(s) => s,
-                Err(e) => {
-                    notify(Notice::LinkTrouble {
-                        topic: source.robot_topic.clone(),
-                        error: e.to_string(),
-                    });
-                    continue;
-                }
-            };
-            if source.type_name.is_none()
-                && ![TWIST, TWIST_STAMPED].contains(&sample.type_name.as_str())
-            {
-                return Err(LiveError::NotACommand {
-                    topic: source.robot_topic.clone(),
-                    found: sample.type_name,
-                });
             }
-            let arrival = if setup.sim_time {
-                // Before the first /clock message, simulated time is 0 in ROS.
-                clock.unwrap_or(0)
-            } else {
-                SystemTime::now()
-                    .duration_since(SystemTime::UNIX_EPOCH)
-                    .map_or(0, |d| d.as_nanos() as u64)
-            };
-            if source.trace_topic == "/scan"
-                && let Ok(stamp) = live::read_stamp(&sample.cdr)
-            {
-                robot_clock.scan(stamp, arrival);
-            }
-            let time = robot_clock.at(arrival);
-            recorder.record(source.trace_topic, &sample.type_name, time, &sample.cdr)?;
-            *counts.entry(source.trace_topic).or_default() += 1;
         };
-        let messages = recorder.messages();
-        let out = recorder.finish()?;
+        let (written, out) = trace.finish()?;
         setup
-            .silent(&counts, topic_list)
+            .silent(&written.counts, topic_list)
             .into_iter()
             .for_each(&mut *notify);
         Ok((
             RecordSummary {
                 ending,
-                messages,
-                counts,
+                written,
                 seconds: started.elapsed().as_secs_f64(),
             },
             out,

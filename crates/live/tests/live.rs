@@ -122,6 +122,20 @@ fn eventually(mut cond: impl FnMut() -> bool) -> bool {
     false
 }
 
+/// Whether two commands agree to rounding (the governor's steps add and subtract).
+fn near(a: Command, b: Command) -> bool {
+    (a.v - b.v).abs() < 1e-9 && (a.omega - b.omega).abs() < 1e-9
+}
+
+/// A drive with a person's teleop topic, accelerating fast enough that each command is
+/// the one wanted.
+fn corrected_setup() -> DriveSetup {
+    let mut setup = setup(500);
+    setup.limits = Limits::new(0.5, 90.0, 100.0, 10_000.0).unwrap();
+    setup.topics.teleop = Some("/teleop/cmd_vel".into());
+    setup
+}
+
 mod driving {
     use super::*;
 
@@ -138,7 +152,7 @@ mod driving {
         let driving = {
             let (link, stop, notices) = (link.clone(), Arc::clone(&stop), Arc::clone(&notices));
             std::thread::spawn(move || {
-                live::drive(&link, &setup(300), &stop, &mut |n| {
+                live::drive(&link, &setup(300), None, &stop, &mut |n| {
                     notices.lock().unwrap().push(n)
                 })
             })
@@ -197,20 +211,6 @@ mod driving {
         assert_eq!(commands(&heard).last(), Some(&Command::default()));
     }
 
-    /// Whether two commands agree to rounding (the governor's steps add and subtract).
-    fn near(a: Command, b: Command) -> bool {
-        (a.v - b.v).abs() < 1e-9 && (a.omega - b.omega).abs() < 1e-9
-    }
-
-    /// A drive with a person's teleop topic, accelerating fast enough that each command is
-    /// the one wanted.
-    fn corrected_setup() -> DriveSetup {
-        let mut setup = setup(500);
-        setup.limits = Limits::new(0.5, 90.0, 100.0, 10_000.0).unwrap();
-        setup.topics.teleop = Some("/teleop/cmd_vel".into());
-        setup
-    }
-
     #[test]
     fn a_fresh_teleop_command_takes_over_and_a_second_without_one_hands_back() {
         let setup = corrected_setup();
@@ -227,6 +227,7 @@ mod driving {
             driver
                 .scan(&scans[k as usize], at(k), &mut |n| notices.push(n))
                 .unwrap()
+                .command
         };
         // The governor's first command is zero (no time to accelerate in yet).
         scan(&mut driver, 1, &mut notices);
@@ -286,7 +287,9 @@ mod driving {
         let stop = Arc::new(AtomicBool::new(false));
         let driving = {
             let (link, stop) = (link.clone(), Arc::clone(&stop));
-            std::thread::spawn(move || live::drive(&link, &corrected_setup(), &stop, &mut |_| {}))
+            std::thread::spawn(move || {
+                live::drive(&link, &corrected_setup(), None, &stop, &mut |_| {})
+            })
         };
         assert!(
             eventually(|| scan_out.subscribers() == 1 && teleop_out.subscribers() == 1),
@@ -321,9 +324,191 @@ mod driving {
         let stop = AtomicBool::new(false);
         link.request_stop();
         let mut notices = Vec::new();
-        let summary = live::drive(&link, &setup(300), &stop, &mut |n| notices.push(n)).unwrap();
+        let summary =
+            live::drive(&link, &setup(300), None, &stop, &mut |n| notices.push(n)).unwrap();
         assert_eq!(summary.ending, Ending::Shutdown);
         assert_eq!(commands(&heard), [Command::default()]);
+    }
+}
+
+mod recorded_drive {
+    use super::*;
+    use behaviors::{PrimitiveConfig, PrimitiveSet};
+    use learn::{DataConfig, LearnConfig, LeastSquares};
+    use live::DriveRecording;
+    use robot::HeadingMap;
+    use trace::takeover::takeover_switch;
+
+    /// Publishes `scan` and waits for the one command that answers it.
+    fn drive_one(
+        scan_out: &dyn link::Outlet,
+        heard: &Receiver<link::Delivery>,
+        scan: &[u8],
+        sent: &mut Vec<Command>,
+    ) {
+        let before = sent.len();
+        scan_out.publish(scan).unwrap();
+        assert!(
+            eventually(|| {
+                sent.extend(commands(heard));
+                sent.len() > before
+            }),
+            "a command answers scan {before}"
+        );
+        assert_eq!(sent.len(), before + 1, "one command per scan");
+    }
+
+    /// A drive recorded scan by scan: the controller drives 10 scans, the person the next
+    /// 10 and lets go (its teleop node sends zero), the person's zero holds until the
+    /// hand-back, and the controller drives 10 more.
+    #[test]
+    fn a_recorded_drive_marks_the_takeover_and_teaches_only_where_the_person_drove() {
+        let link = MemoryLink::new();
+        let heard = link
+            .subscribe("/cmd_vel", Some(TWIST), Qos::Reliable)
+            .unwrap();
+        let scan_out = link.advertise("/scan", LASER_SCAN, Qos::Sensor).unwrap();
+        let teleop_out = link
+            .advertise("/teleop/cmd_vel", TWIST, Qos::Reliable)
+            .unwrap();
+        let mut setup = corrected_setup();
+        // The let-go zero stays fresh through the hand-back second.
+        setup.watchdog = Duration::from_secs(5);
+        // The first scan is stamped 0, which a trace reads as its arrival: left out.
+        let scans = &scans(601)[1..];
+        let person = Command {
+            v: 0.2,
+            omega: -0.3,
+        };
+        let stop = AtomicBool::new(false);
+        let notices = std::sync::Mutex::new(Vec::new());
+        let mut bytes = Vec::new();
+        let mut sent = Vec::new();
+        let (summary, taken_at, handed_back_at, driven) = std::thread::scope(|scope| {
+            let driving = scope.spawn(|| {
+                let recording = DriveRecording {
+                    out: &mut bytes,
+                    odom: None,
+                    sim_time: false,
+                };
+                live::drive(&link, &setup, Some(recording), &stop, &mut |n| {
+                    notices.lock().unwrap().push(n)
+                })
+            });
+            assert!(
+                eventually(|| scan_out.subscribers() == 1 && teleop_out.subscribers() == 1),
+                "drive subscribes"
+            );
+            let mut k = 0;
+            let drive = |k: &mut usize, sent: &mut Vec<Command>| {
+                drive_one(&*scan_out, &heard, &scans[*k], sent);
+                *k += 1;
+            };
+            while k < 10 {
+                drive(&mut k, &mut sent);
+            }
+            let taken_at = k;
+            while k < 20 {
+                teleop_out.publish(&trace::live::twist(person)).unwrap();
+                drive(&mut k, &mut sent);
+            }
+            teleop_out
+                .publish(&trace::live::twist(Command::default()))
+                .unwrap();
+            let handed_back =
+                |notices: &[Notice]| notices.contains(&Notice::Takeover { on: false });
+            while !handed_back(&notices.lock().unwrap()) {
+                assert!(k < scans.len() - 10, "no hand-back in {k} scans");
+                drive(&mut k, &mut sent);
+            }
+            let handed_back_at = k - 1;
+            for _ in 0..10 {
+                drive(&mut k, &mut sent);
+            }
+            stop.store(true, Ordering::SeqCst);
+            let summary = driving.join().unwrap().unwrap();
+            (summary, taken_at, handed_back_at, k)
+        });
+        sent.extend(commands(&heard));
+        assert_eq!(summary.takeovers, 1, "{summary:?}");
+        assert_eq!(sent.len(), driven + 1, "the final zero");
+        let trace = trace::read_trace(&bytes, &trace::ReadOptions::default()).unwrap();
+        assert!(!trace.truncated);
+        // Every scan is a step, carrying the command sent in answer to it.
+        let recorded: Vec<Command> = trace.steps.iter().map(|s| s.command).collect();
+        assert_eq!(recorded, sent[..driven]);
+        assert!(recorded[taken_at..20].iter().all(|c| near(*c, person)));
+        assert!(
+            recorded[20..handed_back_at]
+                .iter()
+                .all(|c| *c == Command::default())
+        );
+        let messages = |topic: &str| {
+            trace
+                .topics
+                .iter()
+                .find(|t| t.name == topic)
+                .map_or(0, |t| t.messages)
+        };
+        assert_eq!(messages("/cmd_vel"), sent.len(), "the final zero too");
+        assert_eq!(messages("/scan"), driven);
+        let written = summary.recorded.expect("recorded");
+        assert_eq!(
+            written.messages as usize,
+            trace.topics.iter().map(|t| t.messages).sum::<usize>()
+        );
+        // The takeover at the first scan the person drove, the hand-back where it came.
+        let switches: Vec<(f64, bool)> = trace
+            .events
+            .iter()
+            .filter_map(|e| Some((e.time, takeover_switch(&e.json)?)))
+            .collect();
+        assert_eq!(
+            switches,
+            [
+                (trace.steps[taken_at].time, true),
+                (trace.steps[handed_back_at].time, false)
+            ]
+        );
+        // Learned beside the same steps as a demonstration (no takeovers: every moving step
+        // counts), the drive teaches only the person's 10 steps; the zero held after letting
+        // go is idle, and the controller's steps are lead-in.
+        let correction = trace.demonstration();
+        let demonstration = trace::Demonstration {
+            events: Vec::new(),
+            ..correction.clone()
+        };
+        let moving = recorded
+            .iter()
+            .filter(|c| **c != Command::default())
+            .count();
+        let config = LearnConfig {
+            data: DataConfig {
+                primitives: PrimitiveSet::parse_types("AOS,AO,ROT").unwrap(),
+                primitive_config: PrimitiveConfig::default(),
+                heading_map: HeadingMap::for_limits(&setup.limits.speed),
+            },
+            min_steps: 1,
+            threads: 1,
+        };
+        let learned = learn::learn(
+            &[demonstration, correction],
+            &config,
+            &LeastSquares::default(),
+            &mut Xoshiro256PlusPlus::seed_from_u64(4),
+        )
+        .unwrap();
+        let shares: Vec<(usize, usize, usize)> = learned
+            .report
+            .traces
+            .iter()
+            .map(|t| (t.steps, t.idle_steps, t.lead_in_steps))
+            .collect();
+        let idle = handed_back_at - 20;
+        assert_eq!(
+            shares,
+            [(moving, driven - moving, 0), (10, idle, driven - 10 - idle)]
+        );
     }
 }
 
@@ -367,8 +552,16 @@ mod recording {
             .run(Vec::new(), &stop, &mut |n| notices.push(n))
             .unwrap();
         robot.join().unwrap();
-        assert_eq!(summary.counts.get("/scan"), Some(&30), "{summary:?}");
-        assert_eq!(summary.counts.get("/cmd_vel"), Some(&30), "{summary:?}");
+        assert_eq!(
+            summary.written.counts.get("/scan"),
+            Some(&30),
+            "{summary:?}"
+        );
+        assert_eq!(
+            summary.written.counts.get("/cmd_vel"),
+            Some(&30),
+            "{summary:?}"
+        );
         assert!(notices.is_empty(), "{notices:?}");
         let trace = trace::read_trace(&bytes, &trace::ReadOptions::default()).unwrap();
         // The scans go out 2 ms apart but are stamped 0.1 s apart, so which of them find a

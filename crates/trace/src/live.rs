@@ -115,6 +115,11 @@ pub fn twist(command: Command) -> Vec<u8> {
     msgs::encode_twist(command.v, command.omega)
 }
 
+/// A std_msgs/String holding `text` (an event on `/bfuse/events`).
+pub fn string(text: &str) -> Vec<u8> {
+    msgs::encode_string(text)
+}
+
 /// The command of a geometry_msgs/Twist, or of a TwistStamped when `stamped`.
 pub fn read_twist(cdr: &[u8], stamped: bool) -> Result<Command, CdrError> {
     let (_, v, omega) = msgs::decode_twist(cdr, stamped)?;
