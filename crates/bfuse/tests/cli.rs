@@ -422,8 +422,16 @@ mod live_robots {
         let controller = example("left-wall.json");
         let dir = scratch("no-master");
         let mcap = dir.join("demo.mcap");
+        let drive_mcap = dir.join("drive.mcap");
         for args in [
             vec!["drive", "--controller", s(&controller)],
+            vec![
+                "drive",
+                "--controller",
+                s(&controller),
+                "--record",
+                s(&drive_mcap),
+            ],
             vec!["record", "-o", s(&mcap)],
             vec!["sim", "--ros1", "--start", "south"],
         ] {
@@ -434,14 +442,17 @@ mod live_robots {
             );
             assert!(err.contains("is roscore running"), "{err}");
         }
-        assert!(!mcap.exists(), "no empty recording is left behind");
+        assert!(
+            !mcap.exists() && !drive_mcap.exists(),
+            "no empty recording is left behind"
+        );
     }
 
     #[test]
     fn bad_switches_are_refused_before_connecting() {
         let controller = example("left-wall.json");
         let c = s(&controller);
-        let cases: [(&[&str], &str); 9] = [
+        let cases: [(&[&str], &str); 10] = [
             (
                 &["drive", "--controller", c, "--limits", "0.5,90,0.3"],
                 "--limits: expected 4",
@@ -459,6 +470,16 @@ mod live_robots {
                 "--watchdog: must be a positive",
             ),
             (&["drive", "--controller", "missing.json"], "missing.json"),
+            (
+                &[
+                    "drive",
+                    "--controller",
+                    c,
+                    "--record",
+                    "/nonexistent-dir/x.mcap",
+                ],
+                "--record: /nonexistent-dir/x.mcap: folder /nonexistent-dir does not exist",
+            ),
             (
                 &["record", "-o", "/nonexistent-dir/x.mcap"],
                 "/nonexistent-dir",
