@@ -518,10 +518,18 @@ impl<'g, R: Rng> Teacher<'g, R> {
     /// of the circuit, from `pose` projected at arc length `s` (see [`Teacher::ideal_heading`]).
     fn aim(&self, pose: &Pose, s: f64, offset: f64) -> f64 {
         const SEARCH_STEP_M: f64 = 0.25;
+        // The offset is measured at one point ahead; where the line it draws passes where the
+        // robot does not fit (a door narrower than the line's distance from its wall), a
+        // person goes through the passage's middle, which the circuit follows.
         let on_line = |along: f64| {
             let (c, heading) = self.circuit.point_at(along);
             let (sin, cos) = heading.sin_cos();
-            [c[0] - sin * offset, c[1] + cos * offset]
+            let p = [c[0] - sin * offset, c[1] + cos * offset];
+            if self.geometry.clearance(p) < self.body.width / 2.0 {
+                c
+            } else {
+                p
+            }
         };
         let mut ahead = LOOKAHEAD_M;
         let mut target = on_line(s + ahead);
