@@ -400,24 +400,30 @@ mod derived_annotations {
             .collect()
     }
 
-    /// On the 5 cm basement every style has a route, and the teacher's demonstration closes a
-    /// lap of it and passes the judge.
+    /// On both basement maps (5 cm and 10 cm cells) every style has a route, and the
+    /// teacher's demonstration closes a lap of it and passes the judge. On the 10 cm map
+    /// right-cw was once trapped in a notch of the wall where the corridor turns: the line
+    /// at its wall distance ran through the notch's wall.
     #[test]
-    fn the_teacher_laps_the_5cm_basement_in_every_style_and_passes_its_own_judge() {
-        for (name, verdict) in demonstrations("basement_hallways_5cm") {
-            assert_eq!(verdict, Ok(()), "{name}");
+    fn the_teacher_laps_both_basements_in_every_style_and_passes_its_own_judge() {
+        for stem in ["basement_hallways_5cm", "basement_hallways_10cm"] {
+            for (name, verdict) in demonstrations(stem) {
+                assert_eq!(verdict, Ok(()), "{stem} {name}");
+            }
         }
     }
 
-    /// The 10 cm map of the same basement: five of the six pass; right-cw is trapped after
-    /// its first lap in a notch of the wall where the corridor turns (a known shortfall of
-    /// the teacher in tight corners, reported to the lead).
+    /// In `hospital_section` the four block circuits pass through doors 0.85 m wide into
+    /// rooms: the teacher goes through each door's middle, closes laps and passes its own
+    /// judge (it was trapped at the first door, its line drawn through the door's frame).
+    /// The two tours (left-cw, right-ccw) close laps without a trap but are still shown as
+    /// centre (not yet explained; a smaller side margin does not change it).
     #[test]
-    fn the_teacher_laps_the_10cm_basement_in_five_styles_and_passes_its_own_judge() {
-        for (name, verdict) in demonstrations("basement_hallways_10cm") {
-            if name != "right-cw" {
-                assert_eq!(verdict, Ok(()), "{name}");
-            }
+    fn the_teacher_laps_the_hospital_blocks_through_their_narrow_doors_and_passes_its_own_judge() {
+        let verdicts = demonstrations("hospital_section");
+        for block in ["left-ccw", "centre-cw", "centre-ccw", "right-cw"] {
+            let (_, verdict) = verdicts.iter().find(|(name, _)| name == block).unwrap();
+            assert_eq!(verdict, &Ok(()), "{block}");
         }
     }
 }
