@@ -402,8 +402,8 @@ mod derived_annotations {
 
     /// On both basement maps (5 cm and 10 cm cells) every style has a route, and the
     /// teacher's demonstration closes a lap of it and passes the judge. On the 10 cm map
-    /// right-cw was once trapped in a notch of the wall where the corridor turns: the line
-    /// at its wall distance ran through the notch's wall.
+    /// right-cw was once trapped where the corridor turns (29.4, 34.3): its line at the
+    /// right wall's distance ran through a small box standing in the corner.
     #[test]
     fn the_teacher_laps_both_basements_in_every_style_and_passes_its_own_judge() {
         for stem in ["basement_hallways_5cm", "basement_hallways_10cm"] {
