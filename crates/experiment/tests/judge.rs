@@ -416,8 +416,10 @@ mod derived_annotations {
     /// In `hospital_section` the four block circuits pass through doors 0.85 m wide into
     /// rooms: the teacher goes through each door's middle, closes laps and passes its own
     /// judge (it was trapped at the first door, its line drawn through the door's frame).
-    /// The two tours (left-cw, right-ccw) close laps without a trap but are still shown as
-    /// centre (not yet explained; a smaller side margin does not change it).
+    /// The two tours (left-cw, right-ccw) close laps without a trap but are shown as centre:
+    /// their style's wall is the outside, which in the rooms west of the blocks is too far
+    /// for the teacher to follow (it holds its line by the block), so the median of
+    /// left − right stays within the judge's margin (−0.13 m and +0.13 m, seed 1).
     #[test]
     fn the_teacher_laps_the_hospital_blocks_through_their_narrow_doors_and_passes_its_own_judge() {
         let verdicts = demonstrations("hospital_section");
