@@ -63,9 +63,11 @@ const WALL_SEARCH_M: f64 = 3.5;
 const MAX_OFFSET_M: f64 = 1.3;
 /// In a corridor narrower than this (metres) a wall follower keeps its wall at most
 /// [`NARROW_WALL_SHARE`] of the width away, as a person does: 1.3 m from the left wall of a
-/// 1.9 m corridor would be nearer the right one. Wider corridors (the office's 4 m) keep
-/// the style's distance.
-const NARROW_CORRIDOR_M: f64 = 3.2;
+/// 1.9 m corridor would be nearer the right one, and of a 3.5 m corridor hardly off its
+/// middle. Wider corridors (the office's 4 m) keep the style's distance. (It was 3.2 m: the
+/// office at 3.4 and 3.5 m then put the right follower's far wall at the primitives' 2 m
+/// range, and its controllers failed; docs/experiment.md, *Corridor widths*.)
+const NARROW_CORRIDOR_M: f64 = 3.6;
 /// See [`NARROW_CORRIDOR_M`].
 const NARROW_WALL_SHARE: f64 = 0.3;
 /// The target keeps this far from both walls where both are measured, metres: the robot's
