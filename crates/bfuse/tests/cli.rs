@@ -2162,42 +2162,38 @@ mod annotating {
             "-o",
             s(&demo),
         ]);
-        let report = dir.join("judge.json");
-        let out = ok(&[
-            "judge",
-            s(&demo),
-            "--style",
-            "left",
-            "--direction",
-            "cw",
-            "--world",
-            s(&yaml),
-            "--report",
-            s(&report),
-        ]);
-        assert!(out.contains("run 1: success"), "{out}");
-        let json = std::fs::read_to_string(&report).unwrap();
-        assert!(json.contains("\"successes\": 1"), "{json}");
-        // The same run judged from its transforms, as a real robot's bag would be: map → odom
-        // (static here) composed with odometry's odom → base_link.
-        let judge_from = |poses: &str| {
-            bfuse(&[
+        // The demonstration judged as `style`, clockwise, with `more` flags.
+        let judge = |style: &str, more: &[&str]| {
+            let mut args = vec![
                 "judge",
                 s(&demo),
                 "--style",
-                "left",
+                style,
                 "--direction",
                 "cw",
                 "--world",
                 s(&yaml),
-                "--poses",
-                poses,
-            ])
+            ];
+            args.extend_from_slice(more);
+            bfuse(&args)
         };
-        let out = judge_from("tf");
-        assert!(out.status.success());
-        assert!(String::from_utf8_lossy(&out.stdout).contains("run 1: success"));
-        let out = judge_from("gps");
+        let stdout = |out: &Output| String::from_utf8_lossy(&out.stdout).into_owned();
+        let report = dir.join("judge.json");
+        let out = judge("left", &["--report", s(&report)]);
+        assert!(
+            out.status.success() && stdout(&out).contains("run 1: success"),
+            "{out:?}"
+        );
+        let json = std::fs::read_to_string(&report).unwrap();
+        assert!(json.contains("\"successes\": 1"), "{json}");
+        // The same run judged from its transforms, as a real robot's bag would be: map → odom
+        // (static here) composed with odometry's odom → base_link.
+        let out = judge("left", &["--poses", "tf"]);
+        assert!(
+            out.status.success() && stdout(&out).contains("run 1: success"),
+            "{out:?}"
+        );
+        let out = judge("left", &["--poses", "gps"]);
         assert!(!out.status.success());
         assert!(
             String::from_utf8_lossy(&out.stderr)
@@ -2205,17 +2201,12 @@ mod annotating {
             "{out:?}"
         );
         // Judged as the other style it is not.
-        let out = ok(&[
-            "judge",
-            s(&demo),
-            "--style",
-            "right",
-            "--direction",
-            "cw",
-            "--world",
-            s(&yaml),
-        ]);
-        assert!(out.contains("wrong style (shown: left)"), "{out}");
+        let out = judge("right", &[]);
+        assert!(out.status.success(), "{out:?}");
+        assert!(
+            stdout(&out).contains("wrong style (shown: left)"),
+            "{out:?}"
+        );
     }
 
     #[test]

@@ -374,6 +374,18 @@ fn take(
     Ok(())
 }
 
+/// [`take`] for `/tf_static`: the laser's mounting, read before the first scan and after.
+fn take_tf_static(
+    delivery: link::Delivery,
+    trace: &mut Option<DriveTrace>,
+    notify: &mut dyn FnMut(Notice),
+    driver: &mut Driver,
+) -> Result<(), LiveError> {
+    take(delivery, "/tf_static", "/tf_static", trace, notify, |cdr| {
+        driver.transforms(cdr)
+    })
+}
+
 /// Drives the robot on `link` until `stop` is raised, the robot's side asks, or the
 /// duration passes; commands zero on the way out, whichever it is. With `recording`, writes
 /// the drive as a trace and finishes it on every way out but a panic, an error included.
@@ -414,14 +426,7 @@ pub fn drive(
     if let Some(tf) = &tf_static
         && let Ok(delivery) = tf.recv_timeout(Duration::from_secs(1))
     {
-        take(
-            delivery,
-            "/tf_static",
-            "/tf_static",
-            &mut trace,
-            notify,
-            |cdr| driver.transforms(cdr),
-        )?;
+        take_tf_static(delivery, &mut trace, notify, &mut driver)?;
     }
     let started = Instant::now();
     let mut last_report = started;
@@ -449,14 +454,7 @@ pub fn drive(
                 }
             }
             for delivery in tf_static.iter().flat_map(Receiver::try_iter) {
-                take(
-                    delivery,
-                    "/tf_static",
-                    "/tf_static",
-                    &mut trace,
-                    notify,
-                    |cdr| driver.transforms(cdr),
-                )?;
+                take_tf_static(delivery, &mut trace, notify, &mut driver)?;
             }
             if let Some((topic, sonar)) = &sonar {
                 for delivery in sonar.try_iter() {

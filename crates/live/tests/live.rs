@@ -22,6 +22,32 @@ fn controller() -> behaviors::Controller {
     behaviors::parse_controller(&std::fs::read(path).unwrap()).unwrap()
 }
 
+/// A robot a person corrects, on a memory link: its commands heard, its scans and the
+/// person's teleop node to publish.
+struct Corrected {
+    link: MemoryLink,
+    heard: Receiver<link::Delivery>,
+    scan_out: Box<dyn link::Outlet>,
+    teleop_out: Box<dyn link::Outlet>,
+}
+
+fn corrected_robot() -> Corrected {
+    let link = MemoryLink::new();
+    let heard = link
+        .subscribe("/cmd_vel", Some(TWIST), Qos::Reliable)
+        .unwrap();
+    let scan_out = link.advertise("/scan", LASER_SCAN, Qos::Sensor).unwrap();
+    let teleop_out = link
+        .advertise("/teleop/cmd_vel", TWIST, Qos::Reliable)
+        .unwrap();
+    Corrected {
+        link,
+        heard,
+        scan_out,
+        teleop_out,
+    }
+}
+
 /// The office's geometry and the pose of its `south` start.
 fn office() -> (world::OccupancyMap, Geometry, Pose) {
     let office = world::World::builtin("office").unwrap();
@@ -276,14 +302,12 @@ mod driving {
 
     #[test]
     fn drive_commands_the_persons_twist_while_it_is_fresh() {
-        let link = MemoryLink::new();
-        let heard = link
-            .subscribe("/cmd_vel", Some(TWIST), Qos::Reliable)
-            .unwrap();
-        let scan_out = link.advertise("/scan", LASER_SCAN, Qos::Sensor).unwrap();
-        let teleop_out = link
-            .advertise("/teleop/cmd_vel", TWIST, Qos::Reliable)
-            .unwrap();
+        let Corrected {
+            link,
+            heard,
+            scan_out,
+            teleop_out,
+        } = corrected_robot();
         let stop = Arc::new(AtomicBool::new(false));
         let driving = {
             let (link, stop) = (link.clone(), Arc::clone(&stop));
@@ -363,14 +387,12 @@ mod recorded_drive {
     /// hand-back, and the controller drives 10 more.
     #[test]
     fn a_recorded_drive_marks_the_takeover_and_teaches_only_where_the_person_drove() {
-        let link = MemoryLink::new();
-        let heard = link
-            .subscribe("/cmd_vel", Some(TWIST), Qos::Reliable)
-            .unwrap();
-        let scan_out = link.advertise("/scan", LASER_SCAN, Qos::Sensor).unwrap();
-        let teleop_out = link
-            .advertise("/teleop/cmd_vel", TWIST, Qos::Reliable)
-            .unwrap();
+        let Corrected {
+            link,
+            heard,
+            scan_out,
+            teleop_out,
+        } = corrected_robot();
         let mut setup = corrected_setup();
         // The let-go zero stays fresh through the hand-back second.
         setup.watchdog = Duration::from_secs(5);
