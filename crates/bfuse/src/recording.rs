@@ -26,14 +26,7 @@ impl TraceFile {
     ) -> Result<TraceFile> {
         crate::worlds::check_parent(path)?;
         let file = File::create(path).with_context(|| format!("{}", path.display()))?;
-        let header = TraceHeader {
-            laser: &params.laser,
-            sonar: params.sonar.as_ref(),
-            map: Some(map),
-            simulated_start: Some(start),
-            dt: params.dt,
-            compression: Compression::Zstd,
-        };
+        let header = TraceHeader::simulated(params, Some(map), start, Compression::Zstd);
         let recorder = Recorder::new(BufWriter::new(file), &header)
             .with_context(|| format!("{}", path.display()))?;
         Ok(TraceFile {

@@ -358,14 +358,7 @@ pub fn sim(args: &SimArgs, params: sim::RobotParams) -> Result<()> {
     if let Connected::Ros1(n) = &node {
         n.set_param("/use_sim_time", true)?;
     }
-    let header = TraceHeader {
-        laser: &params.laser,
-        sonar: params.sonar.as_ref(),
-        map: Some(&scene.world.map),
-        simulated_start: Some(start),
-        dt: params.dt,
-        compression: Compression::None,
-    };
+    let header = TraceHeader::simulated(&params, Some(&scene.world.map), start, Compression::None);
     eprintln!(
         "simulating {} from ({:.2}, {:.2}, {:.0}°) at {}; following /cmd_vel; Ctrl-C stops",
         scene.world.name,

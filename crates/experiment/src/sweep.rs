@@ -322,14 +322,7 @@ pub(crate) fn recorder_from(
     params: &RobotParams,
     start: Pose,
 ) -> Result<Recorder<Vec<u8>>, SweepError> {
-    let header = TraceHeader {
-        laser: &params.laser,
-        sonar: params.sonar.as_ref(),
-        map: Some(scene.map),
-        simulated_start: Some(start),
-        dt: params.dt,
-        compression: Compression::None,
-    };
+    let header = TraceHeader::simulated(params, Some(scene.map), start, Compression::None);
     Ok(Recorder::new(Vec::new(), &header)?)
 }
 

@@ -47,14 +47,7 @@ fn recorded_run(controller: &Controller, starts: u64, seconds: f64) -> Demonstra
             &mut rng,
         )
         .unwrap();
-        let header = TraceHeader {
-            laser: &params.laser,
-            sonar: params.sonar.as_ref(),
-            map: None,
-            simulated_start: Some(start),
-            dt: params.dt,
-            compression: Compression::None,
-        };
+        let header = TraceHeader::simulated(&params, None, start, Compression::None);
         let mut recorder = Recorder::new(Vec::new(), &header).unwrap();
         let mut pilot = experiment::NetworkPilot {
             network: BehaviorNetwork::new(controller.clone()),

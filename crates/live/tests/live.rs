@@ -79,14 +79,7 @@ fn scans(n: usize) -> Vec<Vec<u8>> {
     let (map, geometry, start) = office();
     let params = RobotParams::default();
     let mut sim = Simulator::new(&geometry, params.clone());
-    let header = TraceHeader {
-        laser: &params.laser,
-        sonar: params.sonar.as_ref(),
-        map: Some(&map),
-        simulated_start: Some(start),
-        dt: params.dt,
-        compression: Compression::None,
-    };
+    let header = TraceHeader::simulated(&params, Some(&map), start, Compression::None);
     let mut encoder = StepEncoder::new(&header);
     let mut pilot = Still;
     let mut state = sim::RobotState::at(start);
@@ -628,14 +621,7 @@ mod simulated_robot {
         let (map, geometry, start) = office();
         let params = RobotParams::default();
         let mut sim = Simulator::new(&geometry, params.clone());
-        let header = TraceHeader {
-            laser: &params.laser,
-            sonar: params.sonar.as_ref(),
-            map: Some(&map),
-            simulated_start: Some(start),
-            dt: params.dt,
-            compression: Compression::None,
-        };
+        let header = TraceHeader::simulated(&params, Some(&map), start, Compression::None);
         let link = MemoryLink::new();
         let scans = link
             .subscribe("/scan", Some(LASER_SCAN), Qos::Sensor)

@@ -134,14 +134,7 @@ impl Recording {
         // The folder is made by the first recording, not by starting the server.
         std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
         let out = File::create(&path).map_err(|e| format!("{}: {e}", path.display()))?;
-        let header = TraceHeader {
-            laser: &params.laser,
-            sonar: params.sonar.as_ref(),
-            map: Some(map),
-            simulated_start: Some(start),
-            dt: params.dt,
-            compression: Compression::Zstd,
-        };
+        let header = TraceHeader::simulated(params, Some(map), start, Compression::Zstd);
         let recorder = Recorder::new(BufWriter::new(out), &header)
             .map_err(|e| format!("{}: {e}", path.display()))?;
         Ok(Recording { recorder, file })

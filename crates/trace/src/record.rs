@@ -49,6 +49,26 @@ pub struct TraceHeader<'a> {
     pub compression: Compression,
 }
 
+impl<'a> TraceHeader<'a> {
+    /// The header of a simulated run of the robot of `params` from `start` in `map` (which
+    /// the trace carries, with the ground truth).
+    pub fn simulated(
+        params: &'a sim::RobotParams,
+        map: Option<&'a world::OccupancyMap>,
+        start: Pose,
+        compression: Compression,
+    ) -> TraceHeader<'a> {
+        TraceHeader {
+            laser: &params.laser,
+            sonar: params.sonar.as_ref(),
+            map,
+            simulated_start: Some(start),
+            dt: params.dt,
+            compression,
+        }
+    }
+}
+
 /// One step as recorded.
 #[derive(Debug, Clone, Copy)]
 pub struct StepRecord<'a> {

@@ -19,14 +19,7 @@ fn recording(compression: Compression, seconds: f64) -> (Vec<u8>, Vec<Command>, 
     let params = RobotParams::default();
     let mut sim = Simulator::new(&geometry, params.clone());
     let start = Pose::new(14.0, 0.0, std::f64::consts::PI);
-    let header = TraceHeader {
-        laser: &params.laser,
-        sonar: params.sonar.as_ref(),
-        map: Some(&world.map),
-        simulated_start: Some(start),
-        dt: params.dt,
-        compression,
-    };
+    let header = TraceHeader::simulated(&params, Some(&world.map), start, compression);
     let mut recorder = Recorder::new(Vec::new(), &header).unwrap();
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(1);
     let mut state = RobotState::at(start);
