@@ -104,6 +104,18 @@ fn one(
     let mut teacher = Teacher::new(&scene.geometry, annotations, &config, teacher_rng)
         .with_context(|| format!("--world {}", args.world.world))?;
     let mut sim = Simulator::new(&scene.geometry, params.clone());
+    let route = teacher.circuit().clone();
+    let mut judge = experiment::Judge::new(
+        experiment::Demonstrated {
+            style,
+            rule: style.turn_rule(sense),
+            route: &route,
+        },
+        annotations,
+        sim.laser_angles(),
+        params.laser.max_range,
+        params.dt,
+    );
     let start = match &args.start {
         Some(text) => scene.start(&sim, text, &mut rng)?,
         None => teacher.start_pose(),
@@ -120,6 +132,7 @@ fn one(
         &mut rng,
         |step| {
             bar.tick(step.after.steps);
+            judge.observe(step);
             file.record(step)
         },
     )?;
@@ -139,5 +152,21 @@ fn one(
         m.mrw_m,
         path.display()
     );
+    // The teacher is a stand-in for a person; where the judge cannot see its style, the
+    // controllers learned from it are judged against a style it did not show.
+    let judgement = judge.finish(args.duration);
+    if !judgement.success() {
+        let reasons: Vec<String> = judgement
+            .failures
+            .iter()
+            .map(crate::judging::reason)
+            .collect();
+        eprintln!(
+            "warning: the judge does not pass this demonstration as {style} {} on {}: {}",
+            sense_name(sense),
+            route.name,
+            reasons.join("; ")
+        );
+    }
     Ok(())
 }

@@ -131,7 +131,8 @@ fn describe(run: &JudgedRun) -> String {
     }
 }
 
-fn reason(f: &Failure) -> String {
+/// A failure in words, with its time or place.
+pub fn reason(f: &Failure) -> String {
     match f {
         Failure::Stall { time } => format!("stall at {time:.1} s"),
         Failure::Trap { time } => format!("trapped (no progress for 20 s) at {time:.1} s"),

@@ -2149,7 +2149,7 @@ mod annotating {
         let svg = std::fs::read_to_string(dir.join("b.svg")).unwrap();
         assert!(svg.contains("tour"), "the tour is drawn");
         let demo = dir.join("left-cw.mcap");
-        ok(&[
+        let out = bfuse(&[
             "demo",
             "--world",
             s(&yaml),
@@ -2162,6 +2162,8 @@ mod annotating {
             "-o",
             s(&demo),
         ]);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(out.status.success() && !err.contains("warning"), "{err}");
         // The demonstration judged as `style`, clockwise, with `more` flags.
         let judge = |style: &str, more: &[&str]| {
             let mut args = vec![
@@ -2207,6 +2209,44 @@ mod annotating {
             stdout(&out).contains("wrong style (shown: left)"),
             "{out:?}"
         );
+    }
+
+    /// On `hospital_section` the left-cw tour's outside is a room's far wall, out of the
+    /// teacher's reach (docs/annotate.md): `demo` says the judge cannot see its style.
+    #[test]
+    fn a_demonstration_whose_style_the_judge_cannot_see_is_recorded_with_a_warning() {
+        let dir = scratch("hospital-demo");
+        for f in ["hospital_section.yaml", "hospital_section.png"] {
+            std::fs::copy(vendored(f), dir.join(f)).unwrap();
+        }
+        let yaml = dir.join("hospital_section.yaml");
+        ok(&["world", "annotate", s(&yaml)]);
+        let demo = |direction: &str| {
+            bfuse(&[
+                "demo",
+                "--world",
+                s(&yaml),
+                "--style",
+                "left",
+                "--direction",
+                direction,
+                "-o",
+                s(&dir.join(format!("left-{direction}.mcap"))),
+            ])
+        };
+        let out = demo("cw");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(out.status.success(), "{err}");
+        assert!(
+            err.contains(
+                "warning: the judge does not pass this demonstration as left cw on tour-cw: wrong style (shown: centre)"
+            ),
+            "{err}"
+        );
+        assert!(dir.join("left-cw.mcap").exists(), "recorded all the same");
+        let out = demo("ccw");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(out.status.success() && !err.contains("warning"), "{err}");
     }
 
     #[test]
