@@ -220,6 +220,7 @@ pub enum WorldCommand {
     /// unless -o says otherwise. The method and its thresholds: docs/annotate.md.
     ///
     /// Example: bfuse world annotate my_map.yaml && bfuse world show my_map.yaml -o my_map.png
+    #[command(allow_negative_numbers = true)]
     Annotate(AnnotateArgs),
 }
 
@@ -428,8 +429,9 @@ pub struct LearnArgs {
     pub read: TraceReadArgs,
     #[command(flatten)]
     pub selection: TypesArgs,
-    /// pf (the paper's particle filter), ls (least squares) or nm (Nelder–Mead).
-    #[arg(long, default_value = "pf", value_name = "pf|ls|nm")]
+    /// pf (the paper's particle filter), pf-gauss (the filter with --likelihood gaussian, the
+    /// sweep's name), ls (least squares) or nm (Nelder–Mead).
+    #[arg(long, default_value = "pf", value_name = "pf|pf-gauss|ls|nm")]
     pub estimator: String,
     /// Seed of every random choice of the estimator.
     #[arg(long, default_value_t = 1)]

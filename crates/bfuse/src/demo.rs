@@ -94,7 +94,8 @@ fn one(
 ) -> Result<()> {
     let Some(annotations) = scene.world.annotations.as_ref() else {
         bail!(
-            "--world {}: the scripted teacher needs the world's annotations (circuits); this map has none",
+            "--world {}: the scripted teacher needs the world's annotations (circuits); this map has none (derive them: bfuse world annotate {})",
+            args.world.world,
             args.world.world
         );
     };

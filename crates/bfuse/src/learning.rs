@@ -34,8 +34,9 @@ fn estimator(args: &LearnArgs) -> Result<Box<dyn Estimator>> {
             bail!("{name}: must be a positive number, got {v}")
         }
     };
-    Ok(match args.estimator.as_str() {
-        "pf" => {
+    let name = args.estimator.to_ascii_lowercase();
+    Ok(match name.as_str() {
+        "pf" | "pf-gauss" => {
             crate::bounds::count(
                 "particles",
                 args.particles,
@@ -57,7 +58,11 @@ fn estimator(args: &LearnArgs) -> Result<Box<dyn Estimator>> {
                     "--resampling: expected systematic, stratified, multinomial or residual, got {other:?}"
                 ),
             };
+            // pf-gauss is the sweep's name for the filter with the Gaussian likelihood.
             let likelihood = match args.likelihood.as_str() {
+                _ if name == "pf-gauss" => Likelihood::Gaussian {
+                    sigma: positive("--likelihood-sigma", args.likelihood_sigma)?,
+                },
                 "paper" => Likelihood::Paper,
                 "gaussian" => Likelihood::Gaussian {
                     sigma: positive("--likelihood-sigma", args.likelihood_sigma)?,
@@ -91,7 +96,10 @@ fn estimator(args: &LearnArgs) -> Result<Box<dyn Estimator>> {
             non_negative: !args.unconstrained,
         }),
         "nm" => Box::new(NelderMead::default()),
-        other => bail!("--estimator: expected pf, ls or nm, got {other:?}"),
+        _ => bail!(
+            "--estimator: expected pf, pf-gauss, ls or nm, got {:?}",
+            args.estimator
+        ),
     })
 }
 

@@ -347,33 +347,11 @@ fn blocks(
         c.run_duration_s,
         c.needed(),
     )));
-    let mut rerun = format!(
-        "bfuse reproduce -o {} --seed {}",
-        args.output.display(),
-        args.experiment.seed
-    );
-    if args.experiment.quick {
-        rerun.push_str(" --quick");
-    }
-    if args.experiment.world.world != "office" {
-        let _ = write!(rerun, " --world {}", args.experiment.world.world);
-    }
-    if args.experiment.estimator != ["pf"] {
-        let _ = write!(
-            rerun,
-            " --estimator {}",
-            args.experiment.estimator.join(",")
-        );
-    }
-    if !args.seeds.is_empty() {
-        let seeds: Vec<String> = args.seeds.iter().map(u64::to_string).collect();
-        let _ = write!(rerun, " --seeds {}", seeds.join(","));
-    }
     b.push(Block::Para(format!(
         "bfuse {}; to rerun exactly (the result does not depend on the thread count):",
         env!("CARGO_PKG_VERSION")
     )));
-    b.push(Block::Code(rerun));
+    b.push(Block::Code(rerun_command(args)));
 
     b.push(Block::Heading("Success per demonstration".into()));
     let rows = swept
@@ -1176,6 +1154,42 @@ fn stall_section(dir: &Path, swept: &Swept) -> Result<Vec<Block>> {
     Ok(b)
 }
 
+/// The command that makes this report again.
+fn rerun_command(args: &ReproduceArgs) -> String {
+    let mut rerun = format!(
+        "bfuse reproduce -o {} --seed {}",
+        args.output.display(),
+        args.experiment.seed
+    );
+    if args.experiment.quick {
+        rerun.push_str(" --quick");
+    }
+    if args.experiment.world.world != "office" {
+        let _ = write!(rerun, " --world {}", args.experiment.world.world);
+    }
+    if args.experiment.world.unknown_free {
+        rerun.push_str(" --unknown-free");
+    }
+    if args.experiment.estimator != ["pf"] {
+        let _ = write!(
+            rerun,
+            " --estimator {}",
+            args.experiment.estimator.join(",")
+        );
+    }
+    if !args.seeds.is_empty() {
+        let seeds: Vec<String> = args.seeds.iter().map(u64::to_string).collect();
+        let _ = write!(rerun, " --seeds {}", seeds.join(","));
+    }
+    if let Some(world) = &args.transfer_world {
+        let _ = write!(rerun, " --transfer-world {world}");
+    }
+    if args.rounds > 0 {
+        let _ = write!(rerun, " --rounds {} --budget {}", args.rounds, args.budget);
+    }
+    rerun
+}
+
 /// The world the report's experiment ran in, with its dimensions.
 fn world_sentence(world: &world::World) -> String {
     let size = format!(
@@ -1299,4 +1313,31 @@ fn side_by_side(
         b.push(table_of("seed", &columns));
     }
     Ok(b)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::Parser;
+
+    fn rerun_of(line: &str) -> String {
+        let cli = crate::cli::Cli::try_parse_from(line.split(' ')).unwrap();
+        let crate::cli::Command::Reproduce(args) = cli.command else {
+            panic!("not reproduce: {line}")
+        };
+        rerun_command(&args)
+    }
+
+    #[test]
+    fn the_rerun_line_keeps_every_option_that_changes_the_report() {
+        let line = "bfuse reproduce -o r --seed 1 --quick --world office:corridor=3.5 \
+                    --unknown-free --estimator pf,ls --seeds 1,2 --transfer-world w.yaml \
+                    --rounds 2 --budget 30";
+        let line = line.split_whitespace().collect::<Vec<_>>().join(" ");
+        assert_eq!(rerun_of(&line), line);
+        assert_eq!(
+            rerun_of("bfuse reproduce"),
+            "bfuse reproduce -o report --seed 1"
+        );
+    }
 }

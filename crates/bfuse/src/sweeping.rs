@@ -125,7 +125,7 @@ pub struct Plan {
 
 /// The estimator `name` stands for, or a one-line error.
 pub fn estimator(name: &str) -> Result<sweep::SweepEstimator> {
-    match sweep::SweepEstimator::from_name(name) {
+    match sweep::SweepEstimator::from_name(&name.to_ascii_lowercase()) {
         Some(e) => Ok(e),
         None => bail!(
             "--estimator: expected {}, got {name:?}",

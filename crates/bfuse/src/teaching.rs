@@ -129,9 +129,9 @@ pub fn teach(args: &TeachArgs) -> Result<()> {
         args.output.display()
     );
     println!(
-        "the same controller again: bfuse learn {}/demonstration.mcap {}/correction-*.mcap --types {} --seed {} -o again.json",
-        args.output.display(),
-        args.output.display(),
+        "the same controller again: bfuse learn {} {} --types {} --seed {} -o again.json",
+        demo_path.display(),
+        args.output.join("correction-*.mcap").display(),
         sweep::subset_name(bits),
         args.seed
     );

@@ -65,6 +65,14 @@ fn vendored(name: &str) -> String {
         .into_owned()
 }
 
+/// A small recorded trace committed with the trace crate's tests.
+fn bag() -> String {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../trace/tests/data/corridor-zstd.mcap")
+        .to_string_lossy()
+        .into_owned()
+}
+
 fn s(p: &Path) -> &str {
     p.to_str().unwrap()
 }
@@ -1101,6 +1109,31 @@ mod demonstrations {
 mod learning {
     use super::*;
 
+    /// `learn --estimator` takes the sweep's names, in any case: pf-gauss is the filter
+    /// with the Gaussian likelihood, byte for byte.
+    #[test]
+    fn learn_takes_the_sweep_s_estimator_names() {
+        let dir = scratch("learn-names");
+        let bag = bag();
+        let learned = |name: &str, more: &[&str]| {
+            let out = dir.join(format!("{name}-{}.json", more.len()));
+            let mut args = vec!["learn", &bag, "--types", "AOS,ROT", "--seed", "1"];
+            args.extend_from_slice(&["--estimator", name, "-o", s(&out)]);
+            args.extend_from_slice(more);
+            ok(&args);
+            std::fs::read(out).unwrap()
+        };
+        let gauss = learned("PF-Gauss", &[]);
+        assert_eq!(gauss, learned("pf", &["--likelihood", "gaussian"]));
+        assert_ne!(
+            gauss,
+            learned("pf", &[]),
+            "the paper's likelihood learns otherwise"
+        );
+        let e = fails(&["learn", &bag, "--estimator", "kalman", "-o", "x.json"]);
+        assert!(e.contains("expected pf, pf-gauss, ls or nm"), "{e}");
+    }
+
     #[test]
     fn a_demonstration_learns_into_a_controller_that_runs() {
         let dir = scratch("learn");
@@ -1826,13 +1859,6 @@ mod benchmarks {
 /// work starts, or said right.
 mod first_hour {
     use super::*;
-
-    fn bag() -> String {
-        Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("../trace/tests/data/corridor-zstd.mcap")
-            .to_string_lossy()
-            .into_owned()
-    }
 
     #[test]
     fn size_flags_are_bounded_before_any_work() {

@@ -49,7 +49,7 @@ pub enum WorldSpecError {
         name: String,
     },
     /// A value that is not a number in range.
-    #[error("{spec:?}: corridor width {value:?} is not a number of metres in {min}…{max}")]
+    #[error("{spec:?}: corridor width {value:?} must be a number of metres in {min}…{max}")]
     BadWidth {
         /// The whole name.
         spec: String,
