@@ -20,6 +20,17 @@ pub fn count(flag: &str, value: usize, max: usize, why: &str) -> Result<usize> {
     Ok(value)
 }
 
+/// Refuses a `--hysteresis` outside [0, `dmax`): the band around `dmax` must leave some
+/// range near, as the controller file's `hysteresis_m` must.
+pub fn hysteresis(value: f64, dmax: f64) -> Result<f64> {
+    if !(value >= 0.0 && value < dmax) {
+        bail!(
+            "--hysteresis: must be a number of metres at least 0 and below dmax ({dmax} m), got {value}"
+        );
+    }
+    Ok(value)
+}
+
 /// The cores of this machine.
 pub fn cores() -> usize {
     std::thread::available_parallelism().map_or(1, |n| n.get())

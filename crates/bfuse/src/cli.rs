@@ -450,6 +450,11 @@ pub struct LearnArgs {
     /// Near/far threshold of the preconditions, metres.
     #[arg(long, default_value_t = 2.0)]
     pub dmax: f64,
+    /// Half-width of a band around dmax that a precondition must cross to change, metres,
+    /// against BAC flicker; carried by the controller as `hysteresis_m` (0 = off, the
+    /// paper's setting; below --dmax).
+    #[arg(long, default_value_t = 0.0, value_name = "M")]
+    pub hysteresis: f64,
     /// Threads (default: all cores); the result does not depend on it.
     #[arg(long)]
     pub threads: Option<usize>,
@@ -607,6 +612,11 @@ pub struct ExperimentArgs {
         value_name = "NAME[,NAME…]"
     )]
     pub estimator: Vec<String>,
+    /// Half-width of the preconditions' hysteresis band around dmax (2 m), metres, as `bfuse
+    /// learn --hysteresis`: every controller is learned with it and carries it into its
+    /// judged runs (0 = off, the paper's setting).
+    #[arg(long, default_value_t = 0.0, value_name = "M")]
+    pub hysteresis: f64,
 }
 
 /// A style and the sense it goes round in: the route judged or taught.

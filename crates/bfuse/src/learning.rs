@@ -104,6 +104,7 @@ pub fn learn(args: &LearnArgs) -> Result<()> {
             args.dmax
         );
     }
+    let hysteresis = crate::bounds::hysteresis(args.hysteresis, args.dmax)?;
     crate::worlds::check_parent(&args.output)?;
     if let Some(path) = &args.report {
         crate::worlds::check_parent(path)?;
@@ -130,7 +131,7 @@ pub fn learn(args: &LearnArgs) -> Result<()> {
             primitives,
             primitive_config: PrimitiveConfig {
                 dmax: args.dmax,
-                ..PrimitiveConfig::default()
+                hysteresis,
             },
             heading_map: HeadingMap::for_limits(&DriveLimits::default()),
         },

@@ -347,6 +347,13 @@ fn blocks(
         c.run_duration_s,
         c.needed(),
     )));
+    if c.hysteresis != 0.0 {
+        b.push(Block::Para(format!(
+            "**Precondition hysteresis ±{} m** around dmax = {} m (`--hysteresis`, SPEC §4; the paper's setting is 0, off): every controller was learned with it and carries it (`hysteresis_m`) into its judged runs.",
+            c.hysteresis,
+            behaviors::PrimitiveConfig::default().dmax
+        )));
+    }
     let mut rerun = format!(
         "bfuse reproduce -o {} --seed {}",
         args.output.display(),
@@ -364,6 +371,9 @@ fn blocks(
             " --estimator {}",
             args.experiment.estimator.join(",")
         );
+    }
+    if c.hysteresis != 0.0 {
+        let _ = write!(rerun, " --hysteresis {}", c.hysteresis);
     }
     if !args.seeds.is_empty() {
         let seeds: Vec<String> = args.seeds.iter().map(u64::to_string).collect();

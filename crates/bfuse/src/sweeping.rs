@@ -92,7 +92,7 @@ impl SweepMeta {
         }
         if self.settings != wanted.settings {
             return Some(
-                "was swept with other settings (estimator, judged runs, demonstrations or subsets)"
+                "was swept with other settings (estimator, hysteresis, judged runs, demonstrations or subsets)"
                     .to_string(),
             );
         }
@@ -142,6 +142,10 @@ pub fn plan(args: &ExperimentArgs) -> Result<Plan> {
         learn_seed: args.seed,
         eval_seed: args.seed,
         estimator: estimator(name)?,
+        hysteresis: crate::bounds::hysteresis(
+            args.hysteresis,
+            behaviors::PrimitiveConfig::default().dmax,
+        )?,
         ..SweepConfig::default()
     };
     let (demos, subsets) = if args.quick {
@@ -524,6 +528,8 @@ pub fn merge(args: &MergeArgs) -> Result<()> {
                 unknown_free: false,
             },
             estimator: vec![meta.estimator.clone()],
+            // Only the number of controllers is read, which the hysteresis does not change.
+            hysteresis: 0.0,
         };
         let plan = plan(&quick)?;
         plan.demos.len() * plan.subsets.len()

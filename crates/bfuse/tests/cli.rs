@@ -1200,6 +1200,73 @@ mod learning {
         }
     }
 
+    /// Issue 15: `--hysteresis` reaches the controller file and the BACs learned from.
+    #[test]
+    fn learn_hysteresis_is_written_into_the_controller_and_moves_steps_between_bacs() {
+        let dir = scratch("learn-hysteresis");
+        let demo = dir.join("centre.mcap");
+        ok(&[
+            "demo",
+            "--style",
+            "centre",
+            "--direction",
+            "cw",
+            "--duration",
+            "120",
+            "-o",
+            s(&demo),
+        ]);
+        let learned = |hysteresis: &str| {
+            let (controller, report) = (
+                dir.join(format!("c-{hysteresis}.json")),
+                dir.join(format!("r-{hysteresis}.json")),
+            );
+            ok(&[
+                "learn",
+                s(&demo),
+                "--estimator",
+                "ls",
+                "--hysteresis",
+                hysteresis,
+                "-o",
+                s(&controller),
+                "--report",
+                s(&report),
+            ]);
+            let read = |path: &Path| -> serde_json::Value {
+                serde_json::from_slice(&std::fs::read(path).unwrap()).unwrap()
+            };
+            let steps: Vec<(String, u64)> = read(&report)["nodes"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .flat_map(|n| n["bacs"].as_array().unwrap())
+                .map(|b| (b["bac"].to_string(), b["steps"].as_u64().unwrap()))
+                .collect();
+            (read(&controller)["hysteresis_m"].as_f64(), steps)
+        };
+        let (off, steps_off) = learned("0");
+        let (on, steps_on) = learned("0.3");
+        assert_eq!(off, Some(0.0));
+        assert_eq!(on, Some(0.3));
+        assert_ne!(steps_off, steps_on, "the band moves steps between BACs");
+        let out = dir.join("bad.json");
+        for (hysteresis, dmax) in [("-0.1", "2"), ("2", "2"), ("2.5", "2"), ("NaN", "2")] {
+            let flag = format!("--hysteresis={hysteresis}");
+            let e = fails(&["learn", s(&demo), "--dmax", dmax, &flag, "-o", s(&out)]);
+            assert!(
+                e.contains("--hysteresis") && e.contains(hysteresis),
+                "{hysteresis}: {e}"
+            );
+        }
+        assert!(!out.exists());
+        for command in ["sweep", "reproduce"] {
+            let folder = dir.join(command);
+            let e = fails(&[command, "--quick", "--hysteresis", "2", "-o", s(&folder)]);
+            assert!(e.contains("--hysteresis"), "{command}: {e}");
+        }
+    }
+
     #[test]
     fn bad_learning_choices_are_one_line_errors() {
         let dir = scratch("learn-bad");

@@ -132,6 +132,10 @@ pub struct SweepConfig {
     pub estimator: SweepEstimator,
     /// BACs seen for fewer steps fall back to a neighbour (as `bfuse learn --min-steps`).
     pub min_steps: u64,
+    /// Half-width of the preconditions' hysteresis band around `dmax`, metres (as `bfuse
+    /// learn --hysteresis`): learned with, carried by the controllers and so used in every
+    /// judged run; 0 = off, the paper's setting.
+    pub hysteresis: f64,
 }
 
 impl Default for SweepConfig {
@@ -146,6 +150,7 @@ impl Default for SweepConfig {
             lap_limit_s: 600.0,
             estimator: SweepEstimator::Filter(learn::ParticleFilter::default()),
             min_steps: 10,
+            hysteresis: PrimitiveConfig::default().hysteresis,
         }
     }
 }
@@ -527,12 +532,16 @@ pub struct Job {
     pub bits: u8,
 }
 
-/// How the sweep learns the subset `bits` (as `bfuse learn --types …` with its defaults).
+/// How the sweep learns the subset `bits` (as `bfuse learn --types … --hysteresis …` with its
+/// other defaults).
 pub fn learn_config(bits: u8, config: &SweepConfig) -> learn::LearnConfig {
     learn::LearnConfig {
         data: learn::DataConfig {
             primitives: PrimitiveSet::from_types(subset_types(bits)),
-            primitive_config: PrimitiveConfig::default(),
+            primitive_config: PrimitiveConfig {
+                hysteresis: config.hysteresis,
+                ..PrimitiveConfig::default()
+            },
             heading_map: HeadingMap::for_limits(&RobotParams::default().limits),
         },
         min_steps: config.min_steps,

@@ -149,6 +149,51 @@ fn a_controller_s_result_depends_on_its_seeds_not_on_job_order_or_threads() {
     assert_ne!(demos[0].starts, moved.starts);
 }
 
+/// Issue 15: the sweep's precondition hysteresis is learned with (the drifted corridor steps
+/// near dmax change BAC) and carried by the controller into its judged runs.
+#[test]
+fn the_sweep_s_hysteresis_reaches_the_learned_controllers() {
+    let (world, geometry) = office();
+    let scene = scene(&world, &geometry);
+    let off = SweepConfig {
+        estimator: sweep::SweepEstimator::from_name("ls").unwrap(),
+        ..SweepConfig::default()
+    };
+    let demo = sweep::demonstrate(&scene, Style::Centre, Sense::Cw, &off).unwrap();
+    let steps_per_bac = |config: &SweepConfig| {
+        let learned = sweep::learn_subset(
+            &demo.name,
+            std::slice::from_ref(&demo.recorded),
+            255,
+            config,
+        )
+        .unwrap();
+        let bacs: Vec<(String, usize)> = learned
+            .report
+            .nodes
+            .iter()
+            .flat_map(|n| &n.bacs)
+            .map(|b| (b.bac.clone(), b.steps))
+            .collect();
+        (learned.controller.config().hysteresis, bacs)
+    };
+    let on = SweepConfig {
+        hysteresis: 0.25,
+        ..off.clone()
+    };
+    let (hysteresis_off, bacs_off) = steps_per_bac(&off);
+    let (hysteresis_on, bacs_on) = steps_per_bac(&on);
+    assert_eq!(hysteresis_off, 0.0);
+    assert_eq!(hysteresis_on, 0.25);
+    assert_ne!(bacs_off, bacs_on, "the band moves steps between BACs");
+    let total = |bacs: &[(String, usize)]| bacs.iter().map(|b| b.1).sum::<usize>();
+    assert_eq!(
+        total(&bacs_off),
+        total(&bacs_on),
+        "the same steps learned from"
+    );
+}
+
 #[test]
 fn settings_that_would_pass_every_controller_are_refused() {
     let (world, geometry) = office();
