@@ -1461,6 +1461,10 @@ mod experiment {
         recount::report_matches_its_results(&report, &json);
         // Issue 15: the report names its world and classifies every stalled run.
         assert!(report.contains("World: `office`, the built-in office with **4 m corridors**"));
+        assert!(
+            !report.contains("Precondition hysteresis"),
+            "off by default"
+        );
         assert!(report.contains("## Why runs stalled"), "{report}");
         let stalls = lines(&dir.join("stalls.csv"));
         assert!(stalls[0].starts_with("demo,types,run,"));
@@ -1518,6 +1522,31 @@ mod experiment {
                 "{name}"
             );
         }
+    }
+
+    /// Issue 15: an experiment run with the precondition hysteresis says so and reruns with
+    /// it; its results are not taken for the paper's setting.
+    #[test]
+    fn reproduce_with_hysteresis_names_it_and_keeps_its_results_apart() {
+        let dir = scratch("reproduce-hysteresis");
+        ok(&[
+            "reproduce",
+            "--quick",
+            "--hysteresis",
+            "0.25",
+            "-o",
+            s(&dir),
+        ]);
+        let report = std::fs::read_to_string(dir.join("report.md")).unwrap();
+        for needle in [
+            "**Precondition hysteresis ±0.25 m** around dmax = 2 m",
+            "--seed 1 --quick --hysteresis 0.25",
+        ] {
+            assert!(report.contains(needle), "{needle} missing: {report}");
+        }
+        // Its results folder is not taken for the paper's setting.
+        let e = fails(&["sweep", "--quick", "-o", s(&dir.join("results"))]);
+        assert!(e.contains("other settings"), "{e}");
     }
 
     /// Issue 15: estimators and demonstration seeds side by side, each in its own folder.
