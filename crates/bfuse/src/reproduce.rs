@@ -347,6 +347,13 @@ fn blocks(
         c.run_duration_s,
         c.needed(),
     )));
+    if c.hysteresis != 0.0 {
+        b.push(Block::Para(format!(
+            "**Precondition hysteresis ±{} m** around dmax = {} m (`--hysteresis`, SPEC §4; the paper's setting is 0, off): every controller was learned with it and carries it (`hysteresis_m`) into its judged runs.",
+            c.hysteresis,
+            behaviors::PrimitiveConfig::default().dmax
+        )));
+    }
     b.push(Block::Para(format!(
         "bfuse {}; to rerun exactly (the result does not depend on the thread count):",
         env!("CARGO_PKG_VERSION")
@@ -1177,6 +1184,9 @@ fn rerun_command(args: &ReproduceArgs) -> String {
             args.experiment.estimator.join(",")
         );
     }
+    if args.experiment.hysteresis != 0.0 {
+        let _ = write!(rerun, " --hysteresis {}", args.experiment.hysteresis);
+    }
     if !args.seeds.is_empty() {
         let seeds: Vec<String> = args.seeds.iter().map(u64::to_string).collect();
         let _ = write!(rerun, " --seeds {}", seeds.join(","));
@@ -1331,7 +1341,7 @@ mod tests {
     #[test]
     fn the_rerun_line_keeps_every_option_that_changes_the_report() {
         let line = "bfuse reproduce -o r --seed 1 --quick --world office:corridor=3.5 \
-                    --unknown-free --estimator pf,ls --seeds 1,2 --transfer-world w.yaml \
+                    --unknown-free --estimator pf,ls --hysteresis 0.25 --seeds 1,2 --transfer-world w.yaml \
                     --rounds 2 --budget 30";
         let line = line.split_whitespace().collect::<Vec<_>>().join(" ");
         assert_eq!(rerun_of(&line), line);
