@@ -96,6 +96,24 @@ fn commanded(vector: Option<[f64; 2]>) -> f64 {
     v[1].atan2(v[0]).clamp(-FRAC_PI_2, FRAC_PI_2)
 }
 
+/// [`held_out_errors`] of the BACs with at least 50 held-out steps, of which there must be two
+/// or more for the comparison to say anything.
+fn well_held_out(
+    controller: &Controller,
+    held_out: &[trace::DemonstrationStep],
+) -> Vec<(Bac, usize, f64, f64)> {
+    let judged: Vec<_> = held_out_errors(controller, held_out, TYPES)
+        .into_iter()
+        .filter(|(_, n, _, _)| *n >= 50)
+        .collect();
+    assert!(
+        judged.len() >= 2,
+        "only {} BACs with 50 held-out steps",
+        judged.len()
+    );
+    judged
+}
+
 /// Per BAC of the held-out steps: (steps, median error of `controller`, median error of
 /// equal weights), degrees, against the heading demonstrated in `truth`.
 fn held_out_errors(
@@ -188,16 +206,7 @@ mod known_controller {
                 &mut rng,
             )
             .unwrap();
-            let judged: Vec<_> = held_out_errors(&learned.controller, &held_out, TYPES)
-                .into_iter()
-                .filter(|(_, n, _, _)| *n >= 50)
-                .collect();
-            assert!(
-                judged.len() >= 2,
-                "{name}: only {} BACs with 50 held-out steps",
-                judged.len()
-            );
-            for (bac, n, learned_err, equal_err) in judged {
+            for (bac, n, learned_err, equal_err) in well_held_out(&learned.controller, &held_out) {
                 eprintln!(
                     "{name} {bac}: {n} held-out steps, learned {learned_err:.2}°, equal weights {equal_err:.2}°"
                 );
@@ -232,16 +241,7 @@ mod known_controller {
             &mut rng,
         )
         .unwrap();
-        let judged: Vec<_> = held_out_errors(&learned.controller, &held_out, TYPES)
-            .into_iter()
-            .filter(|(_, n, _, _)| *n >= 50)
-            .collect();
-        assert!(
-            judged.len() >= 2,
-            "only {} BACs with 50 held-out steps",
-            judged.len()
-        );
-        for (bac, n, err, _) in judged {
+        for (bac, n, err, _) in well_held_out(&learned.controller, &held_out) {
             assert!(err <= 6.0, "{bac} ({n} steps): {err:.2}°");
         }
     }
