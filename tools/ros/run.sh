@@ -23,15 +23,8 @@ fi
 cargo build --release --locked -p bfuse
 bfuse="$PWD/target/release/bfuse"
 here="$PWD/tools/ros"
-out="$(mktemp -d)"
-pids=()
-cleanup() {
-    for p in "${pids[@]}"; do kill "$p" 2>/dev/null || true; done
-    wait 2>/dev/null || true
-    rm -rf "$out"
-}
-trap cleanup EXIT
-fail() { echo "FAILED: $*"; for f in "$out"/*.log; do echo "== $f"; tail -n 20 "$f"; done; exit 1; }
+# shellcheck source=tools/processes.sh
+source "$PWD/tools/processes.sh"
 # Waits up to $1 seconds for a command to succeed.
 await() {
     local t="$1"; shift

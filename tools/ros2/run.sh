@@ -36,15 +36,8 @@ unset ROS_MASTER_URI ROS_LOCALHOST_ONLY
 python="$BFUSE_ROS2_PYTHON"
 bfuse="$PWD/target/release/bfuse"
 peer="$PWD/tools/ros2/peer.py"
-out="$(mktemp -d)"
-pids=()
-cleanup() {
-    for p in "${pids[@]}"; do kill "$p" 2>/dev/null || true; done
-    wait 2>/dev/null || true
-    rm -rf "$out"
-}
-trap cleanup EXIT
-fail() { echo "FAILED: $*"; for f in "$out"/*.log; do echo "== $f"; tail -n 20 "$f"; done; exit 1; }
+# shellcheck source=tools/processes.sh
+source "$PWD/tools/processes.sh"
 
 echo "-- 1. bfuse sim --ros2: its topics, seen by a Cyclone DDS reader that joins late"
 "$bfuse" sim --ros2 --world office --start south >"$out/sim-check.log" 2>&1 & sim=$!; pids+=($sim)
