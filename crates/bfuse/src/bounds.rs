@@ -20,6 +20,14 @@ pub fn count(flag: &str, value: usize, max: usize, why: &str) -> Result<usize> {
     Ok(value)
 }
 
+/// Refuses a `--dmax` that is not a positive number of metres.
+pub fn dmax(value: f64) -> Result<f64> {
+    if !(value.is_finite() && value > 0.0) {
+        bail!("--dmax: must be a positive number of metres, got {value}");
+    }
+    Ok(value)
+}
+
 /// Refuses a `--hysteresis` outside [0, `dmax`): the band around `dmax` must leave some
 /// range near, as the controller file's `hysteresis_m` must.
 pub fn hysteresis(value: f64, dmax: f64) -> Result<f64> {

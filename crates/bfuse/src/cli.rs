@@ -614,9 +614,13 @@ pub struct ExperimentArgs {
         value_name = "NAME[,NAME…]"
     )]
     pub estimator: Vec<String>,
-    /// Half-width of the preconditions' hysteresis band around dmax (2 m), metres, as `bfuse
-    /// learn --hysteresis`: every controller is learned with it and carries it into its
-    /// judged runs (0 = off, the paper's setting).
+    /// Near/far threshold of the preconditions, metres, as `bfuse learn --dmax`: every
+    /// controller is learned with it and carries it into its judged runs (2, the paper's).
+    #[arg(long, default_value_t = 2.0, value_name = "M")]
+    pub dmax: f64,
+    /// Half-width of the preconditions' hysteresis band around dmax, metres, as `bfuse learn
+    /// --hysteresis`: every controller is learned with it and carries it into its judged runs
+    /// (0 = off, the paper's setting; below --dmax).
     #[arg(long, default_value_t = 0.0, value_name = "M")]
     pub hysteresis: f64,
 }

@@ -87,12 +87,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
 
 pub fn primitives(args: &PrimitivesArgs) -> Result<()> {
     let types = behaviors::PrimitiveSet::parse_types(&args.selection.types).context("--types")?;
-    if !(args.dmax.is_finite() && args.dmax > 0.0) {
-        anyhow::bail!(
-            "--dmax: must be a positive number of metres, got {}",
-            args.dmax
-        );
-    }
+    crate::bounds::dmax(args.dmax)?;
     crate::simulate::check_outputs(args.setup.output.as_deref(), &[])?;
     let scene = Scene::load(&args.setup.world)?;
     let mut sim = Simulator::new(&scene.geometry, RobotParams::default());

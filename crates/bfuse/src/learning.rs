@@ -106,13 +106,8 @@ fn estimator(args: &LearnArgs) -> Result<Box<dyn Estimator>> {
 pub fn learn(args: &LearnArgs) -> Result<()> {
     let primitives = PrimitiveSet::parse_types(&args.selection.types).context("--types")?;
     let estimator = estimator(args)?;
-    if !(args.dmax.is_finite() && args.dmax > 0.0) {
-        bail!(
-            "--dmax: must be a positive number of metres, got {}",
-            args.dmax
-        );
-    }
-    let hysteresis = crate::bounds::hysteresis(args.hysteresis, args.dmax)?;
+    let dmax = crate::bounds::dmax(args.dmax)?;
+    let hysteresis = crate::bounds::hysteresis(args.hysteresis, dmax)?;
     crate::worlds::check_parent(&args.output)?;
     if let Some(path) = &args.report {
         crate::worlds::check_parent(path)?;
@@ -137,10 +132,7 @@ pub fn learn(args: &LearnArgs) -> Result<()> {
     let config = LearnConfig {
         data: DataConfig {
             primitives,
-            primitive_config: PrimitiveConfig {
-                dmax: args.dmax,
-                hysteresis,
-            },
+            primitive_config: PrimitiveConfig { dmax, hysteresis },
             heading_map: HeadingMap::for_limits(&DriveLimits::default()),
         },
         min_steps: args.min_steps,

@@ -347,11 +347,11 @@ fn blocks(
         c.run_duration_s,
         c.needed(),
     )));
-    if c.hysteresis != 0.0 {
+    let paper = behaviors::PrimitiveConfig::default();
+    if c.dmax != paper.dmax || c.hysteresis != paper.hysteresis {
         b.push(Block::Para(format!(
-            "**Precondition hysteresis ±{} m** around dmax = {} m (`--hysteresis`, SPEC §4; the paper's setting is 0, off): every controller was learned with it and carries it (`hysteresis_m`) into its judged runs.",
-            c.hysteresis,
-            behaviors::PrimitiveConfig::default().dmax
+            "**Preconditions: dmax = {} m, hysteresis ±{} m** (`--dmax`, `--hysteresis`, SPEC §4; the paper's setting is dmax = {} m without hysteresis): every controller was learned with them and carries them (`dmax_m`, `hysteresis_m`) into its judged runs.",
+            c.dmax, c.hysteresis, paper.dmax
         )));
     }
     b.push(Block::Para(format!(
@@ -1184,6 +1184,9 @@ fn rerun_command(args: &ReproduceArgs) -> String {
             args.experiment.estimator.join(",")
         );
     }
+    if args.experiment.dmax != behaviors::PrimitiveConfig::default().dmax {
+        let _ = write!(rerun, " --dmax {}", args.experiment.dmax);
+    }
     if args.experiment.hysteresis != 0.0 {
         let _ = write!(rerun, " --hysteresis {}", args.experiment.hysteresis);
     }
@@ -1341,7 +1344,7 @@ mod tests {
     #[test]
     fn the_rerun_line_keeps_every_option_that_changes_the_report() {
         let line = "bfuse reproduce -o r --seed 1 --quick --world office:corridor=3.5 \
-                    --unknown-free --estimator pf,ls --hysteresis 0.25 --seeds 1,2 --transfer-world w.yaml \
+                    --unknown-free --estimator pf,ls --dmax 2.25 --hysteresis 0.25 --seeds 1,2 --transfer-world w.yaml \
                     --rounds 2 --budget 30";
         let line = line.split_whitespace().collect::<Vec<_>>().join(" ");
         assert_eq!(rerun_of(&line), line);

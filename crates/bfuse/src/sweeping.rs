@@ -92,7 +92,7 @@ impl SweepMeta {
         }
         if self.settings != wanted.settings {
             return Some(
-                "was swept with other settings (estimator, hysteresis, judged runs, demonstrations or subsets)"
+                "was swept with other settings (estimator, dmax, hysteresis, judged runs, demonstrations or subsets)"
                     .to_string(),
             );
         }
@@ -137,15 +137,14 @@ pub fn estimator(name: &str) -> Result<sweep::SweepEstimator> {
 /// The full experiment, or its quick subset, with the first estimator named.
 pub fn plan(args: &ExperimentArgs) -> Result<Plan> {
     let name = args.estimator.first().map_or("pf", String::as_str);
+    let dmax = crate::bounds::dmax(args.dmax)?;
     let mut config = SweepConfig {
         demo_seed: args.seed,
         learn_seed: args.seed,
         eval_seed: args.seed,
         estimator: estimator(name)?,
-        hysteresis: crate::bounds::hysteresis(
-            args.hysteresis,
-            behaviors::PrimitiveConfig::default().dmax,
-        )?,
+        dmax,
+        hysteresis: crate::bounds::hysteresis(args.hysteresis, dmax)?,
         ..SweepConfig::default()
     };
     let (demos, subsets) = if args.quick {
@@ -528,7 +527,8 @@ pub fn merge(args: &MergeArgs) -> Result<()> {
                 unknown_free: false,
             },
             estimator: vec![meta.estimator.clone()],
-            // Only the number of controllers is read, which the hysteresis does not change.
+            // Only the number of controllers is read, which the preconditions do not change.
+            dmax: behaviors::PrimitiveConfig::default().dmax,
             hysteresis: 0.0,
         };
         let plan = plan(&quick)?;

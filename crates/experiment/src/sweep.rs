@@ -132,6 +132,9 @@ pub struct SweepConfig {
     pub estimator: SweepEstimator,
     /// BACs seen for fewer steps fall back to a neighbour (as `bfuse learn --min-steps`).
     pub min_steps: u64,
+    /// Near/far threshold of the preconditions, metres (as `bfuse learn --dmax`): learned
+    /// with, carried by the controllers and so used in every judged run; 2, the paper's.
+    pub dmax: f64,
     /// Half-width of the preconditions' hysteresis band around `dmax`, metres (as `bfuse
     /// learn --hysteresis`): learned with, carried by the controllers and so used in every
     /// judged run; 0 = off, the paper's setting.
@@ -150,6 +153,7 @@ impl Default for SweepConfig {
             lap_limit_s: 600.0,
             estimator: SweepEstimator::Filter(learn::ParticleFilter::default()),
             min_steps: 10,
+            dmax: PrimitiveConfig::default().dmax,
             hysteresis: PrimitiveConfig::default().hysteresis,
         }
     }
@@ -525,15 +529,15 @@ pub struct Job {
     pub bits: u8,
 }
 
-/// How the sweep learns the subset `bits` (as `bfuse learn --types … --hysteresis …` with its
-/// other defaults).
+/// How the sweep learns the subset `bits` (as `bfuse learn --types … --dmax … --hysteresis …`
+/// with its other defaults).
 pub fn learn_config(bits: u8, config: &SweepConfig) -> learn::LearnConfig {
     learn::LearnConfig {
         data: learn::DataConfig {
             primitives: PrimitiveSet::from_types(subset_types(bits)),
             primitive_config: PrimitiveConfig {
+                dmax: config.dmax,
                 hysteresis: config.hysteresis,
-                ..PrimitiveConfig::default()
             },
             heading_map: HeadingMap::for_limits(&RobotParams::default().limits),
         },
