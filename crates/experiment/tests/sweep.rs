@@ -149,17 +149,19 @@ fn a_controller_s_result_depends_on_its_seeds_not_on_job_order_or_threads() {
     assert_ne!(demos[0].starts, moved.starts);
 }
 
-/// Issue 15: the sweep's precondition hysteresis is learned with (the drifted corridor steps
-/// near dmax change BAC) and carried by the controller into its judged runs.
+/// Issue 15: the sweep's preconditions (dmax and the hysteresis band) are learned with (the
+/// drifted corridor steps near dmax change BAC) and carried by the controller into its judged
+/// runs, whose sensing horizon reaches past the band.
 #[test]
-fn the_sweep_s_hysteresis_reaches_the_learned_controllers() {
+fn the_sweep_s_preconditions_reach_the_learned_controllers() {
     let (world, geometry) = office();
     let scene = scene(&world, &geometry);
-    let off = SweepConfig {
+    let paper = SweepConfig {
         estimator: sweep::SweepEstimator::from_name("ls").unwrap(),
         ..SweepConfig::default()
     };
-    let demo = sweep::demonstrate(&scene, Style::Centre, Sense::Cw, &off).unwrap();
+    let demo = sweep::demonstrate(&scene, Style::Centre, Sense::Cw, &paper).unwrap();
+    let sim = Simulator::new(&geometry, RobotParams::default());
     let steps_per_bac = |config: &SweepConfig| {
         let learned = sweep::learn_subset(
             &demo.name,
@@ -168,6 +170,14 @@ fn the_sweep_s_hysteresis_reaches_the_learned_controllers() {
             config,
         )
         .unwrap();
+        let carried = learned.controller.config();
+        assert_eq!(
+            (carried.dmax, carried.hysteresis),
+            (config.dmax, config.hysteresis),
+            "carried by the controller"
+        );
+        let range_m = experiment::judge::horizon(&sim, &carried).range_m;
+        assert_eq!(range_m, config.dmax + config.hysteresis + 0.5);
         let bacs: Vec<(String, usize)> = learned
             .report
             .nodes
@@ -175,23 +185,29 @@ fn the_sweep_s_hysteresis_reaches_the_learned_controllers() {
             .flat_map(|n| &n.bacs)
             .map(|b| (b.bac.clone(), b.steps))
             .collect();
-        (learned.controller.config().hysteresis, bacs)
+        bacs
     };
-    let on = SweepConfig {
-        hysteresis: 0.25,
-        ..off.clone()
-    };
-    let (hysteresis_off, bacs_off) = steps_per_bac(&off);
-    let (hysteresis_on, bacs_on) = steps_per_bac(&on);
-    assert_eq!(hysteresis_off, 0.0);
-    assert_eq!(hysteresis_on, 0.25);
-    assert_ne!(bacs_off, bacs_on, "the band moves steps between BACs");
     let total = |bacs: &[(String, usize)]| bacs.iter().map(|b| b.1).sum::<usize>();
-    assert_eq!(
-        total(&bacs_off),
-        total(&bacs_on),
-        "the same steps learned from"
-    );
+    let bacs_paper = steps_per_bac(&paper);
+    assert_eq!((paper.dmax, paper.hysteresis), (2.0, 0.0), "the paper's");
+    // The symmetric band, a farther threshold, and the band from 2 m up to 2.5 m.
+    for (dmax, hysteresis) in [(2.0, 0.25), (2.5, 0.0), (2.25, 0.25)] {
+        let other = SweepConfig {
+            dmax,
+            hysteresis,
+            ..paper.clone()
+        };
+        let bacs = steps_per_bac(&other);
+        assert_ne!(
+            bacs, bacs_paper,
+            "{dmax} ± {hysteresis} moves steps between BACs"
+        );
+        assert_eq!(
+            total(&bacs),
+            total(&bacs_paper),
+            "the same steps learned from"
+        );
+    }
 }
 
 #[test]
