@@ -1293,10 +1293,20 @@ mod learning {
             );
         }
         assert!(!out.exists());
+        // The band is held below the experiment's own dmax, not the paper's.
         for command in ["sweep", "reproduce"] {
             let folder = dir.join(command);
-            let e = fails(&[command, "--quick", "--hysteresis", "2", "-o", s(&folder)]);
-            assert!(e.contains("--hysteresis"), "{command}: {e}");
+            for (flags, named) in [
+                (["--dmax", "2", "--hysteresis", "2"], "--hysteresis"),
+                (["--dmax", "1.5", "--hysteresis", "1.5"], "--hysteresis"),
+                (["--dmax", "0", "--hysteresis", "0"], "--dmax"),
+                (["--dmax", "inf", "--hysteresis", "0"], "--dmax"),
+            ] {
+                let mut line = vec![command, "--quick", "-o", s(&folder)];
+                line.extend(flags);
+                let e = fails(&line);
+                assert!(e.contains(named), "{line:?}: {e}");
+            }
         }
     }
 
@@ -1557,14 +1567,16 @@ mod experiment {
         }
     }
 
-    /// Issue 15: an experiment run with the precondition hysteresis says so and reruns with
-    /// it; its results are not taken for the paper's setting.
+    /// Issue 15: an experiment run with other preconditions (dmax, hysteresis) says so and
+    /// reruns with them; its results are not taken for another setting.
     #[test]
-    fn reproduce_with_hysteresis_names_it_and_keeps_its_results_apart() {
-        let dir = scratch("reproduce-hysteresis");
+    fn reproduce_with_other_preconditions_names_them_and_keeps_their_results_apart() {
+        let dir = scratch("reproduce-preconditions");
         ok(&[
             "reproduce",
             "--quick",
+            "--dmax",
+            "2.25",
             "--hysteresis",
             "0.25",
             "-o",
@@ -1572,14 +1584,25 @@ mod experiment {
         ]);
         let report = std::fs::read_to_string(dir.join("report.md")).unwrap();
         for needle in [
-            "**Precondition hysteresis ±0.25 m** around dmax = 2 m",
-            "--seed 1 --quick --hysteresis 0.25",
+            "**Preconditions: dmax = 2.25 m, hysteresis ±0.25 m**",
+            "--seed 1 --quick --dmax 2.25 --hysteresis 0.25",
         ] {
             assert!(report.contains(needle), "{needle} missing: {report}");
         }
-        // Its results folder is not taken for the paper's setting.
-        let e = fails(&["sweep", "--quick", "-o", s(&dir.join("results"))]);
-        assert!(e.contains("other settings"), "{e}");
+        // Its results folder is taken neither for the paper's setting nor for the same band
+        // around the paper's dmax.
+        let results = dir.join("results");
+        for hysteresis in ["0", "0.25"] {
+            let e = fails(&[
+                "sweep",
+                "--quick",
+                "--hysteresis",
+                hysteresis,
+                "-o",
+                s(&results),
+            ]);
+            assert!(e.contains("other settings"), "{hysteresis}: {e}");
+        }
     }
 
     /// Issue 15: estimators and demonstration seeds side by side, each in its own folder.
