@@ -1567,28 +1567,29 @@ mod experiment {
         }
     }
 
+    /// Runs `reproduce --quick` with `flags` into `dir`, and checks that its report.md
+    /// holds every one of `lines`.
+    fn quick_report_says(dir: &Path, flags: &[&str], lines: &[&str]) {
+        ok(&[&["reproduce", "--quick"], flags, &["-o", s(dir)]].concat());
+        let report = std::fs::read_to_string(dir.join("report.md")).unwrap();
+        for needle in lines {
+            assert!(report.contains(needle), "{needle} missing: {report}");
+        }
+    }
+
     /// Issue 15: an experiment run with other preconditions (dmax, hysteresis) says so and
     /// reruns with them; its results are not taken for another setting.
     #[test]
     fn reproduce_with_other_preconditions_names_them_and_keeps_their_results_apart() {
         let dir = scratch("reproduce-preconditions");
-        ok(&[
-            "reproduce",
-            "--quick",
-            "--dmax",
-            "2.25",
-            "--hysteresis",
-            "0.25",
-            "-o",
-            s(&dir),
-        ]);
-        let report = std::fs::read_to_string(dir.join("report.md")).unwrap();
-        for needle in [
-            "**Preconditions: dmax = 2.25 m, hysteresis ±0.25 m**",
-            "--seed 1 --quick --dmax 2.25 --hysteresis 0.25",
-        ] {
-            assert!(report.contains(needle), "{needle} missing: {report}");
-        }
+        quick_report_says(
+            &dir,
+            &["--dmax", "2.25", "--hysteresis", "0.25"],
+            &[
+                "**Preconditions: dmax = 2.25 m, hysteresis ±0.25 m**",
+                "--seed 1 --quick --dmax 2.25 --hysteresis 0.25",
+            ],
+        );
         // Its results folder is taken neither for the paper's setting nor for the same band
         // around the paper's dmax.
         let results = dir.join("results");
@@ -1623,27 +1624,18 @@ mod experiment {
         );
         let err = fails(&["sweep", "--quick", "--estimator", "pf,ls", "-o", s(&dir)]);
         assert!(err.contains("one estimator"), "{err}");
-        ok(&[
-            "reproduce",
-            "--quick",
-            "--estimator",
-            "pf,ls",
-            "--seeds",
-            "2,1",
-            "-o",
-            s(&dir),
-        ]);
-        let report = std::fs::read_to_string(dir.join("report.md")).unwrap();
-        for needle in [
-            "## Estimators side by side",
-            "| demonstration | estimator pf | estimator ls |",
-            "## Demonstration seeds side by side",
-            "| demonstration | seed 2 | seed 1 |",
-            "--estimator pf,ls --seeds 2,1",
-            "teacher, seed 2",
-        ] {
-            assert!(report.contains(needle), "{needle} missing: {report}");
-        }
+        quick_report_says(
+            &dir,
+            &["--estimator", "pf,ls", "--seeds", "2,1"],
+            &[
+                "## Estimators side by side",
+                "| demonstration | estimator pf | estimator ls |",
+                "## Demonstration seeds side by side",
+                "| demonstration | seed 2 | seed 1 |",
+                "--estimator pf,ls --seeds 2,1",
+                "teacher, seed 2",
+            ],
+        );
         assert!(dir.join("results-seed2-ls").join("results.jsonl").exists());
         assert!(dir.join("results-seed1-pf").join("results.jsonl").exists());
     }
