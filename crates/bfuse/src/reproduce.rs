@@ -379,19 +379,7 @@ fn blocks(
                         .collect::<Vec<_>>()
                         .join(", ")
                 },
-                if d.teacher_judgement.success() {
-                    "yes".to_string()
-                } else {
-                    format!(
-                        "no ({})",
-                        d.teacher_judgement
-                            .failures
-                            .iter()
-                            .map(|f| f.reason())
-                            .collect::<Vec<_>>()
-                            .join(", ")
-                    )
-                },
+                teacher_verdict(&d.teacher_judgement),
             ]
         })
         .collect();
@@ -855,6 +843,34 @@ pub fn reproduce(args: &ReproduceArgs) -> Result<()> {
     Ok(())
 }
 
+/// A table cell: how many of the failed runs of `results` failed first for each reason.
+fn first_failures(results: &[experiment::sweep::ControllerResult]) -> String {
+    let counts = counted(
+        results
+            .iter()
+            .flat_map(|r| &r.runs)
+            .filter_map(|run| run.reasons.first().map(|r| readable(r))),
+    );
+    if counts.is_empty() {
+        return "none".to_string();
+    }
+    let cells: Vec<String> = counts.iter().map(|(r, n)| format!("{r} {n}")).collect();
+    cells.join(", ")
+}
+
+/// A table cell for the scripted teacher's own run: `yes`, or `no` and the judge's reasons.
+fn teacher_verdict(judgement: &experiment::Judgement) -> String {
+    if judgement.success() {
+        return "yes".to_string();
+    }
+    let reasons: Vec<String> = judgement
+        .failures
+        .iter()
+        .map(crate::judging::reason)
+        .collect();
+    format!("no: {}", reasons.join(", "))
+}
+
 /// The transfer section: each demonstration's controllers that succeeded in the learning
 /// world, judged in `other` as there (same demonstration and seeds, the route and random
 /// starts of that world).
@@ -892,8 +908,15 @@ fn transfer_blocks(
                 t.learned_successes.to_string(),
                 t.transferred_successes.to_string(),
                 share(t.transferred_successes, t.learned_successes),
+                first_failures(&t.results),
+                teacher_verdict(&t.teacher_there),
             ]
         })
+        .collect();
+    let unseen: Vec<&str> = transfers
+        .iter()
+        .filter(|t| !t.teacher_there.success())
+        .map(|t| t.demo.as_str())
         .collect();
     let learned_in = &args.experiment.world.world;
     let mut b = vec![Block::Heading(format!(
@@ -912,9 +935,18 @@ fn transfer_blocks(
             "subsets succeeding where learned",
             "of those, succeeding in the other world",
             "share",
+            "failed runs there, by first reason",
+            "the teacher's own run there judged a success",
         ],
         rows,
     ));
+    if !unseen.is_empty() {
+        b.push(Block::Para(format!(
+            "In {} the judge does not pass the scripted teacher's own run of {}: a controller that drove there as the teacher does would not be judged a success either. For those rows the failed runs' first reasons say more than the count.",
+            world.world.name,
+            unseen.join(", ")
+        )));
+    }
     Ok(b)
 }
 

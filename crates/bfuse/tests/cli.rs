@@ -65,6 +65,15 @@ fn vendored(name: &str) -> String {
         .into_owned()
 }
 
+/// A vendored map (`name`.yaml and its picture) copied into `dir`: the path of its YAML.
+fn vendored_copy(dir: &Path, name: &str) -> PathBuf {
+    for ext in ["yaml", "png"] {
+        let file = format!("{name}.{ext}");
+        std::fs::copy(vendored(&file), dir.join(&file)).unwrap();
+    }
+    dir.join(format!("{name}.yaml"))
+}
+
 /// A small recorded trace committed with the trace crate's tests.
 fn bag() -> String {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -1577,6 +1586,51 @@ mod experiment {
         }
     }
 
+    /// Issue 16, item 5: the transfer section judges the teacher's own run in the other world
+    /// too, and says for which demonstrations the judge does not pass it there (in
+    /// `hospital_section`, left-cw: docs/annotate.md), beside how their controllers failed.
+    #[test]
+    fn transfer_says_where_the_judge_does_not_pass_the_teacher_s_own_run() {
+        let dir = scratch("reproduce-transfer");
+        let yaml = vendored_copy(&dir, "hospital_section");
+        ok(&["world", "annotate", s(&yaml)]);
+        let report_dir = dir.join("report");
+        quick_report_says(
+            &report_dir,
+            &["--transfer-world", s(&yaml)],
+            &[
+                "## Transfer: learned in office, judged in hospital_section",
+                "| failed runs there, by first reason | the teacher's own run there judged a success |",
+                "In hospital_section the judge does not pass the scripted teacher's own run of left-cw:",
+            ],
+        );
+        let report = std::fs::read_to_string(report_dir.join("report.md")).unwrap();
+        let section = report.split("## Transfer").nth(1).unwrap();
+        let row = |demo: &str| -> Vec<String> {
+            let line = section
+                .lines()
+                .find(|l| l.starts_with(&format!("| {demo} |")))
+                .unwrap_or_else(|| panic!("no {demo} row: {section}"));
+            line.trim_matches('|')
+                .split('|')
+                .map(|c| c.trim().to_string())
+                .collect()
+        };
+        let left = row("left-cw");
+        assert_eq!(left[5], "no: wrong style (shown: centre)", "{left:?}");
+        assert_eq!(row("centre-cw")[5], "yes");
+        // The first reasons count every failed run of the controllers judged there.
+        let learned: usize = left[1].parse().unwrap();
+        let transferred: usize = left[2].parse().unwrap();
+        let failed: usize = left[4]
+            .split(", ")
+            .map(|c| c.rsplit(' ').next().unwrap().parse::<usize>().unwrap())
+            .sum();
+        assert!(learned > 0, "{left:?}");
+        assert!(failed <= 5 * learned, "5 runs each: {left:?}");
+        assert!(failed >= learned - transferred, "{left:?}");
+    }
+
     /// Issue 15: an experiment run with other preconditions (dmax, hysteresis) says so and
     /// reruns with them; its results are not taken for another setting.
     #[test]
@@ -2260,10 +2314,7 @@ mod annotating {
     #[test]
     fn a_vendored_map_is_annotated_beside_its_yaml_drawn_and_driven_by_the_teacher() {
         let dir = scratch("annotate");
-        for f in ["basement_hallways_10cm.yaml", "basement_hallways_10cm.png"] {
-            std::fs::copy(vendored(f), dir.join(f)).unwrap();
-        }
-        let yaml = dir.join("basement_hallways_10cm.yaml");
+        let yaml = vendored_copy(&dir, "basement_hallways_10cm");
         let out = ok(&["world", "annotate", s(&yaml)]);
         assert!(out.contains("4 circuits (2 tours)"), "{out}");
         assert!(out.contains("left-cw     route tour-cw"), "{out}");
@@ -2353,10 +2404,7 @@ mod annotating {
     #[test]
     fn a_demonstration_whose_style_the_judge_cannot_see_is_recorded_with_a_warning() {
         let dir = scratch("hospital-demo");
-        for f in ["hospital_section.yaml", "hospital_section.png"] {
-            std::fs::copy(vendored(f), dir.join(f)).unwrap();
-        }
-        let yaml = dir.join("hospital_section.yaml");
+        let yaml = vendored_copy(&dir, "hospital_section");
         ok(&["world", "annotate", s(&yaml)]);
         let demo = |direction: &str| {
             bfuse(&[
@@ -2480,10 +2528,7 @@ mod annotating {
     #[test]
     fn the_experiment_refuses_a_map_without_annotations_and_says_how_to_get_them() {
         let dir = scratch("noann");
-        for f in ["hospital_section.yaml", "hospital_section.png"] {
-            std::fs::copy(vendored(f), dir.join(f)).unwrap();
-        }
-        let yaml = dir.join("hospital_section.yaml");
+        let yaml = vendored_copy(&dir, "hospital_section");
         let err = fails(&[
             "sweep",
             "--quick",

@@ -225,6 +225,11 @@ pub struct Transfer {
     pub transferred_successes: usize,
     /// Each of them judged in the other world.
     pub results: Vec<ControllerResult>,
+    /// The scripted teacher's own run of the demonstration's style and sense in the other
+    /// world, recorded and judged as the sweep does it where it learns. Where it is not a
+    /// success, the judge does not see that style on that route as the teacher drives it, and
+    /// the count says more about the map than about the controllers.
+    pub teacher_there: Judgement,
 }
 
 /// Judges, in `other`, every controller of `results` that succeeded where it was learned
@@ -241,6 +246,10 @@ pub fn transfer(
         .iter()
         .map(|d| carried_to(d, other, config))
         .collect::<Result<_, _>>()?;
+    let teacher_there: Vec<Judgement> = demos
+        .iter()
+        .map(|d| Ok(sweep::demonstrate(other, d.style, d.sense, config)?.teacher_judgement))
+        .collect::<Result<_, SweepError>>()?;
     let jobs: Vec<Job> = results
         .iter()
         .filter(|r| r.success)
@@ -263,7 +272,8 @@ pub fn transfer(
     found.sort_by_key(|r| r.bits);
     Ok(demos
         .iter()
-        .map(|d| {
+        .zip(teacher_there)
+        .map(|(d, teacher_there)| {
             let of_demo: Vec<ControllerResult> =
                 found.iter().filter(|r| r.demo == d.name).cloned().collect();
             Transfer {
@@ -274,6 +284,7 @@ pub fn transfer(
                     .count(),
                 transferred_successes: of_demo.iter().filter(|r| r.success).count(),
                 results: of_demo,
+                teacher_there,
             }
         })
         .collect())

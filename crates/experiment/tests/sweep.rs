@@ -149,6 +149,55 @@ fn a_controller_s_result_depends_on_its_seeds_not_on_job_order_or_threads() {
     assert_ne!(demos[0].starts, moved.starts);
 }
 
+/// Issue 16, item 5: judged again in the world it was learned in, on the same route from the
+/// same starts, every controller that succeeded succeeds again, and the teacher's own run
+/// there is the demonstration's own verdict.
+#[test]
+fn transfer_to_the_learning_world_itself_keeps_every_success_and_the_teacher_s_verdict() {
+    let (world, geometry) = office();
+    let scene = scene(&world, &geometry);
+    let config = SweepConfig {
+        run_duration_s: 60.0,
+        ..SweepConfig::default()
+    };
+    let demos = [sweep::demonstrate(&scene, Style::Left, Sense::Cw, &config).unwrap()];
+    let jobs: Vec<sweep::Job> = [0b0000_0111, 0b0011_0101, 255]
+        .map(|bits| sweep::Job { demo: 0, bits })
+        .to_vec();
+    let results = std::sync::Mutex::new(Vec::new());
+    sweep::run_jobs(&scene, &demos, &jobs, &config, |r| {
+        results.lock().unwrap().push(r);
+        Ok::<(), ()>(())
+    })
+    .unwrap();
+    let mut results = results.into_inner().unwrap();
+    results.sort_by_key(|r| r.bits);
+    let succeeded: Vec<u8> = results
+        .iter()
+        .filter(|r| r.success)
+        .map(|r| r.bits)
+        .collect();
+    assert!(!succeeded.is_empty(), "nothing succeeded to carry");
+    let done = std::sync::atomic::AtomicUsize::new(0);
+    let transfers = experiment::verdict::transfer(&scene, &demos, &results, &config, || {
+        done.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    })
+    .unwrap();
+    assert_eq!(transfers.len(), 1);
+    let t = &transfers[0];
+    assert_eq!(t.learned_successes, succeeded.len());
+    assert_eq!(t.transferred_successes, succeeded.len());
+    let judged: Vec<u8> = t.results.iter().map(|r| r.bits).collect();
+    assert_eq!(judged, succeeded, "only the successes are judged again");
+    assert_eq!(
+        done.into_inner(),
+        succeeded.len(),
+        "one tick per controller"
+    );
+    assert_eq!(t.teacher_there, demos[0].teacher_judgement);
+    assert!(t.teacher_there.success());
+}
+
 /// Issue 15: the sweep's preconditions (dmax and the hysteresis band) are learned with (the
 /// drifted corridor steps near dmax change BAC) and carried by the controller into its judged
 /// runs, whose sensing horizon reaches past the band.
