@@ -106,16 +106,14 @@ fn one(
         .with_context(|| format!("--world {}", args.world.world))?;
     let mut sim = Simulator::new(&scene.geometry, params.clone());
     let route = teacher.circuit().clone();
-    let mut judge = experiment::Judge::new(
+    let mut judge = experiment::Judge::for_simulator(
         experiment::Demonstrated {
             style,
             rule: style.turn_rule(sense),
             route: &route,
         },
         annotations,
-        sim.laser_angles(),
-        params.laser.max_range,
-        params.dt,
+        &sim,
     );
     let start = match &args.start {
         Some(text) => scene.start(&sim, text, &mut rng)?,

@@ -766,12 +766,21 @@ fn write_demonstrations(dir: &Path, swept: &Swept, args: &ReproduceArgs) -> Resu
 pub fn reproduce(args: &ReproduceArgs) -> Result<()> {
     let started = std::time::Instant::now();
     let dir = &args.output;
-    crate::sweeping::create_folder(dir)?;
     let world = crate::sweeping::world_of(&args.experiment)?;
-    // Names checked before anything runs.
+    // Every flag is checked, and the transfer world loaded, before the folder is made or
+    // anything runs: a mistake costs neither an empty folder nor a whole experiment.
     for name in &args.experiment.estimator {
         crate::sweeping::estimator(name)?;
     }
+    crate::sweeping::scene_of(&world)
+        .with_context(|| format!("--world {}", args.experiment.world.world))?;
+    crate::sweeping::plan(&args.experiment)?;
+    crate::bounds::threads(args.experiment.threads)?;
+    let other = args
+        .transfer_world
+        .as_ref()
+        .map(|name| transfer_world(args, name))
+        .transpose()?;
     let mut main = args.experiment.clone();
     if let Some(&first) = args.seeds.first() {
         main.seed = first;
@@ -792,6 +801,7 @@ pub fn reproduce(args: &ReproduceArgs) -> Result<()> {
     if args.rounds > 0 {
         teach.check().context("--budget")?;
     }
+    crate::sweeping::create_folder(dir)?;
     let (plan, swept) =
         crate::sweeping::sweep_into(&args.experiment, &dir.join("results"), None, &world)?;
     let fig = figure(dir, &swept, &plan, &world)?;
@@ -815,11 +825,14 @@ pub fn reproduce(args: &ReproduceArgs) -> Result<()> {
     blocks.extend(stall_section(dir, &swept)?);
     blocks.extend(plots(dir, &swept, &plan)?);
     blocks.push(write_demonstrations(dir, &swept, args)?);
-    if let Some(other) = &args.transfer_world {
+    if let Some(other) = &other {
         blocks.extend(transfer_blocks(args, other, &plan, &swept)?);
     }
     if args.rounds > 0 {
-        blocks.extend(rounds_blocks(dir, &world, args, &plan, &swept, &teach)?);
+        let other = other.as_ref();
+        blocks.extend(rounds_blocks(
+            dir, &world, other, args, &plan, &swept, &teach,
+        )?);
     }
     let title = "bfuse: the paper's experiment, rerun";
     crate::worlds::write_file(
@@ -874,18 +887,26 @@ fn teacher_verdict(judgement: &experiment::Judgement) -> String {
 /// The transfer section: each demonstration's controllers that succeeded in the learning
 /// world, judged in `other` as there (same demonstration and seeds, the route and random
 /// starts of that world).
+/// The world of `--transfer-world NAME`, which must be annotated.
+fn transfer_world(args: &ReproduceArgs, name: &str) -> Result<crate::simulate::Scene> {
+    let world = crate::simulate::Scene::load(&crate::cli::WorldArgs {
+        world: name.to_string(),
+        unknown_free: args.experiment.world.unknown_free,
+    })
+    .with_context(|| format!("--transfer-world {name}"))?;
+    crate::sweeping::scene_of(&world)
+        .with_context(|| format!("--transfer-world {name} (annotate it: bfuse world annotate)"))?;
+    Ok(world)
+}
+
 fn transfer_blocks(
     args: &ReproduceArgs,
-    other: &str,
+    world: &crate::simulate::Scene,
     plan: &Plan,
     swept: &Swept,
 ) -> Result<Vec<Block>> {
-    let world = crate::simulate::Scene::load(&crate::cli::WorldArgs {
-        world: other.to_string(),
-        unknown_free: args.experiment.world.unknown_free,
-    })?;
-    let scene = crate::sweeping::scene_of(&world)
-        .with_context(|| format!("--transfer-world {other} (annotate it: bfuse world annotate)"))?;
+    let other = args.transfer_world.as_deref().unwrap_or_default();
+    let scene = crate::sweeping::scene_of(world)?;
     let total = swept.results.iter().filter(|r| r.success).count();
     let bar = std::sync::Mutex::new((crate::progress::Bar::new(total as u64, "transfer"), 0u64));
     let started = std::time::Instant::now();
@@ -956,6 +977,7 @@ fn transfer_blocks(
 fn rounds_blocks(
     dir: &Path,
     world: &crate::simulate::Scene,
+    other: Option<&crate::simulate::Scene>,
     args: &ReproduceArgs,
     plan: &Plan,
     swept: &Swept,
@@ -974,18 +996,7 @@ fn rounds_blocks(
     let bar = crate::progress::Bar::new(jobs.len() as u64, "teaching");
     let done = std::sync::atomic::AtomicU64::new(0);
     let pool = crate::sweeping::thread_pool(args.experiment.threads)?;
-    let other = args
-        .transfer_world
-        .as_ref()
-        .map(|name| {
-            crate::simulate::Scene::load(&crate::cli::WorldArgs {
-                world: name.clone(),
-                unknown_free: args.experiment.world.unknown_free,
-            })
-        })
-        .transpose()?;
     let other_scene = other
-        .as_ref()
         .map(crate::sweeping::scene_of)
         .transpose()
         .context("--transfer-world")?;

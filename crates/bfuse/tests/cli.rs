@@ -1586,6 +1586,30 @@ mod experiment {
         }
     }
 
+    /// A refused flag costs nothing: `reproduce` checks them all, and loads the transfer world,
+    /// before it makes its folder or runs anything.
+    #[test]
+    fn reproduce_checks_every_flag_before_it_makes_its_folder() {
+        let dir = scratch("reproduce-refused");
+        let unannotated = vendored_copy(&dir, "hospital_section");
+        let missing = dir.join("missing.yaml");
+        let out = dir.join("never");
+        let cases: [(&[&str], &str); 7] = [
+            (&["--dmax", "0"], "--dmax"),
+            (&["--hysteresis", "5"], "--hysteresis"),
+            (&["--estimator", "nope"], "nope"),
+            (&["--threads", "0"], "--threads"),
+            (&["--transfer-world", s(&missing)], "--transfer-world"),
+            (&["--transfer-world", s(&unannotated)], "annotate"),
+            (&["--world", s(&unannotated)], "--world"),
+        ];
+        for (flags, named) in cases {
+            let err = fails(&[&["reproduce", "--quick"], flags, &["-o", s(&out)]].concat());
+            assert!(err.contains(named), "{flags:?}: {err}");
+            assert!(!out.exists(), "{flags:?} left a folder");
+        }
+    }
+
     /// Issue 16, item 5: the transfer section judges the teacher's own run in the other world
     /// too, and says for which demonstrations the judge does not pass it there (in
     /// `hospital_section`, left-cw: docs/annotate.md), beside how their controllers failed.

@@ -272,6 +272,22 @@ impl<'a> Judge<'a> {
         }
     }
 
+    /// A judge for runs of `sim`'s robot: its laser, stepped every `sim`'s step.
+    pub fn for_simulator(
+        demonstrated: Demonstrated<'a>,
+        annotations: &'a Annotations,
+        sim: &Simulator,
+    ) -> Judge<'a> {
+        let params = sim.params();
+        Judge::new(
+            demonstrated,
+            annotations,
+            sim.laser_angles(),
+            params.laser.max_range,
+            params.dt,
+        )
+    }
+
     /// The failure that decided the run already, if any.
     pub fn decided(&self) -> Option<&Failure> {
         self.decisive.as_ref()

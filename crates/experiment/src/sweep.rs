@@ -295,7 +295,7 @@ pub fn demonstrate(
         rule: style.turn_rule(sense),
         route: &route,
     };
-    let mut judge = new_judge(demonstrated, scene, &sim);
+    let mut judge = Judge::for_simulator(demonstrated, scene.annotations, &sim);
     let episode = crate::run_episode(
         &mut sim,
         &mut teacher,
@@ -382,16 +382,6 @@ pub(crate) fn starts_on(
             )?)
         })
         .collect()
-}
-
-fn new_judge<'a>(demonstrated: Demonstrated<'a>, scene: &Scene<'a>, sim: &Simulator) -> Judge<'a> {
-    Judge::new(
-        demonstrated,
-        scene.annotations,
-        sim.laser_angles(),
-        sim.params().laser.max_range,
-        sim.params().dt,
-    )
 }
 
 /// One judged run, as the results keep it.
@@ -677,7 +667,7 @@ pub fn judge_controller(
             heading_map,
         });
         let mut rng = run_stream(config, run);
-        let judge = new_judge(demonstrated, scene, &sim);
+        let judge = Judge::for_simulator(demonstrated, scene.annotations, &sim);
         let judgement = judged_run(
             &mut sim, &mut pilot, start, duration_s, judge, until, &mut rng,
         );

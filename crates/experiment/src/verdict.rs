@@ -73,13 +73,7 @@ pub fn judge_controller(
             heading_map,
         };
         let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed.wrapping_add(run as u64));
-        let judge = Judge::new(
-            demonstrated,
-            scene.annotations,
-            sim.laser_angles(),
-            sim.params().laser.max_range,
-            sim.params().dt,
-        );
+        let judge = Judge::for_simulator(demonstrated, scene.annotations, &sim);
         let judgement = judged_run(
             &mut sim,
             &mut pilot,

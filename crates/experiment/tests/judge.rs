@@ -59,13 +59,7 @@ impl Office {
         let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
         let start =
             sim::random_pose_on_circuit(demonstrated.route, |p| sim.collides(p), &mut rng).unwrap();
-        let judge = Judge::new(
-            demonstrated,
-            annotations,
-            sim.laser_angles(),
-            sim.params().laser.max_range,
-            sim.params().dt,
-        );
+        let judge = Judge::for_simulator(demonstrated, annotations, &sim);
         judged_run(
             &mut sim,
             pilot,

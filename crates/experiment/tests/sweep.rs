@@ -48,16 +48,14 @@ fn all_eight_types_learned_from_the_left_wall_demonstration_drive_like_it() {
         let mut seen = Vec::new();
         for (i, &start) in demo.starts.iter().enumerate() {
             let mut sim = Simulator::new(&geometry, params.clone());
-            let judge = Judge::new(
+            let judge = Judge::for_simulator(
                 Demonstrated {
                     style: Style::Left,
                     rule: Style::Left.turn_rule(Sense::Cw),
                     route: &demo.route,
                 },
                 scene.annotations,
-                sim.laser_angles(),
-                params.laser.max_range,
-                params.dt,
+                &sim,
             );
             let mut pilot = experiment::NetworkPilot {
                 network: behaviors::BehaviorNetwork::new(controller.clone()),
