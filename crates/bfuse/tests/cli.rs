@@ -1612,7 +1612,8 @@ mod experiment {
 
     /// Issue 16, item 5: the transfer section judges the teacher's own run in the other world
     /// too, and says for which demonstrations the judge does not pass it there (in
-    /// `hospital_section`, left-cw: docs/annotate.md), beside how their controllers failed.
+    /// `hospital_section` with seed 7, centre-cw, whose teacher's run is shown as right),
+    /// beside how their controllers failed.
     #[test]
     fn transfer_says_where_the_judge_does_not_pass_the_teacher_s_own_run() {
         let dir = scratch("reproduce-transfer");
@@ -1621,11 +1622,11 @@ mod experiment {
         let report_dir = dir.join("report");
         quick_report_says(
             &report_dir,
-            &["--transfer-world", s(&yaml)],
+            &["--transfer-world", s(&yaml), "--seed", "7"],
             &[
                 "## Transfer: learned in office, judged in hospital_section",
                 "| failed runs there, by first reason | the teacher's own run there judged a success |",
-                "In hospital_section the judge does not pass the scripted teacher's own run of left-cw:",
+                "In hospital_section the judge does not pass the scripted teacher's own run of centre-cw:",
             ],
         );
         let report = std::fs::read_to_string(report_dir.join("report.md")).unwrap();
@@ -1641,8 +1642,8 @@ mod experiment {
                 .collect()
         };
         let left = row("left-cw");
-        assert_eq!(left[5], "no: wrong style (shown: centre)", "{left:?}");
-        assert_eq!(row("centre-cw")[5], "yes");
+        assert_eq!(left[5], "yes", "{left:?}");
+        assert_eq!(row("centre-cw")[5], "no: wrong style (shown: right)");
         // The first reasons count every failed run of the controllers judged there.
         let learned: usize = left[1].parse().unwrap();
         let transferred: usize = left[2].parse().unwrap();
@@ -2423,39 +2424,44 @@ mod annotating {
         );
     }
 
-    /// On `hospital_section` the left-cw tour's outside is a room's far wall, out of the
-    /// teacher's reach (docs/annotate.md): `demo` says the judge cannot see its style.
+    /// On `hospital_section` the judge sees the centre-cw teacher of seed 7 as right (seeds
+    /// 1–3 pass): `demo` says the judge cannot see its style, and records it all the same.
+    /// Both left-follow demonstrations there, the tour's among them, show their style.
     #[test]
     fn a_demonstration_whose_style_the_judge_cannot_see_is_recorded_with_a_warning() {
         let dir = scratch("hospital-demo");
         let yaml = vendored_copy(&dir, "hospital_section");
         ok(&["world", "annotate", s(&yaml)]);
-        let demo = |direction: &str| {
+        let demo = |style: &str, direction: &str, seed: &str| {
             bfuse(&[
                 "demo",
                 "--world",
                 s(&yaml),
                 "--style",
-                "left",
+                style,
                 "--direction",
                 direction,
+                "--seed",
+                seed,
                 "-o",
-                s(&dir.join(format!("left-{direction}.mcap"))),
+                s(&dir.join(format!("{style}-{direction}.mcap"))),
             ])
         };
-        let out = demo("cw");
+        let out = demo("centre", "cw", "7");
         let err = String::from_utf8_lossy(&out.stderr);
         assert!(out.status.success(), "{err}");
         assert!(
             err.contains(
-                "warning: the judge does not pass this demonstration as left cw on tour-cw: wrong style (shown: centre)"
+                "warning: the judge does not pass this demonstration as centre cw on block1-cw: wrong style (shown: right)"
             ),
             "{err}"
         );
-        assert!(dir.join("left-cw.mcap").exists(), "recorded all the same");
-        let out = demo("ccw");
-        let err = String::from_utf8_lossy(&out.stderr);
-        assert!(out.status.success() && !err.contains("warning"), "{err}");
+        assert!(dir.join("centre-cw.mcap").exists(), "recorded all the same");
+        for direction in ["cw", "ccw"] {
+            let out = demo("left", direction, "1");
+            let err = String::from_utf8_lossy(&out.stderr);
+            assert!(out.status.success() && !err.contains("warning"), "{err}");
+        }
     }
 
     #[test]

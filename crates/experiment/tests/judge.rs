@@ -410,24 +410,16 @@ mod derived_annotations {
     /// In `hospital_section` the four block circuits pass through doors 0.85 m wide into
     /// rooms: the teacher goes through each door's middle, closes laps and passes its own
     /// judge (it was trapped at the first door, its line drawn through the door's frame).
-    /// The two tours (left-cw, right-ccw) close laps without a trap but are shown as centre,
-    /// and so is a teacher without imperfections (`demo --perfect`): their style's wall is
-    /// the tour's outside, which on the tour's west side is a cubicle room's far wall, 3 m
-    /// away, while the teacher holds its line along the circuit by the block.
+    /// The two tours (left-cw, right-ccw), round both blocks through passages 1.9–2.7 m wide
+    /// with a door or a corner every 2–3 m, pass too: there the wall follower keeps close
+    /// watch on its wall (`teacher::CLOSE_WATCH_M`). Before that, their teacher, with
+    /// imperfections or without, never settled on its line and was shown as centre.
     #[test]
     fn the_teacher_laps_the_hospital_blocks_through_their_narrow_doors_and_passes_its_own_judge() {
         let verdicts = demonstrations("hospital_section");
-        for block in ["left-ccw", "centre-cw", "centre-ccw", "right-cw"] {
-            let (_, verdict) = verdicts.iter().find(|(name, _)| name == block).unwrap();
-            assert_eq!(verdict, &Ok(()), "{block}");
-        }
-        for tour in ["left-cw", "right-ccw"] {
-            let (_, verdict) = verdicts.iter().find(|(name, _)| name == tour).unwrap();
-            let only_style = verdict
-                .as_ref()
-                .err()
-                .is_some_and(|e| e.starts_with("[WrongStyle { shown: Some(\"centre\") }]"));
-            assert!(only_style, "{tour}: {verdict:?}");
+        assert_eq!(verdicts.len(), 6);
+        for (name, verdict) in verdicts {
+            assert_eq!(verdict, Ok(()), "{name}");
         }
     }
 }

@@ -28,6 +28,10 @@
 //! on until the wall ahead is [`LATE_WALL_M`] away and then turns hard. That last one matters
 //! for learning: a controller from a random start meets a wall ahead closer than a smooth
 //! demonstration ever does, and it can only know what to do there if the teacher showed it.
+//!
+//! In passages narrower than [`CLOSE_WATCH_M`] a wall follower keeps close watch on its wall
+//! (see there): it looks ahead only as far as it keeps from its wall, and it squares the
+//! corners where its wall is on the outside instead of cutting them.
 
 use rand::{Rng, RngExt};
 use rand_distr::{Distribution, StandardNormal};
@@ -70,6 +74,24 @@ const MAX_OFFSET_M: f64 = 1.3;
 const NARROW_CORRIDOR_M: f64 = 3.6;
 /// See [`NARROW_CORRIDOR_M`].
 const NARROW_WALL_SHARE: f64 = 0.3;
+/// A wall follower (left or right style) in a passage narrower than this (metres, measured
+/// across the circuit) keeps close watch on its wall, as a person following a wall through
+/// a narrow building does, where its line and the middle are less than a metre apart and
+/// doors and corners come every few metres: it looks ahead along its line only
+/// [`NARROW_WALL_SHARE`] of the passage's width (about as far as it keeps from its wall, not
+/// [`LOOKAHEAD_M`]), so it settles on its line within a short straight; and at a corner
+/// where its wall is on the outside, with such a passage within [`LOOKAHEAD_M`] of it, it
+/// does not cut across: from [`SQUARE_FROM_M`] before the corner it keeps straight on along
+/// the way into it until the wall ahead is [`SQUARE_WALL_M`] away or it is [`SQUARE_PAST_M`]
+/// past the corner (a doorway has no wall ahead), and only then turns. The office's
+/// corridors (3.4 m and wider) are not narrow in this sense.
+pub const CLOSE_WATCH_M: f64 = 3.0;
+/// See [`CLOSE_WATCH_M`], metres.
+pub const SQUARE_FROM_M: f64 = 2.0;
+/// See [`CLOSE_WATCH_M`], metres.
+pub const SQUARE_WALL_M: f64 = 0.6;
+/// See [`CLOSE_WATCH_M`], metres.
+pub const SQUARE_PAST_M: f64 = 0.3;
 /// The target keeps this far from both walls where both are measured, metres: the robot's
 /// half-width (0.2 m) and room for its wobble, so a narrow passage is driven through its
 /// middle rather than into a wall.
@@ -189,6 +211,64 @@ fn corners(circuit: &Circuit, style: Style) -> Vec<(f64, f64)> {
         }
     }
     out
+}
+
+/// The walls left and right of `c` across travel direction `heading`, metres (`None`: an
+/// opening, no wall within [`WALL_SEARCH_M`]).
+fn walls_across(geometry: &Geometry, c: [f64; 2], heading: f64) -> (Option<f64>, Option<f64>) {
+    let wall = |angle: f64| {
+        let d = geometry.cast(c, heading + angle, WALL_SEARCH_M);
+        (d < WALL_SEARCH_M).then_some(d)
+    };
+    (
+        wall(std::f64::consts::FRAC_PI_2),
+        wall(-std::f64::consts::FRAC_PI_2),
+    )
+}
+
+/// A corner a wall follower squares ([`CLOSE_WATCH_M`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct SquareCorner {
+    /// The corner's point on the circuit.
+    point: [f64; 2],
+    /// The way into it: the direction of the circuit's last [`LOOKAHEAD_M`] before it, radians
+    /// (the last segment alone can be a short bend of the skeleton).
+    heading: f64,
+}
+
+/// For each of `corners` of `circuit`, the corner `style` squares there, if it does: a wall
+/// follower's corner with a passage narrower than [`CLOSE_WATCH_M`] within [`LOOKAHEAD_M`].
+fn square_corners(
+    geometry: &Geometry,
+    circuit: &Circuit,
+    style: Style,
+    corners: &[(f64, f64)],
+) -> Vec<Option<SquareCorner>> {
+    const STEP_M: f64 = 0.25;
+    let width = |s: f64| {
+        let (c, heading) = circuit.point_at(s);
+        match walls_across(geometry, c, heading) {
+            (Some(l), Some(r)) => Some(l + r),
+            _ => None,
+        }
+    };
+    let steps = (LOOKAHEAD_M / STEP_M).round() as i32;
+    corners
+        .iter()
+        .map(|&(s, _)| {
+            let narrow = (-steps..=steps)
+                .filter_map(|k| width(s + k as f64 * STEP_M))
+                .any(|w| w < CLOSE_WATCH_M);
+            (style != Style::Centre && narrow).then(|| {
+                let (from, _) = circuit.point_at(s - LOOKAHEAD_M);
+                let (point, _) = circuit.point_at(s);
+                SquareCorner {
+                    point,
+                    heading: (point[1] - from[1]).atan2(point[0] - from[0]),
+                }
+            })
+        })
+        .collect()
 }
 
 /// How human the teacher drives. [`Imperfections::none`] drives the ideal line.
@@ -390,6 +470,12 @@ pub struct Teacher<'g, R> {
     decided_corner: Option<usize>,
     /// While a late corner is being approached: the heading kept, world frame.
     holding: Option<f64>,
+    /// Per corner (as `corners`), the corner squared there, if it is.
+    square_corners: Vec<Option<SquareCorner>>,
+    /// The corner decided on, noticed in time and to be squared once near.
+    square_ahead: Option<usize>,
+    /// The corner being squared (its heading is the one held).
+    squaring: Option<usize>,
 }
 
 impl<'g, R: Rng> Teacher<'g, R> {
@@ -404,6 +490,7 @@ impl<'g, R: Rng> Teacher<'g, R> {
         let circuit = route(annotations, config.style, config.sense)?.clone();
         let imperfections = config.imperfections;
         let lag = (imperfections.lag_s / config.dt).round().max(0.0) as usize;
+        let corners = corners(&circuit, config.style);
         Ok(Teacher {
             geometry,
             style: config.style,
@@ -424,10 +511,13 @@ impl<'g, R: Rng> Teacher<'g, R> {
                 .iter()
                 .map(|j| (j.centre, j.radius))
                 .collect(),
-            corners: corners(&circuit, config.style),
+            square_corners: square_corners(geometry, &circuit, config.style, &corners),
+            corners,
             circuit,
             decided_corner: None,
             holding: None,
+            square_ahead: None,
+            squaring: None,
         })
     }
 
@@ -455,18 +545,22 @@ impl<'g, R: Rng> Teacher<'g, R> {
         StandardNormal.sample(&mut self.rng)
     }
 
-    /// The distance to the nearest wall from `p` in direction `angle`, or `None` for an
-    /// opening.
-    fn wall(&self, p: [f64; 2], angle: f64) -> Option<f64> {
-        let d = self.geometry.cast(p, angle, WALL_SEARCH_M);
-        (d < WALL_SEARCH_M).then_some(d)
+    /// How far ahead the teacher aims from a look-ahead point `c` with travel direction
+    /// `heading`: [`LOOKAHEAD_M`], or less where a wall follower keeps close watch on its wall
+    /// ([`CLOSE_WATCH_M`]).
+    fn lookahead(&self, c: [f64; 2], heading: f64) -> f64 {
+        match walls_across(self.geometry, c, heading) {
+            (Some(l), Some(r)) if self.style != Style::Centre && l + r < CLOSE_WATCH_M => {
+                LOOKAHEAD_M.min(NARROW_WALL_SHARE * (l + r))
+            }
+            _ => LOOKAHEAD_M,
+        }
     }
 
     /// The target's offset from the centre line at a point with travel direction `heading`:
     /// the style's wall distance from its wall, or the corridor's middle.
     fn style_offset(&self, c: [f64; 2], heading: f64) -> Option<f64> {
-        let left = self.wall(c, heading + std::f64::consts::FRAC_PI_2);
-        let right = self.wall(c, heading - std::f64::consts::FRAC_PI_2);
+        let (left, right) = walls_across(self.geometry, c, heading);
         let width = left.zip(right).map(|(l, r)| l + r);
         let keep = |d: f64| {
             let kept = d + self.bias;
@@ -502,8 +596,8 @@ impl<'g, R: Rng> Teacher<'g, R> {
 
     /// The heading (robot frame, radians) the teacher wants at `pose`, before imperfections.
     ///
-    /// The target is the first point of the style's line at least [`LOOKAHEAD_M`] from the
-    /// robot, searched along the circuit from the robot's projection: on the inside of a
+    /// The target is the first point of the style's line at least [`LOOKAHEAD_M`] (or, in a
+    /// narrow passage, the shorter [`Teacher::lookahead`]) from the robot, searched along the circuit from the robot's projection: on the inside of a
     /// corner the style's line is shorter than the centre line, and a target too close makes
     /// pure pursuit circle round it.
     pub fn ideal_heading(&mut self, pose: &Pose) -> f64 {
@@ -513,12 +607,14 @@ impl<'g, R: Rng> Teacher<'g, R> {
         // Low-pass: a person does not jump to a new line at once.
         let last = self.offset.unwrap_or(o);
         self.offset = Some(last + 0.3 * (o - last));
-        self.aim(pose, s, self.offset.unwrap_or(0.0) + self.drift)
+        let lookahead = self.lookahead(c, heading);
+        self.aim(pose, s, self.offset.unwrap_or(0.0) + self.drift, lookahead)
     }
 
     /// The heading (robot frame, radians) toward the target on the line `offset` metres left
-    /// of the circuit, from `pose` projected at arc length `s` (see [`Teacher::ideal_heading`]).
-    fn aim(&self, pose: &Pose, s: f64, offset: f64) -> f64 {
+    /// of the circuit, from `pose` projected at arc length `s`, aiming `lookahead` ahead (see
+    /// [`Teacher::ideal_heading`]).
+    fn aim(&self, pose: &Pose, s: f64, offset: f64, lookahead: f64) -> f64 {
         const SEARCH_STEP_M: f64 = 0.25;
         // The offset is measured at one point ahead; where the line it draws passes where the
         // robot does not fit (a door narrower than the line's distance from its wall), a
@@ -533,10 +629,9 @@ impl<'g, R: Rng> Teacher<'g, R> {
                 p
             }
         };
-        let mut ahead = LOOKAHEAD_M;
+        let mut ahead = lookahead;
         let mut target = on_line(s + ahead);
-        while ahead < 4.0 * LOOKAHEAD_M
-            && (target[0] - pose.x).hypot(target[1] - pose.y) < LOOKAHEAD_M
+        while ahead < 4.0 * lookahead && (target[0] - pose.x).hypot(target[1] - pose.y) < lookahead
         {
             ahead += SEARCH_STEP_M;
             target = on_line(s + ahead);
@@ -563,7 +658,7 @@ impl<'g, R: Rng> Teacher<'g, R> {
         let along = heading - pose.theta;
         Watch {
             off_line_m: (lateral - line).abs(),
-            heading_error_rad: self.aim(pose, s, line).abs(),
+            heading_error_rad: self.aim(pose, s, line, LOOKAHEAD_M).abs(),
             wrong_way: wrap_angle(along).abs() > std::f64::consts::FRAC_PI_2,
             wall_ahead_m: self
                 .geometry
@@ -609,8 +704,10 @@ impl<'g, R: Rng> Teacher<'g, R> {
         self.in_junction = inside;
     }
 
-    /// A late corner: on nearing a corner, decides whether it is noticed late; while one is,
-    /// the heading to keep (world frame), until the wall ahead is near or the corner passed.
+    /// A late or a squared corner: on nearing a corner, decides whether it is noticed late;
+    /// while one is, the heading to keep (world frame), until the wall ahead is near or the
+    /// corner passed. A corner noticed in time that a wall follower squares
+    /// ([`CLOSE_WATCH_M`]) is held the same way from nearer and released sooner.
     fn late_corner(&mut self, pose: &Pose) -> Option<f64> {
         let length = self.circuit.length();
         let (s, _) = self.circuit.project([pose.x, pose.y]);
@@ -626,13 +723,33 @@ impl<'g, R: Rng> Teacher<'g, R> {
             let reach = ahead(corner_s) + CORNER_AHEAD_M;
             let closed = self.geometry.cast([pose.x, pose.y], heading_in, reach) < reach;
             self.holding = (late && closed).then_some(heading_in);
+            self.squaring = None;
+            self.square_ahead =
+                (!late && closed && self.square_corners[next].is_some()).then_some(next);
         }
-        let wall_ahead = self
-            .geometry
-            .cast([pose.x, pose.y], pose.theta, LATE_WALL_M);
+        if let Some(k) = self
+            .square_ahead
+            .filter(|_| ahead(corner_s) < SQUARE_FROM_M)
+        {
+            self.square_ahead = None;
+            self.squaring = Some(k);
+            self.holding = self.square_corners[k].map(|c| c.heading);
+        }
+        let square = self.squaring.and_then(|k| self.square_corners[k]);
+        let turn_at = if square.is_some() {
+            SQUARE_WALL_M
+        } else {
+            LATE_WALL_M
+        };
+        let wall_ahead = self.geometry.cast([pose.x, pose.y], pose.theta, turn_at);
         let passed = ahead(corner_s) > CORNER_AHEAD_M;
-        if wall_ahead < LATE_WALL_M || passed {
+        let level = square.is_some_and(|c| {
+            let (sin, cos) = c.heading.sin_cos();
+            (pose.x - c.point[0]) * cos + (pose.y - c.point[1]) * sin > SQUARE_PAST_M
+        });
+        if wall_ahead < turn_at || passed || level {
             self.holding = None;
+            self.squaring = None;
         }
         self.holding
     }
