@@ -84,7 +84,8 @@ const NARROW_WALL_SHARE: f64 = 0.3;
 /// does not cut across: from [`SQUARE_FROM_M`] before the corner it keeps straight on along
 /// the way into it until the wall ahead is [`SQUARE_WALL_M`] away or it is [`SQUARE_PAST_M`]
 /// past the corner (a doorway has no wall ahead), and only then turns. The office's
-/// corridors (3.4 m and wider) are not narrow in this sense.
+/// corridors (3.2 m and wider) are not narrow in this sense. Like the wall distances, the
+/// three distances are a calibration (on `hospital_section`, docs/annotate.md), not evidence.
 pub const CLOSE_WATCH_M: f64 = 3.0;
 /// See [`CLOSE_WATCH_M`], metres.
 pub const SQUARE_FROM_M: f64 = 2.0;
@@ -597,9 +598,9 @@ impl<'g, R: Rng> Teacher<'g, R> {
     /// The heading (robot frame, radians) the teacher wants at `pose`, before imperfections.
     ///
     /// The target is the first point of the style's line at least [`LOOKAHEAD_M`] (or, in a
-    /// narrow passage, the shorter [`Teacher::lookahead`]) from the robot, searched along the circuit from the robot's projection: on the inside of a
-    /// corner the style's line is shorter than the centre line, and a target too close makes
-    /// pure pursuit circle round it.
+    /// narrow passage, the shorter [`Teacher::lookahead`]) from the robot, searched along the
+    /// circuit from the robot's projection: on the inside of a corner the style's line is
+    /// shorter than the centre line, and a target too close makes pure pursuit circle round it.
     pub fn ideal_heading(&mut self, pose: &Pose) -> f64 {
         let (s, _) = self.circuit.project([pose.x, pose.y]);
         let (c, heading) = self.circuit.point_at(s + LOOKAHEAD_M);
