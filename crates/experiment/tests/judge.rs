@@ -367,7 +367,9 @@ mod derived_annotations {
 
     /// Each style's demonstration (5 minutes, as `bfuse demo` and the sweep record it) on a
     /// map whose annotations are derived: whether the judge passes it with a lap closed.
-    fn demonstrations(stem: &str) -> Vec<(String, Result<(), String>)> {
+    /// The teacher's six demonstrations on the vendored map `stem`, recorded with each of
+    /// `seeds`, and whether the judge passes each (named `style-sense seed N`).
+    fn demonstrations(stem: &str, seeds: &[u64]) -> Vec<(String, Result<(), String>)> {
         let map = map(stem);
         let annotated = world::annotate(&map, &world::AnnotateOptions::default()).unwrap();
         let annotations = annotated.annotations;
@@ -377,21 +379,27 @@ mod derived_annotations {
             map: &map,
             annotations: &annotations,
         };
-        let config = SweepConfig::default();
-        STYLES
-            .iter()
-            .map(|&(style, sense)| {
-                let demo = sweep::demonstrate(&scene, style, sense, &config).unwrap();
-                let j = &demo.teacher_judgement;
-                let verdict =
-                    if j.success() && j.lap_closed && j.shown.as_deref() == Some(style.name()) {
-                        Ok(())
-                    } else {
-                        Err(format!("{:?}, {:.0} m", j.failures, j.progress_m))
-                    };
-                (demo.name, verdict)
-            })
-            .collect()
+        let runs = seeds.iter().flat_map(|&seed| {
+            STYLES
+                .iter()
+                .map(move |&(style, sense)| (seed, style, sense))
+        });
+        runs.map(|(seed, style, sense)| {
+            let config = SweepConfig {
+                demo_seed: seed,
+                ..SweepConfig::default()
+            };
+            let demo = sweep::demonstrate(&scene, style, sense, &config).unwrap();
+            let j = &demo.teacher_judgement;
+            let verdict = if j.success() && j.lap_closed && j.shown.as_deref() == Some(style.name())
+            {
+                Ok(())
+            } else {
+                Err(format!("{:?}, {:.0} m", j.failures, j.progress_m))
+            };
+            (format!("{} seed {seed}", demo.name), verdict)
+        })
+        .collect()
     }
 
     /// On both basement maps (5 cm and 10 cm cells) every style has a route, and the
@@ -401,7 +409,7 @@ mod derived_annotations {
     #[test]
     fn the_teacher_laps_both_basements_in_every_style_and_passes_its_own_judge() {
         for stem in ["basement_hallways_5cm", "basement_hallways_10cm"] {
-            for (name, verdict) in demonstrations(stem) {
+            for (name, verdict) in demonstrations(stem, &[1]) {
                 assert_eq!(verdict, Ok(()), "{stem} {name}");
             }
         }
@@ -413,11 +421,12 @@ mod derived_annotations {
     /// The two tours (left-cw, right-ccw), round both blocks through passages 1.9–2.7 m wide
     /// with a door or a corner every 2–3 m, pass too: there the wall follower keeps close
     /// watch on its wall (`teacher::CLOSE_WATCH_M`). Before that, their teacher, with
-    /// imperfections or without, never settled on its line and was shown as centre.
+    /// imperfections or without, never settled on its line and was shown as centre. Seeds
+    /// 1–3, as the check (of seeds 4–12, 7 of 9 pass in each tour: docs/annotate.md).
     #[test]
     fn the_teacher_laps_the_hospital_blocks_through_their_narrow_doors_and_passes_its_own_judge() {
-        let verdicts = demonstrations("hospital_section");
-        assert_eq!(verdicts.len(), 6);
+        let verdicts = demonstrations("hospital_section", &[1, 2, 3]);
+        assert_eq!(verdicts.len(), 18);
         for (name, verdict) in verdicts {
             assert_eq!(verdict, Ok(()), "{name}");
         }
