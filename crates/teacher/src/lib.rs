@@ -709,7 +709,7 @@ impl<'g, R: Rng> Teacher<'g, R> {
     /// while one is, the heading to keep (world frame), until the wall ahead is near or the
     /// corner passed. A corner noticed in time that a wall follower squares
     /// ([`CLOSE_WATCH_M`]) is held the same way from nearer and released sooner.
-    fn late_corner(&mut self, pose: &Pose) -> Option<f64> {
+    fn held_corner(&mut self, pose: &Pose) -> Option<f64> {
         let length = self.circuit.length();
         let (s, _) = self.circuit.project([pose.x, pose.y]);
         let ahead = |c: f64| (c - s).rem_euclid(length);
@@ -758,7 +758,7 @@ impl<'g, R: Rng> Teacher<'g, R> {
     /// The command at `pose`.
     pub fn command(&mut self, pose: &Pose) -> Command {
         self.update_imperfections(pose);
-        let mut heading = match self.late_corner(pose) {
+        let mut heading = match self.held_corner(pose) {
             Some(kept) => wrap_angle(kept - pose.theta),
             None => self.ideal_heading(pose),
         };
