@@ -884,9 +884,6 @@ fn teacher_verdict(judgement: &experiment::Judgement) -> String {
     format!("no: {}", reasons.join(", "))
 }
 
-/// The transfer section: each demonstration's controllers that succeeded in the learning
-/// world, judged in `other` as there (same demonstration and seeds, the route and random
-/// starts of that world).
 /// The world of `--transfer-world NAME`, which must be annotated.
 fn transfer_world(args: &ReproduceArgs, name: &str) -> Result<crate::simulate::Scene> {
     let world = crate::simulate::Scene::load(&crate::cli::WorldArgs {
@@ -899,6 +896,9 @@ fn transfer_world(args: &ReproduceArgs, name: &str) -> Result<crate::simulate::S
     Ok(world)
 }
 
+/// The transfer section: each demonstration's controllers that succeeded in the learning
+/// world, judged in `world` as there (same demonstration and seeds, the route and random
+/// starts of that world), beside the teacher's own run there.
 fn transfer_blocks(
     args: &ReproduceArgs,
     world: &crate::simulate::Scene,

@@ -214,17 +214,31 @@ fn corners(circuit: &Circuit, style: Style) -> Vec<(f64, f64)> {
     out
 }
 
-/// The walls left and right of `c` across travel direction `heading`, metres (`None`: an
-/// opening, no wall within [`WALL_SEARCH_M`]).
-fn walls_across(geometry: &Geometry, c: [f64; 2], heading: f64) -> (Option<f64>, Option<f64>) {
-    let wall = |angle: f64| {
-        let d = geometry.cast(c, heading + angle, WALL_SEARCH_M);
-        (d < WALL_SEARCH_M).then_some(d)
-    };
-    (
-        wall(std::f64::consts::FRAC_PI_2),
-        wall(-std::f64::consts::FRAC_PI_2),
-    )
+/// The walls left and right of a point on the circuit, across its travel direction, metres
+/// (`None`: an opening, no wall within [`WALL_SEARCH_M`]).
+#[derive(Debug, Clone, Copy)]
+struct Walls {
+    left: Option<f64>,
+    right: Option<f64>,
+}
+
+impl Walls {
+    /// The walls across travel direction `heading` at `c`.
+    fn across(geometry: &Geometry, c: [f64; 2], heading: f64) -> Walls {
+        let wall = |angle: f64| {
+            let d = geometry.cast(c, heading + angle, WALL_SEARCH_M);
+            (d < WALL_SEARCH_M).then_some(d)
+        };
+        Walls {
+            left: wall(std::f64::consts::FRAC_PI_2),
+            right: wall(-std::f64::consts::FRAC_PI_2),
+        }
+    }
+
+    /// The passage's width, where both walls are in view.
+    fn width(self) -> Option<f64> {
+        self.left.zip(self.right).map(|(l, r)| l + r)
+    }
 }
 
 /// A corner a wall follower squares ([`CLOSE_WATCH_M`]).
@@ -248,10 +262,7 @@ fn square_corners(
     const STEP_M: f64 = 0.25;
     let width = |s: f64| {
         let (c, heading) = circuit.point_at(s);
-        match walls_across(geometry, c, heading) {
-            (Some(l), Some(r)) => Some(l + r),
-            _ => None,
-        }
+        Walls::across(geometry, c, heading).width()
     };
     let steps = (LOOKAHEAD_M / STEP_M).round() as i32;
     corners
@@ -546,23 +557,22 @@ impl<'g, R: Rng> Teacher<'g, R> {
         StandardNormal.sample(&mut self.rng)
     }
 
-    /// How far ahead the teacher aims from a look-ahead point `c` with travel direction
-    /// `heading`: [`LOOKAHEAD_M`], or less where a wall follower keeps close watch on its wall
-    /// ([`CLOSE_WATCH_M`]).
-    fn lookahead(&self, c: [f64; 2], heading: f64) -> f64 {
-        match walls_across(self.geometry, c, heading) {
-            (Some(l), Some(r)) if self.style != Style::Centre && l + r < CLOSE_WATCH_M => {
-                LOOKAHEAD_M.min(NARROW_WALL_SHARE * (l + r))
+    /// How far ahead the teacher aims from a look-ahead point with `walls`: [`LOOKAHEAD_M`],
+    /// or less where a wall follower keeps close watch on its wall ([`CLOSE_WATCH_M`]).
+    fn lookahead(&self, walls: Walls) -> f64 {
+        match walls.width() {
+            Some(w) if self.style != Style::Centre && w < CLOSE_WATCH_M => {
+                LOOKAHEAD_M.min(NARROW_WALL_SHARE * w)
             }
             _ => LOOKAHEAD_M,
         }
     }
 
-    /// The target's offset from the centre line at a point with travel direction `heading`:
-    /// the style's wall distance from its wall, or the corridor's middle.
-    fn style_offset(&self, c: [f64; 2], heading: f64) -> Option<f64> {
-        let (left, right) = walls_across(self.geometry, c, heading);
-        let width = left.zip(right).map(|(l, r)| l + r);
+    /// The target's offset from the centre line at a point with `walls`: the style's wall
+    /// distance from its wall, or the corridor's middle.
+    fn style_offset(&self, walls: Walls) -> Option<f64> {
+        let Walls { left, right } = walls;
+        let width = walls.width();
         let keep = |d: f64| {
             let kept = d + self.bias;
             match width {
@@ -604,11 +614,12 @@ impl<'g, R: Rng> Teacher<'g, R> {
     pub fn ideal_heading(&mut self, pose: &Pose) -> f64 {
         let (s, _) = self.circuit.project([pose.x, pose.y]);
         let (c, heading) = self.circuit.point_at(s + LOOKAHEAD_M);
-        let o = self.style_offset(c, heading).or(self.offset).unwrap_or(0.0);
+        let walls = Walls::across(self.geometry, c, heading);
+        let o = self.style_offset(walls).or(self.offset).unwrap_or(0.0);
         // Low-pass: a person does not jump to a new line at once.
         let last = self.offset.unwrap_or(o);
         self.offset = Some(last + 0.3 * (o - last));
-        let lookahead = self.lookahead(c, heading);
+        let lookahead = self.lookahead(walls);
         self.aim(pose, s, self.offset.unwrap_or(0.0) + self.drift, lookahead)
     }
 
@@ -655,7 +666,8 @@ impl<'g, R: Rng> Teacher<'g, R> {
         let (c, heading) = self.circuit.point_at(s);
         let (sin, cos) = heading.sin_cos();
         let lateral = -(pose.x - c[0]) * sin + (pose.y - c[1]) * cos;
-        let line = self.style_offset(c, heading).or(self.offset).unwrap_or(0.0);
+        let walls = Walls::across(self.geometry, c, heading);
+        let line = self.style_offset(walls).or(self.offset).unwrap_or(0.0);
         let along = heading - pose.theta;
         Watch {
             off_line_m: (lateral - line).abs(),
