@@ -21,7 +21,7 @@ FIGURE = re.compile(r"^(.+): min (\S+), median (\S+), max (\S+) (.+) over (\d+) 
 parser = argparse.ArgumentParser()
 parser.add_argument("bfuse")
 parser.add_argument("office_pgm")
-parser.add_argument("--rounds", type=int, default=5)
+parser.add_argument("--rounds", type=int, default=10)
 parser.add_argument("--only", default="raycast,step,filter")
 parser.add_argument("--python", default=sys.executable, help="Python with numpy and range_libc")
 parser.add_argument("--irsim", help="Python with ir-sim")
@@ -77,20 +77,26 @@ def spread(values, d):
 
 
 print(f"date: {datetime.now(timezone.utc):%Y-%m-%d %H:%M} UTC; CPUs: {sorted(os.sched_getaffinity(0))}; "
-      f"{args.rounds} rounds of fresh processes, on-CPU time of the timed thread")
+      f"{args.rounds} rounds of fresh processes, process CPU time (all threads), "
+      f"bfuse first in odd rounds and last in even ones")
 for key in args.only.split(","):
     title, ours, theirs = benchmarks[key]
     print(f"\n== {title}")
     rows = {}  # label -> (unit, [median per round])
     ratios = {}  # peer label -> [bfuse speed / peer speed per round]
     for r in range(args.rounds):
+        # Alternate the order, so that neither side always runs on a warmer (or busier) core.
+        peers_first = r % 2 == 1
+        found = [medians(command) for command in theirs] if peers_first else []
         mine = medians(ours)
+        if not peers_first:
+            found = [medians(command) for command in theirs]
         (our_label, (our_value, our_unit)), = [
             (label, fig) for label, fig in mine.items() if not label.startswith("255")
         ]
         rows.setdefault(f"bfuse {our_label}", (our_unit, []))[1].append(our_value)
-        for command in theirs:
-            for label, (value, unit) in medians(command).items():
+        for figures in found:
+            for label, (value, unit) in figures.items():
                 rows.setdefault(label, (unit, []))[1].append(value)
                 # Rates: ours over theirs; times per item: theirs over ours.
                 ratio = our_value / value if unit.endswith("/s") else value / our_value

@@ -3,7 +3,7 @@ Python user would, vectorised over particles with numpy, with the settings bfuse
 uses: 500 particles, a 3000-step BAC with all 14 primitives active (random directions, the
 demonstrated heading the fusion of known weights), σ 0.1 → 0.002 annealed, α = (2 − D)/2,
 systematic resampling at every step, the posterior mean of the scale-free weights averaged
-every 8 updates after a 50 % burn-in. Times one filter in on-CPU seconds of this thread.
+every 8 updates after a 50 % burn-in. Times one filter in process CPU seconds (all its threads).
 
 Usage: python filter.py [--repeat 5]
 """
@@ -60,9 +60,9 @@ def particle_filter(rng):
 
 times = []
 for _ in range(args.repeat):
-    start = time.thread_time()
+    start = time.process_time()
     estimate = particle_filter(np.random.default_rng(1))
-    times.append((time.thread_time() - start) * 1e3)
+    times.append((time.process_time() - start) * 1e3)
 error = np.abs(estimate - truth / truth.sum()).max()
 print(f"numpy particle filter: largest weight error {error:.3f} (normalised weights)")
 print(figure("numpy particle filter", "ms per filter", times, 1))

@@ -1,7 +1,7 @@
 """Peer of `bfuse bench raycast`: range_libc (its Python binding, built from PyPI) on the
 same protocol: rays from random free cells with random headings, max range 8 m, the
 basement map at 5 cm, unknown cells as obstacles. Times each of range_libc's CPU methods
-in on-CPU seconds of this thread and prints one figure line per method.
+in process CPU seconds (all its threads) and prints one figure line per method.
 
 Usage: python raycast.py MAP.png [--rays 400000] [--repeat 5] [--max-range-px 160]
 """
@@ -55,7 +55,7 @@ for label, build in methods:
     caster = build()
     rates = []
     for _ in range(args.repeat):
-        start = time.thread_time()
+        start = time.process_time()
         caster.calc_range_many(queries, ranges)
-        rates.append(args.rays / (time.thread_time() - start) / 1e6)
+        rates.append(args.rays / (time.process_time() - start) / 1e6)
     print(figure(label, "M rays/s", rates, 2))

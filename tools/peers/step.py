@@ -1,7 +1,7 @@
 """Peer of `bfuse bench step`: IR-SIM (pure Python) or irsim-x (its C++-accelerated
 variant; both install the module `irsim`) in the office world, one differential-drive
 robot (0.5 × 0.4 m) with a 180-beam, 8 m, 180° lidar, driving along the bottom corridor,
-headless. Times `env.step()` in on-CPU seconds of this thread.
+headless. Times `env.step()` in process CPU seconds (all its threads).
 
 Usage: python step.py OFFICE.pgm LABEL [--steps 400] [--repeat 5]
 """
@@ -58,9 +58,9 @@ with tempfile.TemporaryDirectory() as folder:
     rates = []
     for _ in range(args.repeat):
         env.reset()
-        start = time.thread_time()
+        start = time.process_time()
         for _ in range(args.steps):
             env.step()
-        rates.append(args.steps / (time.thread_time() - start))
+        rates.append(args.steps / (time.process_time() - start))
     print(f"world: office, {beams} lidar beams, {args.steps} steps per pass")
     print(figure(args.label, "steps/s", rates, 0))

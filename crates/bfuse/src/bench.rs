@@ -15,9 +15,9 @@ use anyhow::{Context, Result, bail};
 use rand::{RngExt, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
 use sim::{Readings, RobotParams, RobotState, Simulator};
-use spread::{Figure, Stopwatch, share_figure};
+pub use spread::Stopwatch;
+use spread::{Figure, share_figure};
 use std::hint::black_box;
-use std::time::Instant;
 use world::Geometry;
 
 use crate::bounds::count;
@@ -71,7 +71,7 @@ pub fn raycast(args: &RaycastArgs) -> Result<()> {
         );
     }
     let world = crate::worlds::load(&args.map)?;
-    let built = Instant::now();
+    let built = std::time::Instant::now();
     let geometry = Geometry::new(&world.map, true);
     let build_time = built.elapsed();
     // Origins: free cells (map_server value 0, i.e. image value ≥ 230 on these maps).
@@ -94,7 +94,7 @@ pub fn raycast(args: &RaycastArgs) -> Result<()> {
     let mut ranges = vec![0.0; rays.len()];
     let mut checksum = 0.0;
     for _ in 0..args.repeat {
-        let t = Stopwatch::thread();
+        let t = Stopwatch::start();
         geometry.cast_many(black_box(&rays), args.max_range, &mut ranges);
         let sum: f64 = ranges.iter().sum();
         passes.push(t.elapsed());
@@ -141,8 +141,18 @@ pub fn step(args: &StepArgs) -> Result<()> {
     }
     count("steps", args.steps, MAX_STEPS, "50 times the default")?;
     let scene = Scene::load(&args.world)?;
-    let params = RobotParams::default();
-    let sonar = params.sonar.clone().unwrap_or_default();
+    let params = RobotParams {
+        sonar: if args.no_sonar {
+            None
+        } else {
+            RobotParams::default().sonar
+        },
+        ..RobotParams::default()
+    };
+    let sonars = params.sonar.clone().map_or_else(
+        || "no sonar".to_string(),
+        |s| format!("{} sonars × {} ray(s)", s.transducers.len(), s.cone_rays),
+    );
     let heading_map = robot::HeadingMap::for_limits(&params.limits);
     let mut sim = Simulator::new(&scene.geometry, params);
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(args.seed);
@@ -150,52 +160,42 @@ pub fn step(args: &StepArgs) -> Result<()> {
     let starts: Vec<_> = (0..args.steps.div_ceil(600))
         .map(|_| scene.start(&sim, "random", &mut rng))
         .collect::<Result<_>>()?;
-    // The example left-wall follower drives, so the robot moves as in a real run; only the
-    // simulator's calls (sensing, then the step with its collision test) are timed. Every
-    // pass drives the same runs (same starts, same noise), so passes differ only in time.
+    // The example left-wall follower drives. A timed step is the closed loop a peer's step
+    // runs: sensing, the percept, the primitives and their fusion, the heading map, and the
+    // move with its collision test. Every pass drives the same runs (same starts, same
+    // noise), so passes differ only in time.
     let mut readings = Readings::default();
     let (mut refused, mut distance) = (0usize, 0.0);
-    let (mut rates, mut passes) = (Vec::new(), Vec::new());
+    let mut passes = Vec::new();
     for _ in 0..args.repeat {
-        let pass = Stopwatch::thread();
         let mut driver = behaviors::BehaviorNetwork::new(left_wall_follower());
         let mut rng = rng.clone();
         let mut state = RobotState::at(starts[0]);
         (refused, distance) = (0, 0.0);
-        let mut timed = std::time::Duration::ZERO;
+        let pass = Stopwatch::start();
         for i in 0..args.steps {
             if i % 600 == 0 {
                 state = RobotState::at(starts[i / 600]);
             }
             let before = state.pose;
-            let t = Instant::now();
             sim.sense(&state.pose, &mut rng, &mut readings);
-            timed += t.elapsed();
             let percept = sim.percept(&readings);
             let context = behaviors::StepContext {
                 time: state.time,
                 pose: None,
             };
             let command = heading_map.command_for_vector(driver.step(&percept, &context).heading);
-            let t = Instant::now();
             let moved = sim.step(&mut state, command);
-            timed += t.elapsed();
             refused += usize::from(!moved);
             distance += (state.pose.x - before.x).hypot(state.pose.y - before.y);
         }
-        // Only the simulator's calls are timed, each too short to read a CPU clock around
-        // it: their wall time, scaled by the pass's on-CPU share.
-        let elapsed = pass.elapsed();
-        rates.push(args.steps as f64 / (timed.as_secs_f64() * elapsed.cpu / elapsed.wall));
-        passes.push(elapsed);
+        passes.push(pass.elapsed());
     }
     println!("method: {METHOD}; footprint test on the same grid");
     println!(
-        "world: {}, {} laser beams, {} sonars × {} ray(s), {} steps driven by examples/left-wall.json ({:.0} m, {} refused moves)",
+        "world: {}, {} laser beams, {sonars}, {} steps driven by examples/left-wall.json ({:.0} m, {} refused moves)",
         scene.world.name,
         readings.laser.len(),
-        sonar.transducers.len(),
-        sonar.cone_rays,
         args.steps,
         distance,
         refused
@@ -205,10 +205,10 @@ pub fn step(args: &StepArgs) -> Result<()> {
         scene.geometry.table_bytes() as f64 / 1048576.0
     );
     let figure = Figure {
-        label: "simulator step",
+        label: "closed-loop step (sense, percept, primitives, fusion, move)",
         unit: "steps/s",
         decimals: 0,
-        values: rates,
+        values: passes.iter().map(|p| args.steps as f64 / p.cpu).collect(),
     };
     println!("{figure}");
     println!("{}", share_figure(&passes));
@@ -278,7 +278,7 @@ pub fn behaviors(args: &BehaviorsArgs) -> Result<()> {
     let mut passes = Vec::with_capacity(args.repeat);
     let mut active = 0usize;
     for _ in 0..args.repeat {
-        let t = Stopwatch::thread();
+        let t = Stopwatch::start();
         for p in &percepts {
             let step = network.step(black_box(p), &context);
             active += step.fused.bac.active().len();
@@ -361,7 +361,7 @@ pub fn learn(args: &LearnBenchArgs) -> Result<()> {
     let mut passes = Vec::with_capacity(args.repeat);
     for _ in 0..args.repeat {
         let mut run_rng = Xoshiro256PlusPlus::seed_from_u64(1);
-        let t = Stopwatch::thread();
+        let t = Stopwatch::start();
         black_box(pf.estimate(black_box(&data), &mut run_rng));
         passes.push(t.elapsed());
     }
@@ -398,7 +398,7 @@ pub fn learn(args: &LearnBenchArgs) -> Result<()> {
         .num_threads(args.threads)
         .build()
         .context("starting the worker threads")?;
-    let t = Stopwatch::process();
+    let t = Stopwatch::start();
     let bacs: usize = pool.install(|| {
         use rayon::prelude::*;
         let subsets: Vec<u8> = experiment::sweep::SUBSETS.collect();

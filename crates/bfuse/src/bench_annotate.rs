@@ -4,7 +4,6 @@ use crate::cli::AnnotateBenchArgs;
 use anyhow::{Result, bail};
 use rand::{RngExt, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
-use std::time::Instant;
 use world::{AnnotateOptions, OccupancyMap};
 
 /// A `side` × `side` map at 5 cm: a lattice of 2 m corridors every 10 m round solid
@@ -54,9 +53,9 @@ pub fn annotate(args: &AnnotateBenchArgs) -> Result<()> {
     let mut times = Vec::with_capacity(args.repeat);
     let mut summary = String::new();
     for _ in 0..args.repeat {
-        let t = Instant::now();
+        let t = crate::bench::Stopwatch::start();
         let a = world::annotate(&map, &options)?;
-        times.push(t.elapsed().as_secs_f64());
+        times.push(t.elapsed().cpu);
         summary = format!(
             "{} junctions, {} circuits, {:.0} m of corridor loops",
             a.annotations.junctions.len(),
@@ -70,7 +69,7 @@ pub fn annotate(args: &AnnotateBenchArgs) -> Result<()> {
         side = args.side
     );
     println!(
-        "  {} runs on one thread: median {:.3} s, range {:.3}–{:.3} s (pin to a core: taskset -c 1 bfuse bench annotate)",
+        "  {} runs on one thread: median {:.3} s, range {:.3}–{:.3} s of process CPU time (pin to a core: taskset -c 1 bfuse bench annotate)",
         times.len(),
         times[times.len() / 2],
         times[0],

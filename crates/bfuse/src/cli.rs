@@ -952,6 +952,9 @@ pub struct StepArgs {
     /// Seed for start poses.
     #[arg(long, default_value_t = 42)]
     pub seed: u64,
+    /// Without the sonar ring (a laser-only robot, as the peers simulate it).
+    #[arg(long)]
+    pub no_sonar: bool,
     #[command(flatten)]
     pub runs: ProcessesArgs,
 }

@@ -182,8 +182,14 @@ fn html(title: &str, blocks: &[Block]) -> String {
     s
 }
 
-/// The successful controller a figure panel shows: the full set if it succeeded, else the
-/// one with the most successful runs, then the most types.
+/// The subset whose weights, convergence and held-out errors the report plots: the full set
+/// for every demonstration, a rule that ignores the judge, so that the evidence is not
+/// shown only where the verdict was good.
+const EVIDENCE_SUBSET: u8 = 255;
+
+/// The successful controller a trajectory panel shows (picked by the verdict, and its
+/// caption says so): the full set if it succeeded, else the one with the most successful
+/// runs, then the most types.
 fn showcase(results: &[ControllerResult], demo: &str) -> Option<u8> {
     sweep::results_of(results, demo)
         .filter(|r| r.success)
@@ -249,7 +255,7 @@ fn figure(
         svg: "trajectories.svg".into(),
         png: "trajectories.png".into(),
         caption: format!(
-            "Trajectories of learned controllers over one judged run ({:.0} simulated seconds) from a random start (red disc) on each demonstration's route, as the paper's Fig. 4 (panels left to right, top to bottom): {}.",
+            "Trajectories of learned controllers over one judged run ({:.0} simulated seconds) from a random start (red disc) on each demonstration's route, as the paper's Fig. 4 (panels left to right, top to bottom): {}. Each panel's controller was picked by the judge's verdict, as the paper's figure shows successful ones: the full set if it succeeded, else the one with the most successful runs.",
             plan.config.run_duration_s,
             shown.join("; ")
         ),
@@ -687,7 +693,7 @@ fn plots(dir: &Path, swept: &Swept, plan: &Plan) -> Result<Vec<Block>> {
         .find(|d| d.name == "left-cw")
         .or(swept.demos.first());
     if let Some(demo) = reference {
-        let bits = showcase(&swept.results, &demo.name).unwrap_or(255);
+        let bits = EVIDENCE_SUBSET;
         let types = sweep::subset_name(bits);
         let learned =
             sweep::learn_subset(&demo.name, std::slice::from_ref(&demo.recorded), bits, c)?;
@@ -699,7 +705,7 @@ fn plots(dir: &Path, swept: &Swept, plan: &Plan) -> Result<Vec<Block>> {
                 &format!("Learned weights, {} with {types}", demo.name),
             ),
             format!(
-                "The weights learned from {} with {types} (the controller of the trajectory figure) for its BACs with the most steps, each with the particle filter's posterior spread. Weights are known up to scale: the largest of a BAC is 1.",
+                "The weights learned from {} with {types} (the full set, whatever the judge found of it) for its BACs with the most steps, each with the particle filter's posterior spread. Weights are known up to scale: the largest of a BAC is 1.",
                 demo.name
             ),
         )?);
@@ -722,7 +728,7 @@ fn plots(dir: &Path, swept: &Swept, plan: &Plan) -> Result<Vec<Block>> {
     }
     let mut errors = Vec::new();
     for demo in &swept.demos {
-        let bits = showcase(&swept.results, &demo.name).unwrap_or(255);
+        let bits = EVIDENCE_SUBSET;
         errors.push((
             format!("{} ({})", demo.name, sweep::subset_name(bits)),
             evidence::held_out_errors(demo, bits, c, 0.7)?,
@@ -735,7 +741,7 @@ fn plots(dir: &Path, swept: &Swept, plan: &Plan) -> Result<Vec<Block>> {
             &errors,
             "Heading errors on held-out steps (learned from the first 70%, run on the last 30%)",
         ),
-        "Per demonstration, its showcase controller (the subset of the trajectory figure, else the full set) learned again from the first 70% of the demonstration's steps; the histogram of the angle between its fused heading and the demonstrated one on the remaining 30%, steps whose BAC has two or more active primitives.".into(),
+        "Per demonstration, the full set (whatever the judge found of it) learned again from the first 70% of the demonstration's steps; the histogram of the angle between its fused heading and the demonstrated one on the remaining 30%, steps whose BAC has two or more active primitives.".into(),
     )?);
     Ok(b)
 }
@@ -802,6 +808,7 @@ pub fn reproduce(args: &ReproduceArgs) -> Result<()> {
         teach.check().context("--budget")?;
     }
     crate::sweeping::create_folder(dir)?;
+    remove_stale(dir, args)?;
     let (plan, swept) =
         crate::sweeping::sweep_into(&args.experiment, &dir.join("results"), None, &world)?;
     let fig = figure(dir, &swept, &plan, &world)?;
@@ -1291,6 +1298,54 @@ fn figures_of(swept: &Swept, demo: &str, seed: u64) -> String {
     cell
 }
 
+/// The folder beside `results/` that the side-by-side sweep of `seed` and `estimator` uses.
+fn side_folder(seed: u64, estimator: &str) -> String {
+    format!("results-seed{seed}-{estimator}")
+}
+
+/// The side-by-side folders this run sweeps into ([`side_by_side`]).
+fn side_folders(args: &ReproduceArgs) -> Vec<String> {
+    let e = &args.experiment;
+    let estimators = e.estimator.iter().skip(1).map(|name| (e.seed, name));
+    let first = e.estimator.first().map_or("pf", String::as_str);
+    let seeds = args.seeds.iter().skip(1).map(|&seed| (seed, first));
+    estimators
+        .map(|(seed, name)| side_folder(seed, name))
+        .chain(seeds.map(|(seed, name)| side_folder(seed, name)))
+        .collect()
+}
+
+/// Removes what an earlier run left in `dir` that this run will not make again, so that
+/// nothing in the folder outlives the run it describes: `rounds.csv` without `--rounds`, and
+/// side-by-side results folders of seeds or estimators not asked for now (the ones asked
+/// for are kept: a rerun resumes them).
+fn remove_stale(dir: &Path, args: &ReproduceArgs) -> Result<()> {
+    let rounds = dir.join("rounds.csv");
+    if args.rounds == 0 && rounds.is_file() {
+        std::fs::remove_file(&rounds).with_context(|| format!("{}", rounds.display()))?;
+        println!(
+            "removed {} (an earlier run's teaching rounds)",
+            rounds.display()
+        );
+    }
+    let wanted = side_folders(args);
+    let entries = std::fs::read_dir(dir).with_context(|| format!("{}", dir.display()))?;
+    for entry in entries {
+        let entry = entry.with_context(|| format!("{}", dir.display()))?;
+        let name = entry.file_name().to_string_lossy().into_owned();
+        let side = name.starts_with("results-seed") && entry.path().join("sweep.json").is_file();
+        if side && !wanted.contains(&name) {
+            let path = entry.path();
+            std::fs::remove_dir_all(&path).with_context(|| format!("{}", path.display()))?;
+            println!(
+                "removed {} (an earlier run's side-by-side results)",
+                path.display()
+            );
+        }
+    }
+    Ok(())
+}
+
 /// The other estimators and demonstration seeds asked for, each swept into a folder of its
 /// own beside `results/`, set side by side with the report's own sweep.
 fn side_by_side(
@@ -1307,7 +1362,7 @@ fn side_by_side(
             estimator: vec![estimator.to_string()],
             ..e.clone()
         };
-        let folder = dir.join(format!("results-seed{seed}-{estimator}"));
+        let folder = dir.join(side_folder(seed, estimator));
         Ok(crate::sweeping::sweep_into(&variant, &folder, None, world)?.1)
     };
     let table_of = |label: &str, columns: &[(String, &Swept, u64)]| {

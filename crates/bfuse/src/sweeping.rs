@@ -17,7 +17,6 @@ use std::fs::{File, OpenOptions};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
-use std::time::Instant;
 use teacher::Style;
 use world::Sense;
 
@@ -29,7 +28,7 @@ pub struct SweepMeta {
     pub format: String,
     /// bfuse's version.
     pub version: String,
-    /// The fingerprint of the code that decides verdicts ([`experiment::VERDICT_CODE`]).
+    /// The fingerprint of the code that decides verdicts ([`experiment::verdict_code`]).
     #[serde(default)]
     pub code: String,
     /// The fingerprint of the settings: the sweep's configuration (teacher, learner, judge,
@@ -100,10 +99,16 @@ impl SweepMeta {
     }
 }
 
-/// The fingerprint of a world: its cells and annotations.
+/// The fingerprint of a world: its cells as the simulator reads them (so `--unknown-free`
+/// and any other reading of the map's unknown cells make another world), and annotations.
 pub fn world_fingerprint(world: &crate::simulate::Scene) -> String {
     let map = &world.world.map;
-    let cells: Vec<u8> = map.data.iter().map(|&c| c as u8).collect();
+    let cells: Vec<u8> = world
+        .geometry
+        .obstacle_cells()
+        .into_iter()
+        .map(u8::from)
+        .collect();
     let described = format!(
         "{}x{} {:?} {:?}",
         map.width, map.height, map.meta, world.world.annotations
@@ -163,7 +168,7 @@ pub fn plan(args: &ExperimentArgs) -> Result<Plan> {
         meta: SweepMeta {
             format: FORMAT.to_string(),
             version: env!("CARGO_PKG_VERSION").to_string(),
-            code: experiment::VERDICT_CODE.to_string(),
+            code: experiment::verdict_code().to_string(),
             settings,
             world: args.world.world.clone(),
             map: String::new(),
@@ -188,6 +193,9 @@ pub struct Swept {
     pub runs: usize,
     pub stopped_early: usize,
     pub seconds: f64,
+    /// The process's CPU seconds over the sweep, every thread (demonstrations and learning
+    /// included).
+    pub cpu_seconds: f64,
 }
 
 /// `K/N` with 1 ≤ K ≤ N.
@@ -261,6 +269,12 @@ fn prepare(dir: &Path, meta: &SweepMeta) -> Result<()> {
             None => Ok(()),
             Some(why) => bail!("{}: {why}; use another folder or delete it", dir.display()),
         },
+        // Results with no description of what made them cannot be checked, so they are not
+        // taken (a description lost, or results copied in by hand).
+        None if !read_results(dir)?.is_empty() => bail!(
+            "{}: holds {RESULTS} but no {META}, so what swept its results cannot be checked; use another folder or delete it",
+            dir.display()
+        ),
         None => {
             let json = serde_json::to_string_pretty(meta).context("sweep description")?;
             crate::worlds::write_file(&dir.join(META), json.as_bytes())
@@ -283,7 +297,7 @@ pub fn run(
     shard: Option<(usize, usize)>,
     threads: Option<usize>,
 ) -> Result<Swept> {
-    let started = Instant::now();
+    let started = crate::bench::Stopwatch::start();
     prepare(dir, &plan.meta)?;
     let mut results = read_results(dir)?;
     let pool = thread_pool(threads)?;
@@ -342,6 +356,7 @@ pub fn run(
         .count();
     let steps = fresh.iter().map(ControllerResult::steps).sum();
     let ran = fresh.len();
+    let elapsed = started.elapsed();
     results.extend(fresh);
     results.sort_by_key(|r| (order(&demos, &r.demo), r.bits));
     Ok(Swept {
@@ -351,7 +366,8 @@ pub fn run(
         steps,
         runs,
         stopped_early,
-        seconds: started.elapsed().as_secs_f64(),
+        seconds: elapsed.wall,
+        cpu_seconds: elapsed.cpu,
     })
 }
 
@@ -378,6 +394,11 @@ pub fn summary(swept: &Swept, plan: &Plan) {
             swept.steps,
             swept.runs,
             100.0 * swept.stopped_early as f64 / swept.runs as f64
+        );
+        println!(
+            "{:.0} simulated steps per core-second ({:.1} s of process CPU time, demonstrations and learning included)",
+            swept.steps as f64 / swept.cpu_seconds,
+            swept.cpu_seconds
         );
     }
     for demo in &swept.demos {
@@ -477,7 +498,7 @@ pub fn merge(args: &MergeArgs) -> Result<()> {
             None => {
                 let this = SweepMeta {
                     format: FORMAT.to_string(),
-                    code: experiment::VERDICT_CODE.to_string(),
+                    code: experiment::verdict_code().to_string(),
                     ..found.clone()
                 };
                 if let Some(why) = found.mismatch(&this) {
@@ -551,4 +572,29 @@ pub fn merge(args: &MergeArgs) -> Result<()> {
         }
     );
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `--unknown-free` reads a SLAM map's unknown cells as free: another world for the
+    /// simulator, so another key for its results (it once was keyed on the map file alone).
+    #[test]
+    fn reading_unknown_cells_another_way_makes_another_world() {
+        let map = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../world/tests/data/basement_hallways_10cm.yaml"
+        );
+        let key = |unknown_free| {
+            let scene = crate::simulate::Scene::load(&crate::cli::WorldArgs {
+                world: map.to_string(),
+                unknown_free,
+            })
+            .unwrap();
+            world_fingerprint(&scene)
+        };
+        assert_ne!(key(false), key(true));
+        assert_eq!(key(false), key(false));
+    }
 }

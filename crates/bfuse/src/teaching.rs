@@ -53,6 +53,42 @@ fn describe(round: &Round, needed: usize) -> String {
     )
 }
 
+/// Whether `name` is a correction trace as [`teach`] names them (`correction-r1-01.mcap`).
+fn is_correction(name: &str) -> bool {
+    name.strip_prefix("correction-r")
+        .and_then(|rest| rest.strip_suffix(".mcap"))
+        .and_then(|rest| rest.split_once('-'))
+        .is_some_and(|(round, index)| {
+            [round, index]
+                .iter()
+                .all(|n| !n.is_empty() && n.bytes().all(|b| b.is_ascii_digit()))
+        })
+}
+
+/// Removes the correction traces an earlier `teach` left in `dir`: a rerun that records
+/// fewer would leave them beside its own, and `bfuse learn … correction-*.mcap` would learn
+/// from them too.
+fn remove_earlier_corrections(dir: &std::path::Path) -> Result<()> {
+    let entries = std::fs::read_dir(dir).with_context(|| format!("{}", dir.display()))?;
+    let mut removed = 0;
+    for entry in entries {
+        let entry = entry.with_context(|| format!("{}", dir.display()))?;
+        if entry.file_name().to_str().is_some_and(is_correction) {
+            std::fs::remove_file(entry.path())
+                .with_context(|| format!("{}", entry.path().display()))?;
+            removed += 1;
+        }
+    }
+    if removed > 0 {
+        println!(
+            "removed {} an earlier run left in {}",
+            count(removed, "correction trace"),
+            dir.display()
+        );
+    }
+    Ok(())
+}
+
 pub fn teach(args: &TeachArgs) -> Result<()> {
     let (style, sense) = crate::demo::parse_route(&args.route.style, &args.route.direction)?;
     let bits = bits_of(&args.selection.types)?;
@@ -104,6 +140,7 @@ pub fn teach(args: &TeachArgs) -> Result<()> {
     let taught = experiment::teach::teach(&scene, &demo, bits, &config, &teach, |round| {
         println!("{}", describe(round, needed));
     })?;
+    remove_earlier_corrections(&args.output)?;
     let mut corrections = Vec::new();
     for (i, (round, file)) in taught.corrections.iter().enumerate() {
         let path = args
@@ -136,4 +173,26 @@ pub fn teach(args: &TeachArgs) -> Result<()> {
         args.seed
     );
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::is_correction;
+
+    #[test]
+    fn only_teach_s_own_correction_names_are_taken_for_its_traces() {
+        for name in ["correction-r1-01.mcap", "correction-r12-103.mcap"] {
+            assert!(is_correction(name), "{name}");
+        }
+        for name in [
+            "correction-r1-01.mcap.bak",
+            "correction-rx-01.mcap",
+            "correction-r1.mcap",
+            "my-correction-r1-01.mcap",
+            "correction-r-01.mcap",
+            "demonstration.mcap",
+        ] {
+            assert!(!is_correction(name), "{name}");
+        }
+    }
 }

@@ -319,40 +319,68 @@ mod controllers {
         assert!(std::fs::read_to_string(&svg).unwrap().contains("<polyline"));
     }
 
-    /// The hand-written example proves the primitives can express left-wall following.
+    /// The wall each shipped example follows (over most of a run: left-then-right follows the
+    /// left wall for its first 20 s only). Every file in `examples/` must be listed here.
+    const EXAMPLES: [(&str, &str); 2] = [
+        ("left-wall.json", "left"),
+        ("left-then-right.json", "right"),
+    ];
+
+    /// Each shipped example passes its own check from 20 seeded random starts, five simulated
+    /// minutes each: no stall, the wall it follows closer than the other, and at least 80% of
+    /// the distance at top speed (0.5 m/s × 300 s = 150 m): a follower slows only where it
+    /// turns (v falls with cos φ), while one that stops or dithers falls far short. (Measured
+    /// 147.4–149.0 m; left-then-right once stalled on 7 of these 20 starts, the far wall's
+    /// primitives taking weight 1 in the BACs it did not list.)
     #[test]
-    fn left_wall_example_follows_the_left_wall_from_random_starts() {
-        let dir = scratch("left");
-        let mut good = 0;
-        for seed in 1..=10 {
-            let json = dir.join(format!("{seed}.json"));
-            let seed = seed.to_string();
-            ok(&[
-                "run",
-                "--controller",
-                s(&example("left-wall.json")),
-                "--start",
-                "random",
-                "--seed",
-                &seed,
-                "--duration",
-                "300",
-                "--metrics",
-                s(&json),
-            ]);
-            let m: serde_json::Value =
-                serde_json::from_slice(&std::fs::read(&json).unwrap()).unwrap();
-            // README: about 148 m a run (147.7–148.9 m measured on these ten seeds).
-            let far = m["distance_m"].as_f64().unwrap() >= 145.0;
-            let no_stall = m["stalls"].as_u64() == Some(0);
-            let left =
-                m["mlw_filtered_m"].as_f64().unwrap() < m["mrw_filtered_m"].as_f64().unwrap();
-            good += usize::from(far && no_stall && left);
+    fn every_example_follows_its_wall_from_twenty_random_starts() {
+        let mut shipped: Vec<String> = std::fs::read_dir(example(""))
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .filter(|name| name.ends_with(".json"))
+            .collect();
+        shipped.sort();
+        let mut listed: Vec<String> = EXAMPLES.iter().map(|(n, _)| n.to_string()).collect();
+        listed.sort();
+        assert_eq!(shipped, listed, "every example needs its check");
+        let dir = scratch("examples");
+        for (name, wall) in EXAMPLES {
+            let mut failed = Vec::new();
+            for seed in 1..=20 {
+                let json = dir.join(format!("{name}-{seed}.json"));
+                let seed_text = seed.to_string();
+                ok(&[
+                    "run",
+                    "--controller",
+                    s(&example(name)),
+                    "--start",
+                    "random",
+                    "--seed",
+                    &seed_text,
+                    "--duration",
+                    "300",
+                    "--metrics",
+                    s(&json),
+                ]);
+                let m: serde_json::Value =
+                    serde_json::from_slice(&std::fs::read(&json).unwrap()).unwrap();
+                let far = m["distance_m"].as_f64().unwrap() >= 0.8 * 0.5 * 300.0;
+                let no_stall = m["stalls"].as_u64() == Some(0);
+                let (left, right) = (
+                    m["mlw_filtered_m"].as_f64().unwrap(),
+                    m["mrw_filtered_m"].as_f64().unwrap(),
+                );
+                let its_wall = if wall == "left" {
+                    left < right
+                } else {
+                    right < left
+                };
+                if !(far && no_stall && its_wall) {
+                    failed.push((seed, m));
+                }
+            }
+            assert!(failed.is_empty(), "{name}: {failed:?}");
         }
-        assert_eq!(
-            good, 10,
-            "only {good} of 10 runs followed the left wall for 145 m without a stall"
-        );
     }
 
     /// The SPEC §3 worked example in the office: a wall 1 m to the right (the mirror image).
@@ -1811,6 +1839,33 @@ mod experiment {
                 assert!(e.contains(why), "merge: {e}");
             }
         }
+        // Results whose description is gone cannot be checked, so they are not reused.
+        std::fs::remove_file(&meta_path).unwrap();
+        let e = fails(&["sweep", "--quick", "--shard", "1/40", "-o", s(&dir)]);
+        assert!(e.contains("no sweep.json"), "{e}");
+    }
+
+    /// A rerun leaves nothing of an earlier one that it does not make again: no teaching
+    /// rounds without --rounds, no side-by-side folder of a seed it was not asked for.
+    #[test]
+    fn a_rerun_of_reproduce_removes_what_it_no_longer_makes() {
+        let dir = scratch("stale-outputs");
+        ok(&[
+            "sweep",
+            "--quick",
+            "--seed",
+            "2",
+            "--shard",
+            "1/40",
+            "-o",
+            s(&dir.join("results-seed2-pf")),
+        ]);
+        std::fs::write(dir.join("rounds.csv"), "demo,types,round\n").unwrap();
+        let out = ok(&["reproduce", "--quick", "-o", s(&dir)]);
+        assert!(out.contains("removed"), "{out}");
+        assert!(!dir.join("rounds.csv").exists());
+        assert!(!dir.join("results-seed2-pf").exists());
+        assert!(dir.join("results").join("sweep.json").is_file());
     }
 }
 

@@ -124,7 +124,6 @@ pub(crate) struct Tally {
     distance: f64,
     collisions: usize,
     stalls: usize,
-    fallbacks: usize,
     left: Mean,
     right: Mean,
     left_filtered: Mean,
@@ -148,9 +147,8 @@ impl Tally {
     }
 
     /// A step's move: a refused move is a collision, and a run of them one stall.
-    pub(crate) fn moved(&mut self, before: &RobotState, after: &RobotState, used_fallback: bool) {
+    pub(crate) fn moved(&mut self, before: &RobotState, after: &RobotState) {
         self.steps += 1;
-        self.fallbacks += usize::from(used_fallback);
         if after.stalled {
             self.collisions += 1;
             self.stalls += usize::from(!before.stalled);
@@ -169,11 +167,33 @@ impl Tally {
             mrw_m: self.right.value(),
             mlw_filtered_m: self.left_filtered.value(),
             mrw_filtered_m: self.right_filtered.value(),
-            fallback_share: if self.steps == 0 {
-                0.0
-            } else {
-                self.fallbacks as f64 / self.steps as f64
-            },
+            fallback_share: 0.0,
+        }
+    }
+}
+
+/// Counts the steps a pilot ran on a neighbouring BAC's weights. Kept apart from [`Tally`],
+/// which the judge shares: what the pilot says of its own weights is the runner's to count,
+/// never the judge's (the judge never sees the controller).
+#[derive(Debug, Default, Clone, Copy)]
+pub(crate) struct Fallbacks {
+    steps: usize,
+    fallbacks: usize,
+}
+
+impl Fallbacks {
+    /// One step's decision.
+    pub(crate) fn add(&mut self, decision: &Decision) {
+        self.steps += 1;
+        self.fallbacks += usize::from(decision.used_fallback);
+    }
+
+    /// The share of the steps counted that ran on a neighbour's weights (0 with none).
+    pub(crate) fn share(self) -> f64 {
+        if self.steps == 0 {
+            0.0
+        } else {
+            self.fallbacks as f64 / self.steps as f64
         }
     }
 }
@@ -250,16 +270,21 @@ pub fn run_episode<E>(
     let mut states = Vec::with_capacity(steps + 1);
     states.push(RobotState::at(start));
     let mut tally = Tally::default();
+    let mut fallbacks = Fallbacks::default();
     let (last, last_readings) = sim::drive(sim, pilot, start, steps, rng, |step| {
         beams.tally(&mut tally, step.readings, in_junction(&step.before.pose));
-        tally.moved(step.before, step.after, step.decision.used_fallback);
+        tally.moved(step.before, step.after);
+        fallbacks.add(step.decision);
         states.push(*step.after);
         observe(step)
     })?;
     Ok(Episode {
         states,
         last_readings,
-        metrics: tally.metrics(last.time),
+        metrics: RunMetrics {
+            fallback_share: fallbacks.share(),
+            ..tally.metrics(last.time)
+        },
     })
 }
 
@@ -289,12 +314,24 @@ mod tests {
             (0.2, true),
         ];
         for w in track.windows(2) {
-            t.moved(&state(w[0].0, w[0].1), &state(w[1].0, w[1].1), w[1].1);
+            t.moved(&state(w[0].0, w[0].1), &state(w[1].0, w[1].1));
         }
         let m = t.metrics(0.7);
         assert_eq!((m.steps, m.collisions, m.stalls), (7, 5, 2));
         assert!((m.distance_m - 0.2).abs() < 1e-12);
-        assert!((m.fallback_share - 5.0 / 7.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn the_fallback_share_counts_the_pilot_s_decisions() {
+        let mut f = Fallbacks::default();
+        for used_fallback in [true, false, true, true] {
+            f.add(&Decision {
+                used_fallback,
+                ..Decision::default()
+            });
+        }
+        assert!((f.share() - 0.75).abs() < 1e-12);
+        assert_eq!(Fallbacks::default().share(), 0.0);
     }
 
     #[test]

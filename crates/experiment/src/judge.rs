@@ -310,8 +310,8 @@ impl<'a> Judge<'a> {
         if !in_junction && left + right < CORRIDOR_VIEW_M {
             self.side_differences.push(left - right);
         }
-        self.tally
-            .moved(step.before, step.after, step.decision.used_fallback);
+        // Never `step.decision`: the judge sees the run, not the controller.
+        self.tally.moved(step.before, step.after);
         if step.after.stalled {
             self.decide(Failure::Stall { time });
         }
@@ -595,7 +595,9 @@ pub fn judged_run(
     struct Stop;
     let steps = (duration_s / sim.params().dt).round().max(0.0) as usize;
     let lap = judge.demonstrated.route.length();
+    let mut fallbacks = crate::episode::Fallbacks::default();
     let _ = sim::drive(sim, pilot, start, steps, rng, |step| {
+        fallbacks.add(step.decision);
         judge.observe(step);
         let lap_closed = until == RunUntil::LapClosed && judge.progress >= lap;
         if judge.decided().is_some() || lap_closed {
@@ -604,5 +606,7 @@ pub fn judged_run(
             Ok(())
         }
     });
-    judge.finish(duration_s)
+    let mut judgement = judge.finish(duration_s);
+    judgement.metrics.fallback_share = fallbacks.share();
+    judgement
 }

@@ -15,7 +15,8 @@
 //! for [`trace::takeover::HAND_BACK_S`] hands back (`bfuse serve`, `bfuse teleop`).
 //!
 //! The correction starts come from a stream of their own, never the judge's starts, so the
-//! judged runs are never corrected on. Everything is seeded; learning uses one thread per
+//! judged runs are never corrected on; every round drives from the same correction starts,
+//! so that its candidate is compared with the others on equal terms. Everything is seeded; learning uses one thread per
 //! controller, so nothing depends on the thread count.
 
 use crate::NetworkPilot;
@@ -225,28 +226,33 @@ pub struct Correction {
     pub fallback_share: f64,
 }
 
-/// The seed of round `round`'s correction starts: a stream of their own (not the judge's).
-fn correction_seed(config: &SweepConfig, round: usize) -> u64 {
+/// The seed of correction start set `set`: a stream of its own (not the judge's).
+fn correction_seed(config: &SweepConfig, set: usize) -> u64 {
     const CORRECTION_STREAM: u64 = 0xC022_EC71_0000_0000;
-    config.eval_seed ^ CORRECTION_STREAM ^ (round as u64 + 1)
+    config.eval_seed ^ CORRECTION_STREAM ^ (set as u64 + 1)
 }
 
-/// Runs `controller` from `config.starts` random route starts of `demo`'s route, the teacher
-/// taking over under `teach.rule` until `teach.budget_s` is spent; records the takeovers.
+/// The correction start set that [`teach`] drives every round's candidate from: one set
+/// for all rounds, so that candidates are compared on the same starts, not on start luck.
+pub const TEACHING_STARTS: usize = 1;
+
+/// Runs `controller` from `config.starts` random route starts of `demo`'s route (start set
+/// `set`: the same set gives the same starts), the teacher taking over under `teach.rule`
+/// until `teach.budget_s` is spent; records the takeovers.
 pub fn correct(
     scene: &Scene,
     demo: &Demonstration,
     controller: &Controller,
     config: &SweepConfig,
     teach: &TeachConfig,
-    round: usize,
+    set: usize,
 ) -> Result<Correction, SweepError> {
     teach.check()?;
     let params = RobotParams::default();
     let teacher_config =
         TeacherConfig::new(demo.style, demo.sense, Imperfections::default(), &params);
     let mut sim = Simulator::new(scene.geometry, params.clone());
-    let seed = correction_seed(config, round);
+    let seed = correction_seed(config, set);
     let starts = starts_on(&demo.route, seed, config.starts, &sim)?;
     let mut correction = Correction {
         traces: Vec::new(),
@@ -373,12 +379,14 @@ pub struct Taught {
 /// Learns the subset `bits` from `demo`; then, `teach.rounds` times, corrects the current
 /// candidate and learns a new one from the demonstration and every correction so far.
 ///
-/// Each candidate is measured by its own correction pass (the teacher's takeover seconds on
-/// fresh starts, never the judge's), and the one the teacher took over least from is kept,
-/// the newer on a tie: DAgger returns the best of its policies, since aggregated
-/// corrections can make a small subset worse where its weights cannot take the teacher's
-/// way. The last candidate gets a pass of its own to be measured. Every round's kept
-/// controller is judged and told to `on_round`.
+/// Each candidate is measured by its own correction pass (the teacher's takeover seconds,
+/// never the judge's verdict), every pass from the same starts ([`TEACHING_STARTS`], never
+/// the judge's), and the one the teacher took over least from is kept: DAgger returns the
+/// best of its policies, since aggregated corrections can make a small subset worse where
+/// its weights cannot take the teacher's way. A tie keeps the newer: it learned from more
+/// corrections, and when the budget caps two passes their seconds cannot tell them apart.
+/// The last candidate gets a pass of its own to be measured. Every round's kept controller
+/// is judged and told to `on_round`.
 pub fn teach(
     scene: &Scene,
     demo: &Demonstration,
@@ -397,7 +405,14 @@ pub fn teach(
     for round in 0..=teach.rounds {
         let learned = learn_subset(&demo.name, &traces, bits, config)?;
         let bacs: usize = learned.report.nodes.iter().map(|n| n.bacs.len()).sum();
-        let correction = correct(scene, demo, &learned.controller, config, teach, round + 1)?;
+        let correction = correct(
+            scene,
+            demo,
+            &learned.controller,
+            config,
+            teach,
+            TEACHING_STARTS,
+        )?;
         let better = kept
             .as_ref()
             .is_none_or(|(_, _, cost, _)| correction.takeover_s <= *cost);

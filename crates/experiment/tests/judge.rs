@@ -136,6 +136,49 @@ impl<P: Pilot> Pilot for Wobbly<P> {
     }
 }
 
+/// A driver that says it ran on a neighbour's weights at every step (or at none).
+struct Claiming<P>(P, bool);
+
+impl<P: Pilot> Pilot for Claiming<P> {
+    fn decide(&mut self, percept: &Percept, state: &RobotState) -> Decision {
+        Decision {
+            used_fallback: self.1,
+            ..self.0.decide(percept, state)
+        }
+    }
+}
+
+/// ARCHITECTURE: the judge never sees the controller. It once counted the pilot's fallback
+/// claims into its own verdict's metrics; now the runner (`judged_run`) counts them.
+#[test]
+fn the_judge_s_verdict_does_not_depend_on_what_the_pilot_says_of_its_weights() {
+    let office = Office::new();
+    let route = teacher::route(office.annotations(), Style::Left, Sense::Cw).unwrap();
+    let demonstrated = Demonstrated {
+        style: Style::Left,
+        rule: Style::Left.turn_rule(Sense::Cw),
+        route,
+    };
+    let judged_by_hand = |claim: bool| {
+        let mut sim = Simulator::new(&office.geometry, RobotParams::default());
+        let mut judge = Judge::for_simulator(demonstrated, office.annotations(), &sim);
+        let mut pilot = Claiming(office.teacher(Style::Left, Sense::Cw, 2), claim);
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(2);
+        let ([x, y], heading) = route.point_at(1.0);
+        let start = robot::Pose::new(x, y, heading);
+        let _ = sim::drive(&mut sim, &mut pilot, start, 300, &mut rng, |step| {
+            judge.observe(step);
+            Ok::<(), ()>(())
+        });
+        format!("{:?}", judge.finish(30.0))
+    };
+    assert_eq!(judged_by_hand(true), judged_by_hand(false));
+    // The runner still reports the share, from the pilot's decisions.
+    let mut claiming = Claiming(office.teacher(Style::Left, Sense::Cw, 2), true);
+    let j = office.judge(Style::Left, Sense::Cw, 2, &mut claiming, 30.0);
+    assert_eq!(j.metrics.fallback_share, 1.0);
+}
+
 fn reasons(j: &Judgement) -> Vec<&'static str> {
     j.failures.iter().map(Failure::reason).collect()
 }
@@ -403,13 +446,15 @@ mod derived_annotations {
     }
 
     /// On both basement maps (5 cm and 10 cm cells) every style has a route, and the
-    /// teacher's demonstration closes a lap of it and passes the judge. On the 10 cm map
-    /// right-cw was once trapped where the corridor turns (29.4, 34.3): its line at the
+    /// teacher's demonstration closes a lap of it and passes the judge, with seeds 1–10: no
+    /// teacher setting was calibrated on these maps, so every seed is held out. On the 10 cm
+    /// map right-cw was once trapped where the corridor turns (29.4, 34.3): its line at the
     /// right wall's distance ran through a small box standing in the corner.
     #[test]
     fn the_teacher_laps_both_basements_in_every_style_and_passes_its_own_judge() {
+        let seeds: Vec<u64> = (1..=10).collect();
         for stem in ["basement_hallways_5cm", "basement_hallways_10cm"] {
-            for (name, verdict) in demonstrations(stem, &[1]) {
+            for (name, verdict) in demonstrations(stem, &seeds) {
                 assert_eq!(verdict, Ok(()), "{stem} {name}");
             }
         }
@@ -420,15 +465,28 @@ mod derived_annotations {
     /// judge (it was trapped at the first door, its line drawn through the door's frame).
     /// The two tours (left-cw, right-ccw), round both blocks through passages 1.9–2.7 m wide
     /// with a door or a corner every 2–3 m, pass too: there the wall follower keeps close
-    /// watch on its wall (`teacher::CLOSE_WATCH_M`). Before that, their teacher, with
-    /// imperfections or without, never settled on its line and was shown as centre. Seeds
-    /// 1–3, as the check (of seeds 4–12, 7 of 9 pass in each tour: docs/annotate.md).
+    /// watch on its wall (`teacher::CLOSE_WATCH_M`), calibrated on seeds 1–3. Those seeds
+    /// show only that the calibration holds; the held-out seeds 4–12 are the evidence, and
+    /// there the teacher passes in 7 of 9 in three styles (docs/annotate.md): below the 4 of
+    /// 5 the judge asks of a controller, which this test does not hide.
     #[test]
     fn the_teacher_laps_the_hospital_blocks_through_their_narrow_doors_and_passes_its_own_judge() {
-        let verdicts = demonstrations("hospital_section", &[1, 2, 3]);
-        assert_eq!(verdicts.len(), 18);
-        for (name, verdict) in verdicts {
-            assert_eq!(verdict, Ok(()), "{name}");
+        let calibrated = demonstrations("hospital_section", &[1, 2, 3]);
+        assert_eq!(calibrated.len(), 18);
+        for (name, verdict) in calibrated {
+            assert_eq!(verdict, Ok(()), "calibration seed: {name}");
+        }
+        let held_out: Vec<u64> = (4..=12).collect();
+        let verdicts = demonstrations("hospital_section", &held_out);
+        for (style, sense) in STYLES {
+            let name = sweep::demo_name(style, sense);
+            let passed = verdicts
+                .iter()
+                .filter(|(n, v)| n.starts_with(&format!("{name} ")) && v.is_ok())
+                .count();
+            // The rate measured on 2026-12-20, when the close watch was calibrated: a teacher
+            // change that loses a held-out seed fails here.
+            assert!(passed >= 7, "{name}: {passed} of 9 held-out seeds pass");
         }
     }
 }

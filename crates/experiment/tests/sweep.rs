@@ -196,6 +196,68 @@ fn transfer_to_the_learning_world_itself_keeps_every_success_and_the_teacher_s_v
     assert!(t.teacher_there.success());
 }
 
+/// Transfer between two worlds: controllers learned in the 4 m office, judged in the office
+/// with 3 m corridors. Every success there is judged on that world's route from that world's
+/// starts (the same controller, so the same verdict as judging it there directly), and the
+/// teacher's own run there is a run of that world, not the demonstration's.
+#[test]
+fn transfer_to_another_world_judges_each_success_on_that_world_s_route() {
+    let (world, geometry) = office();
+    let scene = scene(&world, &geometry);
+    let narrow = World::builtin("office:corridor=3.0").unwrap();
+    let narrow_geometry = Geometry::new(&narrow.map, true);
+    let other = Scene {
+        geometry: &narrow_geometry,
+        map: &narrow.map,
+        annotations: narrow.annotations.as_ref().unwrap(),
+    };
+    let config = SweepConfig {
+        run_duration_s: 60.0,
+        ..SweepConfig::default()
+    };
+    let demos = [sweep::demonstrate(&scene, Style::Left, Sense::Cw, &config).unwrap()];
+    let jobs: Vec<sweep::Job> = [0b0000_0111, 0b0011_0101, 0b0101_0101, 255]
+        .map(|bits| sweep::Job { demo: 0, bits })
+        .to_vec();
+    let judged_in = |scene: &Scene, demos: &[sweep::Demonstration]| {
+        let results = std::sync::Mutex::new(Vec::new());
+        sweep::run_jobs(scene, demos, &jobs, &config, |r| {
+            results.lock().unwrap().push(r);
+            Ok::<(), ()>(())
+        })
+        .unwrap();
+        let mut results = results.into_inner().unwrap();
+        results.sort_by_key(|r| r.bits);
+        results
+    };
+    let here = judged_in(&scene, &demos);
+    // The office's corridors keep their centre lines at any width: the same route there, but
+    // other walls.
+    let carried = [experiment::verdict::carried_to(&demos[0], &other, &config).unwrap()];
+    let there = judged_in(&other, &carried);
+    let transfers = experiment::verdict::transfer(&other, &demos, &here, &config, || {}).unwrap();
+    let t = &transfers[0];
+    let succeeded: Vec<&sweep::ControllerResult> = here.iter().filter(|r| r.success).collect();
+    assert!(!succeeded.is_empty(), "nothing succeeded to carry");
+    assert_eq!(t.learned_successes, succeeded.len());
+    for (r, learned) in t.results.iter().zip(&succeeded) {
+        let direct = there.iter().find(|d| d.bits == r.bits).unwrap();
+        assert_eq!(r, direct, "{}: transfer is judging there", r.bits);
+        assert_ne!(
+            r.runs, learned.runs,
+            "{}: judged in the other world",
+            r.bits
+        );
+    }
+    assert_eq!(
+        t.transferred_successes,
+        t.results.iter().filter(|r| r.success).count()
+    );
+    let teacher_there = sweep::demonstrate(&other, Style::Left, Sense::Cw, &config).unwrap();
+    assert_eq!(t.teacher_there, teacher_there.teacher_judgement);
+    assert_ne!(t.teacher_there, demos[0].teacher_judgement);
+}
+
 /// Issue 15: the sweep's preconditions (dmax and the hysteresis band) are learned with (the
 /// drifted corridor steps near dmax change BAC) and carried by the controller into its judged
 /// runs, whose sensing horizon reaches past the band.
@@ -540,8 +602,36 @@ mod teaching {
         assert!(is < was, "{is:.1}° after correction, {was:.1}° before");
     }
 
+    /// ROF alone is one primitive, whose weight changes nothing (SPEC §3): every round's
+    /// candidate drives exactly as the first, so on the same starts it costs the teacher the
+    /// same seconds. (Each round once drove from starts of its own, and a candidate could be
+    /// kept on start luck.)
     #[test]
-    fn corrections_never_undo_a_success_on_the_demonstration_s_route() {
+    fn every_round_s_candidate_is_measured_on_the_same_starts() {
+        let (world, geometry) = office();
+        let scene = scene(&world, &geometry);
+        let config = quick();
+        let demo = sweep::demonstrate(&scene, Style::Left, Sense::Cw, &config).unwrap();
+        let teach_config = TeachConfig {
+            rounds: 2,
+            // Room for every run: a capped pass could not tell starts apart.
+            budget_s: 600.0,
+            ..TeachConfig::default()
+        };
+        const ROF: u8 = 0b0000_0001;
+        let taught = teach::teach(&scene, &demo, ROF, &config, &teach_config, |_| {}).unwrap();
+        let seconds: Vec<f64> = taught.rounds.iter().map(|r| r.takeover_s).collect();
+        assert!(seconds[0] > 0.0, "the teacher never took over: {seconds:?}");
+        assert!(seconds[0] < teach_config.budget_s, "{seconds:?}");
+        assert!(seconds.iter().all(|&s| s == seconds[0]), "{seconds:?}");
+    }
+
+    /// On a fixed slice (the full set and four four-type subsets of the paper's reference),
+    /// two rounds keep every success of round 0. Not a claim over all subsets: in the full
+    /// run two rounds undo some successes (docs/teach.md). The slice must hold two round-0
+    /// successes, or the test shows nothing.
+    #[test]
+    fn on_a_fixed_slice_two_rounds_of_corrections_keep_every_round_zero_success() {
         let (world, geometry) = office();
         let scene = scene(&world, &geometry);
         let config = quick();

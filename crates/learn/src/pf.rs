@@ -296,10 +296,7 @@ impl ParticleFilter {
         let mut resampled = false;
         let mut likelihood = vec![0.0; n];
         let (mut fx, mut fy) = (vec![0.0f32; n], vec![0.0f32; n]);
-        // Gaussian noise: one table of draws, read from a fresh random offset each update.
-        let mut noise = vec![0.0f32; (n * k).max(NOISE_TABLE)];
-        fill_gaussian(&gaussian_table(), rng, &mut noise);
-        let noise_max = noise.iter().fold(0.0f32, |m, e| m.max(e.abs()));
+        let mut noise = Noise::new(n * k);
         let mut w = vec![1.0 / n as f64; n];
         let mut log_w = vec![0.0; n];
         let burn_in = ((updates as f64) * self.burn_in) as usize;
@@ -315,9 +312,8 @@ impl ParticleFilter {
                 let progress = t as f64 / (updates - 1) as f64;
                 self.sigma * (self.sigma_min / self.sigma).powf(progress)
             };
-            let offset = rng.random_range(0..=noise.len() - n * k);
             let sigma = sigma as f32;
-            let moves = (&noise[offset..], sigma, sigma * noise_max > 1.0);
+            let moves = (noise.draw(rng), sigma, sigma * Noise::MAX > 1.0);
             // 2. update (fused with the predict above in one pass): weights scaled by their
             // maximum every step, so they never underflow (or, with log_weights, kept as
             // logarithms).
@@ -401,34 +397,55 @@ impl ParticleFilter {
     }
 }
 
-/// Draws in the noise table (at least this many; more when one update needs more). An
-/// update reads n·k consecutive draws from a random offset: the draws of one update are
-/// independent, and those of different updates overlap only at random shifts.
-const NOISE_TABLE: usize = 1 << 16;
-
 /// The posterior is averaged over every this-many updates after the burn-in.
 const POSTERIOR_EVERY: usize = 8;
 
 /// Levels of the tabulated standard normal.
 const GAUSSIAN_LEVELS: usize = 1 << 12;
 
-/// The standard normal's quantiles at the centres of 4096 equal-probability bins: drawing a
-/// bin uniformly draws a (finely discretised) Gaussian by a table look-up, an order of
-/// magnitude cheaper than a ziggurat draw — the filter needs k × N of them per update.
-fn gaussian_table() -> Vec<f64> {
-    (0..GAUSSIAN_LEVELS)
-        .map(|i| inverse_normal_cdf((i as f64 + 0.5) / GAUSSIAN_LEVELS as f64))
-        .collect()
+/// The standard normal's quantiles at the centres of 4096 equal-probability bins (made once
+/// per process): drawing a bin uniformly draws a finely discretised Gaussian (steps under
+/// 0.001 σ near the mean, tails cut at ±3.67 σ) by inverse transform, a table look-up an
+/// order of magnitude cheaper than a ziggurat draw — the filter draws k × N fresh ones at
+/// every update.
+fn gaussian_table() -> &'static [f32] {
+    static TABLE: std::sync::OnceLock<Vec<f32>> = std::sync::OnceLock::new();
+    TABLE.get_or_init(|| {
+        (0..GAUSSIAN_LEVELS)
+            .map(|i| inverse_normal_cdf((i as f64 + 0.5) / GAUSSIAN_LEVELS as f64) as f32)
+            .collect()
+    })
 }
 
-/// Fills `out` with standard normal draws from `table`, five 12-bit indices per random word.
-fn fill_gaussian(table: &[f64], rng: &mut Xoshiro256PlusPlus, out: &mut [f32]) {
-    for chunk in out.chunks_mut(5) {
-        let mut bits: u64 = rng.random();
-        for x in chunk {
-            *x = table[(bits & (GAUSSIAN_LEVELS as u64 - 1)) as usize] as f32;
-            bits >>= 12;
+/// The predict step's Gaussian noise: fresh, independent draws for every update (the paper's
+/// filter draws them so; a table read at shifted offsets would let particles and steps share
+/// noise).
+struct Noise {
+    draws: Vec<f32>,
+}
+
+impl Noise {
+    /// At least the largest draw in magnitude: the table's lowest quantile is −3.668.
+    const MAX: f32 = 3.67;
+
+    /// Room for `len` draws per update.
+    fn new(len: usize) -> Noise {
+        Noise {
+            draws: vec![0.0; len],
         }
+    }
+
+    /// One update's draws, five 12-bit table indices per random word.
+    fn draw(&mut self, rng: &mut Xoshiro256PlusPlus) -> &[f32] {
+        let table = gaussian_table();
+        for chunk in self.draws.chunks_mut(5) {
+            let mut bits: u64 = rng.random();
+            for x in chunk {
+                *x = table[(bits & (GAUSSIAN_LEVELS as u64 - 1)) as usize];
+                bits >>= 12;
+            }
+        }
+        &self.draws
     }
 }
 
@@ -573,13 +590,47 @@ mod tests {
     fn the_noise_table_is_a_standard_normal() {
         assert!((inverse_normal_cdf(0.975) - 1.959_963_985).abs() < 1e-8);
         assert!((inverse_normal_cdf(0.001) + 3.090_232_306).abs() < 1e-8);
-        let t = gaussian_table();
+        let t: Vec<f64> = gaussian_table().iter().map(|&x| f64::from(x)).collect();
         let mean = t.iter().sum::<f64>() / t.len() as f64;
         let var = t.iter().map(|x| x * x).sum::<f64>() / t.len() as f64;
         assert!(
             mean.abs() < 1e-12 && (var - 1.0).abs() < 0.01,
             "{mean} {var}"
         );
+    }
+
+    /// Regression: every update once read its noise from one table of 65,536 draws at a random
+    /// offset, so the draws of different updates were shifted copies of each other.
+    #[test]
+    fn every_update_draws_fresh_noise() {
+        use rand::SeedableRng;
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(1);
+        let mut noise = Noise::new(300 * 4);
+        let updates: Vec<Vec<f32>> = (0..200).map(|_| noise.draw(&mut rng).to_vec()).collect();
+        // No run of 8 draws of one update appears anywhere in another (with 4096 levels, by
+        // chance about once in 10^24 tries).
+        let windows: std::collections::HashSet<Vec<u32>> = updates[0]
+            .windows(8)
+            .map(|w| w.iter().map(|x| x.to_bits()).collect())
+            .collect();
+        for (t, update) in updates.iter().enumerate().skip(1) {
+            let shared = update
+                .windows(8)
+                .filter(|w| windows.contains(&w.iter().map(|x| x.to_bits()).collect::<Vec<_>>()))
+                .count();
+            assert_eq!(shared, 0, "update {t} repeats update 0's draws");
+        }
+        let all: Vec<f64> = updates.iter().flatten().map(|&x| f64::from(x)).collect();
+        let mean = all.iter().sum::<f64>() / all.len() as f64;
+        let var = all.iter().map(|x| (x - mean) * (x - mean)).sum::<f64>() / all.len() as f64;
+        assert!(
+            mean.abs() < 0.01 && (var - 1.0).abs() < 0.02,
+            "{mean} {var}"
+        );
+        let max = all.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        assert!(max > 3.4, "{max}");
+        let table_max = gaussian_table().iter().fold(0.0f32, |m, x| m.max(x.abs()));
+        assert!(table_max <= Noise::MAX && table_max > 3.66, "{table_max}");
     }
 
     #[test]

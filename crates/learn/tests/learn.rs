@@ -344,7 +344,7 @@ mod identifiable {
             &mut rng,
         )
         .unwrap();
-        let mut checked = 0;
+        let mut checked = Vec::new();
         for data in &segments[0].bacs {
             if data.bac.active().len() < 2 || data.samples.len() < 100 || independence(data) < 0.05
             {
@@ -369,9 +369,18 @@ mod identifiable {
                 "{}: learned {got:?} true {want:?} cosine {cosine:.3}",
                 data.bac
             );
-            checked += 1;
+            checked.push(data.bac.to_string());
         }
-        assert!(checked >= 1, "no identifiable BAC with 100 steps");
+        // The situation the comment above names must be among those checked (it once passed
+        // on any single BAC that qualified), and one where a wall is in view too.
+        assert!(
+            checked.iter().any(|b| b == "AOS_L+AOS_R"),
+            "open space alone not checked: {checked:?}"
+        );
+        assert!(
+            checked.len() >= 2,
+            "only {checked:?} identifiable with 100 steps"
+        );
     }
 }
 

@@ -112,6 +112,17 @@ impl Geometry {
         self.resolution
     }
 
+    /// Whether each map cell is an obstacle as this geometry reads it (row 0 at the bottom,
+    /// row-major): what every ray and collision test sees, however the map's unknown cells
+    /// were read.
+    pub fn obstacle_cells(&self) -> Vec<bool> {
+        let (width, height) = (self.width(), self.height());
+        (0..height)
+            .flat_map(|y| (0..width).map(move |x| (y + 1) * self.stride + x + 1))
+            .map(|i| self.march[i] == 0)
+            .collect()
+    }
+
     /// Memory held by the precomputed tables, bytes.
     pub fn table_bytes(&self) -> usize {
         self.march.len() * std::mem::size_of::<u8>()

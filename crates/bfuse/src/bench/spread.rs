@@ -9,12 +9,12 @@ use std::ffi::OsString;
 use std::process::{Command, Stdio};
 use std::time::Instant;
 
-/// Wall time and on-CPU time since a start. Benchmarks count on-CPU time: on a core shared
-/// with other processes, wall time measures the scheduler's share (a process sharing its
-/// core with one busy neighbour runs exactly half the time, which halves a wall-clock
-/// figure), whereas on-CPU time measures the code. The share is printed beside the figures.
+/// Wall time and on-CPU time since a start. Every benchmark counts the process's on-CPU
+/// time (all its threads), as the peers do (`time.process_time()`): on a core shared with
+/// other processes, wall time measures the scheduler's share (a process sharing its core
+/// with one busy neighbour runs exactly half the time, which halves a wall-clock figure),
+/// whereas on-CPU time measures the code. The share is printed beside the figures.
 pub struct Stopwatch {
-    clock: ClockId,
     wall: Instant,
     cpu: f64,
 }
@@ -24,31 +24,22 @@ pub struct Stopwatch {
 pub struct Elapsed {
     /// Wall seconds.
     pub wall: f64,
-    /// On-CPU seconds (of the thread, or of all the process's threads).
+    /// On-CPU seconds of all the process's threads.
     pub cpu: f64,
 }
 
-fn seconds(clock: ClockId) -> f64 {
-    let t = clock_gettime(clock);
+/// The process's on-CPU seconds so far.
+pub fn process_cpu_seconds() -> f64 {
+    let t = clock_gettime(ClockId::ProcessCPUTime);
     t.tv_sec as f64 + t.tv_nsec as f64 * 1e-9
 }
 
 impl Stopwatch {
-    /// Counts this thread's on-CPU time.
-    pub fn thread() -> Stopwatch {
-        Stopwatch::of(ClockId::ThreadCPUTime)
-    }
-
-    /// Counts the on-CPU time of all the process's threads.
-    pub fn process() -> Stopwatch {
-        Stopwatch::of(ClockId::ProcessCPUTime)
-    }
-
-    fn of(clock: ClockId) -> Stopwatch {
+    /// Starts counting.
+    pub fn start() -> Stopwatch {
         Stopwatch {
-            clock,
             wall: Instant::now(),
-            cpu: seconds(clock),
+            cpu: process_cpu_seconds(),
         }
     }
 
@@ -56,13 +47,13 @@ impl Stopwatch {
     pub fn elapsed(&self) -> Elapsed {
         Elapsed {
             wall: self.wall.elapsed().as_secs_f64(),
-            cpu: seconds(self.clock) - self.cpu,
+            cpu: process_cpu_seconds() - self.cpu,
         }
     }
 }
 
 impl Elapsed {
-    /// On-CPU share of the wall time, per cent (per thread: 200 % is two busy threads).
+    /// On-CPU share of the wall time, per cent (200 % is two busy threads).
     pub fn share(&self) -> f64 {
         100.0 * self.cpu / self.wall
     }
