@@ -18,7 +18,9 @@
 //!   frame; never met without a pose.
 //! - `TimeElapsed { seconds }`: the node has been active for at least `seconds`.
 
+use crate::json::{number, text};
 use crate::primitive::Side;
+use std::fmt::Write;
 use robot::{Percept, Pose, Reading};
 use std::f64::consts::FRAC_PI_2;
 
@@ -123,7 +125,7 @@ impl Goal {
     /// The goal as JSON, in the form of a controller file's `goal` object (read back by
     /// [`parse_goal`](crate::parse_goal)).
     pub fn to_json(&self) -> String {
-        crate::controller::goal_json(self)
+        goal_json(self)
     }
 
     /// Whether the goal is met, given what the robot senses, its pose if known, and how
@@ -157,6 +159,47 @@ impl Goal {
             Goal::TimeElapsed { seconds } => seconds_in_node >= seconds,
         }
     }
+}
+
+/// A goal as a node's `goal` object is written.
+pub(crate) fn goal_json(goal: &Goal) -> String {
+    let (kind, params): (&str, Vec<(&str, f64)>) = match *goal {
+        Goal::Opening {
+            side,
+            range,
+            half_width_deg,
+        } => (
+            match side {
+                Side::Left => "opening_left",
+                Side::Right => "opening_right",
+            },
+            vec![("range_m", range), ("half_width_deg", half_width_deg)],
+        ),
+        Goal::CorridorEnd {
+            range,
+            half_width_deg,
+        } => (
+            "corridor_end",
+            vec![("range_m", range), ("half_width_deg", half_width_deg)],
+        ),
+        Goal::FrontBlocked {
+            distance,
+            half_width_deg,
+        } => (
+            "front_blocked",
+            vec![("distance_m", distance), ("half_width_deg", half_width_deg)],
+        ),
+        Goal::RegionReached { x, y, radius } => {
+            ("region", vec![("x_m", x), ("y_m", y), ("radius_m", radius)])
+        }
+        Goal::TimeElapsed { seconds } => ("time", vec![("seconds", seconds)]),
+    };
+    let mut json = format!("{{\"kind\": {}", text(kind));
+    for (key, value) in params {
+        let _ = write!(json, ", {}: {}", text(key), number(value));
+    }
+    json.push('}');
+    json
 }
 
 /// A goal parameter out of its range.

@@ -24,6 +24,7 @@ mod controller;
 mod evaluator;
 mod fusion;
 mod goal;
+mod json;
 mod network;
 mod primitive;
 mod vector;
@@ -33,7 +34,7 @@ pub use controller::{
     CONTROLLER_FORMAT, Controller, ControllerError, ControllerErrorKind, parse_controller,
     parse_goal,
 };
-pub use evaluator::{Evaluator, Outputs, PrimitiveConfig, PrimitiveOutput};
+pub use evaluator::{Evaluator, Outputs, PreconditionError, PrimitiveConfig, PrimitiveOutput};
 pub use fusion::{
     BacWeights, DEFAULT_MIN_STEPS, Fused, FusionPrimitive, ResolvedWeights, WeightsError,
     WeightsFrom,

@@ -176,6 +176,33 @@ impl Failure {
     }
 }
 
+/// The failure in words, with its time or place: `stall at 12.3 s`.
+impl std::fmt::Display for Failure {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Failure::Stall { time } => write!(f, "stall at {time:.1} s"),
+            Failure::Trap { time } => write!(
+                f,
+                "trapped (no progress for {TRAP_WINDOW_S:.0} s) at {time:.1} s"
+            ),
+            Failure::Spin { time } => write!(f, "spin at {time:.1} s"),
+            Failure::WrongTurn { junction, time } => {
+                write!(f, "wrong turn at {junction} at {time:.1} s")
+            }
+            Failure::Oscillation { per_min } => write!(f, "oscillation ({per_min:.0} per minute)"),
+            Failure::LittleProgress { progress_m } => {
+                write!(f, "little progress ({progress_m:.1} m)")
+            }
+            Failure::NoJunction => f.write_str("no junction passed the demonstrated way"),
+            Failure::WrongStyle { shown } => write!(
+                f,
+                "wrong style (shown: {})",
+                shown.as_deref().unwrap_or("none")
+            ),
+        }
+    }
+}
+
 /// The verdict on one run.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Judgement {

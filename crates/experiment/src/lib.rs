@@ -16,6 +16,7 @@ pub mod evidence;
 pub mod fingerprint;
 pub mod judge;
 pub mod stalls;
+pub mod store;
 pub mod summary;
 pub mod sweep;
 pub mod teach;

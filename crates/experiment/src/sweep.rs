@@ -37,10 +37,6 @@ pub const SUBSETS: std::ops::RangeInclusive<u8> = 1..=255;
 
 /// A demonstration's short name, e.g. `left-cw`.
 pub fn demo_name(style: Style, sense: Sense) -> String {
-    let sense = match sense {
-        Sense::Cw => "cw",
-        Sense::Ccw => "ccw",
-    };
     format!("{}-{sense}", style.name())
 }
 
@@ -207,7 +203,29 @@ impl SweepEstimator {
     }
 }
 
+/// An estimator name that is none of [`SweepEstimator::NAMES`].
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("expected {names}, got {0:?}", names = SweepEstimator::NAMES.join(", "))]
+pub struct UnknownEstimator(pub String);
+
+impl std::str::FromStr for SweepEstimator {
+    type Err = UnknownEstimator;
+    /// One of [`SweepEstimator::NAMES`], in any case.
+    fn from_str(name: &str) -> Result<SweepEstimator, UnknownEstimator> {
+        SweepEstimator::from_name(&name.to_ascii_lowercase())
+            .ok_or_else(|| UnknownEstimator(name.to_string()))
+    }
+}
+
 impl SweepConfig {
+    /// These settings with the quick subset's judged runs, one simulated minute each.
+    pub fn quick(self) -> SweepConfig {
+        SweepConfig {
+            run_duration_s: 60.0,
+            ..self
+        }
+    }
+
     /// Refuses settings under which every controller would trivially pass or fail: no
     /// judged runs, or runs or demonstrations of no length.
     pub fn check(&self) -> Result<(), SweepError> {
@@ -233,6 +251,57 @@ impl SweepConfig {
     /// Successful runs a controller needs: four of five, in proportion for other counts.
     pub fn needed(&self) -> usize {
         (self.starts * 4).div_ceil(5)
+    }
+}
+
+/// What a sweep covers: its settings, its demonstrations and its type subsets.
+#[derive(Debug, Clone)]
+pub struct Plan {
+    /// The settings.
+    pub config: SweepConfig,
+    /// The demonstrations, in the report's order.
+    pub demos: Vec<(Style, Sense)>,
+    /// The type subsets learned from each.
+    pub subsets: Vec<u8>,
+}
+
+impl Plan {
+    /// The paper's whole experiment under `config`: the six demonstrations, all 255 subsets.
+    pub fn full(config: SweepConfig) -> Plan {
+        Plan {
+            config,
+            demos: DEMONSTRATIONS.to_vec(),
+            subsets: SUBSETS.collect(),
+        }
+    }
+
+    /// The quick subset (`--quick`) under `config`: left-follow clockwise (the reference)
+    /// and centre clockwise, every subset of up to three types and the full set, judged
+    /// runs of a minute ([`SweepConfig::quick`]).
+    pub fn quick(config: SweepConfig) -> Plan {
+        Plan {
+            config: config.quick(),
+            demos: vec![DEMONSTRATIONS[0], DEMONSTRATIONS[4]],
+            subsets: SUBSETS.filter(|b| b.count_ones() <= 3 || *b == 255).collect(),
+        }
+    }
+
+    /// The fingerprint of the settings, demonstrations and subsets: what decides a verdict
+    /// besides the code and the world.
+    pub fn fingerprint(&self) -> String {
+        let Plan {
+            config,
+            demos,
+            subsets,
+        } = self;
+        crate::fingerprint::hex(format!("{config:?} {demos:?} {subsets:?}").as_bytes())
+    }
+
+    /// Every controller of the plan for `demos` demonstrations: each with each subset.
+    pub fn jobs(&self, demos: usize) -> Vec<Job> {
+        (0..demos)
+            .flat_map(|demo| self.subsets.iter().map(move |&bits| Job { demo, bits }))
+            .collect()
     }
 }
 
@@ -495,6 +564,16 @@ pub struct ControllerResult {
     pub bacs: usize,
 }
 
+/// A sweep's outcome: its demonstrations and its controllers' results, in the report's
+/// order (by demonstration, then subset).
+#[derive(Debug, Clone)]
+pub struct Swept {
+    /// The demonstrations, as recorded.
+    pub demos: Vec<Demonstration>,
+    /// Every controller's result.
+    pub results: Vec<ControllerResult>,
+}
+
 /// The results of the demonstration named `demo` among `results`.
 pub fn results_of<'a>(
     results: &'a [ControllerResult],
@@ -748,12 +827,5 @@ pub fn shard(jobs: &[Job], k: usize, n: usize) -> Vec<Job> {
         .enumerate()
         .filter(|(i, _)| n > 0 && i % n == k.wrapping_sub(1))
         .map(|(_, &j)| j)
-        .collect()
-}
-
-/// Every job of the experiment: each demonstration with each subset.
-pub fn all_jobs(demos: usize) -> Vec<Job> {
-    (0..demos)
-        .flat_map(|demo| SUBSETS.map(move |bits| Job { demo, bits }))
         .collect()
 }

@@ -157,10 +157,7 @@ pub fn resolve_start(
             if let Some(sense) = sense {
                 // A sense means "along a circuit": dropping it silently would start anywhere.
                 return Err(StartError::NoCircuit {
-                    sense: match sense {
-                        Sense::Cw => "cw",
-                        Sense::Ccw => "ccw",
-                    },
+                    sense: sense.name(),
                 });
             }
             let cells = geometry.cells_with_clearance(RANDOM_CLEARANCE);

@@ -104,6 +104,39 @@ pub enum Sense {
     Ccw,
 }
 
+impl Sense {
+    /// Its short name, as circuit names and the command line write it: `cw` or `ccw`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Sense::Cw => "cw",
+            Sense::Ccw => "ccw",
+        }
+    }
+}
+
+impl std::fmt::Display for Sense {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// A sense that is neither `cw` nor `ccw`.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("expected cw or ccw, got {0:?}")]
+pub struct UnknownSense(pub String);
+
+impl std::str::FromStr for Sense {
+    type Err = UnknownSense;
+    /// `cw` / `clockwise` or `ccw` / `counter-clockwise`, in any case.
+    fn from_str(text: &str) -> Result<Sense, UnknownSense> {
+        match text.to_ascii_lowercase().as_str() {
+            "cw" | "clockwise" => Ok(Sense::Cw),
+            "ccw" | "counter-clockwise" | "counterclockwise" => Ok(Sense::Ccw),
+            _ => Err(UnknownSense(text.to_string())),
+        }
+    }
+}
+
 /// A closed route along corridor centres.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -131,10 +164,7 @@ impl Circuit {
         waypoints: Vec<[f64; 2]>,
         blocks: &mut usize,
     ) -> Circuit {
-        let tag = match sense {
-            Sense::Cw => "cw",
-            Sense::Ccw => "ccw",
-        };
+        let tag = sense.name();
         let name = if tour {
             format!("tour-{tag}")
         } else {

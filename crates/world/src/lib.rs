@@ -15,7 +15,7 @@ pub mod mapfile;
 mod office;
 
 pub use annotate::{AnnotateError, AnnotateOptions, Annotated, annotate};
-pub use annotations::{Annotations, Circuit, Junction, OpenArea, Sense, TurnRule};
+pub use annotations::{Annotations, Circuit, Junction, OpenArea, Sense, TurnRule, UnknownSense};
 pub use geometry::Geometry;
 pub use mapfile::OccupancyMap;
 

@@ -16,10 +16,9 @@ mod read;
 mod write;
 
 pub use read::{parse_controller, parse_goal};
-pub(crate) use write::goal_json;
 
 use crate::bac::BacKeyError;
-use crate::evaluator::PrimitiveConfig;
+use crate::evaluator::{PreconditionError, PrimitiveConfig};
 use crate::fusion::{FusionPrimitive, WeightsError};
 use crate::goal::InvalidGoal;
 use crate::primitive::{Primitive, PrimitiveSet, UnknownPrimitiveError};
@@ -52,23 +51,17 @@ impl Controller {
                 ControllerErrorKind::NoPrimitives,
             ));
         }
-        if !(config.dmax.is_finite() && config.dmax > 0.0) {
-            return Err(ControllerError::new(
-                "dmax_m",
-                ControllerErrorKind::OutOfRange {
-                    value: config.dmax,
-                    requirement: "a positive number of metres",
-                },
-            ));
-        }
-        if !(config.hysteresis >= 0.0 && config.hysteresis < config.dmax) {
-            return Err(ControllerError::new(
-                "hysteresis_m",
-                ControllerErrorKind::OutOfRange {
-                    value: config.hysteresis,
-                    requirement: "metres, at least 0 and below dmax_m",
-                },
-            ));
+        if let Err(e) = config.check() {
+            let (place, value, requirement) = match e {
+                PreconditionError::Dmax(value) => ("dmax_m", value, "a positive number of metres"),
+                PreconditionError::Hysteresis { hysteresis, .. } => (
+                    "hysteresis_m",
+                    hysteresis,
+                    "metres, at least 0 and below dmax_m",
+                ),
+            };
+            let kind = ControllerErrorKind::OutOfRange { value, requirement };
+            return Err(ControllerError::new(place, kind));
         }
         for (i, node) in nodes.iter().enumerate() {
             if node.primitives() != first.primitives() || node.min_steps() != first.min_steps() {

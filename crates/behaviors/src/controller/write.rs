@@ -7,8 +7,8 @@
 
 use super::{CONTROLLER_FORMAT, Controller};
 use crate::fusion::FusionPrimitive;
-use crate::goal::Goal;
-use crate::primitive::Side;
+use crate::goal::goal_json;
+use crate::json::{number, text};
 use std::fmt::Write;
 
 pub(super) fn controller_json(controller: &Controller) -> String {
@@ -60,55 +60,4 @@ fn node_json(node: &FusionPrimitive) -> String {
         format!("{{\n{}\n      }}", bacs.join(",\n"))
     };
     format!("    {{\n      \"goal\": {goal},\n      \"bacs\": {bacs}\n    }}")
-}
-
-/// A goal as a node's `goal` object is written.
-pub(crate) fn goal_json(goal: &Goal) -> String {
-    let (kind, params): (&str, Vec<(&str, f64)>) = match *goal {
-        Goal::Opening {
-            side,
-            range,
-            half_width_deg,
-        } => (
-            match side {
-                Side::Left => "opening_left",
-                Side::Right => "opening_right",
-            },
-            vec![("range_m", range), ("half_width_deg", half_width_deg)],
-        ),
-        Goal::CorridorEnd {
-            range,
-            half_width_deg,
-        } => (
-            "corridor_end",
-            vec![("range_m", range), ("half_width_deg", half_width_deg)],
-        ),
-        Goal::FrontBlocked {
-            distance,
-            half_width_deg,
-        } => (
-            "front_blocked",
-            vec![("distance_m", distance), ("half_width_deg", half_width_deg)],
-        ),
-        Goal::RegionReached { x, y, radius } => {
-            ("region", vec![("x_m", x), ("y_m", y), ("radius_m", radius)])
-        }
-        Goal::TimeElapsed { seconds } => ("time", vec![("seconds", seconds)]),
-    };
-    let mut json = format!("{{\"kind\": {}", text(kind));
-    for (key, value) in params {
-        let _ = write!(json, ", {}: {}", text(key), number(value));
-    }
-    json.push('}');
-    json
-}
-
-/// A JSON string literal.
-fn text(s: &str) -> String {
-    serde_json::Value::from(s).to_string()
-}
-
-/// A JSON number in shortest round-trip form (a controller holds only finite numbers).
-fn number(x: f64) -> String {
-    serde_json::Value::from(x).to_string()
 }

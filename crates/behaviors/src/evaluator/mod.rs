@@ -69,6 +69,47 @@ impl Default for PrimitiveConfig {
     }
 }
 
+/// Preconditions that cannot be run with.
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum PreconditionError {
+    /// `dmax` is not a positive number of metres.
+    #[error("must be a positive number of metres, got {0}")]
+    Dmax(f64),
+    /// `hysteresis` is outside [0, `dmax`).
+    #[error("must be a number of metres at least 0 and below dmax ({dmax} m), got {hysteresis}")]
+    Hysteresis {
+        /// The half-width given.
+        hysteresis: f64,
+        /// The threshold it must stay below.
+        dmax: f64,
+    },
+}
+
+impl PrimitiveConfig {
+    /// The preconditions with `dmax` and `hysteresis`, checked (see [`PrimitiveConfig::check`]).
+    pub fn new(dmax: f64, hysteresis: f64) -> Result<PrimitiveConfig, PreconditionError> {
+        let config = PrimitiveConfig { dmax, hysteresis };
+        config.check()?;
+        Ok(config)
+    }
+
+    /// Refuses a `dmax` that is not a positive number of metres, and a `hysteresis` outside
+    /// [0, `dmax`): the band round `dmax` must leave some range near.
+    pub fn check(&self) -> Result<(), PreconditionError> {
+        if !(self.dmax.is_finite() && self.dmax > 0.0) {
+            return Err(PreconditionError::Dmax(self.dmax));
+        }
+        if !(self.hysteresis >= 0.0 && self.hysteresis < self.dmax) {
+            return Err(PreconditionError::Hysteresis {
+                hysteresis: self.hysteresis,
+                dmax: self.dmax,
+            });
+        }
+        Ok(())
+    }
+}
+
 /// One primitive's result at one step.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct PrimitiveOutput {
