@@ -20,9 +20,9 @@
 
 use crate::json::{number, text};
 use crate::primitive::Side;
-use std::fmt::Write;
 use robot::{Percept, Pose, Reading};
 use std::f64::consts::FRAC_PI_2;
+use std::fmt::Write;
 
 /// Default `range` of opening goals, metres.
 pub const OPENING_RANGE: f64 = 4.0;

@@ -13,10 +13,10 @@ pub fn annotate(args: &AnnotateArgs) -> Result<()> {
         None if world::World::builtin(&args.map).is_some() => {
             PathBuf::from(format!("{}.annotations.json", args.map))
         }
-        None => crate::worlds::annotations_path(Path::new(&args.map)),
+        None => crate::scene::annotations_path(Path::new(&args.map)),
     };
-    crate::worlds::check_parent(&output)?;
-    let world = crate::worlds::load(&args.map)?;
+    crate::files::check_parent(&output)?;
+    let world = crate::scene::load_world(&args.map)?;
     let options = AnnotateOptions {
         clearance_m: args.clearance,
         min_block_m2: args.min_block,
@@ -28,7 +28,7 @@ pub fn annotate(args: &AnnotateArgs) -> Result<()> {
         .with_context(|| format!("{}: cannot annotate", args.map))?;
     let a = &annotated.annotations;
     let r = &annotated.report;
-    crate::worlds::write_file(&output, a.to_json().as_bytes())?;
+    crate::files::write_file(&output, a.to_json().as_bytes())?;
     let count = |k| a.junctions.iter().filter(|j| j.kind == k).count();
     println!(
         "{}: {:.0} m² where the robot fits, corridors {:.2} m wide (median), {:.0} m of corridor loops",

@@ -10,7 +10,7 @@
 mod spread;
 
 use crate::cli::{BehaviorsArgs, LearnBenchArgs, RaycastArgs, StepArgs, WorldArgs};
-use crate::simulate::Scene;
+use crate::scene::LoadedWorld;
 use anyhow::{Context, Result, bail};
 use rand::{RngExt, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
@@ -70,7 +70,7 @@ pub fn raycast(args: &RaycastArgs) -> Result<()> {
             args.max_range
         );
     }
-    let world = crate::worlds::load(&args.map)?;
+    let world = crate::scene::load_world(&args.map)?;
     let built = Instant::now();
     let geometry = Geometry::new(&world.map, true);
     let build_time = built.elapsed();
@@ -140,7 +140,7 @@ pub fn step(args: &StepArgs) -> Result<()> {
         return Ok(());
     }
     count("steps", args.steps, MAX_STEPS, "50 times the default")?;
-    let scene = Scene::load(&args.world)?;
+    let scene = LoadedWorld::load(&args.world)?;
     let params = RobotParams::default();
     let sonar = params.sonar.clone().unwrap_or_default();
     let heading_map = robot::HeadingMap::for_limits(&params.limits);
@@ -246,7 +246,7 @@ pub fn behaviors(args: &BehaviorsArgs) -> Result<()> {
         "33 times the default; 3 kB a scan",
     )?;
     count("repeat", args.repeat, MAX_REPEAT, REPEAT_WHY)?;
-    let scene = Scene::load(&WorldArgs {
+    let scene = LoadedWorld::load(&WorldArgs {
         world: "office".into(),
         unknown_free: false,
     })?;

@@ -1,10 +1,12 @@
-//! Limits on the flags that size work: counts, threads and the memory they would take.
+//! Flag values checked before any work starts: numbers, durations, counts, threads, the
+//! preconditions, and the memory work would take.
 //!
 //! A count far past any use is a typing slip (`--particles 100000000`), and it should be
 //! refused in one line before any work starts, not found out 20 GB later. Each limit says
 //! its reason where it is defined.
 
-use anyhow::{Result, bail};
+use anyhow::{Result, anyhow, bail};
+use behaviors::{PreconditionError, PrimitiveConfig};
 
 /// More threads than this is a typing error, not a machine.
 pub const MAX_THREADS: usize = 1024;
@@ -20,23 +22,51 @@ pub fn count(flag: &str, value: usize, max: usize, why: &str) -> Result<usize> {
     Ok(value)
 }
 
-/// Refuses a `--dmax` that is not a positive number of metres.
-pub fn dmax(value: f64) -> Result<f64> {
-    if !(value.is_finite() && value > 0.0) {
-        bail!("--dmax: must be a positive number of metres, got {value}");
+/// Parses "A,B" or "A,B,C" into finite numbers, naming the flag on error.
+pub fn numbers<const N: usize>(flag: &str, text: &str) -> Result<[f64; N]> {
+    let parts: Vec<&str> = text.split(',').map(str::trim).collect();
+    if parts.len() != N {
+        bail!("--{flag}: expected {N} comma-separated numbers, got \"{text}\"");
     }
-    Ok(value)
+    let mut values = [0.0; N];
+    for (value, part) in values.iter_mut().zip(&parts) {
+        *value = match part.parse::<f64>() {
+            Ok(v) if v.is_finite() => v,
+            // "1e309" parses as infinity: a number, but too large for a double.
+            Ok(v) if !v.is_nan() && !part.to_ascii_lowercase().contains("inf") => {
+                bail!("--{flag}: {part} is out of range (at most about 1.8e308), in \"{text}\"")
+            }
+            _ => bail!("--{flag}: {part:?} is not a finite number, in \"{text}\""),
+        };
+    }
+    Ok(values)
 }
 
-/// Refuses a `--hysteresis` outside [0, `dmax`): the band around `dmax` must leave some
-/// range near, as the controller file's `hysteresis_m` must.
-pub fn hysteresis(value: f64, dmax: f64) -> Result<f64> {
-    if !(value >= 0.0 && value < dmax) {
+/// The longest run a command accepts, simulated seconds (a day: the run's poses and
+/// metrics still fit comfortably in memory).
+const MAX_DURATION: f64 = 86_400.0;
+
+/// Refuses a duration shorter than one step, longer than [`MAX_DURATION`] or not a number.
+pub fn check_duration(seconds: f64) -> Result<()> {
+    if (robot::DT..=MAX_DURATION).contains(&seconds) {
+        Ok(())
+    } else {
         bail!(
-            "--hysteresis: must be a number of metres at least 0 and below dmax ({dmax} m), got {value}"
-        );
+            "--duration: must be between {} and {MAX_DURATION} simulated seconds, got {seconds}",
+            robot::DT
+        )
     }
-    Ok(value)
+}
+
+/// The preconditions `--dmax` and `--hysteresis` give, or a one-line error naming the flag.
+pub fn preconditions(dmax: f64, hysteresis: f64) -> Result<PrimitiveConfig> {
+    PrimitiveConfig::new(dmax, hysteresis).map_err(|e| {
+        let flag = match e {
+            PreconditionError::Hysteresis { .. } => "--hysteresis",
+            _ => "--dmax",
+        };
+        anyhow!("{flag}: {e}")
+    })
 }
 
 /// The cores of this machine.

@@ -80,7 +80,7 @@ pub enum Command {
     ///
     /// Example: bfuse teleop --world office --start south -o mine.mcap
     #[command(allow_negative_numbers = true)]
-    Teleop(crate::teleop::TeleopArgs),
+    Teleop(TeleopArgs),
     /// Learn a controller from a demonstration: the fusion weights of every situation (BAC),
     /// per segment between goal events, and a report of how well they fit.
     ///
@@ -418,6 +418,34 @@ pub struct DemoArgs {
     pub output: PathBuf,
 }
 
+/// Drive the simulated robot from the keyboard in real time and record the demonstration.
+///
+/// ←/→ or A/D steer while held, ↑/W go, ↓/S stop, q saves and quits. Key presses are ramped
+/// into analog commands (never bang-bang), in the controller's form: v falls as the turn
+/// grows. Example: bfuse teleop --world office --start south -o mine.mcap
+#[derive(Debug, Args)]
+pub struct TeleopArgs {
+    /// The world to drive in.
+    #[command(flatten)]
+    pub world: WorldArgs,
+    #[command(flatten)]
+    pub start: StartArgs,
+    /// The demonstration trace to write (MCAP; `bfuse trace info FILE` reads it).
+    #[arg(short, long, value_name = "FILE.mcap")]
+    pub output: PathBuf,
+    /// Stop and save after this many seconds (real time, which is simulated time here);
+    /// at most 86400.
+    #[arg(long, default_value_t = 1800.0, value_name = "SECONDS")]
+    pub max_duration: f64,
+    /// No live view: one status line a second on stderr (keys are read all the same).
+    #[arg(long)]
+    pub no_view: bool,
+    /// Correct this learned controller (bfuse-controller/1): it drives, a steering key takes
+    /// over, a second without one hands back; the takeovers are marked in the trace.
+    #[arg(long, value_name = "FILE.json")]
+    pub controller: Option<PathBuf>,
+}
+
 #[derive(Debug, Args)]
 pub struct LearnArgs {
     /// The demonstration: .mcap (bfuse or ROS 2), a ROS 2 .db3 bag or a ROS 1 .bag. Give
@@ -636,6 +664,17 @@ pub struct RouteArgs {
     pub direction: String,
 }
 
+impl RouteArgs {
+    /// The style and sense named, or a one-line error naming the flag.
+    pub fn parse(&self) -> anyhow::Result<(teacher::Style, world::Sense)> {
+        use anyhow::Context;
+        Ok((
+            self.style.parse().context("--style")?,
+            self.direction.parse().context("--direction")?,
+        ))
+    }
+}
+
 #[derive(Debug, Args)]
 pub struct TeachArgs {
     #[command(flatten)]
@@ -797,7 +836,20 @@ pub struct DriveArgs {
     #[command(flatten)]
     pub mounting: MountingArgs,
     #[command(flatten)]
-    pub link: crate::ros::LinkArgs,
+    pub link: LinkArgs,
+}
+
+/// Which middleware the robot speaks.
+#[derive(Debug, Args)]
+pub struct LinkArgs {
+    /// Speak ROS 1 (the master at ROS_MASTER_URI; this machine reached as ROS_IP or
+    /// ROS_HOSTNAME). The default when ROS_MASTER_URI is set.
+    #[arg(long, conflicts_with = "ros2")]
+    pub ros1: bool,
+    /// Speak ROS 2 (DDS: ROS_DOMAIN_ID, ROS_AUTOMATIC_DISCOVERY_RANGE or ROS_LOCALHOST_ONLY).
+    /// The default when ROS_MASTER_URI is not set.
+    #[arg(long)]
+    pub ros2: bool,
 }
 
 #[derive(Debug, Args)]
@@ -816,7 +868,7 @@ pub struct RecordArgs {
     #[command(flatten)]
     pub trace: LiveTraceArgs,
     #[command(flatten)]
-    pub link: crate::ros::LinkArgs,
+    pub link: LinkArgs,
 }
 
 /// What a live recording keeps beside the scans and commands, and on which clock.

@@ -1,25 +1,21 @@
 //! `bfuse run`: a controller file driving the simulated robot.
 
+use crate::bounds::check_duration;
 use crate::cli::{PrimitivesArgs, RunArgs};
+use crate::picture::{check_outputs, command_line};
 use crate::recording::TraceFile;
-use crate::simulate::{Scene, check_duration};
+use crate::scene::LoadedWorld;
 use anyhow::{Context, Result};
-use behaviors::{BehaviorNetwork, Controller};
+use behaviors::BehaviorNetwork;
+use report::words::count;
 use robot::HeadingMap;
 use sim::{RobotParams, Simulator};
-use std::path::Path;
-
-/// Reads and validates a controller file.
-pub fn load(path: &Path) -> Result<Controller> {
-    let bytes = std::fs::read(path).with_context(|| format!("{}", path.display()))?;
-    behaviors::parse_controller(&bytes).with_context(|| format!("{}", path.display()))
-}
 
 pub fn run(args: &RunArgs) -> Result<()> {
     check_duration(args.duration)?;
-    crate::simulate::check_outputs(args.setup.output.as_deref(), &[args.metrics.as_deref()])?;
-    let controller = load(&args.controller)?;
-    let scene = Scene::load(&args.setup.world)?;
+    check_outputs(args.setup.output.as_deref(), &[args.metrics.as_deref()])?;
+    let controller = crate::files::read_controller(&args.controller)?;
+    let scene = LoadedWorld::load(&args.setup.world)?;
     let params = RobotParams::default();
     let heading_map = HeadingMap::for_limits(&params.limits);
     let mut sim = Simulator::new(&scene.geometry, params.clone());
@@ -51,11 +47,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
     bar.finish();
     if let (Some(file), Some(path)) = (recording, &args.record) {
         let steps = file.finish()?;
-        println!(
-            "recorded {} in {}",
-            crate::words::count(steps, "step"),
-            path.display()
-        );
+        println!("recorded {} in {}", count(steps, "step"), path.display());
     }
     let m = &episode.metrics;
     println!(
@@ -65,21 +57,21 @@ pub fn run(args: &RunArgs) -> Result<()> {
         start.x,
         start.y,
         start.theta.to_degrees(),
-        crate::words::count(m.stalls, "stall"),
-        crate::words::count(m.collisions, "collision"),
+        count(m.stalls, "stall"),
+        count(m.collisions, "collision"),
         m.mlw_m,
         m.mrw_m,
         100.0 * m.fallback_share
     );
     if let Some(path) = &args.setup.output {
-        let title = crate::simulate::command_line();
+        let title = command_line();
         let (states, last) = (&episode.states, &episode.last_readings);
         crate::picture::write_run(path, &scene.world.map, title, &sim, states, last)?;
         println!("wrote {}", path.display());
     }
     if let Some(path) = &args.metrics {
         let json = serde_json::to_string_pretty(m).context("metrics")?;
-        crate::worlds::write_file(path, json.as_bytes())?;
+        crate::files::write_file(path, json.as_bytes())?;
         println!("wrote {}", path.display());
     }
     Ok(())
@@ -87,17 +79,13 @@ pub fn run(args: &RunArgs) -> Result<()> {
 
 pub fn primitives(args: &PrimitivesArgs) -> Result<()> {
     let types = behaviors::PrimitiveSet::parse_types(&args.selection.types).context("--types")?;
-    crate::bounds::dmax(args.dmax)?;
-    crate::simulate::check_outputs(args.setup.output.as_deref(), &[])?;
-    let scene = Scene::load(&args.setup.world)?;
+    let config = crate::bounds::preconditions(args.dmax, 0.0)?;
+    check_outputs(args.setup.output.as_deref(), &[])?;
+    let scene = LoadedWorld::load(&args.setup.world)?;
     let mut sim = Simulator::new(&scene.geometry, RobotParams::default());
     let (pose, mut rng) = scene.place(&sim, &args.setup.start)?;
     let mut readings = sim::Readings::default();
     sim.sense(&pose, &mut rng, &mut readings);
-    let config = behaviors::PrimitiveConfig {
-        dmax: args.dmax,
-        ..Default::default()
-    };
     let mut evaluator = behaviors::Evaluator::new(config);
     let outputs = evaluator.evaluate(&sim.percept(&readings));
     println!(
@@ -132,7 +120,7 @@ pub fn primitives(args: &PrimitivesArgs) -> Result<()> {
     );
     if let Some(path) = &args.setup.output {
         let mut pic = draw::Picture::new(&scene.world.map);
-        pic.title = crate::simulate::command_line();
+        pic.title = command_line();
         let angles: Vec<f64> = sim.laser_angles().iter().map(|a| a + pose.theta).collect();
         pic.rays(
             pose.transform(sim.params().laser.offset),

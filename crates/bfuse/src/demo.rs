@@ -1,39 +1,19 @@
 //! `bfuse demo`: the scripted teacher drives a demonstration and records it.
 
+use crate::bounds::check_duration;
 use crate::cli::DemoArgs;
 use crate::recording::TraceFile;
-use crate::simulate::{Scene, check_duration};
+use crate::scene::LoadedWorld;
 use anyhow::{Context, Result, bail};
 use sim::{RobotParams, Simulator};
 use std::path::{Path, PathBuf};
 use teacher::{Imperfections, Style, Teacher, TeacherConfig};
 use world::Sense;
 
-/// Parses `cw` / `ccw`.
-/// `--style` and `--direction`.
-pub fn parse_route(style: &str, direction: &str) -> Result<(Style, Sense)> {
-    Ok((style.parse().context("--style")?, parse_sense(direction)?))
-}
-
-fn parse_sense(text: &str) -> Result<Sense> {
-    match text.to_ascii_lowercase().as_str() {
-        "cw" | "clockwise" => Ok(Sense::Cw),
-        "ccw" | "counter-clockwise" | "counterclockwise" => Ok(Sense::Ccw),
-        _ => bail!("--direction: expected cw or ccw, got {text:?}"),
-    }
-}
-
-pub fn sense_name(sense: Sense) -> &'static str {
-    match sense {
-        Sense::Cw => "cw",
-        Sense::Ccw => "ccw",
-    }
-}
-
 pub fn demo(args: &DemoArgs) -> Result<()> {
     check_duration(args.duration)?;
     let imperfections = imperfections(args)?;
-    let scene = Scene::load(&args.world)?;
+    let scene = LoadedWorld::load(&args.world)?;
     let jobs: Vec<(Style, Sense, PathBuf)> = if args.all {
         std::fs::create_dir_all(&args.output)
             .with_context(|| format!("{}", args.output.display()))?;
@@ -47,7 +27,8 @@ pub fn demo(args: &DemoArgs) -> Result<()> {
             })
             .collect()
     } else {
-        let (style, sense) = parse_route(&args.style, &args.direction)?;
+        let style: Style = args.style.parse().context("--style")?;
+        let sense: Sense = args.direction.parse().context("--direction")?;
         jobs_for_one(&args.output)?;
         vec![(style, sense, args.output.clone())]
     };
@@ -84,7 +65,7 @@ fn imperfections(args: &DemoArgs) -> Result<Imperfections> {
 }
 
 fn one(
-    scene: &Scene,
+    scene: &LoadedWorld,
     style: Style,
     sense: Sense,
     imperfections: Imperfections,
@@ -121,7 +102,7 @@ fn one(
     };
     let mut file = TraceFile::create(path, &params, &scene.world.map, start)?;
     let steps = (args.duration / params.dt).round() as usize;
-    let bar = crate::progress::Bar::new(steps as u64, &format!("{style}-{}", sense_name(sense)));
+    let bar = crate::progress::Bar::new(steps as u64, &format!("{style}-{sense}"));
     let episode = experiment::run_episode(
         &mut sim,
         &mut teacher,
@@ -139,14 +120,13 @@ fn one(
     let recorded = file.finish()?;
     let m = &episode.metrics;
     println!(
-        "{style} {}: {}, {:.1} m in {:.0} s along {} ({:.2} laps), {}, MLW {:.2} m, MRW {:.2} m → {}",
-        sense_name(sense),
-        crate::words::count(recorded, "step"),
+        "{style} {sense}: {}, {:.1} m in {:.0} s along {} ({:.2} laps), {}, MLW {:.2} m, MRW {:.2} m → {}",
+        report::words::count(recorded, "step"),
         m.distance_m,
         m.duration_s,
         teacher.circuit().name,
         m.distance_m / teacher.circuit().length(),
-        crate::words::count(m.stalls, "stall"),
+        report::words::count(m.stalls, "stall"),
         m.mlw_m,
         m.mrw_m,
         path.display()
@@ -155,14 +135,9 @@ fn one(
     // controllers learned from it are judged against a style it did not show.
     let judgement = judge.finish(args.duration);
     if !judgement.success() {
-        let reasons: Vec<String> = judgement
-            .failures
-            .iter()
-            .map(crate::judging::reason)
-            .collect();
+        let reasons: Vec<String> = judgement.failures.iter().map(ToString::to_string).collect();
         eprintln!(
-            "warning: the judge does not pass this demonstration as {style} {} on {}: {}",
-            sense_name(sense),
+            "warning: the judge does not pass this demonstration as {style} {sense} on {}: {}",
             route.name,
             reasons.join("; ")
         );

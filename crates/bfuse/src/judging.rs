@@ -1,10 +1,10 @@
 //! `bfuse judge`: one controller or one recorded run, judged in any annotated world.
 
+use crate::bounds::check_duration;
 use crate::cli::JudgeArgs;
-use crate::simulate::{Scene, check_duration};
+use crate::scene::LoadedWorld;
 use anyhow::{Context, Result, anyhow, bail};
 use experiment::Judgement;
-use experiment::judge::Failure;
 use experiment::verdict::{self, JudgedRun, RecordedPose};
 use serde::Serialize;
 use std::path::Path;
@@ -27,12 +27,12 @@ struct Report<'a> {
 const MAX_RUNS: usize = 10_000;
 
 pub fn judge(args: &JudgeArgs) -> Result<()> {
-    let (style, sense) = crate::demo::parse_route(&args.route.style, &args.route.direction)?;
+    let (style, sense) = args.route.parse()?;
     if let Some(report) = &args.report {
-        crate::worlds::check_parent(report)?;
+        crate::files::check_parent(report)?;
     }
-    let world = Scene::load(&args.world)?;
-    let scene = crate::sweeping::scene_of(&world).with_context(|| {
+    let world = LoadedWorld::load(&args.world)?;
+    let scene = world.experiment_scene().with_context(|| {
         format!(
             "--world {} (annotate it: bfuse world annotate)",
             args.world.world
@@ -61,7 +61,7 @@ pub fn judge(args: &JudgeArgs) -> Result<()> {
                     args.runs
                 );
             }
-            let controller = crate::controllers::load(path)?;
+            let controller = crate::files::read_controller(path)?;
             let runs = verdict::judge_controller(
                 &scene,
                 &controller,
@@ -77,8 +77,7 @@ pub fn judge(args: &JudgeArgs) -> Result<()> {
         (None, None) => bail!("give a TRACE to judge or --controller FILE.json"),
     };
     println!(
-        "{judged} as {style} {} on {} of {} ({:.0} m):",
-        crate::demo::sense_name(sense),
+        "{judged} as {style} {sense} on {} of {} ({:.0} m):",
         route.name,
         world.world.name,
         route.length()
@@ -93,14 +92,14 @@ pub fn judge(args: &JudgeArgs) -> Result<()> {
             format: "bfuse-judge/1",
             world: &world.world.name,
             style: style.name(),
-            direction: crate::demo::sense_name(sense),
+            direction: sense.name(),
             judged,
             route: &route.name,
             successes,
             runs,
         };
         let json = serde_json::to_string_pretty(&report).context("the report")?;
-        crate::worlds::write_file(path, json.as_bytes())?;
+        crate::files::write_file(path, json.as_bytes())?;
         println!("wrote {}", path.display());
     }
     Ok(())
@@ -126,31 +125,8 @@ fn describe(run: &JudgedRun) -> String {
             if j.lap_closed { ", lap closed" } else { "" }
         )
     } else {
-        let reasons: Vec<String> = j.failures.iter().map(reason).collect();
+        let reasons: Vec<String> = j.failures.iter().map(ToString::to_string).collect();
         format!("failed: {} — {facts}", reasons.join("; "))
-    }
-}
-
-/// A failure in words, with its time or place.
-pub fn reason(f: &Failure) -> String {
-    match f {
-        Failure::Stall { time } => format!("stall at {time:.1} s"),
-        Failure::Trap { time } => format!("trapped (no progress for 20 s) at {time:.1} s"),
-        Failure::Spin { time } => format!("spin at {time:.1} s"),
-        Failure::WrongTurn { junction, time } => {
-            format!("wrong turn at {junction} at {time:.1} s")
-        }
-        Failure::Oscillation { per_min } => format!("oscillation ({per_min:.0} per minute)"),
-        Failure::LittleProgress { progress_m } => {
-            format!("little progress ({progress_m:.1} m)")
-        }
-        Failure::NoJunction => "no junction passed the demonstrated way".to_string(),
-        Failure::WrongStyle { shown } => {
-            format!(
-                "wrong style (shown: {})",
-                shown.as_deref().unwrap_or("none")
-            )
-        }
     }
 }
 
@@ -185,7 +161,7 @@ const POSE_SOURCES: [PoseSource; 3] = [
 
 /// A recorded run's poses, from the source --poses names.
 fn recorded_poses(path: &Path, args: &JudgeArgs) -> Result<Vec<RecordedPose>> {
-    let trace = crate::traces::load(path, &args.read)?;
+    let trace = crate::files::read_trace(path, &args.read)?;
     let recorded = |source: &PoseSource| trace.steps.iter().any(|s| (source.pose)(s).is_some());
     let source = match args.poses.as_str() {
         "auto" => *POSE_SOURCES

@@ -2,15 +2,15 @@
 //! controller file and a learning report out.
 
 use crate::cli::LearnArgs;
-use crate::words::count;
 use anyhow::{Context, Result, bail};
-use behaviors::{PrimitiveConfig, PrimitiveSet};
+use behaviors::PrimitiveSet;
 use learn::{
     DataConfig, Estimator, LearnConfig, LeastSquares, Likelihood, NelderMead, ParticleFilter,
     Report, Resampling,
 };
 use rand::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
+use report::words::count;
 use robot::{DriveLimits, HeadingMap};
 
 /// More particles than this is a slip: 3,000 times the default, and a filter's estimate
@@ -106,11 +106,10 @@ fn estimator(args: &LearnArgs) -> Result<Box<dyn Estimator>> {
 pub fn learn(args: &LearnArgs) -> Result<()> {
     let primitives = PrimitiveSet::parse_types(&args.selection.types).context("--types")?;
     let estimator = estimator(args)?;
-    let dmax = crate::bounds::dmax(args.dmax)?;
-    let hysteresis = crate::bounds::hysteresis(args.hysteresis, dmax)?;
-    crate::worlds::check_parent(&args.output)?;
+    let preconditions = crate::bounds::preconditions(args.dmax, args.hysteresis)?;
+    crate::files::check_parent(&args.output)?;
     if let Some(path) = &args.report {
-        crate::worlds::check_parent(path)?;
+        crate::files::check_parent(path)?;
     }
     if let Some(path) = &args.plot {
         crate::picture::check_output(path)?;
@@ -127,12 +126,12 @@ pub fn learn(args: &LearnArgs) -> Result<()> {
     let traces = args
         .traces
         .iter()
-        .map(|path| Ok(crate::traces::load(path, &args.read)?.demonstration()))
+        .map(|path| Ok(crate::files::read_trace(path, &args.read)?.demonstration()))
         .collect::<Result<Vec<_>>>()?;
     let config = LearnConfig {
         data: DataConfig {
             primitives,
-            primitive_config: PrimitiveConfig { dmax, hysteresis },
+            primitive_config: preconditions,
             heading_map: HeadingMap::for_limits(&DriveLimits::default()),
         },
         min_steps: args.min_steps,
@@ -147,11 +146,11 @@ pub fn learn(args: &LearnArgs) -> Result<()> {
         .with_context(|| names(&args.traces))?;
     bar.finish();
     print_report(&learned.report, &args.traces);
-    crate::worlds::write_file(&args.output, learned.controller.to_json().as_bytes())?;
+    crate::files::write_file(&args.output, learned.controller.to_json().as_bytes())?;
     println!("wrote {}", args.output.display());
     if let Some(path) = &args.report {
         let json = serde_json::to_string_pretty(&learned.report).context("report")?;
-        crate::worlds::write_file(path, json.as_bytes())?;
+        crate::files::write_file(path, json.as_bytes())?;
         println!("wrote {}", path.display());
     }
     if let Some(path) = &args.plot {
@@ -160,7 +159,7 @@ pub fn learn(args: &LearnArgs) -> Result<()> {
             names(&args.traces),
             learned.report.estimator
         );
-        crate::plots::write_one(&crate::plots::weights(&learned.report, &title), path)?;
+        crate::picture::write_chart(&report::charts::weights(&learned.report, &title), path)?;
         println!("wrote {}", path.display());
     }
     Ok(())

@@ -4,19 +4,14 @@
 //! input included), with the error printed as one line naming the file, field and value.
 //! Only this binary (and the web server) touch the filesystem.
 
+// The commands: each imports only the shared modules below, never another command.
 mod annotating;
 mod bench;
 mod bench_annotate;
-mod bounds;
-mod cli;
 mod controllers;
 mod demo;
 mod judging;
 mod learning;
-mod picture;
-mod plots;
-mod progress;
-mod recording;
 mod reproduce;
 mod ros;
 mod simulate;
@@ -25,8 +20,17 @@ mod teaching;
 mod teleop;
 mod traces;
 mod web;
-mod words;
 mod worlds;
+
+// Shared by the commands.
+mod bounds;
+mod cli;
+mod files;
+mod picture;
+mod progress;
+mod recording;
+mod results;
+mod scene;
 
 use std::process::ExitCode;
 
@@ -51,6 +55,7 @@ fn run(cli: cli::Cli) -> anyhow::Result<()> {
             WorldCommand::Export(args) => worlds::export(&args),
             WorldCommand::Annotate(args) => annotating::annotate(&args),
         },
+        Command::Sim(args) if args.ros1 || args.ros2 => ros::sim(&args),
         Command::Sim(args) => simulate::sim(&args),
         Command::Run(args) => controllers::run(&args),
         Command::Primitives(args) => controllers::primitives(&args),

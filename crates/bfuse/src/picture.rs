@@ -1,4 +1,4 @@
-//! Writing pictures: the output file's extension picks SVG or PNG.
+//! Writing pictures and charts: the output file's extension picks SVG or PNG.
 
 use anyhow::{Result, bail};
 use std::path::Path;
@@ -30,12 +30,34 @@ fn format_of(path: &Path) -> Result<Format> {
 /// whose folder does not exist.
 pub fn check_output(path: &Path) -> Result<()> {
     format_of(path)?;
-    crate::worlds::check_parent(path)
+    crate::files::check_parent(path)
 }
 
-/// Whether `path` asks for PNG (else SVG; [`check_output`] refuses other extensions first).
-pub fn is_png(path: &Path) -> bool {
-    matches!(format_of(path), Ok(Format::Png))
+/// Refuses, before any work is done, output paths that could not be written: a picture's
+/// and other files'.
+pub fn check_outputs(picture: Option<&Path>, files: &[Option<&Path>]) -> Result<()> {
+    if let Some(p) = picture {
+        check_output(p)?;
+    }
+    files
+        .iter()
+        .flatten()
+        .try_for_each(|p| crate::files::check_parent(p))
+}
+
+/// The command line that reproduces this run, for picture titles.
+pub fn command_line() -> String {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    format!("bfuse {}", args.join(" "))
+}
+
+/// Writes `chart` to `path`, as .svg or .png by its extension.
+pub fn write_chart(chart: &draw::chart::Chart, path: &Path) -> Result<()> {
+    let bytes = match format_of(path)? {
+        Format::Svg => chart.to_svg().into_bytes(),
+        Format::Png => chart.to_png(),
+    };
+    crate::files::write_file(path, &bytes)
 }
 
 /// Renders `pic` into `path` as .svg or .png.
@@ -44,7 +66,7 @@ pub fn write(pic: &draw::Picture, path: &Path) -> Result<()> {
         Format::Svg => pic.to_svg().into_bytes(),
         Format::Png => pic.to_png(pixels_per_cell(pic.resolution())),
     };
-    crate::worlds::write_file(path, &bytes)
+    crate::files::write_file(path, &bytes)
 }
 
 /// Draws a run: the map, the trajectory (dot at the start), the last laser scan and the

@@ -24,7 +24,7 @@ impl TraceFile {
         map: &world::OccupancyMap,
         start: robot::Pose,
     ) -> Result<TraceFile> {
-        crate::worlds::check_parent(path)?;
+        crate::files::check_parent(path)?;
         let file = File::create(path).with_context(|| format!("{}", path.display()))?;
         let header = TraceHeader::simulated(params, Some(map), start, Compression::Zstd);
         let recorder = Recorder::new(BufWriter::new(file), &header)

@@ -2,7 +2,7 @@
 //! --ros2`. This module reads the flags and the ROS environment, connects the link and
 //! prints; the loops and their safety rules are crate `live`'s.
 
-use crate::cli::{DriveArgs, LiveTraceArgs, RecordArgs, SimArgs};
+use crate::cli::{DriveArgs, LinkArgs, LiveTraceArgs, RecordArgs, SimArgs};
 use anyhow::{Context, Result, anyhow, bail};
 use link::{Discovery, Link, Ros1Node, Ros1Options, Ros2Node, Ros2Options};
 use live::{DriveSetup, DriveTopics, Limits, Notice, RecordSetup, Recording, SimSetup};
@@ -12,19 +12,6 @@ use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 use std::time::Duration;
 use trace::{Compression, TraceHeader};
-
-/// Which middleware the robot speaks.
-#[derive(Debug, clap::Args)]
-pub struct LinkArgs {
-    /// Speak ROS 1 (the master at ROS_MASTER_URI; this machine reached as ROS_IP or
-    /// ROS_HOSTNAME). The default when ROS_MASTER_URI is set.
-    #[arg(long, conflicts_with = "ros2")]
-    pub ros1: bool,
-    /// Speak ROS 2 (DDS: ROS_DOMAIN_ID, ROS_AUTOMATIC_DISCOVERY_RANGE or ROS_LOCALHOST_ONLY).
-    /// The default when ROS_MASTER_URI is not set.
-    #[arg(long)]
-    pub ros2: bool,
-}
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Middleware {
@@ -155,7 +142,7 @@ fn check_seconds(flag: &str, value: Option<f64>) -> Result<()> {
 }
 
 fn parse_limits(text: &str) -> Result<Limits> {
-    let [v, w, a, b] = crate::simulate::numbers::<4>("limits", text)?;
+    let [v, w, a, b] = crate::bounds::numbers::<4>("limits", text)?;
     Limits::new(v, w, a, b).map_err(|e| anyhow!("--limits: {e} (\"{text}\")"))
 }
 
@@ -165,9 +152,9 @@ pub fn drive(args: &DriveArgs) -> Result<()> {
     let limits = parse_limits(&args.limits)?;
     let mounting = args.mounting.mounting()?;
     if let Some(path) = &args.record {
-        crate::worlds::check_parent(path).context("--record")?;
+        crate::files::check_parent(path).context("--record")?;
     }
-    let controller = crate::controllers::load(&args.controller)?;
+    let controller = crate::files::read_controller(&args.controller)?;
     let command = if args.dry_run {
         &args.preview_topic
     } else {
@@ -254,7 +241,7 @@ pub fn drive(args: &DriveArgs) -> Result<()> {
         summary.seconds,
         match (&args.teleop_topic, summary.takeovers) {
             (None, _) => String::new(),
-            (Some(_), n) => format!(", {}", crate::words::count(n as usize, "takeover")),
+            (Some(_), n) => format!(", {}", report::words::count(n as usize, "takeover")),
         }
     );
     if let (Some((path, _, _)), Some(written)) = (&out, &summary.recorded) {
@@ -286,7 +273,7 @@ fn clock_words(sim_time: bool) -> &'static str {
 
 pub fn record(args: &RecordArgs) -> Result<()> {
     check_seconds("duration", args.duration)?;
-    crate::worlds::check_parent(&args.output)?;
+    crate::files::check_parent(&args.output)?;
     let target = Target::of(args.link.middleware(), "bfuse_record")?;
     let stop = stop_signal()?;
     let node = target.connect()?;
@@ -325,7 +312,8 @@ pub fn record(args: &RecordArgs) -> Result<()> {
 }
 
 /// `bfuse sim --ros1 | --ros2`: the simulator as a robot, stepping at `--rate` × real time.
-pub fn sim(args: &SimArgs, params: sim::RobotParams) -> Result<()> {
+pub fn sim(args: &SimArgs) -> Result<()> {
+    let params = crate::scene::robot_params(args.noise.as_deref())?;
     let (middleware, flag) = if args.ros1 {
         (Middleware::Ros1, "--ros1")
     } else {
@@ -347,9 +335,9 @@ pub fn sim(args: &SimArgs, params: sim::RobotParams) -> Result<()> {
         }
     }
     if let Some(d) = args.duration {
-        crate::simulate::check_duration(d)?;
+        crate::bounds::check_duration(d)?;
     }
-    let scene = crate::simulate::Scene::load(&args.setup.world)?;
+    let scene = crate::scene::LoadedWorld::load(&args.setup.world)?;
     let mut simulator = sim::Simulator::new(&scene.geometry, params.clone());
     let (start, mut rng) = scene.place(&simulator, &args.setup.start)?;
     let target = Target::of(middleware, "bfuse_sim")?;

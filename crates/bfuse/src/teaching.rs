@@ -3,11 +3,11 @@
 //! where it errs; every correction is recorded and the controller learned again.
 
 use crate::cli::TeachArgs;
-use crate::words::count;
 use anyhow::{Context, Result, bail};
 use behaviors::{PrimitiveSet, PrimitiveType};
 use experiment::sweep::{self, SweepConfig};
 use experiment::teach::{Round, TeachConfig};
+use report::words::count;
 
 /// Most rounds one call runs (each learns again from every correction before it).
 const MAX_ROUNDS: usize = 20;
@@ -54,7 +54,7 @@ fn describe(round: &Round, needed: usize) -> String {
 }
 
 pub fn teach(args: &TeachArgs) -> Result<()> {
-    let (style, sense) = crate::demo::parse_route(&args.route.style, &args.route.direction)?;
+    let (style, sense) = args.route.parse()?;
     let bits = bits_of(&args.selection.types)?;
     if args.rounds > MAX_ROUNDS {
         bail!(
@@ -77,12 +77,12 @@ pub fn teach(args: &TeachArgs) -> Result<()> {
         demo_seed: args.seed,
         learn_seed: args.seed,
         eval_seed: args.seed,
-        estimator: crate::sweeping::estimator(&args.estimator)?,
+        estimator: crate::results::estimator(&args.estimator)?,
         ..SweepConfig::default()
     };
-    crate::sweeping::create_folder(&args.output)?;
-    let world = crate::simulate::Scene::load(&args.world)?;
-    let scene = crate::sweeping::scene_of(&world).with_context(|| {
+    crate::files::create_folder(&args.output)?;
+    let world = crate::scene::LoadedWorld::load(&args.world)?;
+    let scene = world.experiment_scene().with_context(|| {
         format!(
             "--world {} (annotate it: bfuse world annotate)",
             args.world.world
@@ -91,11 +91,10 @@ pub fn teach(args: &TeachArgs) -> Result<()> {
     let demo = sweep::demonstrate(&scene, style, sense, &config)
         .with_context(|| format!("--world {}", args.world.world))?;
     let demo_path = args.output.join("demonstration.mcap");
-    crate::worlds::write_file(&demo_path, &demo.trace_file)?;
+    crate::files::write_file(&demo_path, &demo.trace_file)?;
     println!(
-        "{}: the teacher demonstrated {style} {} on {} for {:.0} s; wrote {}",
+        "{}: the teacher demonstrated {style} {sense} on {} for {:.0} s; wrote {}",
         sweep::subset_name(bits),
-        crate::demo::sense_name(sense),
         demo.route.name,
         config.demo_duration_s,
         demo_path.display()
@@ -109,7 +108,7 @@ pub fn teach(args: &TeachArgs) -> Result<()> {
         let path = args
             .output
             .join(format!("correction-r{round}-{:02}.mcap", i + 1));
-        crate::worlds::write_file(&path, file)?;
+        crate::files::write_file(&path, file)?;
         corrections.push(path);
     }
     let controller = args.output.join("controller.json");
@@ -117,10 +116,10 @@ pub fn teach(args: &TeachArgs) -> Result<()> {
         .controllers
         .last()
         .expect("teaching learns at least the zero-round controller");
-    crate::worlds::write_file(&controller, last.to_json().as_bytes())?;
+    crate::files::write_file(&controller, last.to_json().as_bytes())?;
     let rounds = args.output.join("rounds.json");
     let json = serde_json::to_string_pretty(&taught.rounds).context("rounds.json")?;
-    crate::worlds::write_file(&rounds, json.as_bytes())?;
+    crate::files::write_file(&rounds, json.as_bytes())?;
     println!(
         "wrote {}, {} and {} in {}",
         controller.display(),

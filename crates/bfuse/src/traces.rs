@@ -1,68 +1,13 @@
 //! `bfuse trace info` and `bfuse trace render`: what a trace holds, and its path coloured by
 //! the situation (BAC) the robot was in.
 
-use crate::cli::{MountingArgs, TraceInfoArgs, TraceReadArgs, TraceRenderArgs};
-use anyhow::{Context, Result, bail};
+use crate::cli::{TraceInfoArgs, TraceRenderArgs};
+use crate::files::read_trace;
+use anyhow::{Result, bail};
 use behaviors::{Bac, Evaluator, Primitive, PrimitiveConfig, PrimitiveSet};
+use report::words::count;
 use std::collections::BTreeMap;
-use std::path::Path;
-use trace::{Mounting, ReadOptions, Trace};
-
-/// Reads a trace file with the user's topic and mounting choices; warnings go to stderr.
-pub fn load(path: &Path, args: &TraceReadArgs) -> Result<Trace> {
-    let options = read_options(args)?;
-    let bytes = std::fs::read(path).with_context(|| format!("{}", path.display()))?;
-    let trace =
-        trace::read_trace(&bytes, &options).with_context(|| format!("{}", path.display()))?;
-    for w in &trace.warnings {
-        eprintln!("warning: {}: {w}", path.display());
-    }
-    Ok(trace)
-}
-
-fn read_options(args: &TraceReadArgs) -> Result<ReadOptions> {
-    if !(args.max_command_age.is_finite() && args.max_command_age > 0.0) {
-        bail!(
-            "--max-command-age: must be a positive number of seconds, got {}",
-            args.max_command_age
-        );
-    }
-    let mounting = args.mounting.mounting()?;
-    Ok(ReadOptions {
-        scan_topic: args.scan_topic.clone(),
-        cmd_topic: args.cmd_topic.clone(),
-        mounting,
-        max_command_age: args.max_command_age,
-    })
-}
-
-impl MountingArgs {
-    /// The laser's mounting the flags give, or `None` when none is given (then
-    /// `/tf_static` says).
-    pub fn mounting(&self) -> Result<Option<Mounting>> {
-        let MountingArgs {
-            laser_offset,
-            laser_yaw,
-            laser_upside_down,
-        } = self;
-        if laser_offset.is_none() && laser_yaw.is_none() && !laser_upside_down {
-            return Ok(None);
-        }
-        let offset = match laser_offset {
-            Some(text) => crate::simulate::numbers::<2>("laser-offset", text)?,
-            None => [0.0, 0.0],
-        };
-        let yaw = laser_yaw.unwrap_or(0.0);
-        if !yaw.is_finite() {
-            bail!("--laser-yaw: must be a finite number of degrees, got {yaw}");
-        }
-        Ok(Some(Mounting {
-            offset,
-            yaw: yaw.to_radians(),
-            upside_down: *laser_upside_down,
-        }))
-    }
-}
+use trace::Trace;
 
 /// The BAC over all 14 primitives at every step, recomputed from the scans.
 pub fn bacs(trace: &Trace) -> Vec<Bac> {
@@ -90,14 +35,14 @@ fn histogram(bacs: &[Bac]) -> Vec<(Bac, usize)> {
 }
 
 pub fn info(args: &TraceInfoArgs) -> Result<()> {
-    let trace = load(&args.trace, &args.read)?;
+    let trace = read_trace(&args.trace, &args.read)?;
     let n = trace.steps.len();
     println!("{}", args.trace.display());
     println!("  container: {}", trace.container);
     println!(
         "  duration: {:.1} s, {} ({:.1} Hz){}",
         trace.duration(),
-        crate::words::count(n, "step"),
+        count(n, "step"),
         if trace.duration() > 0.0 {
             (n - 1) as f64 / trace.duration()
         } else {
@@ -151,7 +96,7 @@ pub fn info(args: &TraceInfoArgs) -> Result<()> {
         println!(
             "    {rest:>6} {:>5.1}%  ({})",
             100.0 * rest as f64 / n as f64,
-            crate::words::count(hist.len() - args.top, "other")
+            count(hist.len() - args.top, "other")
         );
     }
     if trace.warnings.is_empty() {
@@ -181,7 +126,7 @@ const PALETTE: [draw::Colour; 10] = [
 
 pub fn render(args: &TraceRenderArgs) -> Result<()> {
     crate::picture::check_output(&args.output)?;
-    let trace = load(&args.trace, &args.read)?;
+    let trace = read_trace(&args.trace, &args.read)?;
     let poses: Vec<robot::Pose> = trace
         .steps
         .iter()
@@ -227,10 +172,7 @@ pub fn render(args: &TraceRenderArgs) -> Result<()> {
         pic.legend(c, format!("{bac} ({:.0}%)", 100.0 * *count as f64 / n));
     }
     if hist.len() > PALETTE.len() {
-        pic.legend(
-            grey,
-            crate::words::count(hist.len() - PALETTE.len(), "other BAC"),
-        );
+        pic.legend(grey, count(hist.len() - PALETTE.len(), "other BAC"));
     }
     crate::picture::write(&pic, &args.output)?;
     println!("wrote {}", args.output.display());

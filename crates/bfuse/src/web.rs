@@ -5,7 +5,7 @@ use anyhow::{Context, Result, bail};
 
 /// A world as the web app needs it: its geometry, a start and its picture.
 fn load(name: &str, unknown_free: bool) -> Result<serve::World> {
-    let scene = crate::simulate::Scene::load(&WorldArgs {
+    let scene = crate::scene::LoadedWorld::load(&WorldArgs {
         world: name.to_string(),
         unknown_free,
     })?;

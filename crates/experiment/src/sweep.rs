@@ -282,7 +282,9 @@ impl Plan {
         Plan {
             config: config.quick(),
             demos: vec![DEMONSTRATIONS[0], DEMONSTRATIONS[4]],
-            subsets: SUBSETS.filter(|b| b.count_ones() <= 3 || *b == 255).collect(),
+            subsets: SUBSETS
+                .filter(|b| b.count_ones() <= 3 || *b == 255)
+                .collect(),
         }
     }
 

@@ -1,12 +1,10 @@
-//! The report's plots and `bfuse learn --plot`: numbers from results and learning reports,
-//! drawn by `draw::chart` in one style, written as SVG and PNG.
+//! The report's charts and `bfuse learn --plot`'s: numbers from results and learning
+//! reports, drawn by `draw::chart` in one style.
 
-use anyhow::Result;
 use behaviors::PrimitiveType;
 use draw::chart::{Bars, Chart, Line, SERIES};
 use experiment::evidence::Convergence;
 use experiment::sweep::{self, ControllerResult};
-use std::path::Path;
 
 /// Share of `a` in `n`, NaN when `n` is 0 (no bar).
 fn ratio(a: usize, n: usize) -> f64 {
@@ -193,22 +191,4 @@ pub fn held_out(errors: &[(String, Vec<f64>)], title: &str) -> Chart {
         categories,
         series,
     )
-}
-
-/// Writes `chart` to `stem`.svg and `stem`.png; returns the SVG.
-pub fn write(chart: &Chart, stem: &Path) -> Result<String> {
-    let svg = chart.to_svg();
-    crate::worlds::write_file(&stem.with_extension("svg"), svg.as_bytes())?;
-    crate::worlds::write_file(&stem.with_extension("png"), &chart.to_png())?;
-    Ok(svg)
-}
-
-/// Writes `chart` to `path`, as .svg or .png by its extension.
-pub fn write_one(chart: &Chart, path: &Path) -> Result<()> {
-    let bytes = if crate::picture::is_png(path) {
-        chart.to_png()
-    } else {
-        chart.to_svg().into_bytes()
-    };
-    crate::worlds::write_file(path, &bytes)
 }

@@ -1,0 +1,277 @@
+//! The experiment's results folder, shared by `sweep`, `merge` and `reproduce`: made, or
+//! checked against the sweep asked for, its results read back and appended as each
+//! controller finishes. A rerun drops a last line cut short by a kill and runs only what is
+//! missing. What the files hold is `experiment::store`'s.
+
+use crate::cli::ExperimentArgs;
+use crate::progress::Bar;
+use crate::scene::LoadedWorld;
+use anyhow::{Context, Result, bail};
+use experiment::store::{self, META_FILE, RESULTS_FILE, SweepMeta};
+use experiment::sweep::{
+    self, ControllerResult, Demonstration, Job, JobError, Plan, Scene, SweepConfig, SweepEstimator,
+    Swept,
+};
+use rayon::prelude::*;
+use std::collections::HashSet;
+use std::fs::{File, OpenOptions};
+use std::io::Write;
+use std::path::Path;
+use std::sync::Mutex;
+use std::time::Instant;
+
+/// The sweep the flags ask for, and the description its results folder must hold.
+pub struct Planned {
+    pub plan: Plan,
+    pub meta: SweepMeta,
+}
+
+/// A sweep run into its folder: its outcome, and what running it took.
+pub struct SweepRun {
+    pub swept: Swept,
+    /// Controllers run now (the rest were in the folder already).
+    pub ran: usize,
+    /// Simulated steps of the controllers run now, and how many of their runs stopped early.
+    pub steps: u64,
+    pub runs: usize,
+    pub stopped_early: usize,
+    pub seconds: f64,
+}
+
+/// The estimator `name` stands for, or a one-line error.
+pub fn estimator(name: &str) -> Result<SweepEstimator> {
+    name.parse().context("--estimator")
+}
+
+/// The full experiment, or its quick subset, with the first estimator named.
+pub fn plan(args: &ExperimentArgs) -> Result<Planned> {
+    let name = args.estimator.first().map_or("pf", String::as_str);
+    let preconditions = crate::bounds::preconditions(args.dmax, args.hysteresis)?;
+    let config = SweepConfig {
+        demo_seed: args.seed,
+        learn_seed: args.seed,
+        eval_seed: args.seed,
+        estimator: estimator(name)?,
+        dmax: preconditions.dmax,
+        hysteresis: preconditions.hysteresis,
+        ..SweepConfig::default()
+    };
+    let plan = if args.quick {
+        Plan::quick(config)
+    } else {
+        Plan::full(config)
+    };
+    let meta = SweepMeta::of(&plan, args.seed, args.quick, name, &args.world.world);
+    Ok(Planned { plan, meta })
+}
+
+/// Reads a results folder's lines; a last line cut short (a killed sweep) is dropped and
+/// the file truncated to the whole lines, so appending goes on cleanly.
+pub fn read_results(dir: &Path) -> Result<Vec<ControllerResult>> {
+    let path = dir.join(RESULTS_FILE);
+    let text = match std::fs::read_to_string(&path) {
+        Ok(text) => text,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(Vec::new()),
+        Err(e) => return Err(e).with_context(|| format!("{}", path.display())),
+    };
+    let (results, whole) =
+        store::parse_results(&text).with_context(|| format!("{}", path.display()))?;
+    if whole < text.len() {
+        let file = OpenOptions::new()
+            .write(true)
+            .open(&path)
+            .with_context(|| format!("{}", path.display()))?;
+        file.set_len(whole as u64)
+            .with_context(|| format!("{}", path.display()))?;
+    }
+    Ok(results)
+}
+
+/// What a results folder says it was swept with, if it says.
+pub fn read_meta(dir: &Path) -> Result<Option<SweepMeta>> {
+    let path = dir.join(META_FILE);
+    match std::fs::read(&path) {
+        Ok(bytes) => {
+            let meta = SweepMeta::parse(&bytes)
+                .with_context(|| format!("{}: not a bfuse sweep description", path.display()))?;
+            Ok(Some(meta))
+        }
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
+        Err(e) => Err(e).with_context(|| format!("{}", path.display())),
+    }
+}
+
+/// Makes `dir` a results folder of `meta`, or checks that it is one.
+pub fn prepare(dir: &Path, meta: &SweepMeta) -> Result<()> {
+    crate::files::create_folder(dir)?;
+    match read_meta(dir)? {
+        Some(found) => match found.mismatch(meta) {
+            None => Ok(()),
+            Some(why) => bail!("{}: {why}; use another folder or delete it", dir.display()),
+        },
+        None => crate::files::write_file(&dir.join(META_FILE), meta.to_json().as_bytes()),
+    }
+}
+
+/// The results file of `dir`, opened to append to.
+pub fn append_to(dir: &Path) -> Result<File> {
+    let path = dir.join(RESULTS_FILE);
+    OpenOptions::new()
+        .create(true)
+        .append(true)
+        .open(&path)
+        .with_context(|| format!("{}", path.display()))
+}
+
+pub fn thread_pool(threads: Option<usize>) -> Result<rayon::ThreadPool> {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(crate::bounds::threads(threads)?)
+        .build()
+        .context("starting the worker threads")
+}
+
+/// Runs the plan's missing controllers (of one shard) into `dir`.
+pub fn run(
+    scene: &Scene,
+    planned: &Planned,
+    dir: &Path,
+    shard: Option<(usize, usize)>,
+    threads: Option<usize>,
+) -> Result<SweepRun> {
+    let started = Instant::now();
+    let plan = &planned.plan;
+    prepare(dir, &planned.meta)?;
+    let mut results = read_results(dir)?;
+    let pool = thread_pool(threads)?;
+    let demos: Vec<Demonstration> = pool.install(|| {
+        plan.demos
+            .par_iter()
+            .map(|&(style, sense)| sweep::demonstrate(scene, style, sense, &plan.config))
+            .collect::<Result<_, _>>()
+    })?;
+    let done: HashSet<(String, u8)> = results.iter().map(|r| (r.demo.clone(), r.bits)).collect();
+    let all = plan.jobs(demos.len());
+    let mine = match shard {
+        Some((k, n)) => sweep::shard(&all, k, n),
+        None => all,
+    };
+    let todo: Vec<Job> = mine
+        .into_iter()
+        .filter(|j| !done.contains(&(demos[j.demo].name.clone(), j.bits)))
+        .collect();
+    let path = dir.join(RESULTS_FILE);
+    let file = append_to(dir)?;
+    let bar = Bar::new(todo.len() as u64, "controllers");
+    let sink = Mutex::new((file, Vec::new(), bar));
+    let outcome = pool.install(|| {
+        sweep::run_jobs(scene, &demos, &todo, &plan.config, |result| {
+            let line = store::result_line(&result);
+            let mut sink = sink.lock().unwrap_or_else(|e| e.into_inner());
+            let (file, fresh, bar): &mut (File, Vec<ControllerResult>, Bar) = &mut sink;
+            // One write per line: a kill leaves whole lines and at most one cut short.
+            file.write_all(line.as_bytes())
+                .with_context(|| format!("{}", path.display()))?;
+            fresh.push(result);
+            bar.tick(fresh.len() as u64);
+            Ok::<(), anyhow::Error>(())
+        })
+    });
+    let (_, fresh, bar) = sink.into_inner().unwrap_or_else(|e| e.into_inner());
+    bar.finish();
+    match outcome {
+        Ok(()) => {}
+        Err(JobError::Sweep(e)) => return Err(e.into()),
+        Err(JobError::Done(e)) => return Err(e),
+    }
+    let runs = fresh.iter().map(|r| r.runs.len()).sum();
+    let stopped_early = fresh
+        .iter()
+        .flat_map(|r| &r.runs)
+        .filter(|r| r.stopped_early)
+        .count();
+    let steps = fresh.iter().map(ControllerResult::steps).sum();
+    let ran = fresh.len();
+    results.extend(fresh);
+    results.sort_by_key(|r| (order(&demos, &r.demo), r.bits));
+    Ok(SweepRun {
+        swept: Swept { demos, results },
+        ran,
+        steps,
+        runs,
+        stopped_early,
+        seconds: started.elapsed().as_secs_f64(),
+    })
+}
+
+/// A demonstration's place in the report's order.
+fn order(demos: &[Demonstration], name: &str) -> usize {
+    demos
+        .iter()
+        .position(|d| d.name == name)
+        .unwrap_or(usize::MAX)
+}
+
+/// Prints what a sweep did.
+fn summary(run: &SweepRun, plan: &Plan) {
+    let swept = &run.swept;
+    let total = swept.demos.len() * plan.subsets.len();
+    println!(
+        "{} controllers run now, {} of {total} in the folder; {:.1} s",
+        run.ran,
+        swept.results.len(),
+        run.seconds
+    );
+    if run.runs > 0 {
+        println!(
+            "simulated {} steps in {} judged runs; {:.0}% of runs stopped early (verdict decided: stall, trap, spin or wrong turn)",
+            run.steps,
+            run.runs,
+            100.0 * run.stopped_early as f64 / run.runs as f64
+        );
+    }
+    for demo in &swept.demos {
+        let of_demo: Vec<_> = sweep::results_of(&swept.results, &demo.name).collect();
+        let ok = of_demo.iter().filter(|r| r.success).count();
+        println!(
+            "  {:<11} {ok:>3} of {:>3} subsets succeed",
+            demo.name,
+            of_demo.len()
+        );
+    }
+}
+
+/// Runs the experiment into a results folder, printing its summary.
+pub fn sweep_into(
+    args: &ExperimentArgs,
+    dir: &Path,
+    shard: Option<(usize, usize)>,
+    world: &LoadedWorld,
+) -> Result<(Planned, SweepRun)> {
+    let scene = world
+        .experiment_scene()
+        .with_context(|| format!("--world {}", args.world.world))?;
+    let mut planned = plan(args)?;
+    planned.meta.map = store::world_fingerprint(&world.world);
+    planned.plan.demos.retain(|&(style, sense)| {
+        match teacher::route(scene.annotations, style, sense) {
+            Ok(_) => true,
+            Err(e) => {
+                eprintln!(
+                    "warning: --world {}: left out {}: {e}",
+                    args.world.world,
+                    sweep::demo_name(style, sense)
+                );
+                false
+            }
+        }
+    });
+    if planned.plan.demos.is_empty() {
+        bail!(
+            "--world {}: no demonstration has a route (the annotations hold no circuit)",
+            args.world.world
+        );
+    }
+    let run = run(&scene, &planned, dir, shard, args.threads)?;
+    summary(&run, &planned.plan);
+    Ok((planned, run))
+}
