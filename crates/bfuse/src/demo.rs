@@ -88,7 +88,7 @@ fn one(
     let mut sim = Simulator::new(&scene.geometry, params.clone());
     let route = teacher.circuit().clone();
     let mut judge = experiment::Judge::for_simulator(
-        experiment::Demonstrated {
+        experiment::Task {
             style,
             rule: style.turn_rule(sense),
             route: &route,

@@ -38,7 +38,7 @@ pub fn judge(args: &JudgeArgs) -> Result<()> {
             args.world.world
         )
     })?;
-    let route = verdict::demonstrated(&scene, style, sense)
+    let route = verdict::task(&scene, style, sense)
         .with_context(|| format!("--world {}", args.world.world))?
         .route;
     let (judged, runs) = match (&args.trace, &args.controller) {
@@ -62,7 +62,7 @@ pub fn judge(args: &JudgeArgs) -> Result<()> {
                 );
             }
             let controller = crate::files::read_controller(path)?;
-            let runs = verdict::judge_controller(
+            let runs = verdict::judge_on_route(
                 &scene,
                 &controller,
                 style,

@@ -9,7 +9,7 @@ use crate::scene::LoadedWorld;
 use anyhow::{Context, Result, bail};
 use experiment::store::{self, META_FILE, RESULTS_FILE, SweepMeta};
 use experiment::sweep::{
-    self, ControllerResult, Demonstration, Job, JobError, Plan, Scene, SweepConfig, SweepEstimator,
+    self, ControllerResult, Job, JobError, Plan, RecordedDemo, Scene, SweepConfig, SweepEstimator,
     Swept,
 };
 use rayon::prelude::*;
@@ -143,7 +143,7 @@ pub fn run(
     prepare(dir, &planned.meta)?;
     let mut results = read_results(dir)?;
     let pool = thread_pool(threads)?;
-    let demos: Vec<Demonstration> = pool.install(|| {
+    let demos: Vec<RecordedDemo> = pool.install(|| {
         plan.demos
             .par_iter()
             .map(|&(style, sense)| sweep::demonstrate(scene, style, sense, &plan.config))
@@ -204,7 +204,7 @@ pub fn run(
 }
 
 /// A demonstration's place in the report's order.
-fn order(demos: &[Demonstration], name: &str) -> usize {
+fn order(demos: &[RecordedDemo], name: &str) -> usize {
     demos
         .iter()
         .position(|d| d.name == name)

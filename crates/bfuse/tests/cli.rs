@@ -1766,6 +1766,65 @@ mod experiment {
         assert_eq!(keys.len(), 186);
     }
 
+    /// One start stream serves the sweep and `bfuse judge`: a sweep's controller, learned
+    /// again from its demonstration with the sweep's seed, gets the sweep's verdict run by run.
+    #[test]
+    fn bfuse_judge_gives_a_sweep_s_controller_the_sweep_s_verdict() {
+        let dir = scratch("judge-as-swept");
+        let results = dir.join("results");
+        ok(&["sweep", "--quick", "--shard", "1/62", "-o", s(&results)]);
+        let swept = lines(&results.join("results.jsonl"));
+        assert_eq!(swept.len(), 3, "jobs 1, 63 and 125 of the quick sweep");
+        for line in swept {
+            let result: serde_json::Value = serde_json::from_str(&line).unwrap();
+            let demo = result["demo"].as_str().unwrap();
+            let (style, direction) = demo.split_once('-').unwrap();
+            let types = result["types"].as_str().unwrap();
+            let trace = dir.join(format!("{demo}.mcap"));
+            let controller = dir.join(format!("{demo}-{types}.json"));
+            let report = dir.join(format!("{demo}-{types}-judged.json"));
+            let route = ["--style", style, "--direction", direction, "--seed", "1"];
+            ok(&[&["demo", "-o", s(&trace)][..], &route].concat());
+            ok(&[
+                "learn",
+                s(&trace),
+                "--types",
+                types,
+                "--seed",
+                "1",
+                "-o",
+                s(&controller),
+            ]);
+            let judge = ["judge", "--controller", s(&controller), "--runs", "5"];
+            let judged = [
+                &judge[..],
+                &route,
+                &["--duration", "60", "--report", s(&report)],
+            ];
+            ok(&judged.concat());
+            let judged: serde_json::Value =
+                serde_json::from_slice(&std::fs::read(&report).unwrap()).unwrap();
+            assert_eq!(judged["successes"], result["successes"], "{demo} {types}");
+            let runs = judged["runs"].as_array().unwrap();
+            let swept_runs = result["runs"].as_array().unwrap();
+            assert_eq!(runs.len(), swept_runs.len());
+            for (run, swept) in runs.iter().zip(swept_runs) {
+                let j = &run["judgement"];
+                let reasons: Vec<&serde_json::Value> = j["failures"]
+                    .as_array()
+                    .unwrap()
+                    .iter()
+                    .map(|f| &f["reason"])
+                    .collect();
+                let swept_reasons: Vec<&serde_json::Value> =
+                    swept["reasons"].as_array().unwrap().iter().collect();
+                assert_eq!(reasons, swept_reasons, "{demo} {types}");
+                assert_eq!(j["progress_m"], swept["progress_m"], "{demo} {types}");
+                assert_eq!(j["metrics"]["steps"], swept["steps"], "{demo} {types}");
+            }
+        }
+    }
+
     #[test]
     fn bad_experiment_input_is_one_line_naming_it() {
         let dir = scratch("bad-sweep");

@@ -5,7 +5,7 @@
 //! Both use the learner's own pieces (`learn::segments`, `learn::heading_error_deg`, the
 //! sweep's estimator), so they measure what `bfuse learn` does, on the sweep's data.
 
-use crate::sweep::{Demonstration, SweepConfig, SweepError, learn_config, learn_subset};
+use crate::sweep::{RecordedDemo, SweepConfig, SweepError, learn_config, learn_subset};
 use learn::BacData;
 use rand::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
@@ -14,7 +14,7 @@ use rand_xoshiro::Xoshiro256PlusPlus;
 /// steps and run on the rest: one per held-out step whose BAC has two or more active
 /// primitives (with fewer, the weights do not change the heading).
 pub fn held_out_errors(
-    demo: &Demonstration,
+    demo: &RecordedDemo,
     bits: u8,
     config: &SweepConfig,
     share: f64,
@@ -66,7 +66,7 @@ pub struct Convergence {
 /// [`Convergence`] of the BAC with the most steps (two or more active primitives) when the
 /// subset `bits` is learned from `demo`; `None` if there is none.
 pub fn convergence(
-    demo: &Demonstration,
+    demo: &RecordedDemo,
     bits: u8,
     config: &SweepConfig,
     counts: &[usize],

@@ -233,7 +233,7 @@ impl Judgement {
 
 /// What a run is judged against: the demonstration's style, its rule and its route.
 #[derive(Debug, Clone, Copy)]
-pub struct Demonstrated<'a> {
+pub struct Task<'a> {
     /// The style.
     pub style: Style,
     /// The turn rule at junctions.
@@ -245,7 +245,7 @@ pub struct Demonstrated<'a> {
 /// Watches a run and judges it.
 #[derive(Debug)]
 pub struct Judge<'a> {
-    demonstrated: Demonstrated<'a>,
+    demonstrated: Task<'a>,
     annotations: &'a Annotations,
     beams: crate::episode::SideBeams,
     dt: f64,
@@ -272,7 +272,7 @@ impl<'a> Judge<'a> {
     /// A judge for runs of the robot whose laser has `laser_angles` (radians) and
     /// `max_range`, stepped every `dt` seconds.
     pub fn new(
-        demonstrated: Demonstrated<'a>,
+        demonstrated: Task<'a>,
         annotations: &'a Annotations,
         laser_angles: &[f64],
         max_range: f64,
@@ -301,7 +301,7 @@ impl<'a> Judge<'a> {
 
     /// A judge for runs of `sim`'s robot: its laser, stepped every `sim`'s step.
     pub fn for_simulator(
-        demonstrated: Demonstrated<'a>,
+        demonstrated: Task<'a>,
         annotations: &'a Annotations,
         sim: &Simulator,
     ) -> Judge<'a> {

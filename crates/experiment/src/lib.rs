@@ -29,5 +29,5 @@ pub const VERDICT_CODE: &str = env!("BFUSE_VERDICT_CODE");
 
 pub use episode::{Episode, NetworkPilot, RunMetrics, run_episode};
 pub use judge::{
-    Demonstrated, Failure, Judge, Judgement, JunctionPass, RunUntil, Turn, judged_run, shown_style,
+    Failure, Judge, Judgement, JunctionPass, RunUntil, Task, Turn, judged_run, shown_style,
 };

@@ -9,7 +9,7 @@
 //! pool; each draws its randomness from seeds fixed before any job runs, so results do not
 //! depend on the thread count or on which jobs ran before (shards, resumed sweeps).
 
-use crate::judge::{Demonstrated, Failure, Judge, Judgement, RunUntil, judged_run};
+use crate::judge::{Failure, Judge, Judgement, RunUntil, Task, judged_run};
 use crate::{NetworkPilot, RunMetrics};
 use behaviors::{BehaviorNetwork, PrimitiveConfig, PrimitiveSet, PrimitiveType};
 use rand::SeedableRng;
@@ -309,7 +309,7 @@ impl Plan {
 
 /// One recorded demonstration, with the starts its controllers are judged from.
 #[derive(Debug, Clone)]
-pub struct Demonstration {
+pub struct RecordedDemo {
     /// Its style.
     pub style: Style,
     /// Its sense.
@@ -346,7 +346,7 @@ pub fn demonstrate(
     style: Style,
     sense: Sense,
     config: &SweepConfig,
-) -> Result<Demonstration, SweepError> {
+) -> Result<RecordedDemo, SweepError> {
     config.check()?;
     let params = RobotParams::default();
     let teacher_config = TeacherConfig::new(style, sense, Imperfections::default(), &params);
@@ -361,7 +361,7 @@ pub fn demonstrate(
     let start = teacher.start_pose();
     let mut sim = Simulator::new(scene.geometry, params.clone());
     let mut recorder = recorder_from(scene, &params, start)?;
-    let demonstrated = Demonstrated {
+    let demonstrated = Task {
         style,
         rule: style.turn_rule(sense),
         route: &route,
@@ -382,7 +382,7 @@ pub fn demonstrate(
     let trace_file = recorder.finish()?;
     let recorded = read_back(&demo_name(style, sense), &trace_file)?.demonstration();
     let starts = random_starts(&route, config, &sim)?;
-    Ok(Demonstration {
+    Ok(RecordedDemo {
         style,
         sense,
         name: demo_name(style, sense),
@@ -571,7 +571,7 @@ pub struct ControllerResult {
 #[derive(Debug, Clone)]
 pub struct Swept {
     /// The demonstrations, as recorded.
-    pub demos: Vec<Demonstration>,
+    pub demos: Vec<RecordedDemo>,
     /// Every controller's result.
     pub results: Vec<ControllerResult>,
 }
@@ -643,7 +643,7 @@ pub fn learn_subset(
 /// Learns the controller of `bits` from `demo` as `bfuse learn --types … --seed` does; with
 /// the number of BACs learned.
 pub fn learn_controller(
-    demo: &Demonstration,
+    demo: &RecordedDemo,
     bits: u8,
     config: &SweepConfig,
 ) -> Result<(behaviors::Controller, usize), SweepError> {
@@ -661,7 +661,7 @@ pub fn learn_controller(
 /// `duration_s` (the report's trajectory figure).
 pub fn trajectory(
     scene: &Scene,
-    demo: &Demonstration,
+    demo: &RecordedDemo,
     bits: u8,
     config: &SweepConfig,
     duration_s: f64,
@@ -693,36 +693,81 @@ pub fn trajectory(
     Ok(episode.states.iter().map(|s| s.pose).collect())
 }
 
-/// The simulator a judged run of `controller` steps in: the scene with the short sensing
-/// horizon that leaves every primitive unchanged.
-fn judged_simulator<'a>(scene: &Scene<'a>, controller: &behaviors::Controller) -> Simulator<'a> {
-    let sim = Simulator::new(scene.geometry, RobotParams::default());
-    let horizon = crate::judge::horizon(&sim, &controller.config());
-    sim.with_horizon(horizon)
+/// Judged runs of one controller on one task, as the sweep and `bfuse judge` run them: in
+/// the scene with the short sensing horizon that leaves every primitive unchanged, run `i`
+/// on its own random stream of the seed. Sensor noise is off; the stream is still per run
+/// so that turning it on stays independent of the order of runs.
+pub(crate) struct Examiner<'a> {
+    scene: Scene<'a>,
+    task: Task<'a>,
+    controller: &'a behaviors::Controller,
+    seed: u64,
+    sim: Simulator<'a>,
 }
 
-/// The random stream of judged run `run` (0-based; the lap is run `starts`). Sensor noise is
-/// off; the stream is still per run so that turning it on stays independent of the order of
-/// runs.
-fn run_stream(config: &SweepConfig, run: usize) -> Xoshiro256PlusPlus {
-    Xoshiro256PlusPlus::seed_from_u64(config.eval_seed.wrapping_add(run as u64))
+impl<'a> Examiner<'a> {
+    /// Runs of `controller` on `task` in `scene`, their streams drawn from `seed`.
+    pub(crate) fn new(
+        scene: Scene<'a>,
+        task: Task<'a>,
+        controller: &'a behaviors::Controller,
+        seed: u64,
+    ) -> Examiner<'a> {
+        let sim = Simulator::new(scene.geometry, RobotParams::default());
+        let horizon = crate::judge::horizon(&sim, &controller.config());
+        Examiner {
+            scene,
+            task,
+            controller,
+            seed,
+            sim: sim.with_horizon(horizon),
+        }
+    }
+
+    /// Judged run `run` (0-based; a sweep's lap is run `starts`) from `start`, at most
+    /// `duration_s` long and stopping as `until` says; with the pilot that watched it.
+    pub(crate) fn run(
+        &mut self,
+        start: Pose,
+        run: usize,
+        duration_s: f64,
+        until: RunUntil,
+    ) -> (Judgement, crate::stalls::Watched) {
+        let mut pilot = crate::stalls::Watched::new(NetworkPilot {
+            network: BehaviorNetwork::new(self.controller.clone()),
+            heading_map: HeadingMap::for_limits(&self.sim.params().limits),
+        });
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(self.seed.wrapping_add(run as u64));
+        let judge = Judge::for_simulator(self.task, self.scene.annotations, &self.sim);
+        let judgement = judged_run(
+            &mut self.sim,
+            &mut pilot,
+            start,
+            duration_s,
+            judge,
+            until,
+            &mut rng,
+        );
+        (judgement, pilot)
+    }
 }
 
 /// Learns the controller of `bits` from `demo` and judges it.
 pub fn evaluate(
     scene: &Scene,
-    demo: &Demonstration,
+    demo: &RecordedDemo,
     bits: u8,
     config: &SweepConfig,
 ) -> Result<ControllerResult, SweepError> {
     let (controller, bacs) = learn_controller(demo, bits, config)?;
-    judge_controller(scene, demo, &controller, bacs, bits, config)
+    judge_subset(scene, demo, &controller, bacs, bits, config)
 }
 
-/// Judges `controller` (of the subset `bits`, with `bacs` BACs learned) from `demo`'s starts.
-pub fn judge_controller(
+/// Judges `controller` (of the subset `bits`, with `bacs` BACs learned) from `demo`'s
+/// starts, and a successful one over a full lap: the subset's result.
+pub fn judge_subset(
     scene: &Scene,
-    demo: &Demonstration,
+    demo: &RecordedDemo,
     controller: &behaviors::Controller,
     bacs: usize,
     bits: u8,
@@ -734,40 +779,26 @@ pub fn judge_controller(
             demo.name
         )));
     }
-    let params = RobotParams::default();
-    let heading_map = HeadingMap::for_limits(&params.limits);
-    let demonstrated = Demonstrated {
+    let task = Task {
         style: demo.style,
         rule: demo.style.turn_rule(demo.sense),
         route: &demo.route,
     };
-    let mut sim = judged_simulator(scene, controller);
-    let mut judged = |start: Pose, run: usize, duration_s: f64, until: RunUntil| {
-        let mut pilot = crate::stalls::Watched::new(NetworkPilot {
-            network: BehaviorNetwork::new(controller.clone()),
-            heading_map,
-        });
-        let mut rng = run_stream(config, run);
-        let judge = Judge::for_simulator(demonstrated, scene.annotations, &sim);
-        let judgement = judged_run(
-            &mut sim, &mut pilot, start, duration_s, judge, until, &mut rng,
-        );
-        // A stall decides the verdict (it is then the first failure), so the run stopped at
-        // the refused move.
-        let stalled = matches!(judgement.failures.first(), Some(Failure::Stall { .. }));
-        let stall = stalled
-            .then(|| pilot.stall_case(&demo.name, bits, run))
-            .flatten();
-        (judgement, stall)
-    };
+    let mut examiner = Examiner::new(*scene, task, controller, config.eval_seed);
     let runs: Vec<RunResult> = demo
         .starts
         .iter()
         .enumerate()
         .map(|(i, &start)| {
-            let (judgement, stall) = judged(start, i, config.run_duration_s, RunUntil::Decided);
+            let (judgement, pilot) =
+                examiner.run(start, i, config.run_duration_s, RunUntil::Decided);
+            // A stall decides the verdict (it is then the first failure), so the run
+            // stopped at the refused move.
+            let stalled = matches!(judgement.failures.first(), Some(Failure::Stall { .. }));
             RunResult {
-                stall,
+                stall: stalled
+                    .then(|| pilot.stall_case(&demo.name, bits, i))
+                    .flatten(),
                 ..RunResult::from(&judgement)
             }
         })
@@ -775,15 +806,12 @@ pub fn judge_controller(
     let successes = runs.iter().filter(|r| r.success).count();
     let success = successes >= config.needed();
     let lap = match demo.starts.first() {
-        Some(&start) if success => Some(LapResult::from(
-            &judged(
-                start,
-                demo.starts.len(),
-                config.lap_limit_s,
-                RunUntil::LapClosed,
-            )
-            .0,
-        )),
+        Some(&start) if success => {
+            let lap_run = demo.starts.len();
+            let (judgement, _) =
+                examiner.run(start, lap_run, config.lap_limit_s, RunUntil::LapClosed);
+            Some(LapResult::from(&judgement))
+        }
         _ => None,
     };
     Ok(ControllerResult {
@@ -802,7 +830,7 @@ pub fn judge_controller(
 /// (in no particular order). Stops at the first error, or when `done` returns an error.
 pub fn run_jobs<E: Send>(
     scene: &Scene,
-    demos: &[Demonstration],
+    demos: &[RecordedDemo],
     jobs: &[Job],
     config: &SweepConfig,
     done: impl Fn(ControllerResult) -> Result<(), E> + Sync,

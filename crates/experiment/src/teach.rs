@@ -11,7 +11,7 @@
 //! demonstration plus every correction so far. A round stops taking over once its budget of
 //! takeover seconds is spent.
 //!
-//! A person corrects the same way ([`Corrected`]): any input of theirs takes over, letting go
+//! A person corrects the same way ([`PersonCorrector`]): any input of theirs takes over, letting go
 //! for [`trace::takeover::HAND_BACK_S`] hands back (`bfuse serve`, `bfuse teleop`).
 //!
 //! The correction starts come from a stream of their own, never the judge's starts, so the
@@ -20,7 +20,7 @@
 
 use crate::NetworkPilot;
 use crate::sweep::{
-    ControllerResult, Demonstration, Job, Scene, SweepConfig, SweepError, judge_controller,
+    ControllerResult, Job, RecordedDemo, Scene, SweepConfig, SweepError, judge_subset,
     learn_subset, read_back, starts_on,
 };
 use behaviors::{BehaviorNetwork, Controller};
@@ -73,7 +73,7 @@ impl TeachConfig {
 
 /// The learned controller driving, the teacher watching and taking over when its rule says.
 #[derive(Debug)]
-pub struct Corrector<'g> {
+pub struct TeacherCorrector<'g> {
     learner: NetworkPilot,
     teacher: Teacher<'g, Xoshiro256PlusPlus>,
     rule: TakeoverRule,
@@ -90,7 +90,7 @@ pub struct Corrector<'g> {
     fallback_steps: usize,
 }
 
-impl<'g> Corrector<'g> {
+impl<'g> TeacherCorrector<'g> {
     /// `controller` watched by `teacher` under `rule`, with `budget_s` takeover seconds.
     pub fn new(
         controller: Controller,
@@ -98,8 +98,8 @@ impl<'g> Corrector<'g> {
         rule: TakeoverRule,
         params: &RobotParams,
         budget_s: f64,
-    ) -> Corrector<'g> {
-        Corrector {
+    ) -> TeacherCorrector<'g> {
+        TeacherCorrector {
             learner: NetworkPilot {
                 network: BehaviorNetwork::new(controller),
                 heading_map: HeadingMap::for_limits(&params.limits),
@@ -122,7 +122,7 @@ impl<'g> Corrector<'g> {
     }
 }
 
-impl Pilot for Corrector<'_> {
+impl Pilot for TeacherCorrector<'_> {
     fn decide(&mut self, percept: &Percept, state: &RobotState) -> Decision {
         // Both decide every step, so that each keeps its own state (the network's node and
         // hysteresis, the teacher's lag and line) whoever drives.
@@ -183,7 +183,7 @@ pub trait PersonPilot: Pilot {
 /// The learned controller driving and a person taking over by their input under `takeover`.
 /// Both decide every step, so that each keeps its state (the network's node and hysteresis,
 /// the person's ramps) whoever drives; the takeover events come with the step that switches.
-pub struct Corrected<'a, P> {
+pub struct PersonCorrector<'a, P> {
     /// The learned controller.
     pub learner: &'a mut NetworkPilot,
     /// The person.
@@ -192,7 +192,7 @@ pub struct Corrected<'a, P> {
     pub takeover: &'a mut Takeover,
 }
 
-impl<P: PersonPilot> Pilot for Corrected<'_, P> {
+impl<P: PersonPilot> Pilot for PersonCorrector<'_, P> {
     fn decide(&mut self, percept: &Percept, state: &RobotState) -> Decision {
         let person = self.person.decide(percept, state);
         let learner = self.learner.decide(percept, state);
@@ -235,7 +235,7 @@ fn correction_seed(config: &SweepConfig, round: usize) -> u64 {
 /// taking over under `teach.rule` until `teach.budget_s` is spent; records the takeovers.
 pub fn correct(
     scene: &Scene,
-    demo: &Demonstration,
+    demo: &RecordedDemo,
     controller: &Controller,
     config: &SweepConfig,
     teach: &TeachConfig,
@@ -270,7 +270,7 @@ pub fn correct(
             teacher_rng,
         )?;
         let mut corrector =
-            Corrector::new(controller.clone(), teacher, teach.rule, &params, budget);
+            TeacherCorrector::new(controller.clone(), teacher, teach.rule, &params, budget);
         let mut recorder = crate::sweep::recorder_from(scene, &params, start)?;
         let mut lead_in = LeadIn::new(LEAD_IN_S, params.dt);
         let mut recording = false;
@@ -381,7 +381,7 @@ pub struct Taught {
 /// controller is judged and told to `on_round`.
 pub fn teach(
     scene: &Scene,
-    demo: &Demonstration,
+    demo: &RecordedDemo,
     bits: u8,
     config: &SweepConfig,
     teach: &TeachConfig,
@@ -408,7 +408,7 @@ pub fn teach(
                 correction.takeover_s,
                 files.len(),
             ));
-            judge_controller(scene, demo, &learned.controller, bacs, bits, config)?
+            judge_subset(scene, demo, &learned.controller, bacs, bits, config)?
         } else {
             rounds[rounds.len() - 1].result.clone()
         };
@@ -446,7 +446,7 @@ pub struct TransferTo<'a> {
     /// The other world.
     pub scene: &'a Scene<'a>,
     /// The demonstrations with their routes and starts there.
-    pub demos: &'a [Demonstration],
+    pub demos: &'a [RecordedDemo],
 }
 
 /// Teaches every job in parallel on rayon's pool (each from seeds of its own, so nothing
@@ -454,7 +454,7 @@ pub struct TransferTo<'a> {
 /// With `transfer`, every round's controller that succeeded is judged there too.
 pub fn teach_jobs(
     scene: &Scene,
-    demos: &[Demonstration],
+    demos: &[RecordedDemo],
     jobs: &[Job],
     config: &SweepConfig,
     teach_config: &TeachConfig,
@@ -475,7 +475,7 @@ pub fn teach_jobs(
             if let Some(to) = transfer {
                 for (round, controller) in rounds.iter_mut().zip(&taught.controllers) {
                     if round.result.success {
-                        let there = judge_controller(
+                        let there = judge_subset(
                             to.scene,
                             &to.demos[job.demo],
                             controller,

@@ -2,21 +2,21 @@
 //! sweep's controllers in another world than they were learned in (transfer).
 //!
 //! A controller is judged as the sweep judges it: from random starts on the route of the
-//! demonstrated style and sense (heading along it ± 30°), for a fixed time, stopping once the
-//! verdict is decided. A recorded run is replayed pose by pose under the same [`Judge`]: its
-//! side beams are cast from the map at each recorded pose (the judge reads the world, as it
-//! does for a simulated run), and a pose whose footprint overlaps an obstacle, or a commanded
-//! move that left the pose exactly where it was, counts as a stall.
+//! demonstrated style and sense (heading along it ± 30°), drawn from the seed and the route
+//! as the sweep draws them, for a fixed time, stopping once the verdict is decided. A
+//! recorded run is replayed pose by pose under the same [`Judge`]: its side beams are cast
+//! from the map at each recorded pose (the judge reads the world, as it does for a simulated
+//! run), and a pose whose footprint overlaps an obstacle, or a commanded move that left the
+//! pose exactly where it was, counts as a stall.
 
-use crate::NetworkPilot;
-use crate::judge::{Demonstrated, Judge, Judgement, RunUntil, judged_run};
+use crate::judge::{Judge, Judgement, RunUntil, Task};
 use crate::sweep::{
-    self, ControllerResult, Demonstration, Job, JobError, Scene, SweepConfig, SweepError,
+    self, ControllerResult, Examiner, Job, JobError, RecordedDemo, Scene, SweepConfig, SweepError,
 };
-use behaviors::{BehaviorNetwork, Controller};
+use behaviors::Controller;
 use rand::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
-use robot::{Command, HeadingMap, Pose};
+use robot::{Command, Pose};
 use sim::{Decision, Readings, RobotParams, RobotState, Simulator, StepView};
 use teacher::Style;
 use world::Sense;
@@ -34,12 +34,12 @@ pub struct JudgedRun {
 }
 
 /// The route and rule of (`style`, `sense`) in a scene, as a judge wants them.
-pub fn demonstrated<'a>(
+pub fn task<'a>(
     scene: &Scene<'a>,
     style: Style,
     sense: Sense,
-) -> Result<Demonstrated<'a>, teacher::TeacherError> {
-    Ok(Demonstrated {
+) -> Result<Task<'a>, teacher::TeacherError> {
+    Ok(Task {
         style,
         rule: style.turn_rule(sense),
         route: teacher::route(scene.annotations, style, sense)?,
@@ -47,8 +47,10 @@ pub fn demonstrated<'a>(
 }
 
 /// Judges `controller` as a demonstration of (`style`, `sense`) from `runs` random starts on
-/// that route, each for `duration_s` simulated seconds. Starts and runs follow `seed`.
-pub fn judge_controller(
+/// that route, each for `duration_s` simulated seconds. Starts and runs follow `seed` as the
+/// sweep's follow its evaluation seed, so a sweep's controller judged with its seed, runs and
+/// run length gets the sweep's verdicts.
+pub fn judge_on_route(
     scene: &Scene,
     controller: &Controller,
     style: Style,
@@ -57,38 +59,18 @@ pub fn judge_controller(
     seed: u64,
     duration_s: f64,
 ) -> Result<Vec<JudgedRun>, SweepError> {
-    let demonstrated = demonstrated(scene, style, sense)?;
-    let params = RobotParams::default();
-    let heading_map = HeadingMap::for_limits(&params.limits);
-    let sim = Simulator::new(scene.geometry, params);
-    let horizon = crate::judge::horizon(&sim, &controller.config());
-    let mut sim = sim.with_horizon(horizon);
-    let mut starts_rng = Xoshiro256PlusPlus::seed_from_u64(seed);
-    let mut out = Vec::with_capacity(runs);
-    for run in 0..runs {
-        let start =
-            sim::random_pose_on_circuit(demonstrated.route, |p| sim.collides(p), &mut starts_rng)?;
-        let mut pilot = NetworkPilot {
-            network: BehaviorNetwork::new(controller.clone()),
-            heading_map,
-        };
-        let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed.wrapping_add(run as u64));
-        let judge = Judge::for_simulator(demonstrated, scene.annotations, &sim);
-        let judgement = judged_run(
-            &mut sim,
-            &mut pilot,
-            start,
-            duration_s,
-            judge,
-            RunUntil::Decided,
-            &mut rng,
-        );
-        out.push(JudgedRun {
+    let task = task(scene, style, sense)?;
+    let sim = Simulator::new(scene.geometry, RobotParams::default());
+    let starts = sweep::starts_on(task.route, seed, runs, &sim)?;
+    let mut examiner = Examiner::new(*scene, task, controller, seed);
+    Ok(starts
+        .into_iter()
+        .enumerate()
+        .map(|(run, start)| JudgedRun {
             start: [start.x, start.y, start.theta.to_degrees()],
-            judgement,
-        });
-    }
-    Ok(out)
+            judgement: examiner.run(start, run, duration_s, RunUntil::Decided).0,
+        })
+        .collect())
 }
 
 /// One recorded step: when, where the robot was, what it was commanded.
@@ -143,7 +125,7 @@ pub fn judge_recording(
             });
         }
     }
-    let demonstrated = demonstrated(scene, style, sense)?;
+    let demonstrated = task(scene, style, sense)?;
     let mut sim = Simulator::new(scene.geometry, RobotParams::default());
     // The judge's windows count steps: the recording's typical step.
     let mut steps: Vec<f64> = poses.windows(2).map(|w| w[1].time - w[0].time).collect();
@@ -194,14 +176,14 @@ pub fn judge_recording(
 /// A sweep's demonstration carried to another world: the same trace to learn from, the route
 /// of its style and sense there, and starts on that route drawn as the sweep draws them.
 pub fn carried_to(
-    demo: &Demonstration,
+    demo: &RecordedDemo,
     scene: &Scene,
     config: &SweepConfig,
-) -> Result<Demonstration, SweepError> {
+) -> Result<RecordedDemo, SweepError> {
     let route = teacher::route(scene.annotations, demo.style, demo.sense)?.clone();
     let sim = Simulator::new(scene.geometry, RobotParams::default());
     let starts = sweep::random_starts(&route, config, &sim)?;
-    Ok(Demonstration {
+    Ok(RecordedDemo {
         route,
         starts,
         ..demo.clone()
@@ -231,12 +213,12 @@ pub struct Transfer {
 /// `done` is told of each as it finishes (a progress bar).
 pub fn transfer(
     other: &Scene,
-    demos: &[Demonstration],
+    demos: &[RecordedDemo],
     results: &[ControllerResult],
     config: &SweepConfig,
     done: impl Fn() + Sync,
 ) -> Result<Vec<Transfer>, SweepError> {
-    let carried: Vec<Demonstration> = demos
+    let carried: Vec<RecordedDemo> = demos
         .iter()
         .map(|d| carried_to(d, other, config))
         .collect::<Result<_, _>>()?;

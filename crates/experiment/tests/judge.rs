@@ -1,7 +1,7 @@
 //! The judge is valid: the scripted teacher's own runs pass in their own style, and each
 //! kind of bad driving is rejected for its own reason.
 
-use experiment::judge::{Demonstrated, Failure, Judge, Judgement, RunUntil, Turn, judged_run};
+use experiment::judge::{Failure, Judge, Judgement, RunUntil, Task, Turn, judged_run};
 use rand::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
 use robot::{Command, Percept};
@@ -34,7 +34,7 @@ impl Office {
         duration_s: f64,
     ) -> Judgement {
         let route = teacher::route(self.annotations(), style, sense).unwrap();
-        let demonstrated = Demonstrated {
+        let demonstrated = Task {
             style,
             rule: style.turn_rule(sense),
             route,
@@ -49,7 +49,7 @@ impl Office {
     /// Judges `pilot` from a random start on the demonstrated route.
     fn judge_against(
         &self,
-        demonstrated: Demonstrated<'_>,
+        demonstrated: Task<'_>,
         seed: u64,
         pilot: &mut impl Pilot,
         duration_s: f64,
@@ -221,7 +221,7 @@ fn a_controller_taking_the_other_branch_is_rejected_at_that_junction() {
     let office = Office::new();
     let mut centre = office.teacher(Style::Centre, Sense::Cw, 1);
     let route = teacher::route(office.annotations(), Style::Centre, Sense::Cw).unwrap();
-    let demonstrated = Demonstrated {
+    let demonstrated = Task {
         style: Style::Centre,
         rule: TurnRule::Leftmost,
         route,

@@ -2,7 +2,7 @@
 //! judged from random starts, the sweep's results are reproducible, and teaching by
 //! correction improves a controller where it erred.
 
-use experiment::judge::{Demonstrated, Judge, RunUntil, judged_run};
+use experiment::judge::{Judge, RunUntil, Task, judged_run};
 use experiment::sweep::{self, Scene, SweepConfig};
 use rand::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
@@ -49,7 +49,7 @@ fn all_eight_types_learned_from_the_left_wall_demonstration_drive_like_it() {
         for (i, &start) in demo.starts.iter().enumerate() {
             let mut sim = Simulator::new(&geometry, params.clone());
             let judge = Judge::for_simulator(
-                Demonstrated {
+                Task {
                     style: Style::Left,
                     rule: Style::Left.turn_rule(Sense::Cw),
                     route: &demo.route,
@@ -429,7 +429,7 @@ fn a_mirrored_controller_in_the_mirrored_world_drives_the_mirrored_trajectory() 
 /// the demonstration taught, and nothing depends on the thread count.
 mod teaching {
     use super::*;
-    use experiment::sweep::{Demonstration, Job};
+    use experiment::sweep::{Job, RecordedDemo};
     use experiment::teach::{self, TeachConfig};
 
     /// The quick experiment's judged runs: a minute each.
@@ -442,7 +442,7 @@ mod teaching {
 
     const ALL_TYPES: u8 = 255;
 
-    fn controller(demo: &Demonstration, bits: u8, config: &SweepConfig) -> behaviors::Controller {
+    fn controller(demo: &RecordedDemo, bits: u8, config: &SweepConfig) -> behaviors::Controller {
         sweep::learn_controller(demo, bits, config).unwrap().0
     }
 

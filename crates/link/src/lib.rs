@@ -45,13 +45,21 @@ pub type Delivery = Result<Sample, LinkError>;
 /// Why the link failed.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 pub enum LinkError {
-    /// The master (or discovery) could not be reached.
+    /// The ROS 1 master could not be reached.
     #[error(
         "cannot reach the ROS master at {uri}: {reason} (is roscore running, and ROS_MASTER_URI right?)"
     )]
     Master {
         /// The master's URI.
         uri: String,
+        /// What went wrong.
+        reason: String,
+    },
+    /// The ROS 2 (DDS) domain could not be joined.
+    #[error("cannot join DDS domain {domain_id}: {reason}")]
+    Domain {
+        /// The domain (`ROS_DOMAIN_ID`).
+        domain_id: u16,
         /// What went wrong.
         reason: String,
     },

@@ -120,8 +120,8 @@ impl Ros2Node {
         if options.discovery == Discovery::Localhost {
             builder = builder.with_only_networks([Ipv4Addr::LOCALHOST]);
         }
-        let participant = builder.build().map_err(|e| LinkError::Master {
-            uri: format!("DDS domain {}", options.domain_id),
+        let participant = builder.build().map_err(|e| LinkError::Domain {
+            domain_id: options.domain_id,
             reason: e.to_string(),
         })?;
         let context = Context::from_domain_participant(participant.clone()).map_err(network)?;

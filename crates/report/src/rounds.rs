@@ -4,7 +4,7 @@
 
 use crate::blocks::{Block, table};
 use crate::{Experiment, Report};
-use experiment::sweep::{Demonstration, Plan, Scene, SweepConfig, SweepError, Swept};
+use experiment::sweep::{Plan, RecordedDemo, Scene, SweepConfig, SweepError, Swept};
 use experiment::teach::{Round, TeachConfig, TransferTo, stall_share};
 use std::fmt::Write;
 
@@ -14,7 +14,7 @@ pub fn carried(
     other: &Scene,
     swept: &Swept,
     config: &SweepConfig,
-) -> Result<Vec<Demonstration>, SweepError> {
+) -> Result<Vec<RecordedDemo>, SweepError> {
     swept
         .demos
         .iter()

@@ -15,7 +15,7 @@
 
 use crate::protocol::{ClientMessage, PrimitiveView, ServerMessage};
 use behaviors::{BehaviorNetwork, Controller, Evaluator, Primitive, PrimitiveConfig, PrimitiveSet};
-use experiment::teach::{Corrected, LEAD_IN_S, PersonPilot};
+use experiment::teach::{LEAD_IN_S, PersonCorrector, PersonPilot};
 use rand::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
 use robot::{Command, HeadingMap, Percept, Pose};
@@ -602,7 +602,7 @@ impl<'w> Session<'w> {
                 )
             }
             Driver::Controller(pilot) => {
-                let mut corrected = Corrected {
+                let mut corrected = PersonCorrector {
                     learner: pilot.as_mut(),
                     person: &mut self.axes,
                     takeover: &mut self.takeover,

@@ -61,7 +61,7 @@ use crate::recording::TraceFile;
 use crate::scene::LoadedWorld;
 use anyhow::{Context, Result, anyhow, bail};
 use behaviors::{Evaluator, PrimitiveConfig};
-use experiment::teach::Corrected;
+use experiment::teach::PersonCorrector;
 use keys::{Controls, KeyboardPilot, Stop, TerminalSession};
 use live::teleop::DriveKey;
 use rand_xoshiro::Xoshiro256PlusPlus;
@@ -202,7 +202,7 @@ fn drive_session(
     };
     let result = match &mut learner {
         Some(learner) => {
-            let mut corrected = Corrected {
+            let mut corrected = PersonCorrector {
                 learner,
                 person: &mut pilot,
                 takeover: &mut takeover,
