@@ -28,7 +28,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
         Some(path) => Some(TraceFile::create(path, &params, &scene.world.map, start)?),
         None => None,
     };
-    let bar = crate::progress::Bar::new((args.duration / params.dt).round() as u64, "run");
+    let bar = console::Bar::new((args.duration / params.dt).round() as u64, "run");
     let episode = experiment::run_episode(
         &mut sim,
         &mut pilot,

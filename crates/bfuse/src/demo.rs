@@ -102,7 +102,7 @@ fn one(
     };
     let mut file = TraceFile::create(path, &params, &scene.world.map, start)?;
     let steps = (args.duration / params.dt).round() as usize;
-    let bar = crate::progress::Bar::new(steps as u64, &format!("{style}-{sense}"));
+    let bar = console::Bar::new(steps as u64, &format!("{style}-{sense}"));
     let episode = experiment::run_episode(
         &mut sim,
         &mut teacher,

@@ -138,7 +138,7 @@ pub fn learn(args: &LearnArgs) -> Result<()> {
         threads,
     };
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(args.seed);
-    let bar = crate::progress::Bar::new(0, "learning");
+    let bar = console::Bar::new(0, "learning");
     let learned =
         learn::learn_with_progress(&traces, &config, &*estimator, &mut rng, &|done, total| {
             bar.tick_of(done, total)

@@ -27,7 +27,6 @@ mod bounds;
 mod cli;
 mod files;
 mod picture;
-mod progress;
 mod recording;
 mod results;
 mod scene;

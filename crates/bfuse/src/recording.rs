@@ -35,6 +35,11 @@ impl TraceFile {
         })
     }
 
+    /// The recorder, for a loop that records its steps itself.
+    pub fn recorder(&mut self) -> &mut Recorder<BufWriter<File>> {
+        &mut self.recorder
+    }
+
     /// Records one simulated step.
     pub fn record(&mut self, step: &StepView) -> Result<()> {
         self.recorder

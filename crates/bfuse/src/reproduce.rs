@@ -5,10 +5,10 @@
 //! runs and writes the files. What the report computes and says is crate `report`'s.
 
 use crate::cli::{ExperimentArgs, ReproduceArgs, WorldArgs};
-use crate::progress::Bar;
 use crate::results::{Planned, SweepRun};
 use crate::scene::LoadedWorld;
 use anyhow::{Context, Result};
+use console::Bar;
 use experiment::sweep::Swept;
 use experiment::teach::{Round, TeachConfig, TransferTo};
 use experiment::verdict::Transfer;

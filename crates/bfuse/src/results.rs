@@ -4,9 +4,9 @@
 //! missing. What the files hold is `experiment::store`'s.
 
 use crate::cli::ExperimentArgs;
-use crate::progress::Bar;
 use crate::scene::LoadedWorld;
 use anyhow::{Context, Result, bail};
+use console::Bar;
 use experiment::store::{self, META_FILE, RESULTS_FILE, SweepMeta};
 use experiment::sweep::{
     self, ControllerResult, Job, JobError, Plan, RecordedDemo, Scene, SweepConfig, SweepEstimator,

@@ -4,7 +4,7 @@
 
 use crate::cli::{DriveArgs, LinkArgs, LiveTraceArgs, RecordArgs, SimArgs};
 use anyhow::{Context, Result, anyhow, bail};
-use link::{Discovery, Link, Ros1Node, Ros1Options, Ros2Node, Ros2Options};
+use link::{Link, Ros1Node, Ros1Options, Ros2Node, Ros2Options};
 use live::{DriveSetup, DriveTopics, Limits, Notice, RecordSetup, Recording, SimSetup};
 use std::fs::File;
 use std::io::{BufWriter, Write};
@@ -36,51 +36,6 @@ impl LinkArgs {
     }
 }
 
-/// The node of a command, on the master `ROS_MASTER_URI` names, reachable as `ROS_IP` or
-/// `ROS_HOSTNAME` (ROS's own defaults otherwise).
-fn ros1_options(name: &str) -> Ros1Options {
-    Ros1Options {
-        master_uri: var("ROS_MASTER_URI").unwrap_or_else(|| "http://localhost:11311/".into()),
-        host: var("ROS_IP")
-            .or_else(|| var("ROS_HOSTNAME"))
-            .unwrap_or_else(|| "localhost".into()),
-        name: format!("/{name}"),
-    }
-}
-
-/// The ROS 2 node of a command, as ROS 2's environment variables place it (Jazzy's rules:
-/// ROS_AUTOMATIC_DISCOVERY_RANGE, else the older ROS_LOCALHOST_ONLY).
-fn ros2_options(name: &str) -> Result<Ros2Options> {
-    ros2_options_from(name, var)
-}
-
-fn ros2_options_from(name: &str, var: impl Fn(&str) -> Option<String>) -> Result<Ros2Options> {
-    let domain_id = match var("ROS_DOMAIN_ID") {
-        None => 0,
-        Some(text) => match text.trim().parse::<u16>() {
-            Ok(id) if id <= 232 => id,
-            _ => bail!("ROS_DOMAIN_ID: must be a whole number from 0 to 232, got \"{text}\""),
-        },
-    };
-    let discovery = match var("ROS_AUTOMATIC_DISCOVERY_RANGE").as_deref() {
-        Some("SUBNET" | "SYSTEM_DEFAULT") => Discovery::Subnet,
-        Some("LOCALHOST") => Discovery::Localhost,
-        Some("OFF") => bail!(
-            "ROS_AUTOMATIC_DISCOVERY_RANGE=OFF: bfuse would find no robot; use LOCALHOST (this machine) or SUBNET"
-        ),
-        Some(other) => bail!(
-            "ROS_AUTOMATIC_DISCOVERY_RANGE: expected SUBNET, LOCALHOST, OFF or SYSTEM_DEFAULT, got \"{other}\""
-        ),
-        None if var("ROS_LOCALHOST_ONLY").as_deref() == Some("1") => Discovery::Localhost,
-        None => Discovery::Subnet,
-    };
-    Ok(Ros2Options {
-        domain_id,
-        discovery,
-        name: name.to_string(),
-    })
-}
-
 /// What `connect` needs to know before it connects (so bad settings fail first).
 enum Target {
     Ros1(Ros1Options),
@@ -90,8 +45,8 @@ enum Target {
 impl Target {
     fn of(middleware: Middleware, name: &str) -> Result<Target> {
         Ok(match middleware {
-            Middleware::Ros1 => Target::Ros1(ros1_options(name)),
-            Middleware::Ros2 => Target::Ros2(ros2_options(name)?),
+            Middleware::Ros1 => Target::Ros1(Ros1Options::from_environment(name, var)),
+            Middleware::Ros2 => Target::Ros2(Ros2Options::from_environment(name, var)?),
         })
     }
 
@@ -384,47 +339,4 @@ pub fn sim(args: &SimArgs) -> Result<()> {
         s.end.theta.to_degrees()
     );
     Ok(())
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn options(vars: &[(&str, &str)]) -> Result<Ros2Options> {
-        ros2_options_from("n", |k| {
-            vars.iter()
-                .find(|(key, _)| *key == k)
-                .map(|(_, v)| v.to_string())
-        })
-    }
-
-    #[test]
-    fn ros2s_environment_places_the_node() {
-        let o = options(&[]).unwrap();
-        assert_eq!((o.domain_id, o.discovery), (0, Discovery::Subnet));
-        let o = options(&[("ROS_DOMAIN_ID", "42"), ("ROS_LOCALHOST_ONLY", "1")]).unwrap();
-        assert_eq!((o.domain_id, o.discovery), (42, Discovery::Localhost));
-        // The newer variable wins over the older one.
-        let o = options(&[
-            ("ROS_AUTOMATIC_DISCOVERY_RANGE", "SUBNET"),
-            ("ROS_LOCALHOST_ONLY", "1"),
-        ])
-        .unwrap();
-        assert_eq!(o.discovery, Discovery::Subnet);
-        let o = options(&[("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")]).unwrap();
-        assert_eq!(o.discovery, Discovery::Localhost);
-        for (key, value, says) in [
-            ("ROS_DOMAIN_ID", "233", "0 to 232"),
-            ("ROS_DOMAIN_ID", "x", "0 to 232"),
-            (
-                "ROS_AUTOMATIC_DISCOVERY_RANGE",
-                "OFF",
-                "would find no robot",
-            ),
-            ("ROS_AUTOMATIC_DISCOVERY_RANGE", "LAN", "expected SUBNET"),
-        ] {
-            let e = options(&[(key, value)]).unwrap_err().to_string();
-            assert!(e.contains(key) && e.contains(says), "{e}");
-        }
-    }
 }

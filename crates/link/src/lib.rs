@@ -22,7 +22,7 @@ mod ros2;
 
 pub use memory::MemoryLink;
 pub use ros1::{Ros1Node, Ros1Options};
-pub use ros2::{Discovery, Ros2Node, Ros2Options, dds_topic_name, dds_type_name};
+pub use ros2::{Discovery, EnvironmentError, Ros2Node, Ros2Options, dds_topic_name, dds_type_name};
 
 use std::sync::mpsc::Receiver;
 use std::time::Instant;

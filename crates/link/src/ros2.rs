@@ -42,6 +42,57 @@ pub struct Ros2Options {
     pub name: String,
 }
 
+/// A ROS 2 setting that the environment gets wrong.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[non_exhaustive]
+pub enum EnvironmentError {
+    /// `ROS_DOMAIN_ID` is not a domain.
+    #[error("ROS_DOMAIN_ID: must be a whole number from 0 to 232, got \"{0}\"")]
+    DomainId(String),
+    /// `ROS_AUTOMATIC_DISCOVERY_RANGE=OFF`: no robot could be found.
+    #[error(
+        "ROS_AUTOMATIC_DISCOVERY_RANGE=OFF: bfuse would find no robot; use LOCALHOST (this machine) or SUBNET"
+    )]
+    DiscoveryOff,
+    /// `ROS_AUTOMATIC_DISCOVERY_RANGE` is no range.
+    #[error(
+        "ROS_AUTOMATIC_DISCOVERY_RANGE: expected SUBNET, LOCALHOST, OFF or SYSTEM_DEFAULT, got \"{0}\""
+    )]
+    DiscoveryRange(String),
+}
+
+impl Ros2Options {
+    /// The node `name` as ROS 2's environment variables place it (Jazzy's rules:
+    /// `ROS_DOMAIN_ID`; `ROS_AUTOMATIC_DISCOVERY_RANGE`, else the older `ROS_LOCALHOST_ONLY`),
+    /// `var` looking each variable up (none if unset or empty). The link itself reads no
+    /// environment.
+    pub fn from_environment(
+        name: &str,
+        var: impl Fn(&str) -> Option<String>,
+    ) -> Result<Ros2Options, EnvironmentError> {
+        let domain_id = match var("ROS_DOMAIN_ID") {
+            None => 0,
+            Some(text) => match text.trim().parse::<u16>() {
+                Ok(id) if id <= 232 => id,
+                _ => return Err(EnvironmentError::DomainId(text)),
+            },
+        };
+        let discovery = match var("ROS_AUTOMATIC_DISCOVERY_RANGE").as_deref() {
+            Some("SUBNET" | "SYSTEM_DEFAULT") => Discovery::Subnet,
+            Some("LOCALHOST") => Discovery::Localhost,
+            Some("OFF") => return Err(EnvironmentError::DiscoveryOff),
+            Some(other) => return Err(EnvironmentError::DiscoveryRange(other.to_string())),
+            None if var("ROS_LOCALHOST_ONLY").as_deref() == Some("1") => Discovery::Localhost,
+            None => Discovery::Subnet,
+        };
+        Ok(Ros2Options {
+            domain_id,
+            discovery,
+            name: name.to_string(),
+        })
+    }
+}
+
 /// A ROS 2 node in pure Rust.
 pub struct Ros2Node {
     graph: Graph,
@@ -461,6 +512,44 @@ mod tests {
                 policies(Qos::Latched, writer).durability(),
                 Some(policy::Durability::TransientLocal)
             );
+        }
+    }
+
+    fn options(vars: &[(&str, &str)]) -> Result<Ros2Options, EnvironmentError> {
+        Ros2Options::from_environment("n", |k| {
+            vars.iter()
+                .find(|(key, _)| *key == k)
+                .map(|(_, v)| v.to_string())
+        })
+    }
+
+    #[test]
+    fn ros2s_environment_places_the_node() {
+        let o = options(&[]).unwrap();
+        assert_eq!((o.domain_id, o.discovery), (0, Discovery::Subnet));
+        let o = options(&[("ROS_DOMAIN_ID", "42"), ("ROS_LOCALHOST_ONLY", "1")]).unwrap();
+        assert_eq!((o.domain_id, o.discovery), (42, Discovery::Localhost));
+        // The newer variable wins over the older one.
+        let o = options(&[
+            ("ROS_AUTOMATIC_DISCOVERY_RANGE", "SUBNET"),
+            ("ROS_LOCALHOST_ONLY", "1"),
+        ])
+        .unwrap();
+        assert_eq!(o.discovery, Discovery::Subnet);
+        let o = options(&[("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")]).unwrap();
+        assert_eq!(o.discovery, Discovery::Localhost);
+        for (key, value, says) in [
+            ("ROS_DOMAIN_ID", "233", "0 to 232"),
+            ("ROS_DOMAIN_ID", "x", "0 to 232"),
+            (
+                "ROS_AUTOMATIC_DISCOVERY_RANGE",
+                "OFF",
+                "would find no robot",
+            ),
+            ("ROS_AUTOMATIC_DISCOVERY_RANGE", "LAN", "expected SUBNET"),
+        ] {
+            let e = options(&[(key, value)]).unwrap_err().to_string();
+            assert!(e.contains(key) && e.contains(says), "{e}");
         }
     }
 }

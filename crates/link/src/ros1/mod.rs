@@ -32,6 +32,21 @@ pub struct Ros1Options {
     pub name: String,
 }
 
+impl Ros1Options {
+    /// The node `name` on the master `ROS_MASTER_URI` names, reachable as `ROS_IP` or
+    /// `ROS_HOSTNAME` (ROS's own defaults otherwise), `var` looking each variable up (none if
+    /// unset or empty). The link itself reads no environment.
+    pub fn from_environment(name: &str, var: impl Fn(&str) -> Option<String>) -> Ros1Options {
+        Ros1Options {
+            master_uri: var("ROS_MASTER_URI").unwrap_or_else(|| "http://localhost:11311/".into()),
+            host: var("ROS_IP")
+                .or_else(|| var("ROS_HOSTNAME"))
+                .unwrap_or_else(|| "localhost".into()),
+            name: format!("/{name}"),
+        }
+    }
+}
+
 /// A ROS 1 node in pure Rust. Dropping it unregisters its topics and closes its connections.
 pub struct Ros1Node {
     inner: Arc<Inner>,

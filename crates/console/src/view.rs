@@ -3,7 +3,6 @@
 //! pose, command, heading and speed factor, the BAC and the 14 primitives. Or, with
 //! `--no-view`, one status line a second on stderr.
 
-use crate::scene::LoadedWorld;
 use behaviors::{Outputs, Primitive, PrimitiveSet, PrimitiveType};
 use live::teleop::TURN_LIMIT;
 use ratatui::Terminal;
@@ -129,12 +128,17 @@ impl Snapshot<'_> {
 }
 
 impl<'a> View<'a> {
-    /// The view of `sim`'s robot in `scene`, recording into `output`.
-    pub(super) fn new(scene: &'a LoadedWorld, sim: &Simulator, output: &'a Path) -> View<'a> {
+    /// The view of `sim`'s robot in the world named `world`, recording into `output`.
+    pub(super) fn new(
+        geometry: &'a world::Geometry,
+        world: &'a str,
+        sim: &Simulator,
+        output: &'a Path,
+    ) -> View<'a> {
         let params = sim.params();
         View {
-            geometry: &scene.geometry,
-            world: &scene.world.name,
+            geometry,
+            world,
             output,
             body: params.body,
             laser_offset: params.laser.offset,

@@ -23,7 +23,7 @@ pub(super) enum Stop {
     /// The person pressed q (or Esc, or Ctrl-C).
     Quit,
     /// Recording, drawing or reading the keyboard failed.
-    Failed(anyhow::Error),
+    Failed(crate::ConsoleError),
 }
 
 /// What the keyboard pilot hands the observer between steps.
@@ -118,7 +118,7 @@ impl Pilot for KeyboardPilot<'_> {
             Ok(false) => {}
             Ok(true) => self.controls.stop.set(Some(Stop::Quit)),
             Err(e) => {
-                let error = anyhow::Error::new(e).context("reading the keyboard");
+                let error = crate::ConsoleError::Keyboard(e);
                 self.controls.stop.set(Some(Stop::Failed(error)));
             }
         }
