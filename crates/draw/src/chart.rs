@@ -161,11 +161,8 @@ impl Chart {
         [lo, hi]
     }
 
-    /// The chart as an SVG document.
-    pub fn to_svg(&self) -> String {
-        let mut s = String::new();
-        let title = text::wrap(&self.title, FONT, true, WIDTH - 20.0);
-        // Legend entries flow in rows.
+    /// Legend entries flowing in rows: each entry's colour, label and left edge.
+    fn legend_rows(&self) -> Vec<Vec<(Colour, String, f64)>> {
         let mut rows: Vec<Vec<(Colour, String, f64)>> = vec![Vec::new()];
         let mut x = 10.0;
         for (colour, label) in self.legend() {
@@ -180,6 +177,13 @@ impl Chart {
             x += w;
         }
         rows.retain(|r| !r.is_empty());
+        rows
+    }
+
+    /// The chart as an SVG document.
+    pub fn to_svg(&self) -> String {
+        let title = text::wrap(&self.title, FONT, true, WIDTH - 20.0);
+        let rows = self.legend_rows();
         let top = 8.0 + FONT * 1.3 * title.len() as f64 + SMALL * 1.5 * rows.len() as f64 + 10.0;
         let [lo, hi] = self.y_range.unwrap_or_else(|| self.y_extent());
         let y_step = nice_step(hi - lo, 5.0);
@@ -192,183 +196,96 @@ impl Chart {
             .fold(0.0, f64::max);
         let left = 10.0 + FONT * 1.4 + widest + 8.0;
         let right = 16.0;
-        let plot_w = WIDTH - left - right;
-        let to_y = |v: f64| top + PLOT_HEIGHT * (1.0 - (v - lo) / (hi - lo));
-
-        // The x axis: category slots, or numeric ticks.
-        let mut x_axis = String::new();
-        let mut below = SMALL * 1.8;
-        let mut body = String::new();
-        match &self.body {
-            Body::Bars { categories, series } => {
-                let n = categories.len().max(1) as f64;
-                let slot = plot_w / n;
-                let widest = categories
-                    .iter()
-                    .map(|c| text::width(c, SMALL, false))
-                    .fold(0.0, f64::max);
-                let turned = widest > slot - 4.0;
-                if turned {
-                    below = widest * 0.64 + SMALL * 1.8;
-                }
-                for (i, c) in categories.iter().enumerate() {
-                    let cx = left + slot * (i as f64 + 0.5);
-                    let y = top + PLOT_HEIGHT + SMALL * 1.3;
-                    let _ = if turned {
-                        writeln!(
-                            x_axis,
-                            r#"<text x="{cx:.1}" y="{y:.1}" text-anchor="end" transform="rotate(-40 {cx:.1} {y:.1})" font-family="{}" font-size="{SMALL}">{}</text>"#,
-                            text::FAMILY,
-                            text::escape(c)
-                        )
-                    } else {
-                        writeln!(
-                            x_axis,
-                            r#"<text x="{cx:.1}" y="{y:.1}" text-anchor="middle" font-family="{}" font-size="{SMALL}">{}</text>"#,
-                            text::FAMILY,
-                            text::escape(c)
-                        )
-                    };
-                }
-                let group = slot * 0.8;
-                let bar = group / series.len().max(1) as f64;
-                for (j, s) in series.iter().enumerate() {
-                    for (i, &v) in s.values.iter().enumerate() {
-                        if !v.is_finite() {
-                            continue;
-                        }
-                        let x = left + slot * i as f64 + slot * 0.1 + bar * j as f64;
-                        let (y0, y1) = (to_y(v.max(lo)), to_y(0f64.max(lo)));
-                        let _ = writeln!(
-                            body,
-                            r#"<rect x="{x:.1}" y="{:.1}" width="{:.1}" height="{:.1}" fill="{}"><title>{}: {v:.3}</title></rect>"#,
-                            y0.min(y1),
-                            (bar - 1.0).max(1.0),
-                            (y1 - y0).abs(),
-                            hex(s.colour),
-                            text::escape(&format!(
-                                "{} {}",
-                                s.label,
-                                categories.get(i).map_or("", |c| c.as_str())
-                            ))
-                        );
-                        if let Some(&e) = s.spread.get(i).filter(|e| **e > 0.0) {
-                            let cx = x + bar * 0.5;
-                            let (a, b) = (to_y(v + e), to_y((v - e).max(lo)));
-                            let _ = writeln!(
-                                body,
-                                r#"<path d="M{cx:.1},{a:.1} V{b:.1} M{:.1},{a:.1} h{:.1} M{:.1},{b:.1} h{:.1}" stroke="black" stroke-width="1" fill="none"/>"#,
-                                cx - bar * 0.25,
-                                bar * 0.5,
-                                cx - bar * 0.25,
-                                bar * 0.5
-                            );
-                        }
-                    }
-                }
-            }
-            Body::Lines { lines, log_x } => {
-                let f = |x: f64| if *log_x { x.max(1e-12).log10() } else { x };
-                let xs: Vec<f64> = lines
-                    .iter()
-                    .flat_map(|l| &l.points)
-                    .map(|p| f(p[0]))
-                    .collect();
-                let (mut x_lo, mut x_hi) = xs
-                    .iter()
-                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
-                        (a.min(x), b.max(x))
-                    });
-                if !(x_lo.is_finite() && x_hi > x_lo) {
-                    (x_lo, x_hi) = (x_lo.min(0.0), x_lo.max(0.0) + 1.0);
-                }
-                let to_x = |x: f64| left + plot_w * (f(x) - x_lo) / (x_hi - x_lo);
-                let ticks: Vec<f64> = if *log_x {
-                    (x_lo.floor() as i32..=x_hi.ceil() as i32)
-                        .flat_map(|e| [1.0, 2.0, 5.0].map(|m| m * 10f64.powi(e)))
-                        .filter(|&x| (x_lo - 1e-9..=x_hi + 1e-9).contains(&x.log10()))
-                        .collect()
-                } else {
-                    let step = nice_step(x_hi - x_lo, 6.0);
-                    ((x_lo / step).ceil() as i64..=(x_hi / step).floor() as i64)
-                        .map(|i| i as f64 * step)
-                        .collect()
-                };
-                let step = if *log_x {
-                    1.0
-                } else {
-                    nice_step(x_hi - x_lo, 6.0)
-                };
-                for x in ticks {
-                    let px = to_x(x);
-                    let _ = writeln!(
-                        x_axis,
-                        r#"<path d="M{px:.1},{:.1} v4" stroke="black"/><text x="{px:.1}" y="{:.1}" text-anchor="middle" font-family="{}" font-size="{SMALL}">{}</text>"#,
-                        top + PLOT_HEIGHT,
-                        top + PLOT_HEIGHT + SMALL * 1.4,
-                        text::FAMILY,
-                        tick_label(x, step.min(x.abs().max(1e-12)))
-                    );
-                }
-                for l in lines {
-                    let points: Vec<String> = l
-                        .points
-                        .iter()
-                        .filter(|p| p[1].is_finite())
-                        .map(|p| format!("{:.1},{:.1}", to_x(p[0]), to_y(p[1].clamp(lo, hi))))
-                        .collect();
-                    let _ = writeln!(
-                        body,
-                        r#"<polyline points="{}" fill="none" stroke="{}" stroke-width="2" stroke-linejoin="round"/>"#,
-                        points.join(" "),
-                        hex(l.colour)
-                    );
-                    for p in &points {
-                        let (x, y) = p.split_once(',').unwrap_or(("0", "0"));
-                        let _ = writeln!(
-                            body,
-                            r#"<circle cx="{x}" cy="{y}" r="2.5" fill="{}"/>"#,
-                            hex(l.colour)
-                        );
-                    }
-                }
-            }
-        }
-        let height = top + PLOT_HEIGHT + below + FONT * 1.8;
+        let frame = Frame {
+            top,
+            left,
+            plot_w: WIDTH - left - right,
+            lo,
+            hi,
+        };
+        let drawn = match &self.body {
+            Body::Bars { categories, series } => frame.bars(categories, series),
+            Body::Lines { lines, log_x } => frame.lines(lines, *log_x),
+        };
+        let height = top + PLOT_HEIGHT + drawn.below + FONT * 1.8;
+        let mut s = String::new();
         let _ = writeln!(
             s,
             r#"<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 {WIDTH} {height:.0}" width="{WIDTH}" height="{height:.0}">"#
         );
         let _ = writeln!(s, "<title>{}</title>", text::escape(&self.title));
         let _ = writeln!(s, r#"<rect width="100%" height="100%" fill="white"/>"#);
-        for (i, line) in title.iter().enumerate() {
+        title_and_legend(&mut s, &title, &rows);
+        frame.grid(&mut s, &y_ticks, y_step);
+        s.push_str(&drawn.body);
+        let _ = writeln!(
+            s,
+            r#"<path d="M{left:.1},{top:.1} V{:.1} H{:.1}" stroke="black" fill="none"/>"#,
+            top + PLOT_HEIGHT,
+            left + frame.plot_w
+        );
+        s.push_str(&drawn.x_axis);
+        frame.axis_labels(&mut s, &self.x_label, &self.y_label, drawn.below);
+        s.push_str("</svg>\n");
+        s
+    }
+}
+
+/// The title's lines and the legend's rows, at the top.
+fn title_and_legend(s: &mut String, title: &[String], rows: &[Vec<(Colour, String, f64)>]) {
+    for (i, line) in title.iter().enumerate() {
+        let _ = writeln!(
+            s,
+            r#"<text x="10" y="{:.1}" font-family="{}" font-size="{FONT}" font-weight="bold">{}</text>"#,
+            8.0 + FONT * (1.0 + 1.3 * i as f64),
+            text::FAMILY,
+            text::escape(line)
+        );
+    }
+    for (r, row) in rows.iter().enumerate() {
+        let y = 8.0 + FONT * 1.3 * title.len() as f64 + SMALL * (1.2 + 1.5 * r as f64);
+        for (colour, label, x) in row {
             let _ = writeln!(
                 s,
-                r#"<text x="10" y="{:.1}" font-family="{}" font-size="{FONT}" font-weight="bold">{}</text>"#,
-                8.0 + FONT * (1.0 + 1.3 * i as f64),
+                r#"<rect x="{x:.1}" y="{:.1}" width="{:.1}" height="{:.1}" fill="{}"/><text x="{:.1}" y="{y:.1}" font-family="{}" font-size="{SMALL}">{}</text>"#,
+                y - SMALL * 0.8,
+                SMALL * 0.9,
+                SMALL * 0.8,
+                hex(*colour),
+                x + SMALL * 1.2,
                 text::FAMILY,
-                text::escape(line)
+                text::escape(label)
             );
         }
-        for (r, row) in rows.iter().enumerate() {
-            let y = 8.0 + FONT * 1.3 * title.len() as f64 + SMALL * (1.2 + 1.5 * r as f64);
-            for (colour, label, x) in row {
-                let _ = writeln!(
-                    s,
-                    r#"<rect x="{x:.1}" y="{:.1}" width="{:.1}" height="{:.1}" fill="{}"/><text x="{:.1}" y="{y:.1}" font-family="{}" font-size="{SMALL}">{}</text>"#,
-                    y - SMALL * 0.8,
-                    SMALL * 0.9,
-                    SMALL * 0.8,
-                    hex(*colour),
-                    x + SMALL * 1.2,
-                    text::FAMILY,
-                    text::escape(label)
-                );
-            }
-        }
-        // Grid and y ticks.
-        for &v in &y_ticks {
-            let y = to_y(v);
+    }
+}
+
+/// Where the plot sits in the chart, and its y scale.
+struct Frame {
+    top: f64,
+    left: f64,
+    plot_w: f64,
+    lo: f64,
+    hi: f64,
+}
+
+/// A plot's x axis marks and its shapes, and the height the x axis takes below the plot.
+struct Drawn {
+    x_axis: String,
+    body: String,
+    below: f64,
+}
+
+impl Frame {
+    fn to_y(&self, v: f64) -> f64 {
+        self.top + PLOT_HEIGHT * (1.0 - (v - self.lo) / (self.hi - self.lo))
+    }
+
+    /// The grid lines and the y ticks.
+    fn grid(&self, s: &mut String, y_ticks: &[f64], y_step: f64) {
+        let (left, plot_w) = (self.left, self.plot_w);
+        for &v in y_ticks {
+            let y = self.to_y(v);
             let _ = writeln!(
                 s,
                 r##"<path d="M{left:.1},{y:.1} h{plot_w:.1}" stroke="#dddddd"/><text x="{:.1}" y="{:.1}" text-anchor="end" font-family="{}" font-size="{SMALL}">{}</text>"##,
@@ -378,25 +295,21 @@ impl Chart {
                 tick_label(v, y_step)
             );
         }
-        s.push_str(&body);
-        let _ = writeln!(
-            s,
-            r#"<path d="M{left:.1},{top:.1} V{:.1} H{:.1}" stroke="black" fill="none"/>"#,
-            top + PLOT_HEIGHT,
-            left + plot_w
-        );
-        s.push_str(&x_axis);
+    }
+
+    /// The x label under the axis, and the y label along the plot's height, in smaller type
+    /// if it is longer.
+    fn axis_labels(&self, s: &mut String, x_label: &str, y_label: &str, below: f64) {
         let _ = writeln!(
             s,
             r#"<text x="{:.1}" y="{:.1}" text-anchor="middle" font-family="{}" font-size="{FONT}">{}</text>"#,
-            left + plot_w / 2.0,
-            top + PLOT_HEIGHT + below + FONT * 1.2,
+            self.left + self.plot_w / 2.0,
+            self.top + PLOT_HEIGHT + below + FONT * 1.2,
             text::FAMILY,
-            text::escape(&self.x_label)
+            text::escape(x_label)
         );
-        // The y label runs along the plot's height: smaller type if it is longer.
-        let (yx, yy) = (10.0 + FONT, top + PLOT_HEIGHT / 2.0);
-        let long = text::width(&self.y_label, FONT, false);
+        let (yx, yy) = (10.0 + FONT, self.top + PLOT_HEIGHT / 2.0);
+        let long = text::width(y_label, FONT, false);
         let size = if long > PLOT_HEIGHT {
             FONT * PLOT_HEIGHT / long
         } else {
@@ -406,10 +319,165 @@ impl Chart {
             s,
             r#"<text x="{yx:.1}" y="{yy:.1}" text-anchor="middle" transform="rotate(-90 {yx:.1} {yy:.1})" font-family="{}" font-size="{size:.1}">{}</text>"#,
             text::FAMILY,
-            text::escape(&self.y_label)
+            text::escape(y_label)
         );
-        s.push_str("</svg>\n");
-        s
+    }
+
+    /// Grouped bars in category slots, labels turned where they do not fit.
+    fn bars(&self, categories: &[String], series: &[Bars]) -> Drawn {
+        let (top, left, lo) = (self.top, self.left, self.lo);
+        let mut x_axis = String::new();
+        let mut below = SMALL * 1.8;
+        let n = categories.len().max(1) as f64;
+        let slot = self.plot_w / n;
+        let widest = categories
+            .iter()
+            .map(|c| text::width(c, SMALL, false))
+            .fold(0.0, f64::max);
+        let turned = widest > slot - 4.0;
+        if turned {
+            below = widest * 0.64 + SMALL * 1.8;
+        }
+        for (i, c) in categories.iter().enumerate() {
+            let cx = left + slot * (i as f64 + 0.5);
+            let y = top + PLOT_HEIGHT + SMALL * 1.3;
+            let _ = if turned {
+                writeln!(
+                    x_axis,
+                    r#"<text x="{cx:.1}" y="{y:.1}" text-anchor="end" transform="rotate(-40 {cx:.1} {y:.1})" font-family="{}" font-size="{SMALL}">{}</text>"#,
+                    text::FAMILY,
+                    text::escape(c)
+                )
+            } else {
+                writeln!(
+                    x_axis,
+                    r#"<text x="{cx:.1}" y="{y:.1}" text-anchor="middle" font-family="{}" font-size="{SMALL}">{}</text>"#,
+                    text::FAMILY,
+                    text::escape(c)
+                )
+            };
+        }
+        let mut body = String::new();
+        let group = slot * 0.8;
+        let bar = group / series.len().max(1) as f64;
+        for (j, s) in series.iter().enumerate() {
+            for (i, &v) in s.values.iter().enumerate() {
+                if !v.is_finite() {
+                    continue;
+                }
+                let x = left + slot * i as f64 + slot * 0.1 + bar * j as f64;
+                let (y0, y1) = (self.to_y(v.max(lo)), self.to_y(0f64.max(lo)));
+                let _ = writeln!(
+                    body,
+                    r#"<rect x="{x:.1}" y="{:.1}" width="{:.1}" height="{:.1}" fill="{}"><title>{}: {v:.3}</title></rect>"#,
+                    y0.min(y1),
+                    (bar - 1.0).max(1.0),
+                    (y1 - y0).abs(),
+                    hex(s.colour),
+                    text::escape(&format!(
+                        "{} {}",
+                        s.label,
+                        categories.get(i).map_or("", |c| c.as_str())
+                    ))
+                );
+                if let Some(&e) = s.spread.get(i).filter(|e| **e > 0.0) {
+                    let cx = x + bar * 0.5;
+                    let (a, b) = (self.to_y(v + e), self.to_y((v - e).max(lo)));
+                    let _ = writeln!(
+                        body,
+                        r#"<path d="M{cx:.1},{a:.1} V{b:.1} M{:.1},{a:.1} h{:.1} M{:.1},{b:.1} h{:.1}" stroke="black" stroke-width="1" fill="none"/>"#,
+                        cx - bar * 0.25,
+                        bar * 0.5,
+                        cx - bar * 0.25,
+                        bar * 0.5
+                    );
+                }
+            }
+        }
+        Drawn {
+            x_axis,
+            body,
+            below,
+        }
+    }
+
+    /// Lines through their points on a numeric x axis (decades when `log_x`).
+    fn lines(&self, lines: &[Line], log_x: bool) -> Drawn {
+        let (top, left, plot_w) = (self.top, self.left, self.plot_w);
+        let f = |x: f64| if log_x { x.max(1e-12).log10() } else { x };
+        let xs: Vec<f64> = lines
+            .iter()
+            .flat_map(|l| &l.points)
+            .map(|p| f(p[0]))
+            .collect();
+        let (mut x_lo, mut x_hi) = xs
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
+                (a.min(x), b.max(x))
+            });
+        if !(x_lo.is_finite() && x_hi > x_lo) {
+            (x_lo, x_hi) = (x_lo.min(0.0), x_lo.max(0.0) + 1.0);
+        }
+        let to_x = |x: f64| left + plot_w * (f(x) - x_lo) / (x_hi - x_lo);
+        let ticks: Vec<f64> = if log_x {
+            (x_lo.floor() as i32..=x_hi.ceil() as i32)
+                .flat_map(|e| [1.0, 2.0, 5.0].map(|m| m * 10f64.powi(e)))
+                .filter(|&x| (x_lo - 1e-9..=x_hi + 1e-9).contains(&x.log10()))
+                .collect()
+        } else {
+            let step = nice_step(x_hi - x_lo, 6.0);
+            ((x_lo / step).ceil() as i64..=(x_hi / step).floor() as i64)
+                .map(|i| i as f64 * step)
+                .collect()
+        };
+        let step = if log_x {
+            1.0
+        } else {
+            nice_step(x_hi - x_lo, 6.0)
+        };
+        let mut x_axis = String::new();
+        for x in ticks {
+            let px = to_x(x);
+            let _ = writeln!(
+                x_axis,
+                r#"<path d="M{px:.1},{:.1} v4" stroke="black"/><text x="{px:.1}" y="{:.1}" text-anchor="middle" font-family="{}" font-size="{SMALL}">{}</text>"#,
+                top + PLOT_HEIGHT,
+                top + PLOT_HEIGHT + SMALL * 1.4,
+                text::FAMILY,
+                tick_label(x, step.min(x.abs().max(1e-12)))
+            );
+        }
+        let mut body = String::new();
+        for l in lines {
+            let points: Vec<String> = l
+                .points
+                .iter()
+                .filter(|p| p[1].is_finite())
+                .map(|p| {
+                    let y = self.to_y(p[1].clamp(self.lo, self.hi));
+                    format!("{:.1},{:.1}", to_x(p[0]), y)
+                })
+                .collect();
+            let _ = writeln!(
+                body,
+                r#"<polyline points="{}" fill="none" stroke="{}" stroke-width="2" stroke-linejoin="round"/>"#,
+                points.join(" "),
+                hex(l.colour)
+            );
+            for p in &points {
+                let (x, y) = p.split_once(',').unwrap_or(("0", "0"));
+                let _ = writeln!(
+                    body,
+                    r#"<circle cx="{x}" cy="{y}" r="2.5" fill="{}"/>"#,
+                    hex(l.colour)
+                );
+            }
+        }
+        Drawn {
+            x_axis,
+            body,
+            below: SMALL * 1.8,
+        }
     }
 }
 

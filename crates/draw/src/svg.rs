@@ -89,29 +89,15 @@ fn lines(s: &mut String, x: f64, y: f64, font: f64, bold: bool, lines: &[String]
 fn element(p: &Picture, at: Option<[f64; 2]>) -> (String, f64, f64) {
     let (w, h, grey) = p.map_image();
     let png = encode_png(w, h, png::ColorType::Grayscale, &grey);
-    let res = p.map.meta.resolution;
     let font = (h.max(w) as f64 / 45.0).clamp(10.0, 28.0);
     let small = font * 0.8;
-    let meta = &p.map.meta;
-    let straight = meta.origin[2] == 0.0;
-    let (x0, y0) = (meta.origin[0], meta.origin[1]);
-    let (x1, y1) = (x0 + w as f64 * res, y0 + h as f64 * res);
-    let step = nice_step((x1 - x0).max(y1 - y0), 6.0);
-    let ticks = |lo: f64, hi: f64| -> Vec<f64> {
-        let first = (lo / step).ceil() as i64;
-        let last = (hi / step).floor() as i64;
-        (first..=last).map(|i| i as f64 * step).collect()
-    };
-    let (xs, ys) = if straight {
-        (ticks(x0, x1), ticks(y0, y1))
-    } else {
-        (Vec::new(), Vec::new())
-    };
-    let widest_y = ys
+    let ticks = Ticks::of(p, w, h);
+    let widest_y = ticks
+        .ys
         .iter()
-        .map(|&y| text::width(&tick_label(y, step), small, false))
+        .map(|&y| text::width(&tick_label(y, ticks.step), small, false))
         .fold(0.0, f64::max);
-    let left = if ys.is_empty() {
+    let left = if ticks.ys.is_empty() {
         font * 0.5
     } else {
         widest_y + small * 1.2
@@ -135,7 +121,11 @@ fn element(p: &Picture, at: Option<[f64; 2]>) -> (String, f64, f64) {
     } else {
         font * (1.3 * count as f64 + 0.8)
     };
-    let below = if xs.is_empty() { 0.0 } else { small * 1.6 } + font * 2.2;
+    let below = if ticks.xs.is_empty() {
+        0.0
+    } else {
+        small * 1.6
+    } + font * 2.2;
     let total = band + h as f64 + below;
     let mut s = String::new();
     let place = match at {
@@ -157,94 +147,145 @@ fn element(p: &Picture, at: Option<[f64; 2]>) -> (String, f64, f64) {
         base64(&png)
     );
     for shape in &p.shapes {
-        match shape {
-            Shape::Line {
-                points,
-                colour,
-                width,
-                closed,
-            } => {
-                let tag = if *closed { "polygon" } else { "polyline" };
-                let _ = writeln!(
-                    s,
-                    r#"<{tag} points="{}" fill="none" stroke="{}" stroke-width="{:.3}" stroke-linejoin="round" stroke-linecap="round"/>"#,
-                    points_attr(p, points),
+        shape_element(&mut s, p, shape);
+    }
+    ticks.draw(&mut s, p, (w, h), font);
+    scale_bar(&mut s, p, (w, h), font, !ticks.xs.is_empty());
+    s.push_str("</g>\n");
+    title_and_legend(&mut s, font, &title, &legend);
+    s.push_str("</svg>\n");
+    (s, width, total)
+}
+
+/// One shape, in the map's pixels.
+fn shape_element(s: &mut String, p: &Picture, shape: &Shape) {
+    let res = p.map.meta.resolution;
+    match shape {
+        Shape::Line {
+            points,
+            colour,
+            width,
+            closed,
+        } => {
+            let tag = if *closed { "polygon" } else { "polyline" };
+            let _ = writeln!(
+                s,
+                r#"<{tag} points="{}" fill="none" stroke="{}" stroke-width="{:.3}" stroke-linejoin="round" stroke-linecap="round"/>"#,
+                points_attr(p, points),
+                hex(*colour),
+                width / res
+            );
+        }
+        Shape::Circle {
+            centre,
+            radius,
+            colour,
+            filled,
+        } => {
+            let c = p.to_pixel(*centre);
+            let paint = if *filled {
+                format!(r#"fill="{}""#, hex(*colour))
+            } else {
+                format!(
+                    r#"fill="none" stroke="{}" stroke-width="{:.3}""#,
                     hex(*colour),
-                    width / res
-                );
-            }
-            Shape::Circle {
-                centre,
-                radius,
-                colour,
-                filled,
-            } => {
-                let c = p.to_pixel(*centre);
-                let paint = if *filled {
-                    format!(r#"fill="{}""#, hex(*colour))
-                } else {
-                    format!(
-                        r#"fill="none" stroke="{}" stroke-width="{:.3}""#,
-                        hex(*colour),
-                        0.06 / res
-                    )
-                };
-                let _ = writeln!(
-                    s,
-                    r#"<circle cx="{:.2}" cy="{:.2}" r="{:.2}" {paint}/>"#,
-                    c[0],
-                    c[1],
-                    radius / res
-                );
-            }
-            Shape::Polygon { points, colour } => {
-                let _ = writeln!(
-                    s,
-                    r#"<polygon points="{}" fill="{}"/>"#,
-                    points_attr(p, points),
-                    hex(*colour)
-                );
-            }
+                    0.06 / res
+                )
+            };
+            let _ = writeln!(
+                s,
+                r#"<circle cx="{:.2}" cy="{:.2}" r="{:.2}" {paint}/>"#,
+                c[0],
+                c[1],
+                radius / res
+            );
+        }
+        Shape::Polygon { points, colour } => {
+            let _ = writeln!(
+                s,
+                r#"<polygon points="{}" fill="{}"/>"#,
+                points_attr(p, points),
+                hex(*colour)
+            );
         }
     }
-    // Ticks in metres along the left and bottom edges.
-    let tick = small * 0.5;
-    let mut axes = String::new();
-    for &x in &xs {
-        let px = p.to_pixel([x, y0])[0];
-        let _ = write!(axes, "M{px:.1},{h} v{tick:.1} ");
-        let _ = writeln!(
-            s,
-            r#"<text x="{px:.1}" y="{:.1}" text-anchor="middle" font-family="{}" font-size="{small:.1}">{}</text>"#,
-            h as f64 + tick + small,
-            text::FAMILY,
-            tick_label(x, step)
-        );
+}
+
+/// Ticks in metres along the map's left and bottom edges (none on a rotated map).
+struct Ticks {
+    step: f64,
+    xs: Vec<f64>,
+    ys: Vec<f64>,
+}
+
+impl Ticks {
+    /// The ticks of `p`'s map, `w` × `h` pixels.
+    fn of(p: &Picture, w: usize, h: usize) -> Ticks {
+        let meta = &p.map.meta;
+        let res = meta.resolution;
+        let (x0, y0) = (meta.origin[0], meta.origin[1]);
+        let (x1, y1) = (x0 + w as f64 * res, y0 + h as f64 * res);
+        let step = nice_step((x1 - x0).max(y1 - y0), 6.0);
+        let ticks = |lo: f64, hi: f64| -> Vec<f64> {
+            let first = (lo / step).ceil() as i64;
+            let last = (hi / step).floor() as i64;
+            (first..=last).map(|i| i as f64 * step).collect()
+        };
+        let (xs, ys) = if meta.origin[2] == 0.0 {
+            (ticks(x0, x1), ticks(y0, y1))
+        } else {
+            (Vec::new(), Vec::new())
+        };
+        Ticks { step, xs, ys }
     }
-    for &y in &ys {
-        let py = p.to_pixel([x0, y])[1];
-        let _ = write!(axes, "M0,{py:.1} h{:.1} ", -tick);
-        let _ = writeln!(
-            s,
-            r#"<text x="{:.1}" y="{:.1}" text-anchor="end" font-family="{}" font-size="{small:.1}">{}</text>"#,
-            -tick * 1.5,
-            py + small * 0.35,
-            text::FAMILY,
-            tick_label(y, step)
-        );
+
+    /// The ticks and their labels, and the map's frame if there are any.
+    fn draw(&self, s: &mut String, p: &Picture, (w, h): (usize, usize), font: f64) {
+        let small = font * 0.8;
+        let (x0, y0) = (p.map.meta.origin[0], p.map.meta.origin[1]);
+        let tick = small * 0.5;
+        let mut axes = String::new();
+        for &x in &self.xs {
+            let px = p.to_pixel([x, y0])[0];
+            let _ = write!(axes, "M{px:.1},{h} v{tick:.1} ");
+            let _ = writeln!(
+                s,
+                r#"<text x="{px:.1}" y="{:.1}" text-anchor="middle" font-family="{}" font-size="{small:.1}">{}</text>"#,
+                h as f64 + tick + small,
+                text::FAMILY,
+                tick_label(x, self.step)
+            );
+        }
+        for &y in &self.ys {
+            let py = p.to_pixel([x0, y])[1];
+            let _ = write!(axes, "M0,{py:.1} h{:.1} ", -tick);
+            let _ = writeln!(
+                s,
+                r#"<text x="{:.1}" y="{:.1}" text-anchor="end" font-family="{}" font-size="{small:.1}">{}</text>"#,
+                -tick * 1.5,
+                py + small * 0.35,
+                text::FAMILY,
+                tick_label(y, self.step)
+            );
+        }
+        if !axes.is_empty() {
+            let _ = writeln!(
+                s,
+                r#"<path d="{axes}" stroke="black" stroke-width="{:.2}" fill="none"/><rect width="{w}" height="{h}" fill="none" stroke="black" stroke-width="{:.2}"/>"#,
+                font * 0.08,
+                font * 0.06
+            );
+        }
     }
-    if !axes.is_empty() {
-        let _ = writeln!(
-            s,
-            r#"<path d="{axes}" stroke="black" stroke-width="{:.2}" fill="none"/><rect width="{w}" height="{h}" fill="none" stroke="black" stroke-width="{:.2}"/>"#,
-            font * 0.08,
-            font * 0.06
-        );
-    }
-    // A scale bar under the map, about a fifth of its width.
+}
+
+/// A scale bar under the map, about a fifth of its width (below the x ticks, if any).
+fn scale_bar(s: &mut String, p: &Picture, (w, h): (usize, usize), font: f64, ticked: bool) {
+    let small = font * 0.8;
+    let res = p.map.meta.resolution;
     let bar_m = nice_step(w as f64 * res, 5.0);
     let bar = bar_m / res;
-    let bar_y = h as f64 + if xs.is_empty() { 0.0 } else { small * 1.6 } + font * 1.1;
+    let bar_y = h as f64 + if ticked { small * 1.6 } else { 0.0 } + font * 1.1;
     let _ = writeln!(
         s,
         r#"<path d="M0,{bar_y:.1} h{bar:.1} M0,{:.1} v{:.1} M{bar:.1},{:.1} v{:.1}" stroke="black" stroke-width="{:.2}" fill="none"/>"#,
@@ -261,17 +302,16 @@ fn element(p: &Picture, at: Option<[f64; 2]>) -> (String, f64, f64) {
         bar_y + small * 0.35,
         text::FAMILY,
         tick_label(bar_m, bar_m),
-        if xs.is_empty() {
-            ""
-        } else {
-            " (axes in metres)"
-        }
+        if ticked { " (axes in metres)" } else { "" }
     );
-    s.push_str("</g>\n");
+}
+
+/// The title's lines, then each legend entry's swatch and lines.
+fn title_and_legend(s: &mut String, font: f64, title: &[String], legend: &[(Colour, Vec<String>)]) {
     let mut y = font * 1.3;
-    lines(&mut s, font * 0.5, y, font, true, &title);
+    lines(s, font * 0.5, y, font, true, title);
     y += title.len() as f64 * font * 1.3;
-    for (colour, text_lines) in &legend {
+    for (colour, text_lines) in legend {
         let _ = writeln!(
             s,
             r#"<rect x="{:.1}" y="{:.1}" width="{:.1}" height="{:.1}" fill="{}"/>"#,
@@ -281,11 +321,9 @@ fn element(p: &Picture, at: Option<[f64; 2]>) -> (String, f64, f64) {
             font * 0.8,
             hex(*colour)
         );
-        lines(&mut s, font * 2.0, y, font, false, text_lines);
+        lines(s, font * 2.0, y, font, false, text_lines);
         y += text_lines.len() as f64 * font * 1.3;
     }
-    s.push_str("</svg>\n");
-    (s, width, total)
 }
 
 fn points_attr(p: &Picture, points: &[[f64; 2]]) -> String {

@@ -386,6 +386,166 @@ fn take_tf_static(
     })
 }
 
+/// What a drive listens to beside the scans: the e-stop, a person's teleop, the laser's
+/// mounting (unless the setup gives it) and the sonar.
+struct Listening<'t> {
+    topics: &'t DriveTopics,
+    sonar: Option<(&'t String, Receiver<link::Delivery>)>,
+    estop: Receiver<link::Delivery>,
+    teleop: Option<(&'t String, Receiver<link::Delivery>)>,
+    tf_static: Option<Receiver<link::Delivery>>,
+}
+
+impl<'t> Listening<'t> {
+    fn subscribe(link: &dyn Link, setup: &'t DriveSetup) -> Result<Listening<'t>, LiveError> {
+        let topics = &setup.topics;
+        let sonar = match &topics.sonar {
+            Some(t) => Some((t, link.subscribe(t, Some(RANGE), Qos::Sensor)?)),
+            None => None,
+        };
+        // Best effort hears an e-stop from publishers of either reliability.
+        let estop = link.subscribe(&topics.estop, Some(BOOL), Qos::Sensor)?;
+        let teleop = match &topics.teleop {
+            Some(t) => Some((t, link.subscribe(t, Some(TWIST), Qos::Sensor)?)),
+            None => None,
+        };
+        // The mounting comes from /tf_static unless the setup gives it.
+        let tf_static = match setup.mounting {
+            Some(_) => None,
+            None => Some(link.subscribe("/tf_static", Some(TF), Qos::Latched)?),
+        };
+        Ok(Listening {
+            topics,
+            sonar,
+            estop,
+            teleop,
+            tf_static,
+        })
+    }
+
+    /// Takes what came while waiting for a scan, so that the scan is driven with the
+    /// person's latest command and the e-stop's latest word: an e-stop commands zero at once.
+    fn take_waiting(
+        &self,
+        outlet: &dyn Outlet,
+        trace: &mut Option<DriveTrace>,
+        driver: &mut Driver,
+        notify: &mut dyn FnMut(Notice),
+    ) -> Result<(), LiveError> {
+        for delivery in self.estop.try_iter() {
+            if let Some(on) = usable(delivery, &self.topics.estop, notify, live::read_bool)
+                && let Some(zero) = driver.estop(on, notify)
+            {
+                send(outlet, trace, zero, None)?;
+            }
+        }
+        if let Some((topic, person)) = &self.teleop {
+            for delivery in person.try_iter() {
+                usable(delivery, topic, notify, |cdr| {
+                    driver.teleop(cdr, Instant::now())
+                });
+            }
+        }
+        for delivery in self.tf_static.iter().flat_map(Receiver::try_iter) {
+            take_tf_static(delivery, trace, notify, driver)?;
+        }
+        if let Some((topic, sonar)) = &self.sonar {
+            for delivery in sonar.try_iter() {
+                take(delivery, topic, "/sonar", trace, notify, |cdr| {
+                    driver.sonar(cdr)
+                })?;
+            }
+        }
+        if let Some(t) = trace {
+            t.take_own(notify)?;
+        }
+        Ok(())
+    }
+}
+
+/// Drives one scan: recorded, turned into a command (and a takeover event, if any), sent.
+fn drive_scan(
+    scan: Result<link::Delivery, RecvTimeoutError>,
+    scan_topic: &str,
+    outlet: &dyn Outlet,
+    trace: &mut Option<DriveTrace>,
+    driver: &mut Driver,
+    notify: &mut dyn FnMut(Notice),
+) -> Result<(), LiveError> {
+    match scan {
+        Ok(Ok(sample)) => {
+            let time = match trace {
+                Some(t) => Some(t.trace.arrived("/scan", &sample.type_name, &sample.cdr)?),
+                None => None,
+            };
+            if let Some(decided) = driver.scan(&sample.cdr, Instant::now(), notify) {
+                if let (Some(t), Some(time), Some(event)) = (&mut *trace, time, &decided.takeover) {
+                    t.trace
+                        .write("/bfuse/events", STRING, time, &live::string(event))?;
+                }
+                send(outlet, trace, decided.command, time)?;
+            }
+        }
+        Ok(Err(e)) => notify(Notice::LinkTrouble {
+            topic: scan_topic.to_string(),
+            error: e.to_string(),
+        }),
+        Err(RecvTimeoutError::Timeout) => {}
+        Err(RecvTimeoutError::Disconnected) => return Err(LiveError::Closed),
+    }
+    Ok(())
+}
+
+/// What a drive tells as it goes: that nobody hears its commands (once), and its progress
+/// every [`REPORT_EVERY`].
+struct Telling {
+    started: Instant,
+    last_report: Instant,
+    warned_unheard: bool,
+}
+
+impl Telling {
+    fn tell(
+        &mut self,
+        setup: &DriveSetup,
+        outlet: &dyn Outlet,
+        driver: &Driver,
+        middleware: link::Middleware,
+        notify: &mut dyn FnMut(Notice),
+    ) {
+        if setup.expect_listener
+            && !self.warned_unheard
+            && self.started.elapsed() >= UNHEARD_AFTER
+            && outlet.subscribers() == 0
+        {
+            self.warned_unheard = true;
+            notify(Notice::Unheard {
+                topic: setup.topics.command.clone(),
+                after: UNHEARD_AFTER.as_secs(),
+                hint: middleware.unheard_hint(),
+            });
+        }
+        if self.last_report.elapsed() >= REPORT_EVERY {
+            self.last_report = Instant::now();
+            let c = driver.governor().commanded();
+            notify(Notice::Progress {
+                elapsed: self.started.elapsed().as_secs_f64(),
+                what: format!(
+                    "{} scans driven; now v {:.2} m/s, ω {:.0}°/s{}",
+                    driver.scans_driven(),
+                    c.v,
+                    c.omega.to_degrees(),
+                    if driver.taken_over() {
+                        " (you drive)"
+                    } else {
+                        ""
+                    }
+                ),
+            });
+        }
+    }
+}
+
 /// Drives the robot on `link` until `stop` is raised, the robot's side asks, or the
 /// duration passes; commands zero on the way out, whichever it is. With `recording`, writes
 /// the drive as a trace and finishes it on every way out but a panic, an error included.
@@ -400,130 +560,46 @@ pub fn drive(
     let outlet = link.advertise(&topics.command, TWIST, Qos::Reliable)?;
     let _zero = ZeroOnExit(&*outlet);
     let scans = link.subscribe(&topics.scan, Some(LASER_SCAN), Qos::Sensor)?;
-    let sonar = match &topics.sonar {
-        Some(t) => Some((t, link.subscribe(t, Some(RANGE), Qos::Sensor)?)),
-        None => None,
-    };
-    // Best effort hears an e-stop from publishers of either reliability.
-    let estop = link.subscribe(&topics.estop, Some(BOOL), Qos::Sensor)?;
-    let teleop = match &topics.teleop {
-        Some(t) => Some((t, link.subscribe(t, Some(TWIST), Qos::Sensor)?)),
-        None => None,
-    };
-    // The mounting comes from /tf_static unless the setup gives it.
-    let tf_static = match setup.mounting {
-        Some(_) => None,
-        None => Some(link.subscribe("/tf_static", Some(TF), Qos::Latched)?),
-    };
+    let listening = Listening::subscribe(link, setup)?;
     let mut trace = match recording {
-        Some(r) => Some(DriveTrace::start(link, r, tf_static.is_some())?),
+        Some(r) => Some(DriveTrace::start(link, r, listening.tf_static.is_some())?),
         None => None,
     };
     let middleware = link.middleware();
     let mut driver = Driver::new(setup, Instant::now(), middleware.topic_list());
     // /tf_static is latched: when the robot has one it comes at once; read it before the
     // first scan so that scan is read with the right mounting.
-    if let Some(tf) = &tf_static
+    if let Some(tf) = &listening.tf_static
         && let Ok(delivery) = tf.recv_timeout(Duration::from_secs(1))
     {
         take_tf_static(delivery, &mut trace, notify, &mut driver)?;
     }
     let started = Instant::now();
-    let mut last_report = started;
-    let mut warned_unheard = false;
+    let mut telling = Telling {
+        started,
+        last_report: started,
+        warned_unheard: false,
+    };
     let mut steer = || -> Result<Ending, LiveError> {
         loop {
             if let Some(why) = ending(stop, link, past(started, setup.duration)) {
                 return Ok(why);
             }
-            // The scan first, then what came while waiting for it: the scan is driven with
-            // the person's latest command and the e-stop's latest word.
+            // The scan first, then what came while waiting for it.
             let scan = scans.recv_timeout(driver.wait(Instant::now()));
-            for delivery in estop.try_iter() {
-                if let Some(on) = usable(delivery, &topics.estop, notify, live::read_bool)
-                    && let Some(zero) = driver.estop(on, notify)
-                {
-                    send(&*outlet, &mut trace, zero, None)?;
-                }
-            }
-            if let Some((topic, person)) = &teleop {
-                for delivery in person.try_iter() {
-                    usable(delivery, topic, notify, |cdr| {
-                        driver.teleop(cdr, Instant::now())
-                    });
-                }
-            }
-            for delivery in tf_static.iter().flat_map(Receiver::try_iter) {
-                take_tf_static(delivery, &mut trace, notify, &mut driver)?;
-            }
-            if let Some((topic, sonar)) = &sonar {
-                for delivery in sonar.try_iter() {
-                    take(delivery, topic, "/sonar", &mut trace, notify, |cdr| {
-                        driver.sonar(cdr)
-                    })?;
-                }
-            }
-            if let Some(t) = &mut trace {
-                t.take_own(notify)?;
-            }
-            match scan {
-                Ok(Ok(sample)) => {
-                    let time = match &mut trace {
-                        Some(t) => {
-                            Some(t.trace.arrived("/scan", &sample.type_name, &sample.cdr)?)
-                        }
-                        None => None,
-                    };
-                    if let Some(decided) = driver.scan(&sample.cdr, Instant::now(), notify) {
-                        if let (Some(t), Some(time), Some(event)) =
-                            (&mut trace, time, &decided.takeover)
-                        {
-                            t.trace
-                                .write("/bfuse/events", STRING, time, &live::string(event))?;
-                        }
-                        send(&*outlet, &mut trace, decided.command, time)?;
-                    }
-                }
-                Ok(Err(e)) => notify(Notice::LinkTrouble {
-                    topic: topics.scan.clone(),
-                    error: e.to_string(),
-                }),
-                Err(RecvTimeoutError::Timeout) => {}
-                Err(RecvTimeoutError::Disconnected) => return Err(LiveError::Closed),
-            }
+            listening.take_waiting(&*outlet, &mut trace, &mut driver, notify)?;
+            drive_scan(
+                scan,
+                &topics.scan,
+                &*outlet,
+                &mut trace,
+                &mut driver,
+                notify,
+            )?;
             if let Some(zero) = driver.watch(Instant::now(), notify) {
                 send(&*outlet, &mut trace, zero, None)?;
             }
-            if setup.expect_listener
-                && !warned_unheard
-                && started.elapsed() >= UNHEARD_AFTER
-                && outlet.subscribers() == 0
-            {
-                warned_unheard = true;
-                notify(Notice::Unheard {
-                    topic: topics.command.clone(),
-                    after: UNHEARD_AFTER.as_secs(),
-                    hint: middleware.unheard_hint(),
-                });
-            }
-            if last_report.elapsed() >= REPORT_EVERY {
-                last_report = Instant::now();
-                let c = driver.governor().commanded();
-                notify(Notice::Progress {
-                    elapsed: started.elapsed().as_secs_f64(),
-                    what: format!(
-                        "{} scans driven; now v {:.2} m/s, ω {:.0}°/s{}",
-                        driver.scans_driven(),
-                        c.v,
-                        c.omega.to_degrees(),
-                        if driver.taken_over() {
-                            " (you drive)"
-                        } else {
-                            ""
-                        }
-                    ),
-                });
-            }
+            telling.tell(setup, &*outlet, &driver, middleware, notify);
         }
     };
     let steered = steer();

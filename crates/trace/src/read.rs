@@ -595,192 +595,239 @@ impl<T: Clone> Series<T> {
     }
 }
 
-fn assemble(raw: Raw, options: &ReadOptions) -> Result<Trace, TraceError> {
-    let mut warnings = Vec::new();
-    let Raw {
-        container,
-        topics,
-        messages,
-        truncated,
-    } = raw;
-    let available = || {
-        topics
-            .iter()
-            .map(|t| t.0.as_str())
-            .collect::<Vec<_>>()
-            .join(", ")
-    };
-    let find = |name: &str, flag: &'static str| {
-        topics
-            .iter()
-            .position(|t| t.0 == name)
-            .ok_or_else(|| TraceError::MissingTopic {
-                topic: name.to_string(),
-                available: if topics.is_empty() {
-                    "none".to_string()
-                } else {
-                    available()
-                },
-                flag,
-            })
-    };
-    let scan_topic = find(&options.scan_topic, "--scan-topic")?;
-    let cmd_topic = find(&options.cmd_topic, "--cmd-topic")?;
-    let check_encoding = |i: usize| {
-        let (name, _, encoding) = &topics[i];
-        if encoding != "cdr" {
-            return Err(TraceError::Encoding {
-                topic: name.clone(),
-                encoding: encoding.clone(),
+/// The topics a trace is read from: the scan and command topics the options name (their
+/// types and encodings checked), and the optional ones found, read only when they are ROS 2
+/// messages of the expected type.
+struct Chosen {
+    scan: usize,
+    cmd: usize,
+    /// Whether the commands are `TwistStamped`.
+    stamped: bool,
+    sonar: Option<usize>,
+    odom: Option<usize>,
+    truth: Option<usize>,
+    tf_static: Option<usize>,
+    tf: Option<usize>,
+    events: Option<usize>,
+    map: Option<usize>,
+}
+
+impl Chosen {
+    fn of(
+        topics: &[(String, String, String)],
+        options: &ReadOptions,
+    ) -> Result<Chosen, TraceError> {
+        let available = || {
+            topics
+                .iter()
+                .map(|t| t.0.as_str())
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        let find = |name: &str, flag: &'static str| {
+            topics
+                .iter()
+                .position(|t| t.0 == name)
+                .ok_or_else(|| TraceError::MissingTopic {
+                    topic: name.to_string(),
+                    available: if topics.is_empty() {
+                        "none".to_string()
+                    } else {
+                        available()
+                    },
+                    flag,
+                })
+        };
+        let scan = find(&options.scan_topic, "--scan-topic")?;
+        let cmd = find(&options.cmd_topic, "--cmd-topic")?;
+        let check_encoding = |i: usize| {
+            let (name, _, encoding) = &topics[i];
+            if encoding != "cdr" {
+                return Err(TraceError::Encoding {
+                    topic: name.clone(),
+                    encoding: encoding.clone(),
+                });
+            }
+            Ok(())
+        };
+        if !is_type(&topics[scan].1, msgs::LASER_SCAN.name) {
+            return Err(TraceError::WrongType {
+                topic: options.scan_topic.clone(),
+                found: topics[scan].1.clone(),
+                expected: "sensor_msgs/msg/LaserScan",
             });
         }
-        Ok(())
-    };
-    if !is_type(&topics[scan_topic].1, msgs::LASER_SCAN.name) {
-        return Err(TraceError::WrongType {
-            topic: options.scan_topic.clone(),
-            found: topics[scan_topic].1.clone(),
-            expected: "sensor_msgs/msg/LaserScan",
-        });
+        let cmd_type = &topics[cmd].1;
+        let stamped = if is_type(cmd_type, "geometry_msgs/msg/TwistStamped") {
+            true
+        } else if is_type(cmd_type, msgs::TWIST_MSG.name) {
+            false
+        } else {
+            return Err(TraceError::WrongType {
+                topic: options.cmd_topic.clone(),
+                found: cmd_type.clone(),
+                expected: "geometry_msgs/msg/Twist or geometry_msgs/msg/TwistStamped",
+            });
+        };
+        check_encoding(scan)?;
+        check_encoding(cmd)?;
+        let optional = |name: &str, full: &str| {
+            topics
+                .iter()
+                .position(|t| t.0 == name && is_type(&t.1, full) && t.2 == "cdr")
+        };
+        Ok(Chosen {
+            scan,
+            cmd,
+            stamped,
+            sonar: optional("/sonar", msgs::RANGE.name),
+            odom: optional("/odom", msgs::ODOMETRY.name),
+            truth: optional("/ground_truth", msgs::ODOMETRY.name),
+            tf_static: optional("/tf_static", msgs::TF_MESSAGE.name),
+            tf: optional("/tf", msgs::TF_MESSAGE.name),
+            events: optional("/bfuse/events", msgs::STRING.name),
+            map: optional("/map", msgs::OCCUPANCY_GRID.name),
+        })
     }
-    let cmd_type = &topics[cmd_topic].1;
-    let stamped = if is_type(cmd_type, "geometry_msgs/msg/TwistStamped") {
-        true
-    } else if is_type(cmd_type, msgs::TWIST_MSG.name) {
-        false
-    } else {
-        return Err(TraceError::WrongType {
-            topic: options.cmd_topic.clone(),
-            found: cmd_type.clone(),
-            expected: "geometry_msgs/msg/Twist or geometry_msgs/msg/TwistStamped",
-        });
-    };
-    check_encoding(scan_topic)?;
-    check_encoding(cmd_topic)?;
-    // Optional topics, read only when they are ROS 2 messages of the expected type.
-    let optional = |name: &str, full: &str| {
-        topics
-            .iter()
-            .position(|t| t.0 == name && is_type(&t.1, full) && t.2 == "cdr")
-    };
-    let sonar_topic = optional("/sonar", msgs::RANGE.name);
-    let odom_topic = optional("/odom", msgs::ODOMETRY.name);
-    let truth_topic = optional("/ground_truth", msgs::ODOMETRY.name);
-    let tf_static_topic = optional("/tf_static", msgs::TF_MESSAGE.name);
-    let tf_topic = optional("/tf", msgs::TF_MESSAGE.name);
-    let events_topic = optional("/bfuse/events", msgs::STRING.name);
-    let map_topic = optional("/map", msgs::OCCUPANCY_GRID.name);
-    let mut map = None;
+}
 
-    let mut counts = vec![0usize; topics.len()];
-    let mut scans = Vec::new();
-    let mut commands = Vec::new();
-    let mut sonar: BTreeMap<usize, Vec<(Nanos, f64)>> = BTreeMap::new();
-    let mut sonar_max = 5.0f64;
-    let mut odom = Vec::new();
-    let mut truth = Vec::new();
-    let mut statics: Vec<TransformIn> = Vec::new();
-    let mut transforms: Vec<(Nanos, TransformIn)> = Vec::new();
-    let mut events = Vec::new();
-    for m in &messages {
-        let index = counts[m.topic];
-        counts[m.topic] += 1;
-        let name = &topics[m.topic].0;
+/// The chosen topics' messages, decoded, each at its header's stamp (else when it was
+/// logged); and how many messages each topic has.
+struct Decoded {
+    counts: Vec<usize>,
+    scans: Vec<(Nanos, LaserScanIn)>,
+    commands: Vec<(Nanos, Command)>,
+    /// Per sonar transducer, its readings; and the ring's maximum range.
+    sonar: BTreeMap<usize, Vec<(Nanos, f64)>>,
+    sonar_max: f64,
+    odom: Vec<(Nanos, Pose)>,
+    truth: Vec<(Nanos, Pose)>,
+    statics: Vec<TransformIn>,
+    transforms: Vec<(Nanos, TransformIn)>,
+    events: Vec<(Nanos, String)>,
+    map: Option<world::OccupancyMap>,
+}
+
+impl Decoded {
+    fn of(
+        messages: &[RawMessage],
+        topics: &[(String, String, String)],
+        chosen: &Chosen,
+    ) -> Result<Decoded, TraceError> {
+        let mut d = Decoded {
+            counts: vec![0usize; topics.len()],
+            scans: Vec::new(),
+            commands: Vec::new(),
+            sonar: BTreeMap::new(),
+            sonar_max: 5.0,
+            odom: Vec::new(),
+            truth: Vec::new(),
+            statics: Vec::new(),
+            transforms: Vec::new(),
+            events: Vec::new(),
+            map: None,
+        };
+        for m in messages {
+            let index = d.counts[m.topic];
+            d.counts[m.topic] += 1;
+            d.take(m, &topics[m.topic].0, index, chosen)?;
+        }
+        Ok(d)
+    }
+
+    /// Decodes message number `index` of the topic `name`, if it is one of the chosen.
+    fn take(
+        &mut self,
+        m: &RawMessage,
+        name: &str,
+        index: usize,
+        chosen: &Chosen,
+    ) -> Result<(), TraceError> {
         let stamp_or_log = |s: Nanos| if s == 0 { m.log_time } else { s };
-        if m.topic == scan_topic {
+        let topic = Some(m.topic);
+        if m.topic == chosen.scan {
             let scan = decode(name, index, msgs::decode_laser_scan(&m.data))?;
-            scans.push((stamp_or_log(scan.header.stamp), scan));
-        } else if m.topic == cmd_topic {
-            let (stamp, v, omega) = decode(name, index, msgs::decode_twist(&m.data, stamped))?;
-            commands.push((stamp.map_or(m.log_time, stamp_or_log), Command { v, omega }));
-        } else if Some(m.topic) == sonar_topic {
+            self.scans.push((stamp_or_log(scan.header.stamp), scan));
+        } else if m.topic == chosen.cmd {
+            let twist = msgs::decode_twist(&m.data, chosen.stamped);
+            let (stamp, v, omega) = decode(name, index, twist)?;
+            let at = stamp.map_or(m.log_time, stamp_or_log);
+            self.commands.push((at, Command { v, omega }));
+        } else if topic == chosen.sonar {
             let r = decode(name, index, msgs::decode_range(&m.data))?;
             if let Some(n) = sonar_number(&r.header.frame) {
-                sonar_max = r.max_range;
-                sonar
+                self.sonar_max = r.max_range;
+                self.sonar
                     .entry(n)
                     .or_default()
                     .push((stamp_or_log(r.header.stamp), r.range));
             }
-        } else if Some(m.topic) == odom_topic || Some(m.topic) == truth_topic {
+        } else if topic == chosen.odom || topic == chosen.truth {
             let (header, p) = decode(name, index, msgs::decode_odometry(&m.data))?;
             let pose = Pose::new(p.x, p.y, p.yaw);
-            let series = if Some(m.topic) == odom_topic {
-                &mut odom
+            let series = if topic == chosen.odom {
+                &mut self.odom
             } else {
-                &mut truth
+                &mut self.truth
             };
             series.push((stamp_or_log(header.stamp), pose));
-        } else if Some(m.topic) == tf_static_topic {
-            statics.extend(decode(name, index, msgs::decode_tf(&m.data))?);
-        } else if Some(m.topic) == tf_topic {
+        } else if topic == chosen.tf_static {
+            self.statics
+                .extend(decode(name, index, msgs::decode_tf(&m.data))?);
+        } else if topic == chosen.tf {
             let message = decode(name, index, msgs::decode_tf(&m.data))?;
-            transforms.extend(message.into_iter().map(|t| (stamp_or_log(t.stamp), t)));
-        } else if Some(m.topic) == map_topic {
+            self.transforms
+                .extend(message.into_iter().map(|t| (stamp_or_log(t.stamp), t)));
+        } else if topic == chosen.map {
             let g = decode(name, index, msgs::decode_occupancy_grid(&m.data))?;
-            map = grid_to_map(g);
-        } else if Some(m.topic) == events_topic {
-            events.push((
-                m.log_time,
-                decode(name, index, msgs::decode_string(&m.data))?,
-            ));
+            self.map = grid_to_map(g);
+        } else if topic == chosen.events {
+            let json = decode(name, index, msgs::decode_string(&m.data))?;
+            self.events.push((m.log_time, json));
         }
+        Ok(())
     }
-    if let Some(reason) = &truncated {
-        warnings.push(format!(
-            "the file ends early ({reason}): an interrupted recording; read up to its last complete chunk"
-        ));
-    }
-    if scans.is_empty() {
-        return Err(TraceError::NoSteps(format!(
-            "topic {} has no messages",
-            options.scan_topic
-        )));
-    }
-    scans.sort_by_key(|(t, _)| *t);
+}
 
-    let frame = scans[0].1.header.frame.clone();
-    let mounting = match options.mounting {
-        Some(m) => m,
-        None => match mounting_from_tf(&statics, &frame) {
-            Some(m) => m,
-            None => {
-                warnings.push(format!(
-                    "no /tf_static transform for the laser frame {frame:?}: assuming the laser at the robot's centre, facing forward (set --laser-offset, --laser-yaw, --laser-upside-down)"
-                ));
-                Mounting::default()
-            }
-        },
+/// A trace's steps: every scan with the command in force at its stamp (at most
+/// `max_command_age` old; others are counted and skipped), read in the robot's frame, with
+/// the rear ring's readings of that moment and the poses known then.
+struct Stepped {
+    steps: Vec<TraceStep>,
+    without_command: usize,
+    readings: ReadingCounts,
+    any_rear_beams: bool,
+}
+
+/// The steps of `d`'s scans (sorted by stamp, the first at time 0).
+fn steps_of(
+    d: &Decoded,
+    mounting: &Mounting,
+    rear_sonar: &[(f64, Series<f64>)],
+    commands: &Series<Command>,
+    max_age: Nanos,
+) -> Stepped {
+    let odom = Series::new(d.odom.clone());
+    let truth = Series::new(d.truth.clone());
+    let frames = FrameTree::new(&d.statics, &d.transforms);
+    let first = d.scans[0].0;
+    let mut out = Stepped {
+        steps: Vec::with_capacity(d.scans.len()),
+        without_command: 0,
+        readings: ReadingCounts::default(),
+        any_rear_beams: false,
     };
-
-    let rear_sonar: Vec<(f64, Series<f64>)> = sonar
-        .into_iter()
-        .filter_map(|(n, readings)| {
-            Some((rear_transducer_yaw(n, &statics)?, Series::new(readings)))
-        })
-        .collect();
-    let commands = Series::new(commands);
-    let odom = Series::new(odom);
-    let truth = Series::new(truth);
-    let frames = FrameTree::new(&statics, &transforms);
-    let max_age = msgs::nanos(options.max_command_age);
-    let first = scans[0].0;
-    let seconds = |t: Nanos| t.saturating_sub(first) as f64 * 1e-9;
-    let mut steps = Vec::with_capacity(scans.len());
-    let mut without_command = 0usize;
-    let mut counts_of_readings = ReadingCounts::default();
-    let mut any_rear_beams = false;
-    for (stamp, scan) in &scans {
+    for (stamp, scan) in &d.scans {
         let Some((command, age)) = commands.at(*stamp) else {
-            without_command += 1;
+            out.without_command += 1;
             continue;
         };
         if age > max_age {
-            without_command += 1;
+            out.without_command += 1;
             continue;
         }
-        let (front, mut rear_scan) = to_robot_frame(scan, &mounting, &mut counts_of_readings);
-        any_rear_beams |= rear_scan.is_some();
+        let (front, mut rear_scan) = to_robot_frame(scan, mounting, &mut out.readings);
+        out.any_rear_beams |= rear_scan.is_some();
         if !rear_sonar.is_empty() {
             let readings = rear_sonar
                 .iter()
@@ -791,11 +838,11 @@ fn assemble(raw: Raw, options: &ReadOptions) -> Result<Trace, TraceError> {
                 .collect();
             rear_scan = Some(Scan {
                 readings,
-                max_range: sonar_max,
+                max_range: d.sonar_max,
             });
         }
-        steps.push(TraceStep {
-            time: seconds(*stamp),
+        out.steps.push(TraceStep {
+            time: seconds_since(first, *stamp),
             percept: Percept {
                 front,
                 rear: rear_scan,
@@ -806,31 +853,84 @@ fn assemble(raw: Raw, options: &ReadOptions) -> Result<Trace, TraceError> {
             map_pose: frames.robot_in_map(*stamp),
         });
     }
+    out
+}
+
+/// Seconds from `first` to `t` (0 before it).
+fn seconds_since(first: Nanos, t: Nanos) -> f64 {
+    t.saturating_sub(first) as f64 * 1e-9
+}
+
+fn assemble(raw: Raw, options: &ReadOptions) -> Result<Trace, TraceError> {
+    let mut warnings = Vec::new();
+    let Raw {
+        container,
+        topics,
+        messages,
+        truncated,
+    } = raw;
+    let chosen = Chosen::of(&topics, options)?;
+    let mut d = Decoded::of(&messages, &topics, &chosen)?;
+    if let Some(reason) = &truncated {
+        warnings.push(format!(
+            "the file ends early ({reason}): an interrupted recording; read up to its last complete chunk"
+        ));
+    }
+    if d.scans.is_empty() {
+        return Err(TraceError::NoSteps(format!(
+            "topic {} has no messages",
+            options.scan_topic
+        )));
+    }
+    d.scans.sort_by_key(|(t, _)| *t);
+    let frame = d.scans[0].1.header.frame.clone();
+    let mounting = match options.mounting {
+        Some(m) => m,
+        None => match mounting_from_tf(&d.statics, &frame) {
+            Some(m) => m,
+            None => {
+                warnings.push(format!(
+                    "no /tf_static transform for the laser frame {frame:?}: assuming the laser at the robot's centre, facing forward (set --laser-offset, --laser-yaw, --laser-upside-down)"
+                ));
+                Mounting::default()
+            }
+        },
+    };
+    let rear_sonar: Vec<(f64, Series<f64>)> = std::mem::take(&mut d.sonar)
+        .into_iter()
+        .filter_map(|(n, readings)| {
+            Some((rear_transducer_yaw(n, &d.statics)?, Series::new(readings)))
+        })
+        .collect();
+    let commands = Series::new(std::mem::take(&mut d.commands));
+    let max_age = msgs::nanos(options.max_command_age);
+    let stepped = steps_of(&d, &mounting, &rear_sonar, &commands, max_age);
     // The rear ring when there is one, else the scanner's beams behind, else nothing.
     let rear = if !rear_sonar.is_empty() {
         RearSource::Sonar
-    } else if any_rear_beams {
+    } else if stepped.any_rear_beams {
         RearSource::RearBeams
     } else {
         warnings
             .push("ROR is unavailable: no rear sonar and no laser beams beyond ±90°".to_string());
         RearSource::Unavailable
     };
-    if without_command > 0 {
+    if stepped.without_command > 0 {
         warnings.push(format!(
-            "{without_command} of {} scans had no command on {} at most {} s old and were skipped",
-            scans.len(),
+            "{} of {} scans had no command on {} at most {} s old and were skipped",
+            stepped.without_command,
+            d.scans.len(),
             options.cmd_topic,
             options.max_command_age
         ));
     }
-    let ReadingCounts { invalid, no_return } = counts_of_readings;
+    let ReadingCounts { invalid, no_return } = stepped.readings;
     if invalid > 0 {
         warnings.push(format!(
             "{invalid} laser readings were NaN or below range_min and were left out"
         ));
     }
-    if steps.is_empty() {
+    if stepped.steps.is_empty() {
         return Err(TraceError::NoSteps(format!(
             "no scan on {} had a command on {} at most {} s old ({} commands)",
             options.scan_topic,
@@ -839,16 +939,17 @@ fn assemble(raw: Raw, options: &ReadOptions) -> Result<Trace, TraceError> {
             commands.stamps.len()
         )));
     }
-    let events = events
+    let first = d.scans[0].0;
+    let events = std::mem::take(&mut d.events)
         .into_iter()
         .map(|(t, json)| TraceEvent {
-            time: seconds(t),
+            time: seconds_since(first, t),
             json,
         })
         .collect();
     let topics = topics
         .into_iter()
-        .zip(counts)
+        .zip(d.counts)
         .map(|((name, message_type, _), messages)| TopicSummary {
             name,
             message_type,
@@ -857,12 +958,12 @@ fn assemble(raw: Raw, options: &ReadOptions) -> Result<Trace, TraceError> {
         .collect();
     Ok(Trace {
         container,
-        steps,
+        steps: stepped.steps,
         events,
         topics,
         mounting,
         rear,
-        map,
+        map: d.map,
         truncated: truncated.is_some(),
         invalid_readings: invalid,
         no_return_readings: no_return,

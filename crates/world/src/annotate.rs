@@ -416,68 +416,8 @@ impl<'a> Annotator<'a> {
             });
         }
 
-        // Skeleton, then small obstacle regions are not blocks: the loop round each is cut at
-        // its narrowest cell (the side a driver would not squeeze through) and thinning goes
-        // on, so the two ends of the cut shrink away and the wider side remains.
-        let mut fg = fits.clone();
-        self.thin(&mut fg);
-        let background: Vec<bool> = fits.iter().map(|f| !f).collect();
-        let (_, holes) = self.regions(&background, false);
-        let open: Vec<bool> = fg.iter().map(|f| !f).collect();
-        let (face, _) = self.regions(&open, false);
-        let mut cut_faces = std::collections::BTreeMap::new();
-        for hole in &holes {
-            let enclosed = !hole.iter().any(|&i| self.on_border(i));
-            if enclosed && (hole.len() as f64 * cell_area) < self.options.min_block_m2 {
-                cut_faces.insert(face[hole[0]], None::<usize>);
-            }
-        }
-        for i in 0..fg.len() {
-            if !fg[i] {
-                continue;
-            }
-            for k in [0, 2, 4, 6] {
-                if let Some(best) = cut_faces.get_mut(&face[self.neighbour(i, k)]) {
-                    let narrower = best.is_none_or(|b: usize| self.dist[i] < self.dist[b]);
-                    if narrower {
-                        *best = Some(i);
-                    }
-                }
-            }
-        }
-        for cut in cut_faces.values().flatten() {
-            fg[*cut] = false;
-        }
-        let filled = cut_faces.len();
-        if filled > 0 {
-            self.thin(&mut fg);
-        }
-        // The building: the region with the longest corridor loops (a region without a loop
-        // thins to one point); without any loop, the largest region clear of the map's edge
-        // (free space touching the edge is the outside of a line drawing).
-        let mut loop_cells = vec![0usize; regions.len()];
-        for (i, &f) in fg.iter().enumerate() {
-            if f && label[i] != u32::MAX {
-                loop_cells[label[i] as usize] += 1;
-            }
-        }
-        let touches_edge = |cells: &Vec<usize>| {
-            cells.iter().any(|&i| {
-                let (x, y) = (i % self.stride, i / self.stride);
-                x == 1 || y == 1 || x == self.width || y == self.height
-            })
-        };
-        let inner = regions.iter().any(|r| !touches_edge(r));
-        let building = if loop_cells.iter().any(|&c| c > 1) {
-            (0..regions.len())
-                .max_by_key(|&r| (loop_cells[r], regions[r].len(), std::cmp::Reverse(r)))
-                .expect("at least one region")
-        } else {
-            (0..regions.len())
-                .filter(|&r| !inner || !touches_edge(&regions[r]))
-                .max_by_key(|&r| (regions[r].len(), std::cmp::Reverse(r)))
-                .expect("at least one region")
-        };
+        let (mut fg, filled) = self.skeleton(&fits);
+        let building = self.building(&fg, &label, &regions);
         let left_out: usize = regions
             .iter()
             .enumerate()
@@ -535,6 +475,78 @@ impl<'a> Annotator<'a> {
                 warnings,
             },
         })
+    }
+
+    /// The corridors' skeleton of the cells where the robot `fits`, and how many small
+    /// obstacles it filled: small obstacle regions are not blocks, so the loop round each is
+    /// cut at its narrowest cell (the side a driver would not squeeze through) and thinning
+    /// goes on, so the two ends of the cut shrink away and the wider side remains.
+    fn skeleton(&self, fits: &[bool]) -> (Vec<bool>, usize) {
+        let cell_area = self.res * self.res;
+        let mut fg = fits.to_vec();
+        self.thin(&mut fg);
+        let background: Vec<bool> = fits.iter().map(|f| !f).collect();
+        let (_, holes) = self.regions(&background, false);
+        let open: Vec<bool> = fg.iter().map(|f| !f).collect();
+        let (face, _) = self.regions(&open, false);
+        let mut cut_faces = std::collections::BTreeMap::new();
+        for hole in &holes {
+            let enclosed = !hole.iter().any(|&i| self.on_border(i));
+            if enclosed && (hole.len() as f64 * cell_area) < self.options.min_block_m2 {
+                cut_faces.insert(face[hole[0]], None::<usize>);
+            }
+        }
+        for i in 0..fg.len() {
+            if !fg[i] {
+                continue;
+            }
+            for k in [0, 2, 4, 6] {
+                if let Some(best) = cut_faces.get_mut(&face[self.neighbour(i, k)]) {
+                    let narrower = best.is_none_or(|b: usize| self.dist[i] < self.dist[b]);
+                    if narrower {
+                        *best = Some(i);
+                    }
+                }
+            }
+        }
+        for cut in cut_faces.values().flatten() {
+            fg[*cut] = false;
+        }
+        let filled = cut_faces.len();
+        if filled > 0 {
+            self.thin(&mut fg);
+        }
+        (fg, filled)
+    }
+
+    /// The building among the `regions` (cells labelled by `label`): the region with the
+    /// longest corridor loops in the skeleton `fg` (a region without a loop thins to one
+    /// point); without any loop, the largest region clear of the map's edge (free space
+    /// touching the edge is the outside of a line drawing).
+    fn building(&self, fg: &[bool], label: &[u32], regions: &[Vec<usize>]) -> usize {
+        let mut loop_cells = vec![0usize; regions.len()];
+        for (i, &f) in fg.iter().enumerate() {
+            if f && label[i] != u32::MAX {
+                loop_cells[label[i] as usize] += 1;
+            }
+        }
+        let touches_edge = |cells: &Vec<usize>| {
+            cells.iter().any(|&i| {
+                let (x, y) = (i % self.stride, i / self.stride);
+                x == 1 || y == 1 || x == self.width || y == self.height
+            })
+        };
+        let inner = regions.iter().any(|r| !touches_edge(r));
+        if loop_cells.iter().any(|&c| c > 1) {
+            (0..regions.len())
+                .max_by_key(|&r| (loop_cells[r], regions[r].len(), std::cmp::Reverse(r)))
+                .expect("at least one region")
+        } else {
+            (0..regions.len())
+                .filter(|&r| !inner || !touches_edge(&regions[r]))
+                .max_by_key(|&r| (regions[r].len(), std::cmp::Reverse(r)))
+                .expect("at least one region")
+        }
     }
 
     /// Distance-ordered homotopic thinning of `fg`, no end points kept.
