@@ -6,11 +6,10 @@ use anyhow::{Context, Result, bail};
 use behaviors::PrimitiveSet;
 use learn::{
     DataConfig, Estimator, LearnConfig, LeastSquares, Likelihood, NelderMead, ParticleFilter,
-    Report, Resampling,
+    Resampling,
 };
 use rand::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
-use report::words::count;
 use robot::{DriveLimits, HeadingMap};
 
 /// More particles than this is a slip: 3,000 times the default, and a filter's estimate
@@ -145,7 +144,12 @@ pub fn learn(args: &LearnArgs) -> Result<()> {
         })
         .with_context(|| names(&args.traces))?;
     bar.finish();
-    print_report(&learned.report, &args.traces);
+    let traces: Vec<String> = args
+        .traces
+        .iter()
+        .map(|p| p.display().to_string())
+        .collect();
+    print!("{}", report::learning::text(&learned.report, &traces));
     crate::files::write_file(&args.output, learned.controller.to_json().as_bytes())?;
     println!("wrote {}", args.output.display());
     if let Some(path) = &args.report {
@@ -169,84 +173,4 @@ pub fn learn(args: &LearnArgs) -> Result<()> {
 fn names(paths: &[std::path::PathBuf]) -> String {
     let names: Vec<String> = paths.iter().map(|p| p.display().to_string()).collect();
     names.join(" + ")
-}
-
-fn print_report(report: &Report, paths: &[std::path::PathBuf]) {
-    println!("estimator: {}", report.estimator);
-    println!(
-        "primitives: {}; {} learned from ({} left out)",
-        report.primitives.join(", "),
-        count(report.steps, "step"),
-        count(report.idle_steps, "idle step")
-    );
-    if paths.len() > 1 {
-        for (path, t) in paths.iter().zip(&report.traces) {
-            let lead_in = match t.lead_in_steps {
-                0 => String::new(),
-                n => format!(
-                    ", {} of lead-in before takeovers left out",
-                    count(n, "step")
-                ),
-            };
-            println!(
-                "  {}: {} learned from, {} idle{lead_in}",
-                path.display(),
-                count(t.steps, "step"),
-                t.idle_steps
-            );
-        }
-    }
-    if report.invalid_readings + report.no_return_readings > 0 {
-        println!(
-            "laser readings: {} with no return (taken as the maximum range), {} invalid (NaN or below range_min, left out)",
-            report.no_return_readings, report.invalid_readings
-        );
-    }
-    for node in &report.nodes {
-        let goal = node
-            .goal
-            .as_ref()
-            .map_or("none (last node)".to_string(), |g| g.to_string());
-        println!(
-            "node {}: {} in {}, {}; goal {goal}",
-            node.node,
-            count(node.steps, "step"),
-            count(node.subsegments, "sub-segment"),
-            count(node.bacs.len(), "BAC")
-        );
-        println!(
-            "  {:>6} {:>6}  {:>7} {:>7}  BAC: weights (± spread)",
-            "steps", "visits", "med °", "p90 °"
-        );
-        for b in &node.bacs {
-            let weights: Vec<String> = b
-                .weights
-                .iter()
-                .map(|w| match w.spread {
-                    Some(s) => format!("{} {:.3} ±{:.3}", w.primitive, w.weight, s),
-                    None => format!("{} {:.3}", w.primitive, w.weight),
-                })
-                .collect();
-            let mut line = format!(
-                "  {:>6} {:>6}  {:>7.2} {:>7.2}  {}: {}",
-                b.steps,
-                b.visits,
-                b.heading_error_median_deg,
-                b.heading_error_p90_deg,
-                b.bac,
-                weights.join(", ")
-            );
-            if b.steps_per_trace.len() > 1 {
-                let per: Vec<String> = b.steps_per_trace.iter().map(usize::to_string).collect();
-                line.push_str(&format!("  [steps per trace: {}]", per.join("+")));
-            }
-            if let Some(n) = &b.falls_back_to {
-                line.push_str(&format!("  [too few steps: runs on {n}]"));
-            }
-            if let Some(note) = &b.note {
-                line.push_str(&format!("  ({note})"));
-            }
-            println!("{line}");
-        }
-    }
 }

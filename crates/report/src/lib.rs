@@ -17,12 +17,14 @@ pub mod blocks;
 pub mod charts;
 pub mod evidence;
 pub mod figures;
+pub mod learning;
 mod paper;
 pub mod rounds;
 mod sections;
 pub mod side_by_side;
 mod stalls;
 mod tables;
+pub mod traces;
 pub mod transfer;
 pub mod words;
 
