@@ -10,12 +10,12 @@
 mod spread;
 
 use crate::cli::{BehaviorsArgs, LearnBenchArgs, RaycastArgs, StepArgs, WorldArgs};
-use crate::simulate::Scene;
+use crate::clock::Stopwatch;
+use crate::scene::LoadedWorld;
 use anyhow::{Context, Result, bail};
 use rand::{RngExt, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
 use sim::{Readings, RobotParams, RobotState, Simulator};
-pub use spread::Stopwatch;
 use spread::{Figure, share_figure};
 use std::hint::black_box;
 use world::Geometry;
@@ -70,7 +70,7 @@ pub fn raycast(args: &RaycastArgs) -> Result<()> {
             args.max_range
         );
     }
-    let world = crate::worlds::load(&args.map)?;
+    let world = crate::scene::load_world(&args.map)?;
     let built = std::time::Instant::now();
     let geometry = Geometry::new(&world.map, true);
     let build_time = built.elapsed();
@@ -140,7 +140,7 @@ pub fn step(args: &StepArgs) -> Result<()> {
         return Ok(());
     }
     count("steps", args.steps, MAX_STEPS, "50 times the default")?;
-    let scene = Scene::load(&args.world)?;
+    let scene = LoadedWorld::load(&args.world)?;
     let params = RobotParams {
         sonar: if args.no_sonar {
             None
@@ -246,7 +246,7 @@ pub fn behaviors(args: &BehaviorsArgs) -> Result<()> {
         "33 times the default; 3 kB a scan",
     )?;
     count("repeat", args.repeat, MAX_REPEAT, REPEAT_WHY)?;
-    let scene = Scene::load(&WorldArgs {
+    let scene = LoadedWorld::load(&WorldArgs {
         world: "office".into(),
         unknown_free: false,
     })?;

@@ -53,7 +53,7 @@ pub fn annotate(args: &AnnotateBenchArgs) -> Result<()> {
     let mut times = Vec::with_capacity(args.repeat);
     let mut summary = String::new();
     for _ in 0..args.repeat {
-        let t = crate::bench::Stopwatch::start();
+        let t = crate::clock::Stopwatch::start();
         let a = world::annotate(&map, &options)?;
         times.push(t.elapsed().cpu);
         summary = format!(

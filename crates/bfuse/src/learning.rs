@@ -2,12 +2,11 @@
 //! controller file and a learning report out.
 
 use crate::cli::LearnArgs;
-use crate::words::count;
 use anyhow::{Context, Result, bail};
-use behaviors::{PrimitiveConfig, PrimitiveSet};
+use behaviors::PrimitiveSet;
 use learn::{
     DataConfig, Estimator, LearnConfig, LeastSquares, Likelihood, NelderMead, ParticleFilter,
-    Report, Resampling,
+    Resampling,
 };
 use rand::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
@@ -106,11 +105,10 @@ fn estimator(args: &LearnArgs) -> Result<Box<dyn Estimator>> {
 pub fn learn(args: &LearnArgs) -> Result<()> {
     let primitives = PrimitiveSet::parse_types(&args.selection.types).context("--types")?;
     let estimator = estimator(args)?;
-    let dmax = crate::bounds::dmax(args.dmax)?;
-    let hysteresis = crate::bounds::hysteresis(args.hysteresis, dmax)?;
-    crate::worlds::check_parent(&args.output)?;
+    let preconditions = crate::bounds::preconditions(args.dmax, args.hysteresis)?;
+    crate::files::check_parent(&args.output)?;
     if let Some(path) = &args.report {
-        crate::worlds::check_parent(path)?;
+        crate::files::check_parent(path)?;
     }
     if let Some(path) = &args.plot {
         crate::picture::check_output(path)?;
@@ -127,31 +125,36 @@ pub fn learn(args: &LearnArgs) -> Result<()> {
     let traces = args
         .traces
         .iter()
-        .map(|path| Ok(crate::traces::load(path, &args.read)?.demonstration()))
+        .map(|path| Ok(crate::files::read_trace(path, &args.read)?.demonstration()))
         .collect::<Result<Vec<_>>>()?;
     let config = LearnConfig {
         data: DataConfig {
             primitives,
-            primitive_config: PrimitiveConfig { dmax, hysteresis },
+            primitive_config: preconditions,
             heading_map: HeadingMap::for_limits(&DriveLimits::default()),
         },
         min_steps: args.min_steps,
         threads,
     };
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(args.seed);
-    let bar = crate::progress::Bar::new(0, "learning");
+    let bar = console::Bar::new(0, "learning");
     let learned =
         learn::learn_with_progress(&traces, &config, &*estimator, &mut rng, &|done, total| {
             bar.tick_of(done, total)
         })
         .with_context(|| names(&args.traces))?;
     bar.finish();
-    print_report(&learned.report, &args.traces);
-    crate::worlds::write_file(&args.output, learned.controller.to_json().as_bytes())?;
+    let traces: Vec<String> = args
+        .traces
+        .iter()
+        .map(|p| p.display().to_string())
+        .collect();
+    print!("{}", report::learning::text(&learned.report, &traces));
+    crate::files::write_file(&args.output, learned.controller.to_json().as_bytes())?;
     println!("wrote {}", args.output.display());
     if let Some(path) = &args.report {
         let json = serde_json::to_string_pretty(&learned.report).context("report")?;
-        crate::worlds::write_file(path, json.as_bytes())?;
+        crate::files::write_file(path, json.as_bytes())?;
         println!("wrote {}", path.display());
     }
     if let Some(path) = &args.plot {
@@ -160,7 +163,7 @@ pub fn learn(args: &LearnArgs) -> Result<()> {
             names(&args.traces),
             learned.report.estimator
         );
-        crate::plots::write_one(&crate::plots::weights(&learned.report, &title), path)?;
+        crate::picture::write_chart(&report::charts::weights(&learned.report, &title), path)?;
         println!("wrote {}", path.display());
     }
     Ok(())
@@ -170,84 +173,4 @@ pub fn learn(args: &LearnArgs) -> Result<()> {
 fn names(paths: &[std::path::PathBuf]) -> String {
     let names: Vec<String> = paths.iter().map(|p| p.display().to_string()).collect();
     names.join(" + ")
-}
-
-fn print_report(report: &Report, paths: &[std::path::PathBuf]) {
-    println!("estimator: {}", report.estimator);
-    println!(
-        "primitives: {}; {} learned from ({} left out)",
-        report.primitives.join(", "),
-        count(report.steps, "step"),
-        count(report.idle_steps, "idle step")
-    );
-    if paths.len() > 1 {
-        for (path, t) in paths.iter().zip(&report.traces) {
-            let lead_in = match t.lead_in_steps {
-                0 => String::new(),
-                n => format!(
-                    ", {} of lead-in before takeovers left out",
-                    count(n, "step")
-                ),
-            };
-            println!(
-                "  {}: {} learned from, {} idle{lead_in}",
-                path.display(),
-                count(t.steps, "step"),
-                t.idle_steps
-            );
-        }
-    }
-    if report.invalid_readings + report.no_return_readings > 0 {
-        println!(
-            "laser readings: {} with no return (taken as the maximum range), {} invalid (NaN or below range_min, left out)",
-            report.no_return_readings, report.invalid_readings
-        );
-    }
-    for node in &report.nodes {
-        let goal = node
-            .goal
-            .as_ref()
-            .map_or("none (last node)".to_string(), |g| g.to_string());
-        println!(
-            "node {}: {} in {}, {}; goal {goal}",
-            node.node,
-            count(node.steps, "step"),
-            count(node.subsegments, "sub-segment"),
-            count(node.bacs.len(), "BAC")
-        );
-        println!(
-            "  {:>6} {:>6}  {:>7} {:>7}  BAC: weights (± spread)",
-            "steps", "visits", "med °", "p90 °"
-        );
-        for b in &node.bacs {
-            let weights: Vec<String> = b
-                .weights
-                .iter()
-                .map(|w| match w.spread {
-                    Some(s) => format!("{} {:.3} ±{:.3}", w.primitive, w.weight, s),
-                    None => format!("{} {:.3}", w.primitive, w.weight),
-                })
-                .collect();
-            let mut line = format!(
-                "  {:>6} {:>6}  {:>7.2} {:>7.2}  {}: {}",
-                b.steps,
-                b.visits,
-                b.heading_error_median_deg,
-                b.heading_error_p90_deg,
-                b.bac,
-                weights.join(", ")
-            );
-            if b.steps_per_trace.len() > 1 {
-                let per: Vec<String> = b.steps_per_trace.iter().map(usize::to_string).collect();
-                line.push_str(&format!("  [steps per trace: {}]", per.join("+")));
-            }
-            if let Some(n) = &b.falls_back_to {
-                line.push_str(&format!("  [too few steps: runs on {n}]"));
-            }
-            if let Some(note) = &b.note {
-                line.push_str(&format!("  ({note})"));
-            }
-            println!("{line}");
-        }
-    }
 }

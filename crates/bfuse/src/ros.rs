@@ -2,9 +2,9 @@
 //! --ros2`. This module reads the flags and the ROS environment, connects the link and
 //! prints; the loops and their safety rules are crate `live`'s.
 
-use crate::cli::{DriveArgs, LiveTraceArgs, RecordArgs, SimArgs};
+use crate::cli::{DriveArgs, LinkArgs, LiveTraceArgs, RecordArgs, SimArgs};
 use anyhow::{Context, Result, anyhow, bail};
-use link::{Discovery, Link, Ros1Node, Ros1Options, Ros2Node, Ros2Options};
+use link::{Link, Ros1Node, Ros1Options, Ros2Node, Ros2Options};
 use live::{DriveSetup, DriveTopics, Limits, Notice, RecordSetup, Recording, SimSetup};
 use std::fs::File;
 use std::io::{BufWriter, Write};
@@ -12,19 +12,6 @@ use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 use std::time::Duration;
 use trace::{Compression, TraceHeader};
-
-/// Which middleware the robot speaks.
-#[derive(Debug, clap::Args)]
-pub struct LinkArgs {
-    /// Speak ROS 1 (the master at ROS_MASTER_URI; this machine reached as ROS_IP or
-    /// ROS_HOSTNAME). The default when ROS_MASTER_URI is set.
-    #[arg(long, conflicts_with = "ros2")]
-    pub ros1: bool,
-    /// Speak ROS 2 (DDS: ROS_DOMAIN_ID, ROS_AUTOMATIC_DISCOVERY_RANGE or ROS_LOCALHOST_ONLY).
-    /// The default when ROS_MASTER_URI is not set.
-    #[arg(long)]
-    pub ros2: bool,
-}
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Middleware {
@@ -49,51 +36,6 @@ impl LinkArgs {
     }
 }
 
-/// The node of a command, on the master `ROS_MASTER_URI` names, reachable as `ROS_IP` or
-/// `ROS_HOSTNAME` (ROS's own defaults otherwise).
-fn ros1_options(name: &str) -> Ros1Options {
-    Ros1Options {
-        master_uri: var("ROS_MASTER_URI").unwrap_or_else(|| "http://localhost:11311/".into()),
-        host: var("ROS_IP")
-            .or_else(|| var("ROS_HOSTNAME"))
-            .unwrap_or_else(|| "localhost".into()),
-        name: format!("/{name}"),
-    }
-}
-
-/// The ROS 2 node of a command, as ROS 2's environment variables place it (Jazzy's rules:
-/// ROS_AUTOMATIC_DISCOVERY_RANGE, else the older ROS_LOCALHOST_ONLY).
-fn ros2_options(name: &str) -> Result<Ros2Options> {
-    ros2_options_from(name, var)
-}
-
-fn ros2_options_from(name: &str, var: impl Fn(&str) -> Option<String>) -> Result<Ros2Options> {
-    let domain_id = match var("ROS_DOMAIN_ID") {
-        None => 0,
-        Some(text) => match text.trim().parse::<u16>() {
-            Ok(id) if id <= 232 => id,
-            _ => bail!("ROS_DOMAIN_ID: must be a whole number from 0 to 232, got \"{text}\""),
-        },
-    };
-    let discovery = match var("ROS_AUTOMATIC_DISCOVERY_RANGE").as_deref() {
-        Some("SUBNET" | "SYSTEM_DEFAULT") => Discovery::Subnet,
-        Some("LOCALHOST") => Discovery::Localhost,
-        Some("OFF") => bail!(
-            "ROS_AUTOMATIC_DISCOVERY_RANGE=OFF: bfuse would find no robot; use LOCALHOST (this machine) or SUBNET"
-        ),
-        Some(other) => bail!(
-            "ROS_AUTOMATIC_DISCOVERY_RANGE: expected SUBNET, LOCALHOST, OFF or SYSTEM_DEFAULT, got \"{other}\""
-        ),
-        None if var("ROS_LOCALHOST_ONLY").as_deref() == Some("1") => Discovery::Localhost,
-        None => Discovery::Subnet,
-    };
-    Ok(Ros2Options {
-        domain_id,
-        discovery,
-        name: name.to_string(),
-    })
-}
-
 /// What `connect` needs to know before it connects (so bad settings fail first).
 enum Target {
     Ros1(Ros1Options),
@@ -103,8 +45,8 @@ enum Target {
 impl Target {
     fn of(middleware: Middleware, name: &str) -> Result<Target> {
         Ok(match middleware {
-            Middleware::Ros1 => Target::Ros1(ros1_options(name)),
-            Middleware::Ros2 => Target::Ros2(ros2_options(name)?),
+            Middleware::Ros1 => Target::Ros1(Ros1Options::from_environment(name, var)),
+            Middleware::Ros2 => Target::Ros2(Ros2Options::from_environment(name, var)?),
         })
     }
 
@@ -155,7 +97,7 @@ fn check_seconds(flag: &str, value: Option<f64>) -> Result<()> {
 }
 
 fn parse_limits(text: &str) -> Result<Limits> {
-    let [v, w, a, b] = crate::simulate::numbers::<4>("limits", text)?;
+    let [v, w, a, b] = crate::bounds::numbers::<4>("limits", text)?;
     Limits::new(v, w, a, b).map_err(|e| anyhow!("--limits: {e} (\"{text}\")"))
 }
 
@@ -165,9 +107,9 @@ pub fn drive(args: &DriveArgs) -> Result<()> {
     let limits = parse_limits(&args.limits)?;
     let mounting = args.mounting.mounting()?;
     if let Some(path) = &args.record {
-        crate::worlds::check_parent(path).context("--record")?;
+        crate::files::check_parent(path).context("--record")?;
     }
-    let controller = crate::controllers::load(&args.controller)?;
+    let controller = crate::files::read_controller(&args.controller)?;
     let command = if args.dry_run {
         &args.preview_topic
     } else {
@@ -254,7 +196,7 @@ pub fn drive(args: &DriveArgs) -> Result<()> {
         summary.seconds,
         match (&args.teleop_topic, summary.takeovers) {
             (None, _) => String::new(),
-            (Some(_), n) => format!(", {}", crate::words::count(n as usize, "takeover")),
+            (Some(_), n) => format!(", {}", report::words::count(n as usize, "takeover")),
         }
     );
     if let (Some((path, _, _)), Some(written)) = (&out, &summary.recorded) {
@@ -286,7 +228,7 @@ fn clock_words(sim_time: bool) -> &'static str {
 
 pub fn record(args: &RecordArgs) -> Result<()> {
     check_seconds("duration", args.duration)?;
-    crate::worlds::check_parent(&args.output)?;
+    crate::files::check_parent(&args.output)?;
     let target = Target::of(args.link.middleware(), "bfuse_record")?;
     let stop = stop_signal()?;
     let node = target.connect()?;
@@ -325,7 +267,8 @@ pub fn record(args: &RecordArgs) -> Result<()> {
 }
 
 /// `bfuse sim --ros1 | --ros2`: the simulator as a robot, stepping at `--rate` × real time.
-pub fn sim(args: &SimArgs, params: sim::RobotParams) -> Result<()> {
+pub fn sim(args: &SimArgs) -> Result<()> {
+    let params = crate::scene::robot_params(args.noise.as_deref())?;
     let (middleware, flag) = if args.ros1 {
         (Middleware::Ros1, "--ros1")
     } else {
@@ -347,9 +290,9 @@ pub fn sim(args: &SimArgs, params: sim::RobotParams) -> Result<()> {
         }
     }
     if let Some(d) = args.duration {
-        crate::simulate::check_duration(d)?;
+        crate::bounds::check_duration(d)?;
     }
-    let scene = crate::simulate::Scene::load(&args.setup.world)?;
+    let scene = crate::scene::LoadedWorld::load(&args.setup.world)?;
     let mut simulator = sim::Simulator::new(&scene.geometry, params.clone());
     let (start, mut rng) = scene.place(&simulator, &args.setup.start)?;
     let target = Target::of(middleware, "bfuse_sim")?;
@@ -396,47 +339,4 @@ pub fn sim(args: &SimArgs, params: sim::RobotParams) -> Result<()> {
         s.end.theta.to_degrees()
     );
     Ok(())
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn options(vars: &[(&str, &str)]) -> Result<Ros2Options> {
-        ros2_options_from("n", |k| {
-            vars.iter()
-                .find(|(key, _)| *key == k)
-                .map(|(_, v)| v.to_string())
-        })
-    }
-
-    #[test]
-    fn ros2s_environment_places_the_node() {
-        let o = options(&[]).unwrap();
-        assert_eq!((o.domain_id, o.discovery), (0, Discovery::Subnet));
-        let o = options(&[("ROS_DOMAIN_ID", "42"), ("ROS_LOCALHOST_ONLY", "1")]).unwrap();
-        assert_eq!((o.domain_id, o.discovery), (42, Discovery::Localhost));
-        // The newer variable wins over the older one.
-        let o = options(&[
-            ("ROS_AUTOMATIC_DISCOVERY_RANGE", "SUBNET"),
-            ("ROS_LOCALHOST_ONLY", "1"),
-        ])
-        .unwrap();
-        assert_eq!(o.discovery, Discovery::Subnet);
-        let o = options(&[("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")]).unwrap();
-        assert_eq!(o.discovery, Discovery::Localhost);
-        for (key, value, says) in [
-            ("ROS_DOMAIN_ID", "233", "0 to 232"),
-            ("ROS_DOMAIN_ID", "x", "0 to 232"),
-            (
-                "ROS_AUTOMATIC_DISCOVERY_RANGE",
-                "OFF",
-                "would find no robot",
-            ),
-            ("ROS_AUTOMATIC_DISCOVERY_RANGE", "LAN", "expected SUBNET"),
-        ] {
-            let e = options(&[(key, value)]).unwrap_err().to_string();
-            assert!(e.contains(key) && e.contains(says), "{e}");
-        }
-    }
 }

@@ -176,6 +176,33 @@ impl Failure {
     }
 }
 
+/// The failure in words, with its time or place: `stall at 12.3 s`.
+impl std::fmt::Display for Failure {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Failure::Stall { time } => write!(f, "stall at {time:.1} s"),
+            Failure::Trap { time } => write!(
+                f,
+                "trapped (no progress for {TRAP_WINDOW_S:.0} s) at {time:.1} s"
+            ),
+            Failure::Spin { time } => write!(f, "spin at {time:.1} s"),
+            Failure::WrongTurn { junction, time } => {
+                write!(f, "wrong turn at {junction} at {time:.1} s")
+            }
+            Failure::Oscillation { per_min } => write!(f, "oscillation ({per_min:.0} per minute)"),
+            Failure::LittleProgress { progress_m } => {
+                write!(f, "little progress ({progress_m:.1} m)")
+            }
+            Failure::NoJunction => f.write_str("no junction passed the demonstrated way"),
+            Failure::WrongStyle { shown } => write!(
+                f,
+                "wrong style (shown: {})",
+                shown.as_deref().unwrap_or("none")
+            ),
+        }
+    }
+}
+
 /// The verdict on one run.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Judgement {
@@ -206,7 +233,7 @@ impl Judgement {
 
 /// What a run is judged against: the demonstration's style, its rule and its route.
 #[derive(Debug, Clone, Copy)]
-pub struct Demonstrated<'a> {
+pub struct Task<'a> {
     /// The style.
     pub style: Style,
     /// The turn rule at junctions.
@@ -218,7 +245,7 @@ pub struct Demonstrated<'a> {
 /// Watches a run and judges it.
 #[derive(Debug)]
 pub struct Judge<'a> {
-    demonstrated: Demonstrated<'a>,
+    demonstrated: Task<'a>,
     annotations: &'a Annotations,
     beams: crate::episode::SideBeams,
     dt: f64,
@@ -245,7 +272,7 @@ impl<'a> Judge<'a> {
     /// A judge for runs of the robot whose laser has `laser_angles` (radians) and
     /// `max_range`, stepped every `dt` seconds.
     pub fn new(
-        demonstrated: Demonstrated<'a>,
+        demonstrated: Task<'a>,
         annotations: &'a Annotations,
         laser_angles: &[f64],
         max_range: f64,
@@ -274,7 +301,7 @@ impl<'a> Judge<'a> {
 
     /// A judge for runs of `sim`'s robot: its laser, stepped every `sim`'s step.
     pub fn for_simulator(
-        demonstrated: Demonstrated<'a>,
+        demonstrated: Task<'a>,
         annotations: &'a Annotations,
         sim: &Simulator,
     ) -> Judge<'a> {

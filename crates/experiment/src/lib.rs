@@ -16,6 +16,7 @@ pub mod evidence;
 pub mod fingerprint;
 pub mod judge;
 pub mod stalls;
+pub mod store;
 pub mod summary;
 pub mod sweep;
 pub mod teach;
@@ -72,7 +73,7 @@ fn libm_answers() -> Vec<f64> {
 
 pub use episode::{Episode, NetworkPilot, RunMetrics, run_episode};
 pub use judge::{
-    Demonstrated, Failure, Judge, Judgement, JunctionPass, RunUntil, Turn, judged_run, shown_style,
+    Failure, Judge, Judgement, JunctionPass, RunUntil, Task, Turn, judged_run, shown_style,
 };
 
 #[cfg(test)]

@@ -9,7 +9,7 @@
 //! pool; each draws its randomness from seeds fixed before any job runs, so results do not
 //! depend on the thread count or on which jobs ran before (shards, resumed sweeps).
 
-use crate::judge::{Demonstrated, Failure, Judge, Judgement, RunUntil, judged_run};
+use crate::judge::{Failure, Judge, Judgement, RunUntil, Task, judged_run};
 use crate::{NetworkPilot, RunMetrics};
 use behaviors::{BehaviorNetwork, PrimitiveConfig, PrimitiveSet, PrimitiveType};
 use rand::SeedableRng;
@@ -37,10 +37,6 @@ pub const SUBSETS: std::ops::RangeInclusive<u8> = 1..=255;
 
 /// A demonstration's short name, e.g. `left-cw`.
 pub fn demo_name(style: Style, sense: Sense) -> String {
-    let sense = match sense {
-        Sense::Cw => "cw",
-        Sense::Ccw => "ccw",
-    };
     format!("{}-{sense}", style.name())
 }
 
@@ -207,7 +203,29 @@ impl SweepEstimator {
     }
 }
 
+/// An estimator name that is none of [`SweepEstimator::NAMES`].
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("expected {names}, got {0:?}", names = SweepEstimator::NAMES.join(", "))]
+pub struct UnknownEstimator(pub String);
+
+impl std::str::FromStr for SweepEstimator {
+    type Err = UnknownEstimator;
+    /// One of [`SweepEstimator::NAMES`], in any case.
+    fn from_str(name: &str) -> Result<SweepEstimator, UnknownEstimator> {
+        SweepEstimator::from_name(&name.to_ascii_lowercase())
+            .ok_or_else(|| UnknownEstimator(name.to_string()))
+    }
+}
+
 impl SweepConfig {
+    /// These settings with the quick subset's judged runs, one simulated minute each.
+    pub fn quick(self) -> SweepConfig {
+        SweepConfig {
+            run_duration_s: 60.0,
+            ..self
+        }
+    }
+
     /// Refuses settings under which every controller would trivially pass or fail: no
     /// judged runs, or runs or demonstrations of no length.
     pub fn check(&self) -> Result<(), SweepError> {
@@ -236,9 +254,62 @@ impl SweepConfig {
     }
 }
 
+/// What a sweep covers: its settings, its demonstrations and its type subsets.
+#[derive(Debug, Clone)]
+pub struct Plan {
+    /// The settings.
+    pub config: SweepConfig,
+    /// The demonstrations, in the report's order.
+    pub demos: Vec<(Style, Sense)>,
+    /// The type subsets learned from each.
+    pub subsets: Vec<u8>,
+}
+
+impl Plan {
+    /// The paper's whole experiment under `config`: the six demonstrations, all 255 subsets.
+    pub fn full(config: SweepConfig) -> Plan {
+        Plan {
+            config,
+            demos: DEMONSTRATIONS.to_vec(),
+            subsets: SUBSETS.collect(),
+        }
+    }
+
+    /// The quick subset (`--quick`) under `config`: left-follow clockwise (the reference)
+    /// and centre clockwise, every subset of up to three types and the full set, judged
+    /// runs of a minute ([`SweepConfig::quick`]).
+    pub fn quick(config: SweepConfig) -> Plan {
+        Plan {
+            config: config.quick(),
+            demos: vec![DEMONSTRATIONS[0], DEMONSTRATIONS[4]],
+            subsets: SUBSETS
+                .filter(|b| b.count_ones() <= 3 || *b == 255)
+                .collect(),
+        }
+    }
+
+    /// The fingerprint of the settings, demonstrations and subsets: what decides a verdict
+    /// besides the code and the world.
+    pub fn fingerprint(&self) -> String {
+        let Plan {
+            config,
+            demos,
+            subsets,
+        } = self;
+        crate::fingerprint::hex(format!("{config:?} {demos:?} {subsets:?}").as_bytes())
+    }
+
+    /// Every controller of the plan for `demos` demonstrations: each with each subset.
+    pub fn jobs(&self, demos: usize) -> Vec<Job> {
+        (0..demos)
+            .flat_map(|demo| self.subsets.iter().map(move |&bits| Job { demo, bits }))
+            .collect()
+    }
+}
+
 /// One recorded demonstration, with the starts its controllers are judged from.
 #[derive(Debug, Clone)]
-pub struct Demonstration {
+pub struct RecordedDemo {
     /// Its style.
     pub style: Style,
     /// Its sense.
@@ -275,7 +346,7 @@ pub fn demonstrate(
     style: Style,
     sense: Sense,
     config: &SweepConfig,
-) -> Result<Demonstration, SweepError> {
+) -> Result<RecordedDemo, SweepError> {
     config.check()?;
     let params = RobotParams::default();
     let teacher_config = TeacherConfig::new(style, sense, Imperfections::default(), &params);
@@ -290,7 +361,7 @@ pub fn demonstrate(
     let start = teacher.start_pose();
     let mut sim = Simulator::new(scene.geometry, params.clone());
     let mut recorder = recorder_from(scene, &params, start)?;
-    let demonstrated = Demonstrated {
+    let demonstrated = Task {
         style,
         rule: style.turn_rule(sense),
         route: &route,
@@ -311,7 +382,7 @@ pub fn demonstrate(
     let trace_file = recorder.finish()?;
     let recorded = read_back(&demo_name(style, sense), &trace_file)?.demonstration();
     let starts = random_starts(&route, config, &sim)?;
-    Ok(Demonstration {
+    Ok(RecordedDemo {
         style,
         sense,
         name: demo_name(style, sense),
@@ -495,6 +566,16 @@ pub struct ControllerResult {
     pub bacs: usize,
 }
 
+/// A sweep's outcome: its demonstrations and its controllers' results, in the report's
+/// order (by demonstration, then subset).
+#[derive(Debug, Clone)]
+pub struct Swept {
+    /// The demonstrations, as recorded.
+    pub demos: Vec<RecordedDemo>,
+    /// Every controller's result.
+    pub results: Vec<ControllerResult>,
+}
+
 /// The results of the demonstration named `demo` among `results`.
 pub fn results_of<'a>(
     results: &'a [ControllerResult],
@@ -562,7 +643,7 @@ pub fn learn_subset(
 /// Learns the controller of `bits` from `demo` as `bfuse learn --types … --seed` does; with
 /// the number of BACs learned.
 pub fn learn_controller(
-    demo: &Demonstration,
+    demo: &RecordedDemo,
     bits: u8,
     config: &SweepConfig,
 ) -> Result<(behaviors::Controller, usize), SweepError> {
@@ -580,7 +661,7 @@ pub fn learn_controller(
 /// `duration_s` (the report's trajectory figure).
 pub fn trajectory(
     scene: &Scene,
-    demo: &Demonstration,
+    demo: &RecordedDemo,
     bits: u8,
     config: &SweepConfig,
     duration_s: f64,
@@ -612,36 +693,81 @@ pub fn trajectory(
     Ok(episode.states.iter().map(|s| s.pose).collect())
 }
 
-/// The simulator a judged run of `controller` steps in: the scene with the short sensing
-/// horizon that leaves every primitive unchanged.
-fn judged_simulator<'a>(scene: &Scene<'a>, controller: &behaviors::Controller) -> Simulator<'a> {
-    let sim = Simulator::new(scene.geometry, RobotParams::default());
-    let horizon = crate::judge::horizon(&sim, &controller.config());
-    sim.with_horizon(horizon)
+/// Judged runs of one controller on one task, as the sweep and `bfuse judge` run them: in
+/// the scene with the short sensing horizon that leaves every primitive unchanged, run `i`
+/// on its own random stream of the seed. Sensor noise is off; the stream is still per run
+/// so that turning it on stays independent of the order of runs.
+pub(crate) struct Examiner<'a> {
+    scene: Scene<'a>,
+    task: Task<'a>,
+    controller: &'a behaviors::Controller,
+    seed: u64,
+    sim: Simulator<'a>,
 }
 
-/// The random stream of judged run `run` (0-based; the lap is run `starts`). Sensor noise is
-/// off; the stream is still per run so that turning it on stays independent of the order of
-/// runs.
-fn run_stream(config: &SweepConfig, run: usize) -> Xoshiro256PlusPlus {
-    Xoshiro256PlusPlus::seed_from_u64(config.eval_seed.wrapping_add(run as u64))
+impl<'a> Examiner<'a> {
+    /// Runs of `controller` on `task` in `scene`, their streams drawn from `seed`.
+    pub(crate) fn new(
+        scene: Scene<'a>,
+        task: Task<'a>,
+        controller: &'a behaviors::Controller,
+        seed: u64,
+    ) -> Examiner<'a> {
+        let sim = Simulator::new(scene.geometry, RobotParams::default());
+        let horizon = crate::judge::horizon(&sim, &controller.config());
+        Examiner {
+            scene,
+            task,
+            controller,
+            seed,
+            sim: sim.with_horizon(horizon),
+        }
+    }
+
+    /// Judged run `run` (0-based; a sweep's lap is run `starts`) from `start`, at most
+    /// `duration_s` long and stopping as `until` says; with the pilot that watched it.
+    pub(crate) fn run(
+        &mut self,
+        start: Pose,
+        run: usize,
+        duration_s: f64,
+        until: RunUntil,
+    ) -> (Judgement, crate::stalls::Watched) {
+        let mut pilot = crate::stalls::Watched::new(NetworkPilot {
+            network: BehaviorNetwork::new(self.controller.clone()),
+            heading_map: HeadingMap::for_limits(&self.sim.params().limits),
+        });
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(self.seed.wrapping_add(run as u64));
+        let judge = Judge::for_simulator(self.task, self.scene.annotations, &self.sim);
+        let judgement = judged_run(
+            &mut self.sim,
+            &mut pilot,
+            start,
+            duration_s,
+            judge,
+            until,
+            &mut rng,
+        );
+        (judgement, pilot)
+    }
 }
 
 /// Learns the controller of `bits` from `demo` and judges it.
 pub fn evaluate(
     scene: &Scene,
-    demo: &Demonstration,
+    demo: &RecordedDemo,
     bits: u8,
     config: &SweepConfig,
 ) -> Result<ControllerResult, SweepError> {
     let (controller, bacs) = learn_controller(demo, bits, config)?;
-    judge_controller(scene, demo, &controller, bacs, bits, config)
+    judge_subset(scene, demo, &controller, bacs, bits, config)
 }
 
-/// Judges `controller` (of the subset `bits`, with `bacs` BACs learned) from `demo`'s starts.
-pub fn judge_controller(
+/// Judges `controller` (of the subset `bits`, with `bacs` BACs learned) from `demo`'s
+/// starts, and a successful one over a full lap: the subset's result.
+pub fn judge_subset(
     scene: &Scene,
-    demo: &Demonstration,
+    demo: &RecordedDemo,
     controller: &behaviors::Controller,
     bacs: usize,
     bits: u8,
@@ -653,40 +779,26 @@ pub fn judge_controller(
             demo.name
         )));
     }
-    let params = RobotParams::default();
-    let heading_map = HeadingMap::for_limits(&params.limits);
-    let demonstrated = Demonstrated {
+    let task = Task {
         style: demo.style,
         rule: demo.style.turn_rule(demo.sense),
         route: &demo.route,
     };
-    let mut sim = judged_simulator(scene, controller);
-    let mut judged = |start: Pose, run: usize, duration_s: f64, until: RunUntil| {
-        let mut pilot = crate::stalls::Watched::new(NetworkPilot {
-            network: BehaviorNetwork::new(controller.clone()),
-            heading_map,
-        });
-        let mut rng = run_stream(config, run);
-        let judge = Judge::for_simulator(demonstrated, scene.annotations, &sim);
-        let judgement = judged_run(
-            &mut sim, &mut pilot, start, duration_s, judge, until, &mut rng,
-        );
-        // A stall decides the verdict (it is then the first failure), so the run stopped at
-        // the refused move.
-        let stalled = matches!(judgement.failures.first(), Some(Failure::Stall { .. }));
-        let stall = stalled
-            .then(|| pilot.stall_case(&demo.name, bits, run))
-            .flatten();
-        (judgement, stall)
-    };
+    let mut examiner = Examiner::new(*scene, task, controller, config.eval_seed);
     let runs: Vec<RunResult> = demo
         .starts
         .iter()
         .enumerate()
         .map(|(i, &start)| {
-            let (judgement, stall) = judged(start, i, config.run_duration_s, RunUntil::Decided);
+            let (judgement, pilot) =
+                examiner.run(start, i, config.run_duration_s, RunUntil::Decided);
+            // A stall decides the verdict (it is then the first failure), so the run
+            // stopped at the refused move.
+            let stalled = matches!(judgement.failures.first(), Some(Failure::Stall { .. }));
             RunResult {
-                stall,
+                stall: stalled
+                    .then(|| pilot.stall_case(&demo.name, bits, i))
+                    .flatten(),
                 ..RunResult::from(&judgement)
             }
         })
@@ -694,15 +806,12 @@ pub fn judge_controller(
     let successes = runs.iter().filter(|r| r.success).count();
     let success = successes >= config.needed();
     let lap = match demo.starts.first() {
-        Some(&start) if success => Some(LapResult::from(
-            &judged(
-                start,
-                demo.starts.len(),
-                config.lap_limit_s,
-                RunUntil::LapClosed,
-            )
-            .0,
-        )),
+        Some(&start) if success => {
+            let lap_run = demo.starts.len();
+            let (judgement, _) =
+                examiner.run(start, lap_run, config.lap_limit_s, RunUntil::LapClosed);
+            Some(LapResult::from(&judgement))
+        }
         _ => None,
     };
     Ok(ControllerResult {
@@ -721,7 +830,7 @@ pub fn judge_controller(
 /// (in no particular order). Stops at the first error, or when `done` returns an error.
 pub fn run_jobs<E: Send>(
     scene: &Scene,
-    demos: &[Demonstration],
+    demos: &[RecordedDemo],
     jobs: &[Job],
     config: &SweepConfig,
     done: impl Fn(ControllerResult) -> Result<(), E> + Sync,
@@ -748,12 +857,5 @@ pub fn shard(jobs: &[Job], k: usize, n: usize) -> Vec<Job> {
         .enumerate()
         .filter(|(i, _)| n > 0 && i % n == k.wrapping_sub(1))
         .map(|(_, &j)| j)
-        .collect()
-}
-
-/// Every job of the experiment: each demonstration with each subset.
-pub fn all_jobs(demos: usize) -> Vec<Job> {
-    (0..demos)
-        .flat_map(|demo| SUBSETS.map(move |bits| Job { demo, bits }))
         .collect()
 }

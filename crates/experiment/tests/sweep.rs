@@ -2,7 +2,7 @@
 //! judged from random starts, the sweep's results are reproducible, and teaching by
 //! correction improves a controller where it erred.
 
-use experiment::judge::{Demonstrated, Judge, RunUntil, judged_run};
+use experiment::judge::{Judge, RunUntil, Task, judged_run};
 use experiment::sweep::{self, Scene, SweepConfig};
 use rand::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
@@ -49,7 +49,7 @@ fn all_eight_types_learned_from_the_left_wall_demonstration_drive_like_it() {
         for (i, &start) in demo.starts.iter().enumerate() {
             let mut sim = Simulator::new(&geometry, params.clone());
             let judge = Judge::for_simulator(
-                Demonstrated {
+                Task {
                     style: Style::Left,
                     rule: Style::Left.turn_rule(Sense::Cw),
                     route: &demo.route,
@@ -219,7 +219,7 @@ fn transfer_to_another_world_judges_each_success_on_that_world_s_route() {
     let jobs: Vec<sweep::Job> = [0b0000_0111, 0b0011_0101, 0b0101_0101, 255]
         .map(|bits| sweep::Job { demo: 0, bits })
         .to_vec();
-    let judged_in = |scene: &Scene, demos: &[sweep::Demonstration]| {
+    let judged_in = |scene: &Scene, demos: &[sweep::RecordedDemo]| {
         let results = std::sync::Mutex::new(Vec::new());
         sweep::run_jobs(scene, demos, &jobs, &config, |r| {
             results.lock().unwrap().push(r);
@@ -491,7 +491,7 @@ fn a_mirrored_controller_in_the_mirrored_world_drives_the_mirrored_trajectory() 
 /// the demonstration taught, and nothing depends on the thread count.
 mod teaching {
     use super::*;
-    use experiment::sweep::{Demonstration, Job};
+    use experiment::sweep::{Job, RecordedDemo};
     use experiment::teach::{self, TeachConfig};
 
     /// The quick experiment's judged runs: a minute each.
@@ -504,7 +504,7 @@ mod teaching {
 
     const ALL_TYPES: u8 = 255;
 
-    fn controller(demo: &Demonstration, bits: u8, config: &SweepConfig) -> behaviors::Controller {
+    fn controller(demo: &RecordedDemo, bits: u8, config: &SweepConfig) -> behaviors::Controller {
         sweep::learn_controller(demo, bits, config).unwrap().0
     }
 

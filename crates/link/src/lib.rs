@@ -22,7 +22,7 @@ mod ros2;
 
 pub use memory::MemoryLink;
 pub use ros1::{Ros1Node, Ros1Options};
-pub use ros2::{Discovery, Ros2Node, Ros2Options, dds_topic_name, dds_type_name};
+pub use ros2::{Discovery, EnvironmentError, Ros2Node, Ros2Options, dds_topic_name, dds_type_name};
 
 use std::sync::mpsc::Receiver;
 use std::time::Instant;
@@ -45,13 +45,21 @@ pub type Delivery = Result<Sample, LinkError>;
 /// Why the link failed.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 pub enum LinkError {
-    /// The master (or discovery) could not be reached.
+    /// The ROS 1 master could not be reached.
     #[error(
         "cannot reach the ROS master at {uri}: {reason} (is roscore running, and ROS_MASTER_URI right?)"
     )]
     Master {
         /// The master's URI.
         uri: String,
+        /// What went wrong.
+        reason: String,
+    },
+    /// The ROS 2 (DDS) domain could not be joined.
+    #[error("cannot join DDS domain {domain_id}: {reason}")]
+    Domain {
+        /// The domain (`ROS_DOMAIN_ID`).
+        domain_id: u16,
         /// What went wrong.
         reason: String,
     },
