@@ -206,9 +206,8 @@ impl ParticleFilter {
         }
     }
 
-    /// The indices of the particles drawn by `weights` (normalised); `spacing[j]` is j / n,
-    /// computed once per run rather than divided out at every update.
-    fn resample(
+    /// The indices of the particles drawn by `weights` (normalised); `spacing[j]` is j / n.
+    fn draw_by_weight(
         &self,
         weights: &[f64],
         spacing: &[f64],
@@ -278,122 +277,217 @@ impl ParticleFilter {
         rng: &mut Xoshiro256PlusPlus,
     ) -> (Estimate, Vec<Vec<f64>>, Vec<f64>) {
         let k = data.bac.active().len();
-        let n = self.particles.max(1);
         let samples = &data.samples;
-        let updates = if self.plain {
-            samples.len()
-        } else {
-            samples.len() * self.min_updates.div_ceil(samples.len().max(1)).max(1)
-        };
-        // Particles coordinate-major (weight i of particle p at i·n + p), so that the fused
-        // vectors of all particles are computed primitive by primitive in vector registers;
-        // each update moves the last update's particles (`parents`, drawn by `drawn` when it
-        // resampled) into `particles`. Coordinates, their moves and fused vectors are f32:
-        // ample for weights in [0, 1] moved by at least σ_min, and twice as many fit a vector
-        // register. Particle weights and the posterior's sums stay f64.
-        let mut parents: Vec<f32> = (0..n * k).map(|_| rng.random::<f32>()).collect();
-        let mut particles = vec![0.0f32; n * k];
-        let mut resampled = false;
-        let mut likelihood = vec![0.0; n];
-        let (mut fx, mut fy) = (vec![0.0f32; n], vec![0.0f32; n]);
-        let mut noise = Noise::new(n * k);
-        let mut w = vec![1.0 / n as f64; n];
-        let mut log_w = vec![0.0; n];
+        let updates = self.updates(samples.len());
         let burn_in = ((updates as f64) * self.burn_in) as usize;
-        let (mut mean_sum, mut var_sum, mut averaged) = (vec![0.0; k], vec![0.0; k], 0usize);
-        let mut drawn = Vec::with_capacity(n);
-        let spacing: Vec<f64> = (0..n).map(|j| j as f64 / n as f64).collect();
+        let mut swarm = Swarm::new(self.particles.max(1), k, rng);
+        let mut posterior = Posterior::new(k);
         for t in 0..updates {
             let sample = &samples[t % samples.len()];
-            // 1. predict: the noise shrinks over the run
-            let sigma = if self.plain || updates < 2 {
-                self.sigma
-            } else {
-                let progress = t as f64 / (updates - 1) as f64;
-                self.sigma * (self.sigma_min / self.sigma).powf(progress)
-            };
-            let sigma = sigma as f32;
-            let moves = (noise.draw(rng), sigma, sigma * Noise::MAX > 1.0);
-            // 2. update (fused with the predict above in one pass): weights scaled by their
-            // maximum every step, so they never underflow (or, with log_weights, kept as
-            // logarithms).
-            let from = if resampled {
-                Parents::Drawn(&drawn)
-            } else {
-                Parents::Kept
-            };
-            let particles_now = (&mut particles[..], &parents[..], from);
-            Self::predict_and_fuse(particles_now, n, moves, sample, (&mut fx, &mut fy));
-            self.likelihoods(sample, (&fx, &fy), &mut likelihood);
-            if self.log_weights {
-                let mut max_log = f64::NEG_INFINITY;
-                for (lw, l) in log_w.iter_mut().zip(&likelihood) {
-                    *lw += l.max(1e-300).ln();
-                    max_log = max_log.max(*lw);
-                }
-                for (wi, lw) in w.iter_mut().zip(&log_w) {
-                    *wi = (lw - max_log).exp();
-                }
-            } else {
-                for (wi, l) in w.iter_mut().zip(&likelihood) {
-                    *wi *= l.max(1e-300);
-                }
+            self.predict(&mut swarm, sample, self.sigma_at(t, updates), rng);
+            self.update(&mut swarm, sample);
+            if self.samples_posterior(t, updates, burn_in) {
+                posterior.add(&swarm);
             }
-            let total: f64 = w.iter().sum();
-            w.iter_mut().for_each(|wi| *wi /= total);
-            // The posterior of the scale-free weights: the last one (plain), or sampled every
-            // few updates after the burn-in (it changes slowly, and computing it at every
-            // update costs as much as the filter).
-            let last = t + 1 == updates;
-            if self.plain {
-                if last {
-                    (mean_sum, var_sum) = posterior(&particles, &w, k, n);
-                    averaged = 1;
-                }
-            } else if t >= burn_in && ((t - burn_in).is_multiple_of(POSTERIOR_EVERY) || last) {
-                let (mean, var) = posterior(&particles, &w, k, n);
-                for j in 0..k {
-                    mean_sum[j] += mean[j];
-                    var_sum[j] += var[j];
-                }
-                averaged += 1;
+            self.resample(&mut swarm, rng);
+        }
+        (posterior.estimate(), swarm.drawn_particles(), swarm.weights)
+    }
+
+    /// How many updates a BAC with `samples` steps gets: one pass (plain), or passes until
+    /// at least `min_updates`.
+    fn updates(&self, samples: usize) -> usize {
+        if self.plain {
+            samples
+        } else {
+            samples * self.min_updates.div_ceil(samples.max(1)).max(1)
+        }
+    }
+
+    /// The predict noise at update `t` of `updates`: fixed (plain), else shrinking
+    /// geometrically from `sigma` to `sigma_min`.
+    fn sigma_at(&self, t: usize, updates: usize) -> f32 {
+        let sigma = if self.plain || updates < 2 {
+            self.sigma
+        } else {
+            let progress = t as f64 / (updates - 1) as f64;
+            self.sigma * (self.sigma_min / self.sigma).powf(progress)
+        };
+        sigma as f32
+    }
+
+    /// Step 1, predict: the last update's particles (or those the last resampling drew) move by
+    /// fresh noise, and their fused vectors for `sample` are computed in the same pass.
+    fn predict(
+        &self,
+        swarm: &mut Swarm,
+        sample: &Sample,
+        sigma: f32,
+        rng: &mut Xoshiro256PlusPlus,
+    ) {
+        let moves = (swarm.noise.draw(rng), sigma, sigma * Noise::MAX > 1.0);
+        let from = if swarm.resampled {
+            Parents::Drawn(&swarm.drawn)
+        } else {
+            Parents::Kept
+        };
+        let particles = (&mut swarm.particles[..], &swarm.parents[..], from);
+        let fused = (&mut swarm.fx[..], &mut swarm.fy[..]);
+        Self::predict_and_fuse(particles, swarm.n, moves, sample, fused);
+    }
+
+    /// Step 2, update: each particle's weight times its likelihood, normalised; scaled by the
+    /// maximum every step so it never underflows (or, with `log_weights`, kept as
+    /// logarithms).
+    fn update(&self, swarm: &mut Swarm, sample: &Sample) {
+        self.likelihoods(sample, (&swarm.fx, &swarm.fy), &mut swarm.likelihood);
+        let w = &mut swarm.weights;
+        if self.log_weights {
+            let mut max_log = f64::NEG_INFINITY;
+            for (lw, l) in swarm.log_weights.iter_mut().zip(&swarm.likelihood) {
+                *lw += l.max(1e-300).ln();
+                max_log = max_log.max(*lw);
             }
-            // 3. resample: the indices drawn here; the next predict copies the particles.
-            resampled = self.ess_threshold >= 1.0 || {
-                let ess = 1.0 / w.iter().map(|x| x * x).sum::<f64>();
-                ess < self.ess_threshold * n as f64
-            };
-            std::mem::swap(&mut particles, &mut parents);
-            if resampled {
-                self.resample(&w, &spacing, rng, &mut drawn);
-                w.iter_mut().for_each(|wi| *wi = 1.0 / n as f64);
-                if self.log_weights {
-                    log_w.iter_mut().for_each(|lw| *lw = 0.0);
-                }
+            for (wi, lw) in w.iter_mut().zip(&swarm.log_weights) {
+                *wi = (lw - max_log).exp();
+            }
+        } else {
+            for (wi, l) in w.iter_mut().zip(&swarm.likelihood) {
+                *wi *= l.max(1e-300);
             }
         }
-        let a = averaged.max(1) as f64;
-        let mean: Vec<f64> = mean_sum.iter().map(|m| m / a).collect();
+        let total: f64 = w.iter().sum();
+        w.iter_mut().for_each(|wi| *wi /= total);
+    }
+
+    /// Whether update `t` adds to the posterior: the last one (plain), or every few updates
+    /// after the burn-in and the last (the posterior changes slowly, and computing it at
+    /// every update costs as much as the filter).
+    fn samples_posterior(&self, t: usize, updates: usize, burn_in: usize) -> bool {
+        let last = t + 1 == updates;
+        if self.plain {
+            last
+        } else {
+            t >= burn_in && ((t - burn_in).is_multiple_of(POSTERIOR_EVERY) || last)
+        }
+    }
+
+    /// Step 3, resample: by weight, at every step or when the effective sample size is low. Only
+    /// the indices are drawn here; the next predict copies the particles.
+    fn resample(&self, swarm: &mut Swarm, rng: &mut Xoshiro256PlusPlus) {
+        let n = swarm.n;
+        swarm.resampled = self.ess_threshold >= 1.0 || {
+            let ess = 1.0 / swarm.weights.iter().map(|x| x * x).sum::<f64>();
+            ess < self.ess_threshold * n as f64
+        };
+        std::mem::swap(&mut swarm.particles, &mut swarm.parents);
+        if swarm.resampled {
+            self.draw_by_weight(&swarm.weights, &swarm.spacing, rng, &mut swarm.drawn);
+            swarm.weights.iter_mut().for_each(|wi| *wi = 1.0 / n as f64);
+            swarm.log_weights.iter_mut().for_each(|lw| *lw = 0.0);
+        }
+    }
+}
+
+/// One run's particles and their working buffers. Particles are coordinate-major (weight i
+/// of particle p at i·n + p), so that the fused vectors of all particles are computed
+/// primitive by primitive in vector registers; each update moves the last update's
+/// particles (`parents`, drawn by `drawn` when it resampled) into `particles`. Coordinates,
+/// their moves and fused vectors are f32: ample for weights in [0, 1] moved by at least
+/// σ_min, and twice as many fit a vector register. Particle weights stay f64.
+struct Swarm {
+    n: usize,
+    k: usize,
+    parents: Vec<f32>,
+    particles: Vec<f32>,
+    resampled: bool,
+    drawn: Vec<usize>,
+    weights: Vec<f64>,
+    log_weights: Vec<f64>,
+    likelihood: Vec<f64>,
+    fx: Vec<f32>,
+    fy: Vec<f32>,
+    noise: Noise,
+    /// `spacing[j]` is j / n, computed once per run rather than divided out at every update.
+    spacing: Vec<f64>,
+}
+
+impl Swarm {
+    /// `n` particles of `k` weights, uniform in [0, 1]^k.
+    fn new(n: usize, k: usize, rng: &mut Xoshiro256PlusPlus) -> Swarm {
+        Swarm {
+            n,
+            k,
+            parents: (0..n * k).map(|_| rng.random::<f32>()).collect(),
+            particles: vec![0.0; n * k],
+            resampled: false,
+            drawn: Vec::with_capacity(n),
+            weights: vec![1.0 / n as f64; n],
+            log_weights: vec![0.0; n],
+            likelihood: vec![0.0; n],
+            fx: vec![0.0; n],
+            fy: vec![0.0; n],
+            noise: Noise::new(n * k),
+            spacing: (0..n).map(|j| j as f64 / n as f64).collect(),
+        }
+    }
+
+    /// The particles as the next predict would take them, one weight vector each.
+    fn drawn_particles(&self) -> Vec<Vec<f64>> {
+        let n = self.n;
+        (0..n)
+            .map(|p| {
+                let parent = if self.resampled { self.drawn[p] } else { p };
+                (0..self.k)
+                    .map(|i| f64::from(self.parents[i * n + parent]))
+                    .collect()
+            })
+            .collect()
+    }
+}
+
+/// The posterior of the scale-free weights, summed over the updates that sample it.
+struct Posterior {
+    mean_sum: Vec<f64>,
+    var_sum: Vec<f64>,
+    averaged: usize,
+}
+
+impl Posterior {
+    fn new(k: usize) -> Posterior {
+        Posterior {
+            mean_sum: vec![0.0; k],
+            var_sum: vec![0.0; k],
+            averaged: 0,
+        }
+    }
+
+    /// Adds the swarm's posterior after an update (before it resamples).
+    fn add(&mut self, swarm: &Swarm) {
+        let (mean, var) = posterior(&swarm.particles, &swarm.weights, swarm.k, swarm.n);
+        for j in 0..swarm.k {
+            self.mean_sum[j] += mean[j];
+            self.var_sum[j] += var[j];
+        }
+        self.averaged += 1;
+    }
+
+    /// The averaged mean, normalised, and its spread relative to the largest weight.
+    fn estimate(&self) -> Estimate {
+        let a = self.averaged.max(1) as f64;
+        let mean: Vec<f64> = self.mean_sum.iter().map(|m| m / a).collect();
         let max = mean.iter().cloned().fold(0.0, f64::max);
-        let spread = var_sum
+        let spread = self
+            .var_sum
             .iter()
             .map(|v| (v / a).sqrt())
             .map(|s| if max > 0.0 { s / max } else { s })
             .collect();
-        (
-            Estimate {
-                weights: score::normalised(&mean),
-                spread,
-                note: None,
-            },
-            (0..n)
-                .map(|p| {
-                    let parent = if resampled { drawn[p] } else { p };
-                    (0..k).map(|i| f64::from(parents[i * n + parent])).collect()
-                })
-                .collect(),
-            w,
-        )
+        Estimate {
+            weights: score::normalised(&mean),
+            spread,
+            note: None,
+        }
     }
 }
 
@@ -659,7 +753,7 @@ mod tests {
             let mut heavy = 0;
             let spacing = [0.0, 0.25, 0.5, 0.75];
             for _ in 0..200 {
-                pf.resample(&weights, &spacing, &mut rng, &mut out);
+                pf.draw_by_weight(&weights, &spacing, &mut rng, &mut out);
                 assert_eq!(out.len(), 4);
                 assert!(out.iter().all(|&i| i < 4));
                 heavy += out.iter().filter(|&&i| i == 0).count();
