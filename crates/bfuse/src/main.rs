@@ -7,7 +7,6 @@
 // The commands: each imports only the shared modules below, never another command.
 mod annotating;
 mod bench;
-mod bench_annotate;
 mod controllers;
 mod demo;
 mod judging;
@@ -25,7 +24,6 @@ mod worlds;
 // Shared by the commands.
 mod bounds;
 mod cli;
-mod clock;
 mod files;
 mod picture;
 mod recording;
@@ -79,7 +77,7 @@ fn run(cli: cli::Cli) -> anyhow::Result<()> {
             BenchCommand::Step(args) => bench::step(&args),
             BenchCommand::Behaviors(args) => bench::behaviors(&args),
             BenchCommand::Learn(args) => bench::learn(&args),
-            BenchCommand::Annotate(args) => bench_annotate::annotate(&args),
+            BenchCommand::Annotate(args) => bench::annotate(&args),
         },
     }
 }

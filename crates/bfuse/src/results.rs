@@ -146,7 +146,7 @@ pub fn run(
     shard: Option<(usize, usize)>,
     threads: Option<usize>,
 ) -> Result<SweepRun> {
-    let started = crate::clock::Stopwatch::start();
+    let started = bench::clock::Stopwatch::start();
     let plan = &planned.plan;
     prepare(dir, &planned.meta)?;
     let mut results = read_results(dir)?;

@@ -1,14 +1,15 @@
-//! `bfuse bench annotate`: how long deriving the annotations of a large map takes.
+//! `bfuse bench annotate`: how long deriving the annotations of a large map takes, on a
+//! generated lattice of corridors.
 
-use crate::cli::AnnotateBenchArgs;
-use anyhow::{Result, bail};
+use crate::clock::Stopwatch;
+use crate::{BenchError, Measured};
 use rand::{RngExt, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
 use world::{AnnotateOptions, OccupancyMap};
 
 /// A `side` × `side` map at 5 cm: a lattice of 2 m corridors every 10 m round solid
 /// blocks, one diagonal, and SLAM-like specks (seeded) in the corridors.
-pub fn lattice(side: usize, seed: u64) -> OccupancyMap {
+fn lattice(side: usize, seed: u64) -> OccupancyMap {
     const RES: f64 = 0.05;
     let cells_per = |m: f64| (m / RES).round() as usize;
     let (pitch, half) = (cells_per(10.0), cells_per(1.0));
@@ -38,22 +39,15 @@ pub fn lattice(side: usize, seed: u64) -> OccupancyMap {
     OccupancyMap::from_occupancy(side, side, RES, [0.0, 0.0, 0.0], &occupied)
 }
 
-pub fn annotate(args: &AnnotateBenchArgs) -> Result<()> {
-    if !(100..=4000).contains(&args.side) {
-        bail!(
-            "--side: must be between 100 and 4000 cells, got {}",
-            args.side
-        );
-    }
-    if args.repeat == 0 {
-        bail!("--repeat: must be at least 1");
-    }
-    let map = lattice(args.side, args.seed);
+/// Annotates the lattice of `side` cells `repeat` times on one thread: what was found, and
+/// the times of process CPU.
+pub fn annotate(side: usize, seed: u64, repeat: usize) -> Result<Measured, BenchError> {
+    let map = lattice(side, seed);
     let options = AnnotateOptions::default();
-    let mut times = Vec::with_capacity(args.repeat);
+    let mut times = Vec::with_capacity(repeat);
     let mut summary = String::new();
-    for _ in 0..args.repeat {
-        let t = crate::clock::Stopwatch::start();
+    for _ in 0..repeat {
+        let t = Stopwatch::start();
         let a = world::annotate(&map, &options)?;
         times.push(t.elapsed().cpu);
         summary = format!(
@@ -64,16 +58,16 @@ pub fn annotate(args: &AnnotateBenchArgs) -> Result<()> {
         );
     }
     times.sort_by(f64::total_cmp);
-    println!(
-        "annotate: {side} x {side} cells (a lattice of 2 m corridors, 5 cm cells, {side} specks): {summary}",
-        side = args.side
-    );
-    println!(
-        "  {} runs on one thread: median {:.3} s, range {:.3}–{:.3} s of process CPU time (pin to a core: taskset -c 1 bfuse bench annotate)",
-        times.len(),
-        times[times.len() / 2],
-        times[0],
+    let mut measured = Measured::default();
+    measured.say(format!(
+        "annotate: {side} x {side} cells (a lattice of 2 m corridors, 5 cm cells, {side} specks): {summary}"
+    ));
+    measured.say(format!(
+            "  {} runs on one thread: median {:.3} s, range {:.3}–{:.3} s of process CPU time (pin to a core: taskset -c 1 bfuse bench annotate)",
+            times.len(),
+            times[times.len() / 2],
+            times[0],
         times[times.len() - 1]
-    );
-    Ok(())
+    ));
+    Ok(measured)
 }
