@@ -2188,6 +2188,8 @@ mod first_hour {
                 "--rays",
             ),
             (vec!["bench", "step", "--steps", "1000000000"], "--steps"),
+            // Regression: no pass to take a median of once panicked.
+            (vec!["bench", "step", "--repeat", "0"], "--repeat"),
             (
                 vec!["bench", "behaviors", "--scans", "100000000"],
                 "--scans",
