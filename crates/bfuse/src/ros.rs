@@ -2,9 +2,9 @@
 //! --ros2`. This module reads the flags and the ROS environment, connects the link and
 //! prints; the loops and their safety rules are crate `live`'s.
 
-use crate::cli::{DriveArgs, LinkArgs, LiveTraceArgs, RecordArgs, SimArgs};
+use crate::cli::{DriveArgs, LinkArgs, RecordArgs, SimArgs};
 use anyhow::{Context, Result, anyhow, bail};
-use link::{Link, Ros1Node, Ros1Options, Ros2Node, Ros2Options};
+use link::{RosNode, RosTarget, RosVersion};
 use live::{DriveSetup, DriveTopics, Limits, Notice, RecordSetup, Recording, SimSetup};
 use std::fs::File;
 use std::io::{BufWriter, Write};
@@ -13,64 +13,24 @@ use std::sync::atomic::AtomicBool;
 use std::time::Duration;
 use trace::{Compression, TraceHeader};
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Middleware {
-    Ros1,
-    Ros2,
-}
-
 fn var(key: &str) -> Option<String> {
     std::env::var(key).ok().filter(|v| !v.is_empty())
 }
 
-impl LinkArgs {
-    /// The flag's choice, else ROS 1 where a master is named, else ROS 2.
-    fn middleware(&self) -> Middleware {
-        if self.ros1 {
-            Middleware::Ros1
-        } else if self.ros2 || var("ROS_MASTER_URI").is_none() {
-            Middleware::Ros2
-        } else {
-            Middleware::Ros1
-        }
-    }
+/// The node `name` on the ROS the flags ask for (else as the environment says), connected.
+fn connect(args: &LinkArgs, name: &str) -> Result<(RosNode, Arc<AtomicBool>)> {
+    let asked = match (args.ros1, args.ros2) {
+        (true, _) => Some(RosVersion::Ros1),
+        (_, true) => Some(RosVersion::Ros2),
+        _ => None,
+    };
+    connect_to(RosTarget::choose(asked, name, var)?)
 }
 
-/// What `connect` needs to know before it connects (so bad settings fail first).
-enum Target {
-    Ros1(Ros1Options),
-    Ros2(Ros2Options),
-}
-
-impl Target {
-    fn of(middleware: Middleware, name: &str) -> Result<Target> {
-        Ok(match middleware {
-            Middleware::Ros1 => Target::Ros1(Ros1Options::from_environment(name, var)),
-            Middleware::Ros2 => Target::Ros2(Ros2Options::from_environment(name, var)?),
-        })
-    }
-
-    fn connect(self) -> Result<Connected> {
-        Ok(match self {
-            Target::Ros1(o) => Connected::Ros1(Ros1Node::new(o)?),
-            Target::Ros2(o) => Connected::Ros2(Box::new(Ros2Node::new(o)?)),
-        })
-    }
-}
-
-/// A node of either kind; ROS 1's also answers parameters.
-enum Connected {
-    Ros1(Ros1Node),
-    Ros2(Box<Ros2Node>),
-}
-
-impl Connected {
-    fn link(&self) -> &dyn Link {
-        match self {
-            Connected::Ros1(n) => n,
-            Connected::Ros2(n) => &**n,
-        }
-    }
+/// Connects once the settings are known to be good, with Ctrl-C and SIGTERM caught first.
+fn connect_to(target: RosTarget) -> Result<(RosNode, Arc<AtomicBool>)> {
+    let stop = stop_signal()?;
+    Ok((target.connect()?, stop))
 }
 
 /// A flag raised by Ctrl-C or SIGTERM.
@@ -120,9 +80,7 @@ pub fn drive(args: &DriveArgs) -> Result<()> {
             "--teleop-topic {command}: drive publishes its commands there, so it would hear itself; remap the teleop node's output to a topic of its own"
         );
     }
-    let target = Target::of(args.link.middleware(), "bfuse_drive")?;
-    let stop = stop_signal()?;
-    let node = target.connect()?;
+    let (node, stop) = connect(&args.link, "bfuse_drive")?;
     let setup = DriveSetup {
         controller,
         limits,
@@ -138,26 +96,10 @@ pub fn drive(args: &DriveArgs) -> Result<()> {
         duration: args.duration.map(Duration::from_secs_f64),
         expect_listener: !args.dry_run,
     };
-    eprintln!(
-        "driving: {} → {command}{} (e-stop {}, watchdog {} s, limits {} m/s, {:.0}°/s, {} m/s², {:.0}°/s²); Ctrl-C stops",
-        args.topics.scan_topic,
-        if args.dry_run { " (dry run)" } else { "" },
-        args.estop_topic,
-        args.watchdog,
-        limits.speed.v_max,
-        limits.speed.omega_max.to_degrees(),
-        limits.accel,
-        limits.turn_accel.to_degrees()
-    );
-    if let Some(teleop) = &args.teleop_topic {
-        eprintln!(
-            "a non-zero command on {teleop} takes over; {} s without one hands back to the controller",
-            trace::takeover::HAND_BACK_S
-        );
-    }
+    eprintln!("{setup}");
     let mut out = match &args.record {
         Some(path) => {
-            let sim_time = sim_time(&node, &args.trace)?;
+            let sim_time = node.uses_sim_time(args.trace.use_sim_time)?;
             let file =
                 File::create(path).with_context(|| format!("--record {}", path.display()))?;
             eprintln!(
@@ -210,14 +152,6 @@ pub fn drive(args: &DriveArgs) -> Result<()> {
     Ok(())
 }
 
-/// Whether the robot runs on simulated time: ROS 1's /use_sim_time, ROS 2's flag.
-fn sim_time(node: &Connected, args: &LiveTraceArgs) -> Result<bool> {
-    Ok(match node {
-        Connected::Ros1(n) => n.get_param("/use_sim_time")?.unwrap_or(false),
-        Connected::Ros2(_) => args.use_sim_time,
-    })
-}
-
 fn clock_words(sim_time: bool) -> &'static str {
     if sim_time {
         "simulated time from /clock"
@@ -229,10 +163,8 @@ fn clock_words(sim_time: bool) -> &'static str {
 pub fn record(args: &RecordArgs) -> Result<()> {
     check_seconds("duration", args.duration)?;
     crate::files::check_parent(&args.output)?;
-    let target = Target::of(args.link.middleware(), "bfuse_record")?;
-    let stop = stop_signal()?;
-    let node = target.connect()?;
-    let sim_time = sim_time(&node, &args.trace)?;
+    let (node, stop) = connect(&args.link, "bfuse_record")?;
+    let sim_time = node.uses_sim_time(args.trace.use_sim_time)?;
     let setup = RecordSetup {
         scan: args.topics.scan_topic.clone(),
         command: args.cmd_topic.clone(),
@@ -269,10 +201,10 @@ pub fn record(args: &RecordArgs) -> Result<()> {
 /// `bfuse sim --ros1 | --ros2`: the simulator as a robot, stepping at `--rate` × real time.
 pub fn sim(args: &SimArgs) -> Result<()> {
     let params = crate::scene::robot_params(args.noise.as_deref())?;
-    let (middleware, flag) = if args.ros1 {
-        (Middleware::Ros1, "--ros1")
+    let (version, flag) = if args.ros1 {
+        (RosVersion::Ros1, "--ros1")
     } else {
-        (Middleware::Ros2, "--ros2")
+        (RosVersion::Ros2, "--ros2")
     };
     let rate = args.rate.unwrap_or(1.0);
     if !(rate.is_finite() && rate >= 0.0) {
@@ -295,12 +227,8 @@ pub fn sim(args: &SimArgs) -> Result<()> {
     let scene = crate::scene::LoadedWorld::load(&args.setup.world)?;
     let mut simulator = sim::Simulator::new(&scene.geometry, params.clone());
     let (start, mut rng) = scene.place(&simulator, &args.setup.start)?;
-    let target = Target::of(middleware, "bfuse_sim")?;
-    let stop = stop_signal()?;
-    let node = target.connect()?;
-    if let Connected::Ros1(n) = &node {
-        n.set_param("/use_sim_time", true)?;
-    }
+    let (node, stop) = connect_to(RosTarget::choose(Some(version), "bfuse_sim", var)?)?;
+    node.announce_sim_time()?;
     let header = TraceHeader::simulated(&params, Some(&scene.world.map), start, Compression::None);
     eprintln!(
         "simulating {} from ({:.2}, {:.2}, {:.0}°) at {}; following /cmd_vel; Ctrl-C stops",
@@ -327,16 +255,6 @@ pub fn sim(args: &SimArgs) -> Result<()> {
         &stop,
         &mut print,
     )?;
-    println!(
-        "{}: {:.1} m in {:.1} simulated s, {} stalls ({} refused moves), end ({:.2}, {:.2}, {:.0}°)",
-        s.ending,
-        s.distance,
-        s.time,
-        s.stalls,
-        s.refused,
-        s.end.x,
-        s.end.y,
-        s.end.theta.to_degrees()
-    );
+    println!("{s}");
     Ok(())
 }

@@ -17,10 +17,12 @@
 //! a link carries messages.**
 
 mod memory;
+mod node;
 mod ros1;
 mod ros2;
 
 pub use memory::MemoryLink;
+pub use node::{RosNode, RosTarget, RosVersion};
 pub use ros1::{Ros1Node, Ros1Options};
 pub use ros2::{Discovery, EnvironmentError, Ros2Node, Ros2Options, dds_topic_name, dds_type_name};
 

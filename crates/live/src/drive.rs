@@ -72,6 +72,34 @@ pub struct DriveSetup {
     pub expect_listener: bool,
 }
 
+impl std::fmt::Display for DriveSetup {
+    /// What the drive will do, as the person beside the robot hears it before it starts.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let t = &self.topics;
+        write!(
+            f,
+            "driving: {} → {}{} (e-stop {}, watchdog {} s, limits {}); Ctrl-C stops",
+            t.scan,
+            t.command,
+            if self.expect_listener {
+                ""
+            } else {
+                " (dry run)"
+            },
+            t.estop,
+            self.watchdog.as_secs_f64(),
+            self.limits
+        )?;
+        if let Some(teleop) = &t.teleop {
+            write!(
+                f,
+                "\na non-zero command on {teleop} takes over; {HAND_BACK_S} s without one hands back to the controller"
+            )?;
+        }
+        Ok(())
+    }
+}
+
 /// Where a drive writes its trace, and what else it records.
 pub struct DriveRecording<'w> {
     /// The trace (MCAP, zstd), written as the drive goes.

@@ -20,6 +20,20 @@ pub struct Limits {
 #[error("every limit must be positive and finite, got {0}")]
 pub struct BadLimit(pub f64);
 
+impl std::fmt::Display for Limits {
+    /// `0.5 m/s, 60°/s, 0.5 m/s², 90°/s²`
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "{} m/s, {:.0}°/s, {} m/s², {:.0}°/s²",
+            self.speed.v_max,
+            self.speed.omega_max.to_degrees(),
+            self.accel,
+            self.turn_accel.to_degrees()
+        )
+    }
+}
+
 impl Limits {
     /// Top speed `v` m/s and turn rate `turn_deg` °/s, acceleration `accel` m/s² and
     /// turn acceleration `turn_accel_deg` °/s²; each must be positive.

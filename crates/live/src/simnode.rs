@@ -42,6 +42,24 @@ pub struct SimSummary {
     pub end: Pose,
 }
 
+impl std::fmt::Display for SimSummary {
+    /// `stopped: 12.3 m in 60.0 simulated s, 0 stalls (0 refused moves), end (…)`
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "{}: {:.1} m in {:.1} simulated s, {} stalls ({} refused moves), end ({:.2}, {:.2}, {:.0}°)",
+            self.ending,
+            self.distance,
+            self.time,
+            self.stalls,
+            self.refused,
+            self.end.x,
+            self.end.y,
+            self.end.theta.to_degrees()
+        )
+    }
+}
+
 /// The pilot of the simulated robot: the latest `/cmd_vel`, zero once it is stale.
 struct TopicPilot<'n> {
     commands: Receiver<link::Delivery>,
