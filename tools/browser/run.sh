@@ -21,5 +21,7 @@ trap 'kill $server 2>/dev/null || true; wait $server 2>/dev/null || true' EXIT
 for _ in $(seq 600); do grep -q "open http" "$work/serve.log" && break; sleep 0.1; done
 grep -q "open http" "$work/serve.log" || { cat "$work/serve.log"; exit 1; }
 
+# The first world's cells, the truth the drawn pixels are checked against.
+"$root/target/debug/bfuse" world export office -o "$work/maps" > /dev/null
 mkdir -p "$root/target/e2e"
-node e2e.mjs "http://127.0.0.1:$port/" "$work/recordings" "$root/target/e2e/screenshot.png"
+node e2e.mjs "http://127.0.0.1:$port/" "$work/recordings" "$root/target/e2e/screenshot.png" "$work/maps/office.pgm"

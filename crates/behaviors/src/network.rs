@@ -86,6 +86,14 @@ impl BehaviorNetwork {
         self.evaluator.outputs()
     }
 
+    /// The weights the last step fused with: its BAC over the node's primitives and the
+    /// weights resolved for it, with where they came from; `None` before the first step.
+    pub fn last_weights(&self) -> Option<(Bac, &ResolvedWeights)> {
+        self.resolved
+            .as_ref()
+            .map(|(_, bac, weights)| (*bac, weights))
+    }
+
     /// Back to the first node, hysteresis state forgotten.
     pub fn reset(&mut self) {
         self.node = 0;

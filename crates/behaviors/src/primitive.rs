@@ -220,6 +220,21 @@ impl PrimitiveType {
         NAMES[self as usize]
     }
 
+    /// What it does, in words: `"attract open space"`.
+    pub fn description(self) -> &'static str {
+        const DESCRIPTIONS: [&str; 8] = [
+            "repulse obstacles front",
+            "repulse obstacles rear",
+            "attract open space",
+            "attract obstacles",
+            "repulse obstacles tangent",
+            "repulse obstacle normal tangent",
+            "repulse obstacle normal",
+            "attract obstacle normal",
+        ];
+        DESCRIPTIONS[self as usize]
+    }
+
     /// The primitives of this type: one for ROF and ROR, left then right otherwise.
     pub fn versions(self) -> &'static [Primitive] {
         // Sided types sit in canonical order as (L, R) pairs starting at index 2.

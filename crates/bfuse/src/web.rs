@@ -3,14 +3,13 @@
 use crate::cli::{ServeArgs, WorldArgs};
 use anyhow::{Context, Result, bail};
 
-/// A world as the web app needs it: its geometry, a start and its picture.
+/// A world as the web app needs it: its geometry, a start and its map image.
 fn load(name: &str, unknown_free: bool) -> Result<serve::World> {
     let scene = crate::scene::LoadedWorld::load(&WorldArgs {
         world: name.to_string(),
         unknown_free,
     })?;
-    let ppc = crate::picture::pixels_per_cell(scene.world.map.meta.resolution);
-    Ok(serve::World::new(scene.world, scene.geometry, ppc)?)
+    Ok(serve::World::new(scene.world, scene.geometry)?)
 }
 
 pub fn serve(args: &ServeArgs) -> Result<()> {

@@ -7,6 +7,16 @@ pub(crate) fn render(p: &Picture) -> String {
     element(p, None).0
 }
 
+impl Picture<'_> {
+    /// The map alone as a grey PNG, one pixel per cell, top row (north) first: no title,
+    /// legend, ticks, scale bar or shapes. A page that draws over it places it with the
+    /// map's own origin and resolution.
+    pub fn map_png(&self) -> Vec<u8> {
+        let (w, h, grey) = self.map_image();
+        encode_png(w, h, png::ColorType::Grayscale, &grey)
+    }
+}
+
 /// Pictures side by side, `columns` to a row, as nested `<svg>` elements of one document.
 pub(crate) fn render_panels(pictures: &[Picture], columns: usize) -> String {
     const GAP: f64 = 8.0;
@@ -87,8 +97,8 @@ fn lines(s: &mut String, x: f64, y: f64, font: f64, bold: bool, lines: &[String]
 /// offset; with its width and height. Above the map: the title and the legend, wrapped to
 /// the width; around it: ticks in metres (maps not rotated); below: a scale bar.
 fn element(p: &Picture, at: Option<[f64; 2]>) -> (String, f64, f64) {
-    let (w, h, grey) = p.map_image();
-    let png = encode_png(w, h, png::ColorType::Grayscale, &grey);
+    let (w, h) = (p.map.width, p.map.height);
+    let png = p.map_png();
     let font = (h.max(w) as f64 / 45.0).clamp(10.0, 28.0);
     let small = font * 0.8;
     let ticks = Ticks::of(p, w, h);

@@ -3,8 +3,9 @@
 //! controller drive.
 //!
 //! [`serve`] answers on one listener: `/` is the page (embedded in the binary: no CDN, works
-//! offline), `/map/N.png` the picture of world N, `/ws` the WebSocket of one [`Session`] per
-//! tab. No other path exists: nothing on disk is served. The session's loop steps the robot
+//! offline), `/map/N.png` the map of world N alone (a pixel per cell, no axes or legend: the
+//! page lays it on the world with the map's origin and resolution, so the robot is drawn
+//! where it is), `/ws` the WebSocket of one [`Session`] per tab. No other path exists: nothing on disk is served. The session's loop steps the robot
 //! at 10 Hz in real time (one simulator step of 0.1 s each tick) and sends its state; the
 //! page's messages
 //! are checked ([`protocol`]) and a bad one is answered with an error and ignored.

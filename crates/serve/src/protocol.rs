@@ -2,8 +2,10 @@
 //!
 //! From the page: `drive` (analog axes; while the learned controller drives, any input takes
 //! over), `record` (start / stop), `learn`, `learn_again` (the last demonstration plus its
-//! corrections), `run`, `stop`, `world`, `reset`. To the page: `hello` (worlds, limits, primitives), `state` (10 Hz),
-//! `recordings`, `learned`, `error`. Every incoming message is checked before it is used:
+//! corrections), `run`, `stop`, `world`, `reset`. To the page: `hello` (the worlds, the map
+//! image with its exact world transform, the primitives' names), `state` (10 Hz: the robot,
+//! every primitive's proposal, the weights in force and who drives), `recordings`,
+//! `learned`, `error`. Every incoming message is checked before it is used:
 //! at most [`MAX_MESSAGE_BYTES`], a known `type`, no unknown fields, numbers in range, names
 //! from the lists the server sent; a bad one is answered with an `error` and ignored.
 
@@ -112,6 +114,31 @@ pub struct PrimitiveView {
     pub active: bool,
     /// Its unit vector, robot frame (x ahead, y left).
     pub vector: [f64; 2],
+    /// The weight the learned controller gives it at this step; `None` while no controller
+    /// runs, or when it is inactive or not among the controller's primitives.
+    pub weight: Option<f64>,
+}
+
+/// A primitive as the page names it.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PrimitiveName {
+    /// Its name, e.g. `AOS_L`.
+    pub name: &'static str,
+    /// What it does: `attract open space, left`.
+    pub description: String,
+}
+
+/// How the learned controller fused this step.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FusionView {
+    /// The step's BAC over the controller's primitives: the active ones joined by `+`
+    /// (`none` when none is active).
+    pub bac: String,
+    /// Where its weights came from: `own` (this BAC was learned), `fallback` (the nearest
+    /// learned BAC's) or `untrained` (every weight 1).
+    pub weights_from: &'static str,
+    /// The learned BAC whose weights stand in, on a fallback.
+    pub fallback_bac: Option<String>,
 }
 
 /// A message to the page.
@@ -124,12 +151,19 @@ pub enum ServerMessage {
         worlds: Vec<String>,
         /// The current one.
         world: String,
-        /// Its map picture, a URL on this server.
+        /// Its map image, a URL on this server: the map alone, one pixel per cell, top row
+        /// (north) first, without axes or legend, so the page draws it at its true scale.
         map_url: String,
-        /// The map's width and height, metres, and its lower-left corner.
+        /// The map's width and height, metres.
         size: [f64; 2],
-        /// The map's lower-left corner, metres.
-        origin: [f64; 2],
+        /// The lower-left corner of the map's lower-left cell, metres, and the map's yaw,
+        /// radians (map_server's `origin`): image pixel (u, v) covers the cell whose corner
+        /// is origin + R(yaw)·(u·resolution, size[1] − (v + 1)·resolution).
+        origin: [f64; 3],
+        /// Metres per cell (per image pixel).
+        resolution: f64,
+        /// The 14 primitives, in the order of every state's `primitives`.
+        primitives: Vec<PrimitiveName>,
     },
     /// The robot and what its behaviors see, ten times a second.
     State {
@@ -146,6 +180,8 @@ pub enum ServerMessage {
         fused: [f64; 2],
         /// The BAC over all 14 primitives, one character per primitive ('1' = active).
         bac: String,
+        /// How the learned controller fused this step; `None` while a person drives alone.
+        fusion: Option<FusionView>,
         /// `teleop` or `controller`: what the session runs.
         mode: &'static str,
         /// Who drives now: `person` or `controller` (in `controller` mode the person drives

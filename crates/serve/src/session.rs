@@ -13,8 +13,11 @@
 //! "person"`). "Learn again" learns from the demonstration learned last plus every
 //! correction since, and the new controller drives on.
 
-use crate::protocol::{ClientMessage, PrimitiveView, ServerMessage};
-use behaviors::{BehaviorNetwork, Controller, Evaluator, Primitive, PrimitiveConfig, PrimitiveSet};
+use crate::protocol::{ClientMessage, FusionView, PrimitiveName, PrimitiveView, ServerMessage};
+use behaviors::{
+    Bac, BehaviorNetwork, Controller, Evaluator, Primitive, PrimitiveConfig, PrimitiveSet,
+    WeightsFrom,
+};
 use experiment::teach::{LEAD_IN_S, PersonCorrector, PersonPilot};
 use rand::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
@@ -41,18 +44,14 @@ pub struct World {
     pub geometry: Geometry,
     /// Where sessions start in it.
     pub start: Pose,
-    /// The map as a PNG, for the page.
+    /// The map alone as a PNG, one pixel per cell, for the page to draw at its true scale.
     pub picture: Vec<u8>,
 }
 
 impl World {
     /// A world to offer: its map and geometry, a start (its first named start, else a random
-    /// free pose drawn with seed 1) and its picture (`pixels_per_cell` pixels per cell).
-    pub fn new(
-        world: world::World,
-        geometry: Geometry,
-        pixels_per_cell: usize,
-    ) -> Result<World, sim::StartError> {
+    /// free pose drawn with seed 1) and its map image.
+    pub fn new(world: world::World, geometry: Geometry) -> Result<World, sim::StartError> {
         let sim = Simulator::new(&geometry, RobotParams::default());
         let start = match world.annotations.as_ref().and_then(|a| a.starts.first()) {
             Some(named) => sim::Start::Named(named.name.clone()),
@@ -66,7 +65,7 @@ impl World {
             |p| sim.collides(p),
             &mut rng,
         )?;
-        let picture = draw::Picture::new(&world.map).to_png(pixels_per_cell);
+        let picture = draw::Picture::new(&world.map).map_png();
         Ok(World {
             name: world.name,
             map: world.map,
@@ -317,7 +316,15 @@ impl<'w> Session<'w> {
                 w.map.width as f64 * meta.resolution,
                 w.map.height as f64 * meta.resolution,
             ],
-            origin: [meta.origin[0], meta.origin[1]],
+            origin: meta.origin,
+            resolution: meta.resolution,
+            primitives: Primitive::ALL
+                .iter()
+                .map(|&p| PrimitiveName {
+                    name: p.name(),
+                    description: describe(p),
+                })
+                .collect(),
         }
     }
 
@@ -658,12 +665,19 @@ impl<'w> Session<'w> {
                 [origin[0] + r * c, origin[1] + r * s]
             })
             .collect();
+        let fused_with = match &self.driver {
+            Driver::Controller(pilot) => pilot.network.last_weights(),
+            Driver::Person => None,
+        };
         let primitives = Primitive::ALL
             .iter()
             .map(|&p| PrimitiveView {
                 name: p.name(),
                 active: outputs.is_active(p),
                 vector: outputs.vector(p),
+                weight: fused_with
+                    .filter(|(bac, _)| bac.active().contains(p))
+                    .map(|(_, resolved)| resolved.weights[p.index()]),
             })
             .collect();
         let bac = Primitive::ALL
@@ -677,6 +691,7 @@ impl<'w> Session<'w> {
             primitives,
             fused,
             bac,
+            fusion: fused_with.map(|(bac, resolved)| fusion_view(bac, resolved.from)),
             mode: match self.driver {
                 Driver::Person => "teleop",
                 Driver::Controller(_) => "controller",
@@ -690,6 +705,40 @@ impl<'w> Session<'w> {
             correction: self.corrections.steps(),
             stalled: self.state.stalled,
         }
+    }
+}
+
+/// What the page calls a primitive: `attract open space, left`.
+fn describe(p: Primitive) -> String {
+    let side = match p.side() {
+        Some(behaviors::Side::Left) => ", left",
+        Some(behaviors::Side::Right) => ", right",
+        None => "",
+    };
+    format!("{}{side}", p.kind().description())
+}
+
+/// The primitives of a BAC joined by `+`, or `none`.
+fn bac_names(bac: Bac) -> String {
+    let names: Vec<&str> = bac.active().iter().map(Primitive::name).collect();
+    if names.is_empty() {
+        "none".to_string()
+    } else {
+        names.join("+")
+    }
+}
+
+/// How a step was fused, for the page.
+fn fusion_view(bac: Bac, from: WeightsFrom) -> FusionView {
+    let (weights_from, fallback_bac) = match from {
+        WeightsFrom::Own => ("own", None),
+        WeightsFrom::Neighbour(neighbour) => ("fallback", Some(bac_names(neighbour))),
+        WeightsFrom::Untrained => ("untrained", None),
+    };
+    FusionView {
+        bac: bac_names(bac),
+        weights_from,
+        fallback_bac,
     }
 }
 

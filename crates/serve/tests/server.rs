@@ -26,7 +26,7 @@ fn worlds() -> &'static [serve::World] {
                 let mut world = world::World::builtin("office").unwrap();
                 world.name = name.to_string();
                 let geometry = world::Geometry::new(&world.map, true);
-                serve::World::new(world, geometry, 1).unwrap()
+                serve::World::new(world, geometry).unwrap()
             })
             .collect()
     })
@@ -111,6 +111,17 @@ async fn http_get(address: std::net::SocketAddr, path: &str) -> String {
     String::from_utf8_lossy(&response).into_owned()
 }
 
+/// The body of a GET, as bytes.
+async fn http_body(address: std::net::SocketAddr, path: &str) -> Vec<u8> {
+    let mut stream = tokio::net::TcpStream::connect(address).await.unwrap();
+    let request = format!("GET {path} HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n");
+    stream.write_all(request.as_bytes()).await.unwrap();
+    let mut response = Vec::new();
+    stream.read_to_end(&mut response).await.unwrap();
+    let body = response.windows(4).position(|w| w == b"\r\n\r\n").unwrap() + 4;
+    response.split_off(body)
+}
+
 fn distance(a: &Value, b: &Value) -> f64 {
     let (ax, ay) = (
         a["pose"][0].as_f64().unwrap(),
@@ -146,6 +157,38 @@ async fn the_page_and_the_map_are_served_and_no_other_path() {
             "{path}: {response:.200}"
         );
     }
+}
+
+/// Regression: the map picture once held the axes, tick labels and scale bar (733 × 740
+/// pixels for 680 × 680 cells), and the page stretched all of it over the world, drawing the
+/// robot 2.3 m from where it was. The image is the map alone, a pixel per cell, with the
+/// map's own origin and resolution in `hello`.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn the_map_image_is_the_map_alone_a_pixel_per_cell_placed_by_hello() {
+    let address = start(&scratch("image")).await;
+    let mut tab = connect(address).await;
+    let hello = next_of(&mut tab, "hello").await;
+    let map = &worlds()[0].map;
+    let png = http_body(address, hello["map_url"].as_str().unwrap()).await;
+    let side = |at: usize| u32::from_be_bytes(png[at..at + 4].try_into().unwrap()) as usize;
+    assert_eq!(&png[12..16], b"IHDR");
+    assert_eq!((side(16), side(20)), (map.width, map.height));
+    let meta = &map.meta;
+    assert_eq!(hello["resolution"], json!(meta.resolution));
+    assert_eq!(hello["origin"], json!(meta.origin));
+    assert_eq!(
+        hello["size"],
+        json!([
+            map.width as f64 * meta.resolution,
+            map.height as f64 * meta.resolution
+        ])
+    );
+    let names = hello["primitives"].as_array().unwrap();
+    assert_eq!(names.len(), 14);
+    assert_eq!(
+        names[2],
+        json!({"name": "AOS_L", "description": "attract open space, left"})
+    );
 }
 
 /// The next state that satisfies `wanted`, within `states` states.
@@ -193,6 +236,16 @@ async fn a_tab_drives_records_learns_and_watches_its_controller() {
     assert_eq!(first["primitives"].as_array().unwrap().len(), 14);
     assert_eq!(first["bac"].as_str().unwrap().len(), 14);
     assert_eq!(first["driving"], "person");
+    // A person drives alone: no weights, no fusion.
+    assert_eq!(first["fusion"], Value::Null, "{first}");
+    assert!(
+        first["primitives"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .all(|p| p["weight"].is_null()),
+        "{first}"
+    );
 
     let (_, last, _, learned) = demonstrate_and_learn(&mut tab, &dir).await;
     assert_eq!(last["stalled"], false, "{last}");
@@ -213,6 +266,27 @@ async fn a_tab_drives_records_learns_and_watches_its_controller() {
     let end = drive(&mut tab, 0.0, 0.0, 100).await;
     assert_eq!(end["mode"], "controller");
     assert_eq!(end["correction"], Value::Null, "nobody took over: {end}");
+    // While the controller drives, the page hears its weights: every active primitive of its
+    // types (ROF, AOS, AO) has the weight in force, the others none, and where they came from.
+    let in_use = behaviors::PrimitiveSet::parse_types("ROF,AOS,AO").unwrap();
+    for p in end["primitives"].as_array().unwrap() {
+        let primitive = behaviors::Primitive::ALL
+            .into_iter()
+            .find(|q| q.name() == p["name"])
+            .unwrap();
+        let weighed = p["active"] == true && in_use.contains(primitive);
+        assert_eq!(p["weight"].is_number(), weighed, "{p}");
+    }
+    let fusion = &end["fusion"];
+    assert!(
+        ["own", "fallback", "untrained"].contains(&fusion["weights_from"].as_str().unwrap()),
+        "{fusion}"
+    );
+    assert_eq!(
+        fusion["fallback_bac"].is_string(),
+        fusion["weights_from"] == "fallback",
+        "{fusion}"
+    );
     assert!(
         distance(&start, &end) > 2.0,
         "the learned controller drove: {end}"
