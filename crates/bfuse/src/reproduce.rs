@@ -78,12 +78,18 @@ pub fn reproduce(args: &ReproduceArgs) -> Result<()> {
                 seconds: *seconds,
             }),
     };
-    write_report(dir, report::render(&experiment, &extras))?;
+    let report = report::render(&experiment, &extras);
+    let claims = report.claims().to_vec();
+    write_report(dir, report)?;
     println!(
         "report in {} (report.md, index.html, results.csv, results.json, summary.json, trajectories and plots as .svg/.png, demos/); {:.1} s",
         dir.display(),
         started.elapsed().as_secs_f64()
     );
+    println!("the paper's claims, as this run finds them:");
+    for claim in claims {
+        println!("- {claim}");
+    }
     Ok(())
 }
 
@@ -342,10 +348,10 @@ fn write_report(dir: &Path, report: report::Report) -> Result<()> {
     Ok(())
 }
 
-/// The command that makes this report again.
+/// The arguments of `bfuse` that make this report again.
 fn rerun_command(args: &ReproduceArgs) -> String {
     let mut rerun = format!(
-        "bfuse reproduce -o {} --seed {}",
+        "reproduce -o {} --seed {}",
         args.output.display(),
         args.experiment.seed
     );
@@ -394,7 +400,7 @@ mod tests {
         let crate::cli::Command::Reproduce(args) = cli.command else {
             panic!("not reproduce: {line}")
         };
-        rerun_command(&args)
+        format!("bfuse {}", rerun_command(&args))
     }
 
     #[test]

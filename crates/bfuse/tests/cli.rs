@@ -1496,6 +1496,15 @@ mod experiment {
             .collect()
     }
 
+    /// The text of the report's section `## {heading}`, up to the next.
+    fn section(report: &str, heading: &str) -> String {
+        let start = report
+            .find(&format!("## {heading}\n"))
+            .unwrap_or_else(|| panic!("no section {heading:?}"));
+        let rest = &report[start + 3..];
+        rest[..rest.find("\n## ").unwrap_or(rest.len())].to_string()
+    }
+
     #[test]
     fn reproduce_quick_writes_the_report_with_the_paper_s_figures_beside_ours() {
         let dir = scratch("reproduce");
@@ -1518,7 +1527,7 @@ mod experiment {
             "the paper's",
             "1.41 / 3.13",
             "quick subset",
-            "bfuse reproduce -o",
+            "cargo run --release -p bfuse -- reproduce -o",
         ] {
             assert!(report.contains(needle), "{needle} missing from the report");
         }
@@ -1562,10 +1571,48 @@ mod experiment {
             })
             .count();
         assert_eq!(stalls.len(), 1 + stalled_runs, "one case per stalled run");
+        // Issue 35: the bottom line opens with a verdict per claim of the paper, and the
+        // terminal output ends with the same sentences.
+        let bottom = section(&report, "The bottom line").replace("**", "");
+        let claims: Vec<&str> = out
+            .split("the paper's claims, as this run finds them:\n")
+            .nth(1)
+            .expect("reproduce ends with the paper's claims")
+            .lines()
+            .collect();
+        assert_eq!(claims.len(), 5, "{out}");
+        for claim in &claims {
+            assert!(
+                claim.contains("reproduced — ") || claim.contains("not tested — "),
+                "{claim}"
+            );
+            assert!(
+                bottom.contains(claim),
+                "{claim} not in the bottom line:\n{bottom}"
+            );
+        }
+        assert!(!bottom.contains("teaching"), "{bottom}");
         // A rerun finds everything cached and reports the same results.
         let again = ok(&["reproduce", "--quick", "-o", s(&dir)]);
         assert!(again.contains("0 controllers run now"), "{again}");
         assert_eq!(lines(&dir.join("results.csv")), csv);
+        // Regression: with --rounds the opening did not mention the teaching.
+        ok(&[
+            "reproduce",
+            "--quick",
+            "--rounds",
+            "1",
+            "--budget",
+            "1",
+            "-o",
+            s(&dir),
+        ]);
+        let taught = std::fs::read_to_string(dir.join("report.md")).unwrap();
+        let bottom = section(&taught, "The bottom line");
+        assert!(
+            bottom.contains("taught by correction for 1 round (`--rounds 1`): its successful subsets went left-cw from"),
+            "{bottom}"
+        );
         // The report holds the demonstrations it learned from, and `demo --all` with the
         // same seed records the same: both learn into the same controller.
         let demos = scratch("demos-of-reproduce");
@@ -2049,10 +2096,11 @@ mod recount {
         };
         for (label, size) in [("two-type", 2), ("three-type", 3)] {
             let names = named(size);
-            assert_eq!(
-                cell(label),
-                format!("{}: {}", names.len(), names.join("; "))
-            );
+            let listed = match names.len() {
+                0 => "0".to_string(),
+                n => format!("{n}: {}", names.join("; ")),
+            };
+            assert_eq!(cell(label), listed);
         }
         assert_eq!(cell("four or more types, leaving out"), minimal.to_string());
         assert_eq!(cell("four or more types, all"), big.len().to_string());

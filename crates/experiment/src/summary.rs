@@ -224,7 +224,7 @@ impl Summary {
                 let why = if reasons.is_empty() {
                     String::new()
                 } else {
-                    format!(" (first failures: {})", reasons.join(", "))
+                    format!(" (failed runs by first reason: {})", reasons.join(", "))
                 };
                 format!("{} {}{of}{why}", d.name, d.successes)
             })
@@ -257,13 +257,13 @@ impl Summary {
                 .collect();
             format!(" {} (the paper: no single type).", alone.join("; "))
         });
-        if !self.agreement.is_empty() {
-            let shares: Vec<f64> = self
-                .agreement
-                .iter()
-                .map(|a| 100.0 * a.agreeing as f64 / a.subsets.max(1) as f64)
-                .collect();
-            let kappas: Vec<f64> = self.agreement.iter().filter_map(|a| a.kappa).collect();
+        let (meaningful, meaningless): (Vec<_>, Vec<_>) = self
+            .agreement
+            .iter()
+            .partition(|a| self.agreement_means_nothing(a).is_none());
+        if !meaningful.is_empty() {
+            let shares: Vec<f64> = meaningful.iter().map(|a| a.share()).collect();
+            let kappas: Vec<f64> = meaningful.iter().filter_map(|a| a.kappa).collect();
             let range = |v: &[f64], digits: usize| {
                 let lo = v.iter().copied().fold(f64::INFINITY, f64::min);
                 let hi = v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
@@ -281,7 +281,54 @@ impl Summary {
                 range(&kappas, 2)
             ));
         }
+        if !meaningless.is_empty() {
+            let mut why: Vec<String> = meaningless
+                .iter()
+                .filter_map(|a| self.agreement_means_nothing(a))
+                .collect();
+            why.dedup();
+            s.push_str(&format!(
+                " Agreement with left-follow clockwise means nothing for {}: {}.",
+                meaningless
+                    .iter()
+                    .map(|a| a.demo.as_str())
+                    .collect::<Vec<_>>()
+                    .join(", "),
+                why.join("; ")
+            ));
+        }
         s
+    }
+
+    /// Why `a`'s agreement with [`REFERENCE`] says nothing, if it does not: when either
+    /// demonstration succeeds on no subset, agreeing is only failing alike; when Cohen's
+    /// kappa is undefined, the outcomes agree by chance alone.
+    pub fn agreement_means_nothing(&self, a: &AgreementSummary) -> Option<String> {
+        let successes = |name: &str| {
+            self.demos
+                .iter()
+                .find(|d| d.name == name)
+                .map_or(0, |d| d.successes)
+        };
+        if successes(REFERENCE) == 0 {
+            Some(format!("{REFERENCE} succeeds on no subset"))
+        } else if successes(&a.demo) == 0 {
+            Some(format!("{} succeeds on no subset", a.demo))
+        } else if a.kappa.is_none() {
+            Some(format!(
+                "Cohen's kappa is undefined for {} (chance agreement is total)",
+                a.demo
+            ))
+        } else {
+            None
+        }
+    }
+}
+
+impl AgreementSummary {
+    /// The share of subsets on which both agree, per cent.
+    pub fn share(&self) -> f64 {
+        100.0 * self.agreeing as f64 / self.subsets.max(1) as f64
     }
 }
 
@@ -302,4 +349,73 @@ pub fn wrapped(text: &str, width: usize) -> String {
         lines.push(line);
     }
     lines.join("\n")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn demo(name: &str, successes: usize) -> DemoSummary {
+        DemoSummary {
+            name: name.to_string(),
+            successes,
+            subsets: 93,
+            single_types: Vec::new(),
+            first_reasons: vec![("stall".to_string(), 40)],
+        }
+    }
+
+    fn summary(left: usize, centre: usize, kappa: Option<f64>) -> Summary {
+        Summary {
+            format: FORMAT.to_string(),
+            seed: 1,
+            quick: true,
+            world: "m".to_string(),
+            demos: vec![demo("left-cw", left), demo("centre-cw", centre)],
+            table_one: None,
+            agreement: vec![AgreementSummary {
+                demo: "centre-cw".to_string(),
+                agreeing: 93,
+                subsets: 93,
+                kappa,
+            }],
+        }
+    }
+
+    /// Regression: a run on a map where no subset succeeds in either style opened with
+    /// "Agreement … 100% (Cohen's kappa –; the paper: about 95%)".
+    #[test]
+    fn agreement_is_not_given_as_a_share_when_it_means_nothing() {
+        let nothing = summary(0, 0, None).findings();
+        assert!(!nothing.contains("100%"), "{nothing}");
+        assert!(
+            nothing.contains(
+                "Agreement with left-follow clockwise means nothing for centre-cw: left-cw succeeds on no subset."
+            ),
+            "{nothing}"
+        );
+        let one_side = summary(5, 0, Some(0.0)).findings();
+        assert!(
+            one_side.contains("centre-cw succeeds on no subset"),
+            "{one_side}"
+        );
+        let undefined = summary(93, 93, None).findings();
+        assert!(undefined.contains("kappa is undefined"), "{undefined}");
+        let meaningful = summary(40, 30, Some(0.4)).findings();
+        assert!(
+            meaningful.contains("subset by subset: 100% (Cohen's kappa 0.40"),
+            "{meaningful}"
+        );
+    }
+
+    /// The opening counts each failed run once, by its first reason, and says so (the
+    /// failure table counts every reason, so its counts can be larger).
+    #[test]
+    fn the_opening_says_its_failure_counts_are_first_reasons() {
+        let text = summary(40, 30, Some(0.4)).findings();
+        assert!(
+            text.contains("(failed runs by first reason: stall 40)"),
+            "{text}"
+        );
+    }
 }

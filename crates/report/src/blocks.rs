@@ -1,5 +1,5 @@
 //! The report's model and its two renderings: a list of [`Block`]s (headings, paragraphs,
-//! tables, figures, code), written as Markdown and as HTML.
+//! lists, tables, figures, code), written as Markdown and as HTML.
 //!
 //! Text is Markdown in both: `code` and **bold** inline, turned into HTML by [`inline`].
 
@@ -11,6 +11,8 @@ pub enum Block {
     Heading(String),
     /// A paragraph.
     Para(String),
+    /// A bulleted list, an item a line.
+    List(Vec<String>),
     /// A table: its header and its rows.
     Table {
         /// The column headings.
@@ -51,6 +53,12 @@ pub fn markdown(blocks: &[Block]) -> String {
             }
             Block::Para(t) => {
                 let _ = writeln!(s, "{t}\n");
+            }
+            Block::List(items) => {
+                for item in items {
+                    let _ = writeln!(s, "- {item}");
+                }
+                s.push('\n');
             }
             Block::Table { head, rows } => {
                 let _ = writeln!(s, "| {} |", head.join(" | "));
@@ -123,6 +131,13 @@ fn html_block(s: &mut String, b: &Block) {
         Block::Para(t) => {
             let _ = writeln!(s, "<p>{}</p>", inline(t));
         }
+        Block::List(items) => {
+            s.push_str("<ul>\n");
+            for item in items {
+                let _ = writeln!(s, "<li>{}</li>", inline(item));
+            }
+            s.push_str("</ul>\n");
+        }
         Block::Table { head, rows } => {
             s.push_str("<table><tr>");
             for h in head {
@@ -173,11 +188,14 @@ mod tests {
         let blocks = [
             Block::Heading("H".into()),
             table(&["a", "b"], vec![vec!["1".into(), "2".into()]]),
+            Block::List(vec!["x".into(), "**y**".into()]),
         ];
         assert_eq!(
             markdown(&blocks),
-            "## H\n\n| a | b |\n|---|---|\n| 1 | 2 |\n\n"
+            "## H\n\n| a | b |\n|---|---|\n| 1 | 2 |\n\n- x\n- **y**\n\n"
         );
-        assert!(html("T", &blocks).contains("<h2>H</h2>\n<table><tr><th>a</th><th>b</th></tr>"));
+        let page = html("T", &blocks);
+        assert!(page.contains("<h2>H</h2>\n<table><tr><th>a</th><th>b</th></tr>"));
+        assert!(page.contains("<ul>\n<li>x</li>\n<li><strong>y</strong></li>\n</ul>"));
     }
 }

@@ -15,6 +15,7 @@
 
 pub mod blocks;
 pub mod charts;
+pub mod claims;
 pub mod evidence;
 pub mod figures;
 pub mod learning;
@@ -54,7 +55,7 @@ pub struct Experiment<'a> {
     pub ran: usize,
     /// Wall-clock seconds the sweep took.
     pub seconds: f64,
-    /// The command that makes the report again.
+    /// The arguments of `bfuse` that make the report again (`reproduce -o …`).
     pub rerun: String,
 }
 
@@ -93,9 +94,15 @@ pub struct Extras<'a> {
 pub struct Report {
     blocks: Vec<Block>,
     files: Vec<(String, Vec<u8>)>,
+    claims: Vec<claims::Claim>,
 }
 
 impl Report {
+    /// The paper's claims with their verdicts, as the bottom line opens.
+    pub fn claims(&self) -> &[claims::Claim] {
+        &self.claims
+    }
+
     /// Adds a block.
     pub fn push(&mut self, block: Block) {
         self.blocks.push(block);
@@ -151,8 +158,11 @@ impl Report {
 pub fn render(e: &Experiment, extras: &Extras) -> Report {
     let mut report = Report::default();
     let summary = e.summary();
+    report.claims = claims::claims(&summary, &sections::wall_means(e));
+    let teaching = extras.rounds.as_ref().map(|r| r.opening(e));
     let trajectories = extras.trajectories.figure(&e.world.map, &mut report);
-    report.extend(sections::paper_sections(e, &summary, trajectories));
+    let paper = sections::paper_sections(e, &summary, &report.claims, teaching, trajectories);
+    report.extend(paper);
     report.extend(extras.side_by_side.blocks(e.swept));
     stalls::section(&mut report, e.swept);
     extras.evidence.plots(&mut report, e.swept, &e.plan.config);

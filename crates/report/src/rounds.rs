@@ -92,18 +92,44 @@ impl Shown<'_> {
         report.push(table(&head, self.rows(e)));
     }
 
+    /// The bottom line's sentence on teaching: successes before and after the last round.
+    pub(crate) fn opening(&self, e: &Experiment) -> String {
+        let last = self.teach.rounds;
+        let changes: Vec<String> = e
+            .swept
+            .demos
+            .iter()
+            .map(|d| {
+                let of_demo = self.of_demo(e, &d.name);
+                let successes =
+                    |round: usize| of_demo.iter().filter(|rs| rs[round].result.success).count();
+                format!("{} from {} to {}", d.name, successes(0), successes(last))
+            })
+            .collect();
+        format!(
+            "Beyond the paper, every controller was also taught by correction for {} (`--rounds {last}`): its successful subsets went {} (section *Teaching by correction*).",
+            crate::words::count(last, "round"),
+            changes.join(", ")
+        )
+    }
+
+    /// The rounds of every controller learned from the demonstration `demo`.
+    fn of_demo(&self, e: &Experiment, demo: &str) -> Vec<&Vec<Round>> {
+        let demos = &e.swept.demos;
+        e.plan
+            .jobs(demos.len())
+            .iter()
+            .zip(self.taught)
+            .filter(|(j, _)| demos[j.demo].name == demo)
+            .map(|(_, r)| r)
+            .collect()
+    }
+
     /// A row per demonstration: a cell per round.
     fn rows(&self, e: &Experiment) -> Vec<Vec<String>> {
-        let demos = &e.swept.demos;
-        let jobs = e.plan.jobs(demos.len());
         let mut rows = Vec::new();
-        for demo in demos {
-            let of_demo: Vec<&Vec<Round>> = jobs
-                .iter()
-                .zip(self.taught)
-                .filter(|(j, _)| demos[j.demo].name == demo.name)
-                .map(|(_, r)| r)
-                .collect();
+        for demo in &e.swept.demos {
+            let of_demo = self.of_demo(e, &demo.name);
             let n = of_demo.len().max(1) as f64;
             let mut row = vec![demo.name.clone()];
             for round in 0..=self.teach.rounds {

@@ -4,6 +4,7 @@
 
 use crate::Experiment;
 use crate::blocks::{Block, table};
+use crate::claims::Claim;
 use crate::paper;
 use crate::words::{metres, share};
 use behaviors::PrimitiveType;
@@ -21,6 +22,8 @@ const REFERENCE: &str = "left-cw";
 pub(crate) fn paper_sections(
     e: &Experiment,
     summary: &Summary,
+    claims: &[Claim],
+    teaching: Option<String>,
     trajectories: Option<Block>,
 ) -> Vec<Block> {
     let outcomes: Vec<(String, Outcomes)> = e
@@ -34,7 +37,7 @@ pub(crate) fn paper_sections(
         .find(|(n, _)| n == REFERENCE)
         .map(|(_, o)| o);
     let mut b = Vec::new();
-    bottom_line(&mut b, summary);
+    bottom_line(&mut b, summary, claims, teaching);
     what_was_run(&mut b, e);
     success(&mut b, e, &outcomes);
     if let Some(o) = left {
@@ -54,12 +57,32 @@ pub(crate) fn paper_sections(
     b
 }
 
-fn bottom_line(b: &mut Vec<Block>, summary: &Summary) {
+/// The paper's claims, a sentence each with its verdict; teaching, if it ran; then the
+/// numbers.
+fn bottom_line(b: &mut Vec<Block>, summary: &Summary, claims: &[Claim], teaching: Option<String>) {
     b.push(Block::Heading("The bottom line".into()));
-    b.push(Block::Para(format!(
-        "The paper claims that a fusion of generic primitives, weighted by a particle filter from one demonstration, learns each of six navigation styles (left, right and centre following, clockwise and counter-clockwise) with many subsets of the eight behavior types: for left-follow clockwise 2 subsets of two types, 3 of three and 14 of four or more, no single type, and about 95% agreement of the other styles with it. {}",
-        summary.findings()
-    )));
+    b.push(Block::List(
+        claims
+            .iter()
+            .map(|c| format!("{}: **{}** — {}.", c.claim, c.verdict, c.because))
+            .collect(),
+    ));
+    b.extend(teaching.map(Block::Para));
+    b.push(Block::Para(summary.findings()));
+}
+
+/// The wall distances of every demonstration's successful controllers, in order.
+pub(crate) fn wall_means(e: &Experiment) -> Vec<(String, analysis::WallMeans)> {
+    e.swept
+        .demos
+        .iter()
+        .map(|d| {
+            (
+                d.name.clone(),
+                analysis::wall_means(&e.swept.results, &d.name),
+            )
+        })
+        .collect()
 }
 
 fn what_was_run(b: &mut Vec<Block>, e: &Experiment) {
@@ -105,10 +128,14 @@ fn what_was_run(b: &mut Vec<Block>, e: &Experiment) {
         )));
     }
     b.push(Block::Para(format!(
-        "bfuse {}; to rerun exactly (the result does not depend on the thread count):",
-        env!("CARGO_PKG_VERSION")
+        "bfuse {}; to rerun exactly, in the repository's folder (the result does not depend on the thread count; once built, `target/release/bfuse {}` is the same):",
+        env!("CARGO_PKG_VERSION"),
+        e.rerun
     )));
-    b.push(Block::Code(e.rerun.clone()));
+    b.push(Block::Code(format!(
+        "cargo run --release -p bfuse -- {}",
+        e.rerun
+    )));
 }
 
 fn success(b: &mut Vec<Block>, e: &Experiment, outcomes: &[(String, Outcomes)]) {
@@ -155,12 +182,12 @@ fn table_one(b: &mut Vec<Block>, o: &Outcomes) {
         vec![
             vec![
                 "two-type subsets".into(),
-                format!("{}: {}", t.pairs.len(), t.pairs.join("; ")),
+                counted_list(&t.pairs),
                 paper::PAIRS.to_string(),
             ],
             vec![
                 "three-type subsets".into(),
-                format!("{}: {}", t.triples.len(), t.triples.join("; ")),
+                counted_list(&t.triples),
                 paper::TRIPLES.to_string(),
             ],
             vec![
@@ -183,6 +210,15 @@ fn table_one(b: &mut Vec<Block>, o: &Outcomes) {
             ],
         ],
     ));
+}
+
+/// `2: ROF,AOS; ROR,AOS`, or `0` when there are none.
+fn counted_list(names: &[String]) -> String {
+    if names.is_empty() {
+        "0".to_string()
+    } else {
+        format!("{}: {}", names.len(), names.join("; "))
+    }
 }
 
 fn agreement(
@@ -237,13 +273,13 @@ fn walls(b: &mut Vec<Block>, e: &Experiment) {
     let c = &plan.config;
     b.push(Block::Heading("Wall distances (MLW / MRW)".into()));
     b.push(Block::Para(format!(
-        "Mean distance to the left / right wall from the ±90° laser beams over one full lap of the route by each successful controller (at most {:.0} simulated minutes), every reading kept as the paper did (junction openings read up to {:.0} m), and filtered (openings left out); only laps that closed count. A successful controller's lap can still end early: its judged runs were {:.0} s from {} starts, a lap is longer and starts elsewhere. The teacher's column is its own {:.0} s demonstration, and it is **calibrated, not found**: the teacher's wall distance was tuned so that its own MLW / MRW land near the paper's (SPEC §10), so it agrees with the paper by construction. The learned controllers' columns are the finding. The paper gives one pair per style, not per direction.",
+        "Mean distance to the left / right wall from the ±90° laser beams over one full lap of the route by each successful controller (at most {:.0} simulated minutes), every reading kept as the paper did (junction openings read up to {:.0} m), and filtered (openings left out); only laps that closed count. A successful controller's lap can still end early: its judged runs were {:.0} s from {} starts, a lap is longer and starts elsewhere. The learned controllers' columns are the finding. The paper gives one pair per style, not per direction.",
         c.lap_limit_s / 60.0,
         sim::RobotParams::default().laser.max_range,
         c.run_duration_s,
         c.starts,
-        c.demo_duration_s
     )));
+    b.push(Block::Para(teacher_calibration(e)));
     let rows = swept
         .demos
         .iter()
@@ -288,11 +324,56 @@ fn walls(b: &mut Vec<Block>, e: &Experiment) {
             "closed laps of the successful controllers",
             "MLW / MRW, m",
             "filtered, m",
-            "teacher (calibrated to the paper), m",
+            "teacher, m",
             "the paper's, m",
         ],
         rows,
     ));
+}
+
+/// A teacher's figure this far from the paper's is said to differ, metres.
+const DIFFERS_M: f64 = 0.3;
+
+/// What of the teacher was calibrated to the paper, and where its figures differ from the
+/// paper's all the same.
+fn teacher_calibration(e: &Experiment) -> String {
+    let mut differ = Vec::new();
+    for d in &e.swept.demos {
+        let Some((paper_left, paper_right)) = paper::walls(&d.name) else {
+            continue;
+        };
+        let style = d.name.split('-').next().unwrap_or_default();
+        for (wall, ours, theirs, calibrated) in [
+            ("MLW", d.metrics.mlw_m, paper_left, style == "left"),
+            ("MRW", d.metrics.mrw_m, paper_right, style == "right"),
+        ] {
+            if (ours - theirs).abs() > DIFFERS_M {
+                let note = if calibrated {
+                    ", although calibrated"
+                } else {
+                    ""
+                };
+                differ.push(format!(
+                    "{} {wall} {ours:.2} m (the paper's {theirs:.2} m{note})",
+                    d.name
+                ));
+            }
+        }
+    }
+    let differ = if differ.is_empty() {
+        format!("here all the teacher's figures lie within {DIFFERS_M} m of the paper's")
+    } else {
+        format!(
+            "these of the teacher's figures differ from the paper's by more than {DIFFERS_M} m: {}",
+            differ.join(", ")
+        )
+    };
+    format!(
+        "The teacher's column is its own {:.0} s demonstration, and only part of it is calibrated (SPEC §10): the left follower keeps its left wall at {} m, chosen so that its full-lap MLW lands near the paper's 1.41 m, and the right follower its right wall at {} m, so that its MRW lands near the paper's 1.68 m. Nothing else was tuned to the paper: the far wall of a wall follower (the left follower's MRW, the right follower's MLW) and both walls of the centre follower, which keeps the corridor's middle, follow from the building's openings and corridor widths; {differ}.",
+        e.plan.config.demo_duration_s,
+        teacher::LEFT_WALL_M,
+        teacher::RIGHT_WALL_M,
+    )
 }
 
 fn correlations(b: &mut Vec<Block>, o: &Outcomes) {
@@ -343,7 +424,7 @@ fn failures(b: &mut Vec<Block>, e: &Experiment) {
     let swept = e.swept;
     b.push(Block::Heading("Why controllers failed".into()));
     b.push(Block::Para(
-        "Where our counts differ from the paper's, the failures say why: the judge's reasons over every judged run of every subset (a run can fail for several). The paper judged by eye; here every threshold is written down (the judge's documentation in `crates/experiment/src/judge.rs`)."
+        "Where our counts differ from the paper's, the failures say why: the judge's reasons over every judged run of every subset. A run can fail for several reasons and each counts here, so a reason can count more runs than in the bottom line, which counts each failed run once, by its first reason. The paper judged by eye; here every threshold is written down (the judge's documentation in `crates/experiment/src/judge.rs`)."
             .into(),
     ));
     let rows = swept
