@@ -124,6 +124,9 @@ pub enum Command {
     /// ground truth where simulated, else odometry (which must be in the map's frame).
     /// Prints each run's verdict and its reasons; --report writes the same as JSON.
     ///
+    /// Exit code: 0 when it succeeds by the sweep's rule (at least 4 of 5 runs, in
+    /// proportion for other --runs; a recording's one run), 1 when it fails, 2 on bad input.
+    ///
     /// Example: bfuse judge --controller learned.json --style left --direction cw --world office --runs 5 --seed 1
     ///
     /// A recording: bfuse judge left-cw.mcap --style left --direction cw --world office

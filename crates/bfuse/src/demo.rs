@@ -15,8 +15,7 @@ pub fn demo(args: &DemoArgs) -> Result<()> {
     let imperfections = imperfections(args)?;
     let scene = LoadedWorld::load(&args.world)?;
     let jobs: Vec<(Style, Sense, PathBuf)> = if args.all {
-        std::fs::create_dir_all(&args.output)
-            .with_context(|| format!("{}", args.output.display()))?;
+        crate::files::create_folder(&args.output)?;
         // The experiment's six, each recorded as the sweep records it (one seed for all),
         // so DIR/left-cw.mcap is the demonstration `bfuse reproduce --seed` learns from.
         experiment::sweep::DEMONSTRATIONS

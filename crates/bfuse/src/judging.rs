@@ -1,13 +1,17 @@
-//! `bfuse judge`: one controller or one recorded run, judged in any annotated world.
+//! `bfuse judge`: one controller or one recorded run, judged in any annotated world. Its
+//! exit code is the verdict: 0 when what it judges succeeds by the sweep's rule (four runs
+//! of five, in proportion for other counts; a recording's one run), 1 when it fails.
 
 use crate::bounds::check_duration;
 use crate::cli::JudgeArgs;
 use crate::scene::LoadedWorld;
 use anyhow::{Context, Result, anyhow, bail};
 use experiment::Judgement;
+use experiment::sweep::SweepConfig;
 use experiment::verdict::{self, JudgedRun, RecordedPose};
 use serde::Serialize;
 use std::path::Path;
+use std::process::ExitCode;
 
 /// The `--report` file.
 #[derive(Serialize)]
@@ -26,7 +30,7 @@ struct Report<'a> {
 /// Most runs one call judges (a typing error beyond).
 const MAX_RUNS: usize = 10_000;
 
-pub fn judge(args: &JudgeArgs) -> Result<()> {
+pub fn judge(args: &JudgeArgs) -> Result<ExitCode> {
     let (style, sense) = args.route.parse()?;
     if let Some(report) = &args.report {
         crate::files::check_parent(report)?;
@@ -86,7 +90,21 @@ pub fn judge(args: &JudgeArgs) -> Result<()> {
         println!("  run {}: {}", i + 1, describe(run));
     }
     let successes = runs.iter().filter(|r| r.judgement.success()).count();
-    println!("{successes} of {} run(s) succeed", runs.len());
+    let needed = SweepConfig {
+        starts: runs.len(),
+        ..SweepConfig::default()
+    }
+    .needed();
+    let succeeds = successes >= needed;
+    println!(
+        "{successes} of {} run(s) succeed, {needed} needed: {}",
+        runs.len(),
+        if succeeds {
+            "success"
+        } else {
+            "failure (exit code 1)"
+        }
+    );
     if let Some(path) = &args.report {
         let report = Report {
             format: "bfuse-judge/1",
@@ -102,7 +120,11 @@ pub fn judge(args: &JudgeArgs) -> Result<()> {
         crate::files::write_file(path, json.as_bytes())?;
         println!("wrote {}", path.display());
     }
-    Ok(())
+    Ok(if succeeds {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(1)
+    })
 }
 
 /// One run's verdict in a line.

@@ -1,8 +1,9 @@
 //! `bfuse`: the command-line edge of the toolkit.
 //!
 //! `main` is `run(parse())` mapped to an exit code: 0 on success, 2 on any error (bad
-//! input included), with the error printed as one line naming the file, field and value.
-//! Only this binary (and the web server) touch the filesystem.
+//! input included), with the error printed as one line naming the file, field and value;
+//! `judge` exits 1 when what it judges fails. Only this binary (and the web server) touch
+//! the filesystem.
 
 // The commands: each imports only the shared modules below, never another command.
 mod annotating;
@@ -36,7 +37,7 @@ fn main() -> ExitCode {
     quiet_on_closed_pipe();
     let cli = <cli::Cli as clap::Parser>::parse();
     match run(cli) {
-        Ok(()) => ExitCode::SUCCESS,
+        Ok(code) => code,
         Err(e) => {
             eprintln!("error: {e:#}");
             ExitCode::from(2)
@@ -44,9 +45,9 @@ fn main() -> ExitCode {
     }
 }
 
-fn run(cli: cli::Cli) -> anyhow::Result<()> {
+fn run(cli: cli::Cli) -> anyhow::Result<ExitCode> {
     use cli::{BenchCommand, Command, TraceCommand, WorldCommand};
-    match cli.command {
+    let done = match cli.command {
         Command::World { command } => match command {
             WorldCommand::List => worlds::list(),
             WorldCommand::Show(args) => worlds::show(&args),
@@ -63,7 +64,8 @@ fn run(cli: cli::Cli) -> anyhow::Result<()> {
         Command::Teach(args) => teaching::teach(&args),
         Command::Sweep(args) => sweeping::sweep(&args),
         Command::Merge(args) => sweeping::merge(&args),
-        Command::Judge(args) => judging::judge(&args),
+        // The one command whose outcome is its exit code: scripts branch on a verdict.
+        Command::Judge(args) => return judging::judge(&args),
         Command::Reproduce(args) => reproduce::reproduce(&args),
         Command::Serve(args) => web::serve(&args),
         Command::Drive(args) => ros::drive(&args),
@@ -79,7 +81,8 @@ fn run(cli: cli::Cli) -> anyhow::Result<()> {
             BenchCommand::Learn(args) => bench::learn(&args),
             BenchCommand::Annotate(args) => bench::annotate(&args),
         },
-    }
+    };
+    done.map(|()| ExitCode::SUCCESS)
 }
 
 /// `bfuse trace info x.mcap | head` closes the pipe early; printing then fails, and Rust's

@@ -13,7 +13,7 @@ pub fn list() -> Result<()> {
         let w = World::builtin(name).expect("listed built-in worlds exist");
         let a = w.annotations.as_ref();
         println!(
-            "{name}\t{}{:.1} × {:.1} m at {} cm cells, {}, {}, {}",
+            "{name}\t{}{:.1} × {:.1} m at {} cm cells, {}, {}, {}: {}",
             w.office_dimensions().map_or(String::new(), |d| format!(
                 "{} m corridors, ",
                 d.corridor_width
@@ -24,6 +24,7 @@ pub fn list() -> Result<()> {
             count(a.map_or(0, |a| a.junctions.len()), "junction"),
             count(a.map_or(0, |a| a.starts.len()), "named start"),
             count(a.map_or(0, |a| a.circuits.len()), "circuit"),
+            world::purpose(name).unwrap_or_default(),
         );
     }
     println!(

@@ -96,6 +96,15 @@ mod worlds {
         assert!(out.contains("14 junctions"), "{out}");
         assert!(out.contains("\noffice-4m\t4 m corridors"), "{out}");
         assert!(out.contains("office:corridor=W"), "{out}");
+        // Regression: office and office-4m had the same description.
+        let described: Vec<&str> = out
+            .lines()
+            .filter(|l| l.starts_with("office\t") || l.starts_with("office-4m\t"))
+            .map(|l| l.split_once('\t').unwrap().1)
+            .collect();
+        assert_eq!(described.len(), 2, "{out}");
+        assert_ne!(described[0], described[1], "{out}");
+        assert!(described[1].contains("the first office"), "{out}");
     }
 
     /// Issue 15: the office's corridor width is a parameter; bad values are one-line errors.
@@ -1124,6 +1133,14 @@ mod demonstrations {
         std::fs::write(&text, "hello").unwrap();
         let e = fails(&["trace", "info", s(&text)]);
         assert!(e.contains("notes.mcap") && e.contains("not a trace"), "{e}");
+        // Regression: the bytes were printed as `[68, 65, …]`, hex without a marker.
+        assert!(
+            e.contains("starts with the bytes 0x68 0x65 0x6c 0x6c 0x6f, \"hello\" as text"),
+            "{e}"
+        );
+        let e = fails(&["demo", "--all", "-o", s(&text)]);
+        // Regression: "File exists (os error 17)", where other commands name the file.
+        assert!(e.contains("notes.mcap: is a file, not a folder"), "{e}");
         let e = fails(&["trace", "info", &fixture("corridor.db3")]);
         assert!(e.contains("/scan") && e.contains("--scan-topic"), "{e}");
         let e = fails(&["demo", "--style", "diagonal", "-o", s(&dir.join("x.mcap"))]);
@@ -1592,6 +1609,15 @@ mod experiment {
             );
         }
         assert!(!bottom.contains("teaching"), "{bottom}");
+        // Regression: the teacher was said to agree with the paper "by construction" beside
+        // its own figures that do not.
+        let walls = section(&report, "Wall distances (MLW / MRW)");
+        assert!(!walls.contains("by construction"), "{walls}");
+        assert!(walls.contains("only part of it is calibrated"), "{walls}");
+        assert!(
+            walls.contains("differ from the paper's by more than 0.3 m: left-cw MRW"),
+            "{walls}"
+        );
         // A rerun finds everything cached and reports the same results.
         let again = ok(&["reproduce", "--quick", "-o", s(&dir)]);
         assert!(again.contains("0 controllers run now"), "{again}");
@@ -1876,7 +1902,10 @@ mod experiment {
                 &route,
                 &["--duration", "60", "--report", s(&report)],
             ];
-            ok(&judged.concat());
+            // The exit code is the sweep's verdict: 0 for a success, 1 for a failure.
+            let out = bfuse(&judged.concat());
+            let wanted = if result["success"] == true { 0 } else { 1 };
+            assert_eq!(out.status.code(), Some(wanted), "{demo} {types}: {out:?}");
             let judged: serde_json::Value =
                 serde_json::from_slice(&std::fs::read(&report).unwrap()).unwrap();
             assert_eq!(judged["successes"], result["successes"], "{demo} {types}");
@@ -2579,9 +2608,13 @@ mod annotating {
                 .contains("--poses: expected auto, ground-truth, tf or odom, got \"gps\""),
             "{out:?}"
         );
-        // Judged as the other style it is not.
+        // Judged as the other style it is not: a failure, exit code 1 (it was 0).
         let out = judge("right", &[]);
-        assert!(out.status.success(), "{out:?}");
+        assert_eq!(out.status.code(), Some(1), "{out:?}");
+        assert!(
+            stdout(&out).contains("0 of 1 run(s) succeed, 1 needed: failure"),
+            "{out:?}"
+        );
         assert!(
             stdout(&out).contains("wrong style (shown: left)"),
             "{out:?}"
@@ -2652,12 +2685,16 @@ mod annotating {
             "--report",
             s(&report),
         ];
-        let out = ok(&args);
+        let judged = bfuse(&args);
+        let out = String::from_utf8_lossy(&judged.stdout).into_owned();
         assert_eq!(out.matches("  run ").count(), 3, "{out}");
-        assert!(out.contains("of 3 run(s) succeed"), "{out}");
+        assert!(out.contains("of 3 run(s) succeed, 3 needed: "), "{out}");
         let json = std::fs::read_to_string(&report).unwrap();
         assert!(json.contains("\"format\": \"bfuse-judge/1\"") && json.contains("\"failures\""));
-        ok(&args);
+        let report_json: serde_json::Value = serde_json::from_str(&json).unwrap();
+        let wanted = if report_json["successes"] == 3 { 0 } else { 1 };
+        assert_eq!(judged.status.code(), Some(wanted), "{out}");
+        bfuse(&args);
         assert_eq!(
             std::fs::read_to_string(&report).unwrap(),
             json,

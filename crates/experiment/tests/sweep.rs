@@ -544,7 +544,12 @@ mod teaching {
         let teach_config = TeachConfig::default();
         let correction = teach::correct(&scene, &demo, &weak, &config, &teach_config, 1).unwrap();
         assert!(correction.takeovers > 0, "the teacher never took over");
-        assert!(correction.takeover_s <= teach_config.budget_s + 0.1 + 1e-9);
+        // Regression: 0.1 s steps summed past the budget once gave 60.1 s of a 60 s budget.
+        assert!(
+            correction.takeover_s <= teach_config.budget_s + 1e-9,
+            "{}",
+            correction.takeover_s
+        );
         assert_eq!(correction.traces.len(), correction.files.len());
         let mut takeovers = 0;
         for file in &correction.files {

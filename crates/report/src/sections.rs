@@ -42,7 +42,7 @@ pub(crate) fn paper_sections(
     success(&mut b, e, &outcomes);
     if let Some(o) = left {
         table_one(&mut b, o);
-        agreement(&mut b, e, &outcomes, o);
+        agreement(&mut b, e, summary, &outcomes, o);
     }
     walls(&mut b, e);
     if let Some(fig) = trajectories {
@@ -221,9 +221,28 @@ fn counted_list(names: &[String]) -> String {
     }
 }
 
+/// A row of the agreement table: its shares and kappa, or why they mean nothing.
+fn agreement_row(demo: &str, a: &analysis::Agreement, nothing: Option<String>) -> Vec<String> {
+    match nothing {
+        Some(why) => vec![
+            demo.to_string(),
+            "–".into(),
+            format!("means nothing: {why}"),
+            "–".into(),
+        ],
+        None => vec![
+            demo.to_string(),
+            share(a.sampled.0, a.sampled.1),
+            share(a.all.0, a.all.1),
+            a.kappa.map_or("–".into(), |k| format!("{k:.2}")),
+        ],
+    }
+}
+
 fn agreement(
     b: &mut Vec<Block>,
     e: &Experiment,
+    summary: &Summary,
     outcomes: &[(String, Outcomes)],
     reference_outcomes: &Outcomes,
 ) {
@@ -239,13 +258,14 @@ fn agreement(
         .iter()
         .filter(|(n, _)| n != reference)
         .map(|(n, o)| {
+            // Every row draws its sample, so that each row's draw stays the same.
             let a = analysis::agreement(reference_outcomes, o, n, &mut rng);
-            vec![
-                n.clone(),
-                share(a.sampled.0, a.sampled.1),
-                share(a.all.0, a.all.1),
-                a.kappa.map_or("–".into(), |k| format!("{k:.2}")),
-            ]
+            let nothing = summary
+                .agreement
+                .iter()
+                .find(|s| s.demo == *n)
+                .and_then(|s| summary.agreement_means_nothing(s));
+            agreement_row(n, &a, nothing)
         })
         .collect();
     b.push(Block::Para(format!(
@@ -331,21 +351,18 @@ fn walls(b: &mut Vec<Block>, e: &Experiment) {
     ));
 }
 
-/// A teacher's figure this far from the paper's is said to differ, metres.
-const DIFFERS_M: f64 = 0.3;
-
-/// What of the teacher was calibrated to the paper, and where its figures differ from the
-/// paper's all the same.
-fn teacher_calibration(e: &Experiment) -> String {
+/// The teacher's wall distances (demonstration, MLW, MRW) more than [`DIFFERS_M`] from the
+/// paper's, each saying whether it was calibrated.
+fn teacher_differences(walls: &[(&str, f64, f64)]) -> Vec<String> {
     let mut differ = Vec::new();
-    for d in &e.swept.demos {
-        let Some((paper_left, paper_right)) = paper::walls(&d.name) else {
+    for &(name, mlw, mrw) in walls {
+        let Some((paper_left, paper_right)) = paper::walls(name) else {
             continue;
         };
-        let style = d.name.split('-').next().unwrap_or_default();
+        let style = name.split('-').next().unwrap_or_default();
         for (wall, ours, theirs, calibrated) in [
-            ("MLW", d.metrics.mlw_m, paper_left, style == "left"),
-            ("MRW", d.metrics.mrw_m, paper_right, style == "right"),
+            ("MLW", mlw, paper_left, style == "left"),
+            ("MRW", mrw, paper_right, style == "right"),
         ] {
             if (ours - theirs).abs() > DIFFERS_M {
                 let note = if calibrated {
@@ -354,12 +371,27 @@ fn teacher_calibration(e: &Experiment) -> String {
                     ""
                 };
                 differ.push(format!(
-                    "{} {wall} {ours:.2} m (the paper's {theirs:.2} m{note})",
-                    d.name
+                    "{name} {wall} {ours:.2} m (the paper's {theirs:.2} m{note})"
                 ));
             }
         }
     }
+    differ
+}
+
+/// A teacher's figure this far from the paper's is said to differ, metres.
+const DIFFERS_M: f64 = 0.3;
+
+/// What of the teacher was calibrated to the paper, and where its figures differ from the
+/// paper's all the same.
+fn teacher_calibration(e: &Experiment) -> String {
+    let walls: Vec<(&str, f64, f64)> = e
+        .swept
+        .demos
+        .iter()
+        .map(|d| (d.name.as_str(), d.metrics.mlw_m, d.metrics.mrw_m))
+        .collect();
+    let differ = teacher_differences(&walls);
     let differ = if differ.is_empty() {
         format!("here all the teacher's figures lie within {DIFFERS_M} m of the paper's")
     } else {
@@ -510,5 +542,58 @@ fn world_sentence(world: &world::World) -> String {
             world.name, d.corridor_width
         ),
         None => format!("World: `{}` ({size}, {junctions} junctions).", world.name),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Regression: the report said the teacher agrees with the paper "by construction"
+    /// beside its own left-cw 1.42 / 4.60 m against the paper's 1.41 / 3.13 m.
+    #[test]
+    fn the_teacher_s_figures_that_differ_from_the_paper_are_named_calibrated_or_not() {
+        let walls = [
+            ("left-cw", 1.42, 4.60),
+            ("centre-cw", 3.80, 2.57),
+            ("right-ccw", 3.5, 1.7),
+        ];
+        assert_eq!(
+            teacher_differences(&walls),
+            [
+                "left-cw MRW 4.60 m (the paper's 3.13 m)",
+                "centre-cw MLW 3.80 m (the paper's 1.99 m)",
+                "centre-cw MRW 2.57 m (the paper's 2.13 m)",
+                "right-ccw MLW 3.50 m (the paper's 2.81 m)",
+            ]
+        );
+        assert_eq!(
+            teacher_differences(&[("left-cw", 2.0, 3.1)]),
+            ["left-cw MLW 2.00 m (the paper's 1.41 m, although calibrated)"]
+        );
+    }
+
+    /// Regression: a quick report's Table I printed `0:` with an empty list.
+    #[test]
+    fn an_empty_table_one_row_is_a_plain_zero() {
+        assert_eq!(counted_list(&[]), "0");
+        let two = ["ROF,AOS".to_string(), "ROR,AOS".to_string()];
+        assert_eq!(counted_list(&two), "2: ROF,AOS; ROR,AOS");
+    }
+
+    /// Regression: a run where no subset succeeds gave "100%" agreement.
+    #[test]
+    fn an_agreement_that_means_nothing_has_no_share() {
+        let a = analysis::Agreement {
+            demo: "centre-cw".into(),
+            sampled: (93, 93),
+            all: (93, 93),
+            kappa: None,
+        };
+        let why = Some("left-cw succeeds on no subset".to_string());
+        let row = agreement_row("centre-cw", &a, why);
+        assert_eq!(row[2], "means nothing: left-cw succeeds on no subset");
+        assert!(row.iter().all(|cell| !cell.contains('%')), "{row:?}");
+        assert_eq!(agreement_row("centre-cw", &a, None)[2], "93/93 (100%)");
     }
 }

@@ -217,13 +217,34 @@ impl Demonstration {
     }
 }
 
+/// A file's first bytes for a person: as hex, marked as such, and as text where printable
+/// (`the bytes 0x68 0x65 0x6c 0x6c 0x6f, "hello"`).
+fn first_bytes(bytes: &[u8]) -> String {
+    if bytes.is_empty() {
+        return "nothing: it is empty".to_string();
+    }
+    let hex: Vec<String> = bytes.iter().map(|b| format!("0x{b:02x}")).collect();
+    let text: String = bytes
+        .iter()
+        .map(|&b| {
+            if b.is_ascii_graphic() || b == b' ' {
+                b as char
+            } else {
+                '.'
+            }
+        })
+        .collect();
+    format!("the bytes {}, {text:?} as text", hex.join(" "))
+}
+
 /// Why a file could not be read as a trace.
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum TraceError {
     /// Neither MCAP, a sqlite3 bag nor a ROS 1 bag.
     #[error(
-        "not a trace: expected an MCAP file, a ROS 2 .db3 bag or a ROS 1 .bag (the file starts with {0:02x?})"
+        "not a trace: expected an MCAP file, a ROS 2 .db3 bag or a ROS 1 .bag (the file starts with {})",
+        first_bytes(.0)
     )]
     UnknownFormat(Vec<u8>),
     /// The MCAP container is broken before any channel.

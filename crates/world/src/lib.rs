@@ -36,6 +36,22 @@ pub const BUILTIN: &[&str] = &["office", "office-4m"];
 
 pub use office::{CORRIDOR_WIDTH, CORRIDOR_WIDTHS, FIRST_CORRIDOR_WIDTH, OfficeDimensions};
 
+/// What a built-in world is there for, in a few words, so that two of the same map are told
+/// apart (`bfuse world list`); `None` for other names.
+pub fn purpose(name: &str) -> Option<String> {
+    match name {
+        "office" => Some(format!(
+            "the office at today's corridor width ({CORRIDOR_WIDTH} m), where `reproduce` runs by default"
+        )),
+        "office-4m" => Some(if CORRIDOR_WIDTH == FIRST_CORRIDOR_WIDTH {
+            "the first office, under a name that keeps it if `office` changes: today the same map as `office`".to_string()
+        } else {
+            "the first office, kept under its own name".to_string()
+        }),
+        _ => None,
+    }
+}
+
 /// Why a generated world's name could not be read.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
