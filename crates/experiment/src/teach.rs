@@ -123,6 +123,14 @@ impl<'g> TeacherCorrector<'g> {
     }
 }
 
+impl TeacherCorrector<'_> {
+    /// Whether a whole step of takeover is left: the budget counts down in `dt` steps, and
+    /// their float sum can stop a hair above zero (60 s once gave 601 steps of 0.1 s).
+    fn can_spend(&self) -> bool {
+        self.budget_s >= self.dt - 1e-9
+    }
+}
+
 impl Pilot for TeacherCorrector<'_> {
     fn decide(&mut self, percept: &Percept, state: &RobotState) -> Decision {
         // Both decide every step, so that each keeps its own state (the network's node and
@@ -134,7 +142,7 @@ impl Pilot for TeacherCorrector<'_> {
         let mut events = learner.events;
         match &mut self.takeover {
             None => {
-                if self.budget_s > 0.0 && self.rule.takes_over(&watch, state.stalled) {
+                if self.can_spend() && self.rule.takes_over(&watch, state.stalled) {
                     self.takeover = Some((t, None));
                     self.takeovers += 1;
                     events.push(takeover_on(t, "teacher"));
@@ -148,7 +156,7 @@ impl Pilot for TeacherCorrector<'_> {
                 };
                 let settle = self.rule.settle_s - 1e-9;
                 let handed_back = settled.is_some_and(|s| t - s >= settle) && t - *since >= settle;
-                if handed_back || self.budget_s <= 0.0 {
+                if handed_back || !self.can_spend() {
                     self.takeover = None;
                     events.push(takeover_off(t));
                 }
