@@ -105,6 +105,13 @@ impl Pose {
         let (s, c) = self.theta.sin_cos();
         [self.x + c * p[0] - s * p[1], self.y + s * p[0] + c * p[1]]
     }
+
+    /// The world point `p` in this pose's frame: the inverse of [`Pose::transform`].
+    pub fn local(&self, p: [f64; 2]) -> [f64; 2] {
+        let (s, c) = self.theta.sin_cos();
+        let (dx, dy) = (p[0] - self.x, p[1] - self.y);
+        [c * dx + s * dy, -s * dx + c * dy]
+    }
 }
 
 #[cfg(test)]
@@ -137,6 +144,13 @@ mod tests {
             let mut many = start;
             for _ in 0..10 { many = many.advance(Command { v, omega: w }, 0.01); }
             prop_assert!((one.x - many.x).abs() < 1e-9 && (one.y - many.y).abs() < 1e-9);
+        }
+
+        #[test]
+        fn local_undoes_transform(x in -50.0..50.0f64, y in -50.0..50.0f64, th in -7.0..7.0f64, px in -9.0..9.0f64, py in -9.0..9.0f64) {
+            let pose = Pose::new(x, y, th);
+            let back = pose.local(pose.transform([px, py]));
+            prop_assert!((back[0] - px).abs() < 1e-9 && (back[1] - py).abs() < 1e-9);
         }
 
         #[test]

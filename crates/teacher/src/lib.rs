@@ -1,38 +1,41 @@
 //! The scripted teacher: a reproducible stand-in for the person at the joystick (SPEC §5,
 //! §9, §10).
 //!
-//! **It knows nothing of behavior primitives** (no dependency on the behaviors crate): it
-//! steers by its pose and the map's geometry, as a person steers by what they see, along its
-//! style's circuit of the world's annotations.
+//! **It knows nothing of behavior primitives** (no dependency on the behaviors crate), and
+//! it steers by what it sees, as a person at the joystick does: the walls all round it
+//! ([`follow`]: a ring of ranges cast on the map from its pose), not the route. It turns
+//! where its sight shows the turn: a follower keeps to one side's boundary, so it takes
+//! every opening on that side wide enough to drive ([`follow::PASSAGE_MIN_M`]) and passes
+//! narrower ones (doors), turns away from a wall ahead, and comes back round a dead end.
+//! The route ([`route`]: its style's circuit in the world's annotations) says only where it
+//! starts and which way round is forward.
 //!
-//! Styles and routes: left-wall following keeps the left wall at [`LEFT_WALL_M`], right-wall
-//! following the right wall at [`RIGHT_WALL_M`] (the issue's "about 1.4 m" and "about 1.7 m",
-//! calibrated), centre following the corridor's middle.
-//! Left-follow and centre counter-clockwise take the leftmost branch at every junction,
-//! right-follow and centre clockwise the rightmost; the circuit that rule traces in the
-//! demonstrated sense is the route ([`route`]).
+//! Styles: left-wall following keeps the left boundary at [`LEFT_WALL_M`], right-wall
+//! following the right one at [`RIGHT_WALL_M`] (the issue's "about 1.4 m" and "about
+//! 1.7 m", calibrated); in a passage narrower than [`NARROW_CORRIDOR_M`] a wall follower
+//! keeps at most [`NARROW_WALL_SHARE`] of its width from its wall, as a person does. Centre
+//! following keeps half the passage's width from the boundary on the side its turn rule
+//! names: left-follow and centre counter-clockwise take the leftmost branch at every
+//! junction (they keep to the left boundary), right-follow and centre clockwise the
+//! rightmost, which is how a person keeping to a side, or to the middle and turning one
+//! way, drives through a building.
 //!
-//! The law, each step (dt = 0.1 s): project the pose on the circuit, look
-//! [`LOOKAHEAD_M`] ahead along it, measure the walls either side of that point with the
-//! map's ray caster, place the target at the style's distance from its wall (holding the last
-//! offset across openings and door recesses), and head for the target (pure pursuit). The
-//! heading becomes a command through the robot's [`HeadingMap`] — v falls as the turn grows,
-//! exactly the form a learned controller commands in, so the learner's inverse map recovers
-//! the teacher's heading.
+//! The heading becomes a command through the robot's [`HeadingMap`] — v falls as the turn
+//! grows, exactly the form a learned controller commands in, so the learner's inverse map
+//! recovers the teacher's heading.
 //!
 //! Human imperfections ([`Imperfections`], all seeded): a reaction lag (decisions act
 //! [`Imperfections::lag_s`] late), smooth command noise, occasional over-correction (the turn
 //! exaggerated for a second), a slow drift off the line and back, an inconsistency that
-//! re-draws the kept wall distance on every stretch between junctions, and corners noticed
-//! late: at some of the corners where its wall is on the outside, the teacher keeps straight
-//! on until the wall ahead is [`LATE_WALL_M`] away and then turns hard. That last one matters
-//! for learning: a controller from a random start meets a wall ahead closer than a smooth
-//! demonstration ever does, and it can only know what to do there if the teacher showed it.
-//!
-//! In passages narrower than [`CLOSE_WATCH_M`] a wall follower keeps close watch on its wall
-//! (see there): it looks ahead only as far as it keeps from its wall, and it squares the
-//! corners where its wall is on the outside instead of cutting them.
+//! re-draws the kept wall distance on every stretch between junctions, and walls ahead
+//! noticed late: at some of them the teacher keeps straight on until the wall is
+//! [`LATE_WALL_M`] away and then turns hard. That last one matters for learning: a
+//! controller from a random start meets a wall ahead closer than a smooth demonstration
+//! ever does, and it can only know what to do there if the teacher showed it.
 
+pub mod follow;
+
+use follow::{Ring, Side};
 use rand::{Rng, RngExt};
 use rand_distr::{Distribution, StandardNormal};
 use robot::{Command, HeadingMap, Percept, Pose, wrap_angle};
@@ -42,61 +45,41 @@ use std::fmt;
 use std::str::FromStr;
 use world::{Annotations, Circuit, Geometry, Sense, TurnRule};
 
-/// Left wall distance aimed at by left-wall following, metres. A calibration (SPEC §10), not
+/// Left wall distance kept by left-wall following, metres. A calibration (SPEC §10), not
 /// evidence: with it the full-lap unfiltered MLW of the clockwise tour lands near the paper's
-/// 1.41 m (cutting inside corners pulls the mean below the aim, openings push it above).
+/// 1.41 m (openings push the mean above the distance kept).
 pub const LEFT_WALL_M: f64 = 1.3;
-/// Right wall distance aimed at by right-wall following, metres: the full-lap MRW of the
-/// two right-wall routes then averages near the paper's 1.68 m.
+/// Right wall distance kept by right-wall following, metres: the full-lap MRW of the two
+/// right-wall routes then averages near the paper's 1.68 m.
 pub const RIGHT_WALL_M: f64 = 1.5;
-/// How far ahead along the circuit the teacher aims, metres.
-pub const LOOKAHEAD_M: f64 = 1.5;
-/// A corner noticed late is turned at when the wall ahead is this close, metres.
-pub const LATE_WALL_M: f64 = 1.8;
+/// A wall ahead noticed late is turned from when it is this close, metres: nearer than the
+/// law turns from it when it is noticed in time (about 1.4 m with the office's distances).
+pub const LATE_WALL_M: f64 = 1.0;
+/// A wall ahead within this is noticed, in time or late, metres.
+const WALL_NOTICED_M: f64 = 3.0;
 /// The teacher checks this far ahead (seconds of its command) that it will not touch a wall.
 const CLEAR_AHEAD_S: f64 = 1.0;
 /// Speed of backing out of a corner the teacher has wedged itself in, m/s.
 const REVERSE_SPEED: f64 = 0.1;
 /// Headings tried, either side, when the wanted one would touch a wall, degrees apart.
 const CLEAR_SEARCH_STEP_DEG: f64 = 5.0;
-/// Corners (turns of the route of more than 45°) are noticed, or not, this far ahead, metres.
-const CORNER_AHEAD_M: f64 = 3.0;
-/// Walls farther than this from the look-ahead point are openings, metres.
+/// Walls farther than this straight ahead are not near ([`Watch::wall_ahead_m`]), metres.
 const WALL_SEARCH_M: f64 = 3.5;
-/// The target stays this far inside the corridor's centre line at most, metres.
-const MAX_OFFSET_M: f64 = 1.3;
-/// In a corridor narrower than this (metres) a wall follower keeps its wall at most
+/// In a passage narrower than this (metres) a wall follower keeps its wall at most
 /// [`NARROW_WALL_SHARE`] of the width away, as a person does: 1.3 m from the left wall of a
 /// 1.9 m corridor would be nearer the right one, and of a 3.5 m corridor hardly off its
-/// middle. Wider corridors (the office's 4 m) keep the style's distance. (It was 3.2 m: the
+/// middle. Wider passages (the office's 4 m) keep the style's distance. (It was 3.2 m: the
 /// office at 3.4 and 3.5 m then put the right follower's far wall at the primitives' 2 m
 /// range, and its controllers failed; docs/experiment.md, *Corridor widths*.)
-const NARROW_CORRIDOR_M: f64 = 3.6;
+pub const NARROW_CORRIDOR_M: f64 = 3.6;
 /// See [`NARROW_CORRIDOR_M`].
-const NARROW_WALL_SHARE: f64 = 0.3;
-/// A wall follower (left or right style) in a passage narrower than this (metres, measured
-/// across the circuit) keeps close watch on its wall, as a person following a wall through
-/// a narrow building does, where its line and the middle are less than a metre apart and
-/// doors and corners come every few metres: it looks ahead along its line only
-/// [`NARROW_WALL_SHARE`] of the passage's width (about as far as it keeps from its wall, not
-/// [`LOOKAHEAD_M`]), so it settles on its line within a short straight; and at a corner
-/// where its wall is on the outside, with such a passage within [`LOOKAHEAD_M`] of it, it
-/// does not cut across: from [`SQUARE_FROM_M`] before the corner it keeps straight on along
-/// the way into it until the wall ahead is [`SQUARE_WALL_M`] away or it is [`SQUARE_PAST_M`]
-/// past the corner (a doorway has no wall ahead), and only then turns. The office's
-/// corridors (3.2 m and wider) are not narrow in this sense. Like the wall distances, the
-/// three distances are a calibration (on `hospital_section`, docs/annotate.md), not evidence.
-pub const CLOSE_WATCH_M: f64 = 3.0;
-/// See [`CLOSE_WATCH_M`], metres.
-pub const SQUARE_FROM_M: f64 = 2.0;
-/// See [`CLOSE_WATCH_M`], metres.
-pub const SQUARE_WALL_M: f64 = 0.6;
-/// See [`CLOSE_WATCH_M`], metres.
-pub const SQUARE_PAST_M: f64 = 0.3;
-/// The target keeps this far from both walls where both are measured, metres: the robot's
-/// half-width (0.2 m) and room for its wobble, so a narrow passage is driven through its
-/// middle rather than into a wall.
-const SIDE_MARGIN_M: f64 = 0.5;
+pub const NARROW_WALL_SHARE: f64 = 0.3;
+/// The closest a follower keeps to a boundary, metres: the body's half-width (0.2 m) and
+/// room for its wobble.
+pub const MIN_KEEP_M: f64 = 0.45;
+/// Passages up to this wide (the two walls in view within [`follow::RING_RANGE_M`]) are
+/// measured, metres.
+const WIDTH_SEEN_M: f64 = 5.0;
 
 /// A demonstrated driving style.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -190,99 +173,6 @@ pub fn route(
         .ok_or(TeacherError::NoRoute { style, rule, sense })
 }
 
-/// The route's corners (turns of more than 45° at a waypoint) where the style's wall is on the
-/// outside (a wall-follower meets a wall ahead there; on the inside its wall just ends): arc
-/// length and the direction of travel into each, radians.
-fn corners(circuit: &Circuit, style: Style) -> Vec<(f64, f64)> {
-    let segments: Vec<([f64; 2], [f64; 2])> = circuit.segments().collect();
-    let direction = |(a, b): ([f64; 2], [f64; 2])| (b[1] - a[1]).atan2(b[0] - a[0]);
-    let mut s = 0.0;
-    let mut out = Vec::new();
-    for (i, &seg) in segments.iter().enumerate() {
-        s += (seg.1[0] - seg.0[0]).hypot(seg.1[1] - seg.0[1]);
-        let next = segments[(i + 1) % segments.len()];
-        let turn = wrap_angle(direction(next) - direction(seg));
-        let outside = match style {
-            Style::Left => turn < 0.0,
-            Style::Right => turn > 0.0,
-            Style::Centre => true,
-        };
-        if turn.abs() > std::f64::consts::FRAC_PI_4 && outside {
-            out.push((s, direction(seg)));
-        }
-    }
-    out
-}
-
-/// The walls left and right of a point on the circuit, across its travel direction, metres
-/// (`None`: an opening, no wall within [`WALL_SEARCH_M`]).
-#[derive(Debug, Clone, Copy)]
-struct Walls {
-    left: Option<f64>,
-    right: Option<f64>,
-}
-
-impl Walls {
-    /// The walls across travel direction `heading` at `c`.
-    fn across(geometry: &Geometry, c: [f64; 2], heading: f64) -> Walls {
-        let wall = |angle: f64| {
-            let d = geometry.cast(c, heading + angle, WALL_SEARCH_M);
-            (d < WALL_SEARCH_M).then_some(d)
-        };
-        Walls {
-            left: wall(std::f64::consts::FRAC_PI_2),
-            right: wall(-std::f64::consts::FRAC_PI_2),
-        }
-    }
-
-    /// The passage's width, where both walls are in view.
-    fn width(self) -> Option<f64> {
-        self.left.zip(self.right).map(|(l, r)| l + r)
-    }
-}
-
-/// A corner a wall follower squares ([`CLOSE_WATCH_M`]).
-#[derive(Debug, Clone, Copy, PartialEq)]
-struct SquareCorner {
-    /// The corner's point on the circuit.
-    point: [f64; 2],
-    /// The way into it: the direction of the circuit's last [`LOOKAHEAD_M`] before it, radians
-    /// (the last segment alone can be a short bend of the skeleton).
-    heading: f64,
-}
-
-/// For each of `corners` of `circuit`, the corner `style` squares there, if it does: a wall
-/// follower's corner with a passage narrower than [`CLOSE_WATCH_M`] within [`LOOKAHEAD_M`].
-fn square_corners(
-    geometry: &Geometry,
-    circuit: &Circuit,
-    style: Style,
-    corners: &[(f64, f64)],
-) -> Vec<Option<SquareCorner>> {
-    const STEP_M: f64 = 0.25;
-    let width = |s: f64| {
-        let (c, heading) = circuit.point_at(s);
-        Walls::across(geometry, c, heading).width()
-    };
-    let steps = (LOOKAHEAD_M / STEP_M).round() as i32;
-    corners
-        .iter()
-        .map(|&(s, _)| {
-            let narrow = (-steps..=steps)
-                .filter_map(|k| width(s + k as f64 * STEP_M))
-                .any(|w| w < CLOSE_WATCH_M);
-            (style != Style::Centre && narrow).then(|| {
-                let (from, _) = circuit.point_at(s - LOOKAHEAD_M);
-                let (point, _) = circuit.point_at(s);
-                SquareCorner {
-                    point,
-                    heading: (point[1] - from[1]).atan2(point[0] - from[0]),
-                }
-            })
-        })
-        .collect()
-}
-
 /// How human the teacher drives. [`Imperfections::none`] drives the ideal line.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Imperfections {
@@ -299,9 +189,9 @@ pub struct Imperfections {
     /// 0 = the same wall distance everywhere; 1 = re-drawn on every stretch between junctions
     /// with a standard deviation of 0.3 m, and noise 1.5× stronger.
     pub inconsistency: f64,
-    /// Share of corners noticed late: the teacher keeps straight on until the wall ahead is
-    /// [`LATE_WALL_M`] away, then turns hard (so the demonstration shows what to do close to a
-    /// wall ahead, where a learned controller that turns a little late will find itself).
+    /// Share of walls ahead noticed late: the teacher keeps straight on until the wall ahead
+    /// is [`LATE_WALL_M`] away, then turns hard (so the demonstration shows what to do close to
+    /// a wall ahead, where a learned controller that turns a little late will find itself).
     pub late_corners: f64,
 }
 
@@ -322,7 +212,7 @@ impl Imperfections {
 
 impl Default for Imperfections {
     /// A careful person: 0.2 s lag, 3° noise, two over-corrections a minute, 0.25 m drift,
-    /// some inconsistency, one corner in two noticed late.
+    /// some inconsistency, one wall ahead in two noticed late.
     fn default() -> Imperfections {
         Imperfections {
             lag_s: 0.2,
@@ -449,12 +339,14 @@ impl TakeoverRule {
     }
 }
 
-/// The scripted teacher, driving one style along one circuit.
+/// The scripted teacher, driving one style from one circuit's start.
 #[derive(Debug, Clone)]
 pub struct Teacher<'g, R> {
     geometry: &'g Geometry,
     circuit: Circuit,
     style: Style,
+    /// The boundary it keeps to.
+    side: Side,
     heading_map: HeadingMap,
     imperfections: Imperfections,
     dt: f64,
@@ -465,7 +357,7 @@ pub struct Teacher<'g, R> {
     pending: VecDeque<f64>,
     /// The smooth heading noise, radians.
     noise: f64,
-    /// The drift off the line, metres (positive = left).
+    /// The drift off the line, metres (positive = toward the kept boundary).
     drift: f64,
     /// Seconds of over-correction left.
     overcorrecting: f64,
@@ -473,21 +365,16 @@ pub struct Teacher<'g, R> {
     bias: f64,
     /// Whether the teacher was inside a junction region at the last step.
     in_junction: bool,
-    /// The last lateral offset of the target from the centre line, metres.
-    offset: Option<f64>,
     junctions: Vec<([f64; 2], f64)>,
-    /// Arc lengths of the route's outside corners and the direction of travel into each.
-    corners: Vec<(f64, f64)>,
-    /// The corner last decided on (noticed in time or late).
-    decided_corner: Option<usize>,
-    /// While a late corner is being approached: the heading kept, world frame.
+    /// The passage's width, followed as it narrows at once and as it widens slowly (a
+    /// junction or a door recess widens it for a moment, a new corridor for good).
+    width: Option<f64>,
+    /// Whether a wall is ahead within [`WALL_NOTICED_M`] (its noticing decided).
+    wall_ahead: bool,
+    /// While a wall ahead noticed late is approached: the heading kept, world frame.
     holding: Option<f64>,
-    /// Per corner (as `corners`), the corner squared there, if it is.
-    square_corners: Vec<Option<SquareCorner>>,
-    /// The corner decided on, noticed in time and to be squared once near.
-    square_ahead: Option<usize>,
-    /// The corner being squared (its heading is the one held).
-    squaring: Option<usize>,
+    /// The boundary point kept at the last step, world frame.
+    focus: Option<[f64; 2]>,
 }
 
 impl<'g, R: Rng> Teacher<'g, R> {
@@ -502,10 +389,15 @@ impl<'g, R: Rng> Teacher<'g, R> {
         let circuit = route(annotations, config.style, config.sense)?.clone();
         let imperfections = config.imperfections;
         let lag = (imperfections.lag_s / config.dt).round().max(0.0) as usize;
-        let corners = corners(&circuit, config.style);
+        let side = match config.style.turn_rule(config.sense) {
+            TurnRule::Leftmost => Side::Left,
+            TurnRule::Rightmost => Side::Right,
+        };
         Ok(Teacher {
             geometry,
+            circuit,
             style: config.style,
+            side,
             heading_map: config.heading_map,
             imperfections,
             dt: config.dt,
@@ -517,23 +409,19 @@ impl<'g, R: Rng> Teacher<'g, R> {
             overcorrecting: 0.0,
             bias: 0.0,
             in_junction: false,
-            offset: None,
             junctions: annotations
                 .junctions
                 .iter()
                 .map(|j| (j.centre, j.radius))
                 .collect(),
-            square_corners: square_corners(geometry, &circuit, config.style, &corners),
-            corners,
-            circuit,
-            decided_corner: None,
+            width: None,
+            wall_ahead: false,
             holding: None,
-            square_ahead: None,
-            squaring: None,
+            focus: None,
         })
     }
 
-    /// The circuit it drives.
+    /// The circuit it starts on.
     pub fn circuit(&self) -> &Circuit {
         &self.circuit
     }
@@ -557,134 +445,67 @@ impl<'g, R: Rng> Teacher<'g, R> {
         StandardNormal.sample(&mut self.rng)
     }
 
-    /// How far ahead the teacher aims from a look-ahead point with `walls`: [`LOOKAHEAD_M`],
-    /// or less where a wall follower keeps close watch on its wall ([`CLOSE_WATCH_M`]).
-    fn lookahead(&self, walls: Walls) -> f64 {
-        match walls.width() {
-            Some(w) if self.style != Style::Centre && w < CLOSE_WATCH_M => {
-                LOOKAHEAD_M.min(NARROW_WALL_SHARE * w)
-            }
-            _ => LOOKAHEAD_M,
-        }
+    /// What the teacher sees from `pose`.
+    fn ring(&self, pose: &Pose) -> Ring {
+        Ring::cast(self.geometry, pose)
     }
 
-    /// The target's offset from the centre line at a point with `walls`: the style's wall
-    /// distance from its wall, or the corridor's middle.
-    fn style_offset(&self, walls: Walls) -> Option<f64> {
-        let Walls { left, right } = walls;
-        let width = walls.width();
-        let keep = |d: f64| {
+    /// The distance kept from the boundary in a passage `width` wide (if seen): the style's
+    /// wall distance (and this stretch's bias), at most [`NARROW_WALL_SHARE`] of a narrow
+    /// passage's width, or half the width for the centre style.
+    fn keep(&self, width: Option<f64>) -> f64 {
+        let wall = |d: f64| {
             let kept = d + self.bias;
             match width {
                 Some(w) if w < NARROW_CORRIDOR_M => kept.min(NARROW_WALL_SHARE * w),
                 _ => kept,
             }
         };
-        let offset = match self.style {
-            // A wall much farther than the kept distance is a recess or an opening: hold.
-            Style::Left => left
-                .filter(|&l| l < keep(LEFT_WALL_M) + 1.0)
-                .map(|l| l - keep(LEFT_WALL_M)),
-            Style::Right => right
-                .filter(|&r| r < keep(RIGHT_WALL_M) + 1.0)
-                .map(|r| keep(RIGHT_WALL_M) - r),
-            Style::Centre => match (left, right) {
-                (Some(l), Some(r)) if (l + r) < 5.0 => Some((l - r) / 2.0),
-                _ => None,
-            },
+        let keep = match self.style {
+            Style::Left => wall(LEFT_WALL_M),
+            Style::Right => wall(RIGHT_WALL_M),
+            Style::Centre => width.map_or(LEFT_WALL_M, |w| w / 2.0),
         };
-        offset.map(|o| {
-            let o = o.clamp(-MAX_OFFSET_M, MAX_OFFSET_M);
-            match (left, right) {
-                (Some(l), Some(r)) if l + r > 2.0 * SIDE_MARGIN_M => {
-                    o.clamp(SIDE_MARGIN_M - r, l - SIDE_MARGIN_M)
-                }
-                (Some(l), Some(r)) => (l - r) / 2.0,
-                _ => o,
-            }
-        })
+        keep.max(MIN_KEEP_M)
     }
 
-    /// The heading (robot frame, radians) the teacher wants at `pose`, before imperfections.
-    ///
-    /// The target is the first point of the style's line at least [`LOOKAHEAD_M`] (or, in a
-    /// narrow passage, the shorter [`Teacher::lookahead`]) from the robot, searched along the
-    /// circuit from the robot's projection: on the inside of a corner the style's line is
-    /// shorter than the centre line, and a target too close makes pure pursuit circle round it.
-    pub fn ideal_heading(&mut self, pose: &Pose) -> f64 {
-        let (s, _) = self.circuit.project([pose.x, pose.y]);
-        let (c, heading) = self.circuit.point_at(s + LOOKAHEAD_M);
-        let walls = Walls::across(self.geometry, c, heading);
-        let o = self.style_offset(walls).or(self.offset).unwrap_or(0.0);
-        // Low-pass: a person does not jump to a new line at once.
-        let last = self.offset.unwrap_or(o);
-        self.offset = Some(last + 0.3 * (o - last));
-        let lookahead = self.lookahead(walls);
-        self.aim(pose, s, self.offset.unwrap_or(0.0) + self.drift, lookahead)
-    }
-
-    /// The heading (robot frame, radians) toward the target on the line `offset` metres left
-    /// of the circuit, from `pose` projected at arc length `s`, aiming `lookahead` ahead (see
-    /// [`Teacher::ideal_heading`]).
-    fn aim(&self, pose: &Pose, s: f64, offset: f64, lookahead: f64) -> f64 {
-        const SEARCH_STEP_M: f64 = 0.25;
-        // The offset is measured at one point ahead; where the line it draws passes where the
-        // robot does not fit (a door narrower than the line's distance from its wall), a
-        // person goes through the passage's middle, which the circuit follows.
-        let on_line = |along: f64| {
-            let (c, heading) = self.circuit.point_at(along);
-            let (sin, cos) = heading.sin_cos();
-            let p = [c[0] - sin * offset, c[1] + cos * offset];
-            if self.geometry.clearance(p) < self.body.width / 2.0 {
-                c
-            } else {
-                p
+    /// The heading (robot frame, radians) the teacher wants at `pose`, before imperfections,
+    /// keeping `keep` from its boundary ([`follow::follow`], with the point it kept at the
+    /// last step); straight on where it sees no boundary at all. Remembers the point kept.
+    fn law(&mut self, pose: &Pose, ring: &Ring, keep: f64) -> f64 {
+        let focus = self.focus.map(|f| pose.local(f));
+        match follow::follow(ring, self.side, keep, focus) {
+            Some((heading, q)) => {
+                self.focus = Some(pose.transform(q));
+                heading
             }
-        };
-        let mut ahead = lookahead;
-        let mut target = on_line(s + ahead);
-        while ahead < 4.0 * lookahead && (target[0] - pose.x).hypot(target[1] - pose.y) < lookahead
-        {
-            ahead += SEARCH_STEP_M;
-            target = on_line(s + ahead);
+            None => {
+                self.focus = None;
+                0.0
+            }
         }
-        // A target behind a wall's corner (a narrow corridor turning) is not aimed at through
-        // the wall: the target moves back along the line until the robot can see it.
-        let mut back = ahead;
-        while back > SEARCH_STEP_M && !self.visible(pose, target) {
-            back -= SEARCH_STEP_M;
-            target = on_line(s + back);
-        }
-        wrap_angle((target[1] - pose.y).atan2(target[0] - pose.x) - pose.theta)
     }
 
     /// What the teacher sees of a robot at `pose` that someone else drives: how far it is off
     /// the teacher's line, how far its heading is off the one the teacher would take, and how
     /// near the wall ahead is. It changes nothing (the teacher's imperfections are not in it).
     pub fn watch(&self, pose: &Pose) -> Watch {
+        let ring = self.ring(pose);
+        let keep = self.keep(ring.width(WIDTH_SEEN_M).or(self.width));
+        let off_line_m = ring
+            .nearest(self.side, [0.0, 0.0])
+            .map_or(0.0, |q| (q[0].hypot(q[1]) - keep).abs());
         let (s, _) = self.circuit.project([pose.x, pose.y]);
-        let (c, heading) = self.circuit.point_at(s);
-        let (sin, cos) = heading.sin_cos();
-        let lateral = -(pose.x - c[0]) * sin + (pose.y - c[1]) * cos;
-        let walls = Walls::across(self.geometry, c, heading);
-        let line = self.style_offset(walls).or(self.offset).unwrap_or(0.0);
-        let along = heading - pose.theta;
+        let (_, along) = self.circuit.point_at(s);
         Watch {
-            off_line_m: (lateral - line).abs(),
-            heading_error_rad: self.aim(pose, s, line, LOOKAHEAD_M).abs(),
-            wrong_way: wrap_angle(along).abs() > std::f64::consts::FRAC_PI_2,
+            off_line_m,
+            heading_error_rad: follow::heading(&ring, self.side, keep).map_or(0.0, f64::abs),
+            wrong_way: wrap_angle(along - pose.theta).abs() > std::f64::consts::FRAC_PI_2,
             wall_ahead_m: self
                 .geometry
                 .cast([pose.x, pose.y], pose.theta, WALL_SEARCH_M),
             clearance_m: self.geometry.clearance([pose.x, pose.y]),
         }
-    }
-
-    /// Whether nothing stands between the robot and `target`.
-    fn visible(&self, pose: &Pose, target: [f64; 2]) -> bool {
-        let (dx, dy) = (target[0] - pose.x, target[1] - pose.y);
-        let d = dx.hypot(dy);
-        self.geometry.cast([pose.x, pose.y], dy.atan2(dx), d) >= d
     }
 
     /// Advances the human imperfections by one step.
@@ -717,52 +538,30 @@ impl<'g, R: Rng> Teacher<'g, R> {
         self.in_junction = inside;
     }
 
-    /// A late or a squared corner: on nearing a corner, decides whether it is noticed late;
-    /// while one is, the heading to keep (world frame), until the wall ahead is near or the
-    /// corner passed. A corner noticed in time that a wall follower squares
-    /// ([`CLOSE_WATCH_M`]) is held the same way from nearer and released sooner.
-    fn held_corner(&mut self, pose: &Pose) -> Option<f64> {
-        let length = self.circuit.length();
-        let (s, _) = self.circuit.project([pose.x, pose.y]);
-        let ahead = |c: f64| (c - s).rem_euclid(length);
-        let next = (0..self.corners.len())
-            .min_by(|&a, &b| ahead(self.corners[a].0).total_cmp(&ahead(self.corners[b].0)))?;
-        let (corner_s, heading_in) = self.corners[next];
-        if ahead(corner_s) < CORNER_AHEAD_M && self.decided_corner != Some(next) {
-            self.decided_corner = Some(next);
+    /// Follows the passage's width as `ring` shows it (see [`Teacher::width`]'s field).
+    fn update_width(&mut self, ring: &Ring) {
+        if let Some(w) = ring.width(WIDTH_SEEN_M) {
+            let last = self.width.unwrap_or(w);
+            let rate = if w < last { 0.3 } else { 0.02 };
+            self.width = Some(last + rate * (w - last));
+        }
+    }
+
+    /// A wall ahead noticed late: on coming within [`WALL_NOTICED_M`] of a wall straight
+    /// ahead into which the kept boundary runs (an inside corner, [`Ring::closed_ahead`]: at
+    /// a junction with a branch on the kept side, keeping straight would miss the branch),
+    /// decides whether it is noticed late; while one is, the heading to keep (world frame),
+    /// until the wall is [`LATE_WALL_M`] away.
+    fn held_heading(&mut self, pose: &Pose, ring: &Ring) -> Option<f64> {
+        let ahead = ring.ahead();
+        let near = ahead < WALL_NOTICED_M;
+        if near && !self.wall_ahead {
             let late = self.rng.random::<f64>() < self.imperfections.late_corners;
-            // Only where a wall closes the way straight on: at a junction whose way straight
-            // on is open, keeping straight would take the wrong branch.
-            let reach = ahead(corner_s) + CORNER_AHEAD_M;
-            let closed = self.geometry.cast([pose.x, pose.y], heading_in, reach) < reach;
-            self.holding = (late && closed).then_some(heading_in);
-            self.squaring = None;
-            self.square_ahead =
-                (!late && closed && self.square_corners[next].is_some()).then_some(next);
+            self.holding = (late && ring.closed_ahead(self.side)).then_some(pose.theta);
         }
-        if let Some(k) = self
-            .square_ahead
-            .filter(|_| ahead(corner_s) < SQUARE_FROM_M)
-        {
-            self.square_ahead = None;
-            self.squaring = Some(k);
-            self.holding = self.square_corners[k].map(|c| c.heading);
-        }
-        let square = self.squaring.and_then(|k| self.square_corners[k]);
-        let turn_at = if square.is_some() {
-            SQUARE_WALL_M
-        } else {
-            LATE_WALL_M
-        };
-        let wall_ahead = self.geometry.cast([pose.x, pose.y], pose.theta, turn_at);
-        let passed = ahead(corner_s) > CORNER_AHEAD_M;
-        let level = square.is_some_and(|c| {
-            let (sin, cos) = c.heading.sin_cos();
-            (pose.x - c.point[0]) * cos + (pose.y - c.point[1]) * sin > SQUARE_PAST_M
-        });
-        if wall_ahead < turn_at || passed || level {
+        self.wall_ahead = near;
+        if ahead < LATE_WALL_M || !near {
             self.holding = None;
-            self.squaring = None;
         }
         self.holding
     }
@@ -770,9 +569,12 @@ impl<'g, R: Rng> Teacher<'g, R> {
     /// The command at `pose`.
     pub fn command(&mut self, pose: &Pose) -> Command {
         self.update_imperfections(pose);
-        let mut heading = match self.held_corner(pose) {
+        let ring = self.ring(pose);
+        self.update_width(&ring);
+        let keep = (self.keep(self.width) - self.drift).max(MIN_KEEP_M);
+        let mut heading = match self.held_heading(pose, &ring) {
             Some(kept) => wrap_angle(kept - pose.theta),
-            None => self.ideal_heading(pose),
+            None => self.law(pose, &ring, keep),
         };
         if self.overcorrecting > 0.0 {
             heading *= self.imperfections.overcorrection_gain;
