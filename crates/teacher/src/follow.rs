@@ -72,14 +72,68 @@ impl Side {
 }
 
 /// The boundary a follower sees: hit points in its own frame (x ahead, y left), in angular
-/// order, `None` where a beam reached [`RING_RANGE_M`].
+/// order (`None` where a beam reached [`RING_RANGE_M`]), and how they join into walls.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Ring {
-    /// One entry per beam.
-    pub points: Vec<Option<[f64; 2]>>,
+    points: Vec<Option<[f64; 2]>>,
+    /// Per beam, the beam its wall goes on to: the next one, or across a gap narrower than
+    /// [`PASSAGE_MIN_M`] to the first hit beyond it.
+    links: Vec<Option<usize>>,
+    /// Per beam, the beam whose wall goes on to it (the inverse of `links`).
+    back: Vec<Option<usize>>,
+    /// Beams that see through such a gap (the room behind a door): not the boundary.
+    hidden: Vec<bool>,
 }
 
+/// A gap is looked across over at most this many beams (60°).
+const BRIDGE_BEAMS: usize = RING_BEAMS / 6;
+
 impl Ring {
+    /// The ring of `points` (one per beam, in angular order).
+    pub fn new(points: Vec<Option<[f64; 2]>>) -> Ring {
+        let n = points.len();
+        let range = |p: [f64; 2]| p[0].hypot(p[1]);
+        let mut links = vec![None; n];
+        let mut hidden = vec![false; n];
+        for k in 0..n {
+            let Some(a) = points[k] else { continue };
+            // The farthest beam within reach whose hit is nearer than PASSAGE_MIN_M to this
+            // one, with every beam between seeing farther than both: a door's two sides seen
+            // from aslant, the room behind it between them.
+            let across = (1..BRIDGE_BEAMS.min(n)).rev().find_map(|m| {
+                let j = (k + m) % n;
+                let b = points[j]?;
+                let behind = (1..m).all(|i| {
+                    points[(k + i) % n].is_none_or(|c| range(c) > range(a).max(range(b)))
+                });
+                (dist(a, b) < PASSAGE_MIN_M && (m == 1 || behind)).then_some((m, j))
+            });
+            if let Some((m, j)) = across {
+                links[k] = Some(j);
+                (1..m).for_each(|i| hidden[(k + i) % n] = true);
+            }
+        }
+        for k in 0..n {
+            if hidden[k] {
+                links[k] = None;
+            }
+        }
+        let mut back = vec![None; n];
+        for (k, link) in links.iter().enumerate() {
+            if let Some(j) = *link
+                && !hidden[j]
+            {
+                back[j] = Some(k);
+            }
+        }
+        Ring {
+            points,
+            links,
+            back,
+            hidden,
+        }
+    }
+
     /// What a follower at `pose` sees of `geometry`.
     pub fn cast(geometry: &Geometry, pose: &Pose) -> Ring {
         let directions: Vec<[f64; 2]> = (0..RING_BEAMS)
@@ -96,53 +150,56 @@ impl Ring {
             RING_RANGE_M,
             &mut ranges,
         );
-        Ring {
-            points: directions
+        Ring::new(
+            directions
                 .iter()
                 .zip(&ranges)
                 .map(|(d, &r)| (r < RING_RANGE_M - 1e-6).then(|| [d[0] * r, d[1] * r]))
                 .collect(),
-        }
+        )
     }
 
-    /// The boundary's pieces, with the beam each starts at: neighbouring hits closer than
-    /// [`PASSAGE_MIN_M`] joined, every hit a piece of its own.
+    /// The hits the boundary is made of (those not seen through a narrow gap).
+    fn visible(&self, k: usize) -> Option<[f64; 2]> {
+        self.points[k].filter(|_| !self.hidden[k])
+    }
+
+    /// The boundary's pieces, with the beam each starts at: a hit joined to the one its wall
+    /// goes on to, or alone.
     fn pieces(&self) -> impl Iterator<Item = (usize, [f64; 2], [f64; 2])> + '_ {
-        let n = self.points.len();
-        (0..n).filter_map(move |k| match (self.points[k], self.points[(k + 1) % n]) {
-            (Some(a), Some(b)) if dist(a, b) < PASSAGE_MIN_M => Some((k, a, b)),
-            (Some(a), _) => Some((k, a, a)),
-            _ => None,
+        (0..self.points.len()).filter_map(move |k| {
+            let a = self.visible(k)?;
+            let b = self.links[k].and_then(|j| self.points[j]).unwrap_or(a);
+            Some((k, a, b))
         })
     }
 
-    /// Whether beams `k` and `k + 1` are hits joined into one piece.
-    fn joined(&self, k: usize) -> bool {
-        let n = self.points.len();
-        matches!((self.points[k], self.points[(k + 1) % n]), (Some(a), Some(b)) if dist(a, b) < PASSAGE_MIN_M)
-    }
-
     /// The beams of `side`'s wall: from the beam square to that side round toward the front
-    /// and on across it, as long as the hits are joined. A wall ahead on them is the kept
-    /// wall turning (an inside corner); one off them (the far side of an opening, the tip of
-    /// a block across a junction) is not the boundary kept.
+    /// and on across it, as long as the wall goes on. A wall ahead on them is the kept wall
+    /// turning (an inside corner); one off them (the far side of an opening, the tip of a
+    /// block across a junction) is not the boundary kept.
     fn kept_wall(&self, side: Side) -> Vec<bool> {
         let n = self.points.len();
         let mut kept = vec![false; n];
-        let mut k = match side {
+        let start = match side {
             Side::Left => n / 4,
             Side::Right => 3 * n / 4,
         };
-        if self.points[k].is_none() {
+        let mut k = start;
+        if self.visible(k).is_none() {
             return kept;
         }
         kept[k] = true;
-        for _ in 0..n / 2 {
-            let (next, link) = match side {
-                Side::Left => ((k + n - 1) % n, (k + n - 1) % n),
-                Side::Right => ((k + 1) % n, k),
+        // Toward the front: clockwise (down the beams) on the left, up them on the right.
+        while let Some(next) = match side {
+            Side::Left => self.back[k],
+            Side::Right => self.links[k],
+        } {
+            let turned = match side {
+                Side::Left => (start + n - next) % n,
+                Side::Right => (next + n - start) % n,
             };
-            if !self.joined(link) {
+            if kept[next] || turned > n / 2 {
                 break;
             }
             kept[next] = true;
@@ -173,7 +230,6 @@ impl Ring {
         let s = side.sign();
         let kept = self.kept_wall(side);
         let chains = self.chains();
-        let n = self.points.len();
         let focused = focus.and_then(|f| {
             self.pieces()
                 .map(|(k, a, b)| (k, dist(closest_on_segment(f, a, b), f)))
@@ -191,31 +247,32 @@ impl Ring {
             .filter_map(|(k, a, b)| {
                 let q = closest_on_segment(from, a, b);
                 let ahead = q[1].abs() < AHEAD_HALF_WIDTH_M && q[0] > 0.0;
-                let on_kept = kept[k] && kept[(k + 1) % n];
+                let on_kept = kept[k] && self.links[k].is_none_or(|j| kept[j]);
                 (s * q[1] > 0.0 || (ahead && on_kept)).then_some((k, q))
             })
             .min_by(|p, q| apparent(p).total_cmp(&apparent(q)))
             .map(|(_, q)| q)
     }
 
-    /// Per beam, the chain of joined pieces it starts (beams whose hits are joined one to
-    /// the next share a number).
+    /// Per beam, the wall it is part of (beams whose walls go on one to the next share a
+    /// number).
     fn chains(&self) -> Vec<usize> {
         let n = self.points.len();
-        let mut chain = vec![0; n];
-        let mut id = 0;
-        for k in 1..n {
-            if !self.joined(k - 1) {
-                id += 1;
+        let mut chain: Vec<usize> = (0..n).collect();
+        fn root(chain: &mut [usize], mut k: usize) -> usize {
+            while chain[k] != k {
+                chain[k] = chain[chain[k]];
+                k = chain[k];
             }
-            chain[k] = id;
+            k
         }
-        // The ring closes: the last chain goes on into the first.
-        if self.joined(n - 1) {
-            let last = chain[n - 1];
-            chain.iter_mut().filter(|c| **c == last).for_each(|c| *c = 0);
+        for k in 0..n {
+            if let Some(j) = self.links[k] {
+                let (a, b) = (root(&mut chain, k), root(&mut chain, j));
+                chain[a.max(b)] = a.min(b);
+            }
         }
-        chain
+        (0..n).map(|k| root(&mut chain, k)).collect()
     }
 
     /// The free way straight ahead: the nearest hit within [`AHEAD_HALF_WIDTH_M`] of the
@@ -302,44 +359,54 @@ fn closest_on_segment(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> [f64; 2] {
 mod tests {
     use super::*;
 
-    /// A ring of a straight wall `d` metres to the left (y = d), seen out to the range.
-    fn wall_left(d: f64) -> Ring {
-        Ring {
-            points: (0..RING_BEAMS)
+    /// The hits of a straight wall `d` metres to the left (y = d), seen out to the range,
+    /// with `behind` (x from, x to, depth): a gap in it through which a wall `depth` metres
+    /// farther is seen (a door into a room), or nothing (an opening) for a depth of 0.
+    fn wall_left(d: f64, gap: Option<(f64, f64, f64)>) -> Ring {
+        Ring::new(
+            (0..RING_BEAMS)
                 .map(|k| {
                     let a = k as f64 * std::f64::consts::TAU / RING_BEAMS as f64;
                     let (s, c) = a.sin_cos();
-                    (s > 0.0 && d / s < RING_RANGE_M).then(|| [c * d / s, d])
+                    let at = |y: f64| (s > 0.0 && y / s < RING_RANGE_M).then(|| [c * y / s, y]);
+                    let p = at(d)?;
+                    match gap {
+                        Some((from, to, depth)) if p[0] > from && p[0] < to => {
+                            (depth > 0.0).then(|| at(d + depth)).flatten()
+                        }
+                        _ => Some(p),
+                    }
                 })
                 .collect(),
-        }
+        )
     }
 
     #[test]
     fn along_a_wall_the_line_kept_is_held_and_an_error_turns_back_to_it() {
-        let on = heading(&wall_left(1.3), Side::Left, 1.3).unwrap();
+        let on = heading(&wall_left(1.3, None), Side::Left, 1.3).unwrap();
         assert!(on.abs() < 1e-9, "{on}");
-        let far = heading(&wall_left(2.3), Side::Left, 1.3).unwrap();
+        let far = heading(&wall_left(2.3, None), Side::Left, 1.3).unwrap();
         assert!((far - std::f64::consts::FRAC_PI_4).abs() < 1e-9, "{far}");
-        let near = heading(&wall_left(0.8), Side::Left, 1.3).unwrap();
+        let near = heading(&wall_left(0.8, None), Side::Left, 1.3).unwrap();
         assert!(near < 0.0, "{near}");
         // Kept on the right, the left wall is not the boundary.
-        assert_eq!(heading(&wall_left(1.3), Side::Right, 1.3), None);
+        assert_eq!(heading(&wall_left(1.3, None), Side::Right, 1.3), None);
     }
 
     #[test]
     fn a_door_in_the_wall_is_bridged_and_an_opening_is_not() {
-        let with_gap = |from: f64, to: f64| Ring {
-            points: wall_left(1.0)
-                .points
-                .into_iter()
-                .map(|p| p.filter(|p| p[0] < from || p[0] > to))
-                .collect(),
-        };
-        let door = with_gap(0.2, 0.2 + 0.9);
-        let beside = door.nearest(Side::Left, [0.5, 0.0]).unwrap();
-        assert!((beside[1] - 1.0).abs() < 1e-6, "{beside:?}");
-        let opening = with_gap(-1.0, 3.0);
+        // A 0.9 m door ahead on the left, with or without the room behind it in view (seen
+        // aslant, the room's far wall lies between the door's two sides).
+        for depth in [0.0, 2.0] {
+            let door = wall_left(1.0, Some((0.2, 1.1, depth)));
+            let beside = door.nearest(Side::Left, [0.65, 0.0]).unwrap();
+            // On the bridge across the door, square to the point asked from.
+            assert!(
+                (beside[0] - 0.65).abs() < 0.05 && (beside[1] - 1.0).abs() < 0.05,
+                "depth {depth}: {beside:?}"
+            );
+        }
+        let opening = wall_left(1.0, Some((-1.0, 3.0, 0.0)));
         let corner = opening.nearest(Side::Left, [0.5, 0.0]).unwrap();
         assert!(corner[0] < -0.9 || corner[0] > 2.9, "{corner:?}");
     }

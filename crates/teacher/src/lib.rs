@@ -34,8 +34,11 @@
 //! ever does, and it can only know what to do there if the teacher showed it.
 
 pub mod follow;
+mod follower;
 
-use follow::{Ring, Side};
+pub use follower::Follower;
+
+use follow::Ring;
 use rand::{Rng, RngExt};
 use rand_distr::{Distribution, StandardNormal};
 use robot::{Command, HeadingMap, Percept, Pose, wrap_angle};
@@ -57,12 +60,6 @@ pub const RIGHT_WALL_M: f64 = 1.5;
 pub const LATE_WALL_M: f64 = 1.0;
 /// A wall ahead within this is noticed, in time or late, metres.
 const WALL_NOTICED_M: f64 = 3.0;
-/// The teacher checks this far ahead (seconds of its command) that it will not touch a wall.
-const CLEAR_AHEAD_S: f64 = 1.0;
-/// Speed of backing out of a corner the teacher has wedged itself in, m/s.
-const REVERSE_SPEED: f64 = 0.1;
-/// Headings tried, either side, when the wanted one would touch a wall, degrees apart.
-const CLEAR_SEARCH_STEP_DEG: f64 = 5.0;
 /// Walls farther than this straight ahead are not near ([`Watch::wall_ahead_m`]), metres.
 const WALL_SEARCH_M: f64 = 3.5;
 /// In a passage narrower than this (metres) a wall follower keeps its wall at most
@@ -77,9 +74,6 @@ pub const NARROW_WALL_SHARE: f64 = 0.3;
 /// The closest a follower keeps to a boundary, metres: the body's half-width (0.2 m) and
 /// room for its wobble.
 pub const MIN_KEEP_M: f64 = 0.45;
-/// Passages up to this wide (the two walls in view within [`follow::RING_RANGE_M`]) are
-/// measured, metres.
-const WIDTH_SEEN_M: f64 = 5.0;
 
 /// A demonstrated driving style.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -339,18 +333,15 @@ impl TakeoverRule {
     }
 }
 
-/// The scripted teacher, driving one style from one circuit's start.
+/// The scripted teacher: a [`Follower`] of one style, started on one circuit, with a
+/// person's imperfections.
 #[derive(Debug, Clone)]
 pub struct Teacher<'g, R> {
     geometry: &'g Geometry,
     circuit: Circuit,
-    style: Style,
-    /// The boundary it keeps to.
-    side: Side,
-    heading_map: HeadingMap,
+    follower: Follower<'g>,
     imperfections: Imperfections,
     dt: f64,
-    body: robot::Body,
     /// Its randomness, owned by the caller's seed.
     rng: R,
     /// Headings decided but not yet acted on (the reaction lag).
@@ -366,15 +357,10 @@ pub struct Teacher<'g, R> {
     /// Whether the teacher was inside a junction region at the last step.
     in_junction: bool,
     junctions: Vec<([f64; 2], f64)>,
-    /// The passage's width, followed as it narrows at once and as it widens slowly (a
-    /// junction or a door recess widens it for a moment, a new corridor for good).
-    width: Option<f64>,
     /// Whether a wall is ahead within [`WALL_NOTICED_M`] (its noticing decided).
     wall_ahead: bool,
     /// While a wall ahead noticed late is approached: the heading kept, world frame.
     holding: Option<f64>,
-    /// The boundary point kept at the last step, world frame.
-    focus: Option<[f64; 2]>,
 }
 
 impl<'g, R: Rng> Teacher<'g, R> {
@@ -389,19 +375,12 @@ impl<'g, R: Rng> Teacher<'g, R> {
         let circuit = route(annotations, config.style, config.sense)?.clone();
         let imperfections = config.imperfections;
         let lag = (imperfections.lag_s / config.dt).round().max(0.0) as usize;
-        let side = match config.style.turn_rule(config.sense) {
-            TurnRule::Leftmost => Side::Left,
-            TurnRule::Rightmost => Side::Right,
-        };
         Ok(Teacher {
             geometry,
             circuit,
-            style: config.style,
-            side,
-            heading_map: config.heading_map,
+            follower: Follower::new(geometry, config),
             imperfections,
             dt: config.dt,
-            body: config.body,
             rng,
             pending: VecDeque::from(vec![0.0; lag]),
             noise: 0.0,
@@ -414,10 +393,8 @@ impl<'g, R: Rng> Teacher<'g, R> {
                 .iter()
                 .map(|j| (j.centre, j.radius))
                 .collect(),
-            width: None,
             wall_ahead: false,
             holding: None,
-            focus: None,
         })
     }
 
@@ -445,61 +422,18 @@ impl<'g, R: Rng> Teacher<'g, R> {
         StandardNormal.sample(&mut self.rng)
     }
 
-    /// What the teacher sees from `pose`.
-    fn ring(&self, pose: &Pose) -> Ring {
-        Ring::cast(self.geometry, pose)
-    }
-
-    /// The distance kept from the boundary in a passage `width` wide (if seen): the style's
-    /// wall distance (and this stretch's bias), at most [`NARROW_WALL_SHARE`] of a narrow
-    /// passage's width, or half the width for the centre style.
-    fn keep(&self, width: Option<f64>) -> f64 {
-        let wall = |d: f64| {
-            let kept = d + self.bias;
-            match width {
-                Some(w) if w < NARROW_CORRIDOR_M => kept.min(NARROW_WALL_SHARE * w),
-                _ => kept,
-            }
-        };
-        let keep = match self.style {
-            Style::Left => wall(LEFT_WALL_M),
-            Style::Right => wall(RIGHT_WALL_M),
-            Style::Centre => width.map_or(LEFT_WALL_M, |w| w / 2.0),
-        };
-        keep.max(MIN_KEEP_M)
-    }
-
-    /// The heading (robot frame, radians) the teacher wants at `pose`, before imperfections,
-    /// keeping `keep` from its boundary ([`follow::follow`], with the point it kept at the
-    /// last step); straight on where it sees no boundary at all. Remembers the point kept.
-    fn law(&mut self, pose: &Pose, ring: &Ring, keep: f64) -> f64 {
-        let focus = self.focus.map(|f| pose.local(f));
-        match follow::follow(ring, self.side, keep, focus) {
-            Some((heading, q)) => {
-                self.focus = Some(pose.transform(q));
-                heading
-            }
-            None => {
-                self.focus = None;
-                0.0
-            }
-        }
-    }
-
     /// What the teacher sees of a robot at `pose` that someone else drives: how far it is off
     /// the teacher's line, how far its heading is off the one the teacher would take, and how
     /// near the wall ahead is. It changes nothing (the teacher's imperfections are not in it).
     pub fn watch(&self, pose: &Pose) -> Watch {
-        let ring = self.ring(pose);
-        let keep = self.keep(ring.width(WIDTH_SEEN_M).or(self.width));
-        let off_line_m = ring
-            .nearest(self.side, [0.0, 0.0])
-            .map_or(0.0, |q| (q[0].hypot(q[1]) - keep).abs());
+        let ring = self.follower.ring(pose);
+        let keep = self.follower.keep(self.bias, &ring);
         let (s, _) = self.circuit.project([pose.x, pose.y]);
         let (_, along) = self.circuit.point_at(s);
         Watch {
-            off_line_m,
-            heading_error_rad: follow::heading(&ring, self.side, keep).map_or(0.0, f64::abs),
+            off_line_m: self.follower.off_line(&ring, keep),
+            heading_error_rad: follow::heading(&ring, self.follower.side(), keep)
+                .map_or(0.0, f64::abs),
             wrong_way: wrap_angle(along - pose.theta).abs() > std::f64::consts::FRAC_PI_2,
             wall_ahead_m: self
                 .geometry
@@ -538,15 +472,6 @@ impl<'g, R: Rng> Teacher<'g, R> {
         self.in_junction = inside;
     }
 
-    /// Follows the passage's width as `ring` shows it (see [`Teacher::width`]'s field).
-    fn update_width(&mut self, ring: &Ring) {
-        if let Some(w) = ring.width(WIDTH_SEEN_M) {
-            let last = self.width.unwrap_or(w);
-            let rate = if w < last { 0.3 } else { 0.02 };
-            self.width = Some(last + rate * (w - last));
-        }
-    }
-
     /// A wall ahead noticed late: on coming within [`WALL_NOTICED_M`] of a wall straight
     /// ahead into which the kept boundary runs (an inside corner, [`Ring::closed_ahead`]: at
     /// a junction with a branch on the kept side, keeping straight would miss the branch),
@@ -557,7 +482,8 @@ impl<'g, R: Rng> Teacher<'g, R> {
         let near = ahead < WALL_NOTICED_M;
         if near && !self.wall_ahead {
             let late = self.rng.random::<f64>() < self.imperfections.late_corners;
-            self.holding = (late && ring.closed_ahead(self.side)).then_some(pose.theta);
+            let corner = ring.closed_ahead(self.follower.side());
+            self.holding = (late && corner).then_some(pose.theta);
         }
         self.wall_ahead = near;
         if ahead < LATE_WALL_M || !near {
@@ -569,12 +495,12 @@ impl<'g, R: Rng> Teacher<'g, R> {
     /// The command at `pose`.
     pub fn command(&mut self, pose: &Pose) -> Command {
         self.update_imperfections(pose);
-        let ring = self.ring(pose);
-        self.update_width(&ring);
-        let keep = (self.keep(self.width) - self.drift).max(MIN_KEEP_M);
+        let ring = self.follower.ring(pose);
+        self.follower.observe(&ring);
+        let keep = (self.follower.keep(self.bias, &ring) - self.drift).max(MIN_KEEP_M);
         let mut heading = match self.held_heading(pose, &ring) {
             Some(kept) => wrap_angle(kept - pose.theta),
-            None => self.law(pose, &ring, keep),
+            None => self.follower.heading(pose, &ring, keep),
         };
         if self.overcorrecting > 0.0 {
             heading *= self.imperfections.overcorrection_gain;
@@ -582,59 +508,7 @@ impl<'g, R: Rng> Teacher<'g, R> {
         heading += self.noise;
         self.pending.push_back(heading);
         let acted = self.pending.pop_front().unwrap_or(heading);
-        self.unblocked(pose, acted)
-    }
-
-    /// The command for `heading`, or, when the next [`CLEAR_AHEAD_S`] of it would touch a
-    /// wall, for the nearest heading within 90° that does not (a person steers round the
-    /// corner of a narrow door rather than into it); where none does, the same over a half
-    /// and a quarter of that time (creeping past a tight spot); turning on the spot toward
-    /// the side with more room when even that fails.
-    fn unblocked(&self, pose: &Pose, heading: f64) -> Command {
-        let step = CLEAR_SEARCH_STEP_DEG.to_radians();
-        let tries = (90.0 / CLEAR_SEARCH_STEP_DEG) as usize;
-        for share in [1.0, 0.5, 0.25] {
-            for k in 0..=tries {
-                for sign in [1.0, -1.0] {
-                    let c = self.heading_map.command(heading + sign * k as f64 * step);
-                    if self.clear(pose, c, share * CLEAR_AHEAD_S) {
-                        return c;
-                    }
-                    if k == 0 {
-                        break;
-                    }
-                }
-            }
-        }
-        // Wedged: turn on the spot toward the side with more room, else the other way, else
-        // back off slowly (as a person reverses out of a corner), else wait.
-        let room = |side: f64| self.geometry.cast([pose.x, pose.y], pose.theta + side, 8.0);
-        let side = if room(std::f64::consts::FRAC_PI_2) >= room(-std::f64::consts::FRAC_PI_2) {
-            1.0
-        } else {
-            -1.0
-        };
-        let turn = |sign: f64| self.heading_map.command(sign * std::f64::consts::FRAC_PI_2);
-        let back = Command {
-            v: -REVERSE_SPEED,
-            omega: 0.0,
-        };
-        [turn(side), turn(-side), back]
-            .into_iter()
-            .find(|&c| self.clear(pose, c, 0.25 * CLEAR_AHEAD_S))
-            .unwrap_or(Command { v: 0.0, omega: 0.0 })
-    }
-
-    /// Whether driving `command` from `pose` for `seconds` stays off the walls.
-    fn clear(&self, pose: &Pose, command: Command, seconds: f64) -> bool {
-        let steps = (seconds / self.dt).round().max(1.0) as usize;
-        let mut p = *pose;
-        (0..steps).all(|_| {
-            p = p.advance(command, self.dt);
-            !self
-                .geometry
-                .footprint_hits(p.x, p.y, p.theta, self.body.length, self.body.width)
-        })
+        self.follower.command(pose, acted)
     }
 }
 
