@@ -148,8 +148,10 @@ pub enum TeacherError {
     },
 }
 
-/// The circuit `style` drives going round in `sense`: the building's tour when the style's
-/// rule traces it, else the longest circuit that rule traces in that sense.
+/// The circuit `style` drives going round in `sense`: the longest one its own follower
+/// drove (a circuit [`Circuit::traced_by`] the style), else the building's tour when the
+/// style's rule traces it on the corridor graph, else the longest circuit that rule traces
+/// in that sense.
 pub fn route(
     annotations: &Annotations,
     style: Style,
@@ -160,10 +162,14 @@ pub fn route(
         .circuits
         .iter()
         .filter(|c| c.rule == rule && c.sense == sense);
+    let longest = |a: &&Circuit, b: &&Circuit| a.length().total_cmp(&b.length());
+    let graph = candidates.clone().filter(|c| c.traced_by.is_none());
     candidates
         .clone()
-        .find(|c| c.tour)
-        .or_else(|| candidates.max_by(|a, b| a.length().total_cmp(&b.length())))
+        .filter(|c| c.traced_by.as_deref() == Some(style.name()))
+        .max_by(longest)
+        .or_else(|| graph.clone().find(|c| c.tour))
+        .or_else(|| graph.max_by(longest))
         .ok_or(TeacherError::NoRoute { style, rule, sense })
 }
 

@@ -1249,7 +1249,8 @@ fn fg_building(cells: &[usize], len: usize) -> Vec<bool> {
     v
 }
 
-fn sense_of(area: f64) -> Sense {
+/// The sense a closed polyline of signed area `area` goes round in.
+pub fn sense_of(area: f64) -> Sense {
     if area < 0.0 { Sense::Cw } else { Sense::Ccw }
 }
 
@@ -1363,7 +1364,8 @@ fn crossing(lines: &[([f64; 2], [f64; 2])]) -> Option<[f64; 2]> {
     Some([(c * rx - b * ry) / det, (a * ry - b * rx) / det])
 }
 
-fn signed_area(points: &[[f64; 2]]) -> f64 {
+/// The signed area a closed polyline encloses, square metres: positive counter-clockwise.
+pub fn signed_area(points: &[[f64; 2]]) -> f64 {
     let n = points.len();
     (0..n)
         .map(|i| {
@@ -1375,7 +1377,7 @@ fn signed_area(points: &[[f64; 2]]) -> f64 {
 }
 
 /// Douglas–Peucker on a closed polyline, keeping points within `tolerance` of the line.
-fn simplify_closed(points: &[[f64; 2]], tolerance: f64) -> Vec<[f64; 2]> {
+pub fn simplify_closed(points: &[[f64; 2]], tolerance: f64) -> Vec<[f64; 2]> {
     let n = points.len();
     if n < 4 {
         return points.to_vec();

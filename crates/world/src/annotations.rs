@@ -151,6 +151,11 @@ pub struct Circuit {
     pub tour: bool,
     /// Corner points in order; the last connects back to the first.
     pub waypoints: Vec<[f64; 2]>,
+    /// The style whose follower drove it, for a circuit traced by driving (`left`, `right`,
+    /// `centre`); absent for one traced on the corridor graph. Absent in files written
+    /// before it existed.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub traced_by: Option<String>,
 }
 
 impl Circuit {
@@ -177,6 +182,7 @@ impl Circuit {
             sense,
             tour,
             waypoints,
+            traced_by: None,
         }
     }
 }
