@@ -24,8 +24,12 @@ pub fn annotate(args: &AnnotateArgs) -> Result<()> {
         fit_length_m: args.fit_length,
         unknown_is_obstacle: !args.unknown_free,
     };
-    let annotated = world::annotate(&world.map, &options)
+    let mut annotated = world::annotate(&world.map, &options)
         .with_context(|| format!("{}: cannot annotate", args.map))?;
+    // The routes are what the styles' followers drive there, not the corridor graph's.
+    let geometry = world::Geometry::new(&world.map, options.unknown_is_obstacle);
+    let route_set = experiment::routes::route_set(&geometry, &annotated);
+    annotated.annotations.circuits = route_set.circuits;
     let a = &annotated.annotations;
     let r = &annotated.report;
     crate::files::write_file(&output, a.to_json().as_bytes())?;
@@ -66,6 +70,14 @@ pub fn annotate(args: &AnnotateArgs) -> Result<()> {
     for line in routes(a) {
         println!("  {line}");
     }
+    for line in &route_set.refused {
+        println!("  refused {line}");
+    }
+    println!(
+        "  the routes cover {:.0}% of the building's corridors at least {} m wide (the middle of its passages)",
+        100.0 * route_set.coverage,
+        world::annotate::PASSAGE_MIN_M
+    );
     println!("wrote {}", output.display());
     Ok(())
 }

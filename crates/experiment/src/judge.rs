@@ -21,7 +21,9 @@
 //!   the demonstrated sense. It is a pace, so it scales with the run's length (20 m in the
 //!   full experiment's 2 minutes, 10 m in the quick subset's minute): a third of the
 //!   teacher's (about 0.5 m/s along the route), so a run that meets it went round the way
-//!   demonstrated rather than back and forth or round a block the other way.
+//!   demonstrated rather than back and forth or round a block the other way. On an open
+//!   route (one a follower drives before it settles into a loop) no more than its length is
+//!   asked, and a run that reaches its end stops there: there is no more route to judge on.
 //! - **No junction**: the run passed no junction the demonstrated way, on a route that has
 //!   junctions. A run is judged on its turns, so one that never met a turn shows nothing of
 //!   the style's rule, however far it went (in the full experiment 20 m of progress already
@@ -343,18 +345,11 @@ impl<'a> Judge<'a> {
             self.decide(Failure::Stall { time });
         }
 
-        // Progress along the route: the wrapped change of the projection's arc length.
+        // Progress along the route: the change of the projection's arc length.
         let route = self.demonstrated.route;
         let (s, _) = route.project([after.x, after.y]);
         if let Some(last) = self.last_s {
-            let length = route.length();
-            let mut ds = s - last;
-            if ds > length / 2.0 {
-                ds -= length;
-            } else if ds < -length / 2.0 {
-                ds += length;
-            }
-            self.progress += ds;
+            self.progress += route.progress(last, s);
         }
         self.last_s = Some(s);
 
@@ -516,7 +511,14 @@ impl<'a> Judge<'a> {
                 per_min: oscillations_per_min,
             });
         }
-        if !decided && self.progress < MIN_PROGRESS_SPEED * full_duration_s {
+        // An open route asks for no more than its length.
+        let route = self.demonstrated.route;
+        let required = if route.open {
+            (MIN_PROGRESS_SPEED * full_duration_s).min(route.length())
+        } else {
+            MIN_PROGRESS_SPEED * full_duration_s
+        };
+        if !decided && self.progress < required {
             failures.push(Failure::LittleProgress {
                 progress_m: self.progress,
             });
@@ -626,7 +628,9 @@ pub fn judged_run(
     let _ = sim::drive(sim, pilot, start, steps, rng, |step| {
         fallbacks.add(step.decision);
         judge.observe(step);
-        let lap_closed = until == RunUntil::LapClosed && judge.progress >= lap;
+        // The end of an open route ends the run: there is no more route to judge it on.
+        let open = judge.demonstrated.route.open;
+        let lap_closed = (until == RunUntil::LapClosed || open) && judge.progress >= lap;
         if judge.decided().is_some() || lap_closed {
             Err(Stop)
         } else {

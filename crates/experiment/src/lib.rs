@@ -15,6 +15,7 @@ mod episode;
 pub mod evidence;
 pub mod fingerprint;
 pub mod judge;
+pub mod routes;
 pub mod stalls;
 pub mod store;
 pub mod summary;

@@ -184,7 +184,12 @@ pub fn random_pose_on_circuit(
     collides: impl Fn(&Pose) -> bool,
     rng: &mut impl Rng,
 ) -> Result<Pose, StartError> {
-    let length = circuit.length();
+    // On an open route, starts leave at least half of it ahead, for the run to be judged on.
+    let length = if circuit.open {
+        circuit.length() / 2.0
+    } else {
+        circuit.length()
+    };
     for _ in 0..ATTEMPTS {
         let (p, heading) = circuit.point_at(rng.random_range(0.0..length));
         let theta = heading + rng.random_range(-HEADING_SPREAD..HEADING_SPREAD);

@@ -29,10 +29,10 @@ pub const RING_BEAMS: usize = 180;
 /// How far it sees, metres: twice the widest wall distance kept, and a corner's approach.
 pub const RING_RANGE_M: f64 = 4.0;
 /// Gaps in a boundary narrower than this are bridged, metres: passages a follower does not
-/// take. The Pioneer 3DX is 0.40 m wide; a person drives it through a 0.8 m door, but a
-/// follower keeping its distance from a wall passes a door by, as a person following a wall
-/// does. Every opening at least this wide is one the follower turns into.
-pub const PASSAGE_MIN_M: f64 = 1.2;
+/// take (doors; [`world::annotate::PASSAGE_MIN_M`], the one limit for followers and the
+/// corridors their routes should cover). Every opening at least this wide is one the
+/// follower turns into.
+pub const PASSAGE_MIN_M: f64 = world::annotate::PASSAGE_MIN_M;
 /// The look-ahead point's distance ahead of the robot, metres: near enough to hold a line
 /// in a 1.2 m passage, far enough to see a corner a little before it.
 pub const LOOKAHEAD_M: f64 = 0.5;

@@ -409,8 +409,13 @@ impl<'g, R: Rng> Teacher<'g, R> {
         &self.circuit
     }
 
-    /// A start on the route: the middle of its longest straight, heading along it.
+    /// A start on the route: the start of an open route, else the middle of its longest
+    /// straight, heading along it.
     pub fn start_pose(&self) -> Pose {
+        if self.circuit.open {
+            let (p, heading) = self.circuit.point_at(0.0);
+            return Pose::new(p[0], p[1], heading);
+        }
         let mut s = 0.0;
         let mut best = (0.0, 0.0);
         for (a, b) in self.circuit.segments() {

@@ -169,7 +169,22 @@ pub struct AnnotateReport {
     pub corridor_half_width_m: f64,
     /// Things a user should know (no loop, so no circuits; …).
     pub warnings: Vec<String>,
+    /// The middle of the building's passages at least [`PASSAGE_MIN_M`] wide (the ridge of its
+    /// free space, every cell on it), each point with its clearance, metres: the corridors a
+    /// map's routes should cover.
+    pub corridor_ridge: Vec<([f64; 2], f64)>,
+    /// Points of that ridge at least [`SEED_SPACING_M`] apart, the widest first: where a
+    /// style's follower is started to find the loops it drives.
+    pub seeds: Vec<[f64; 2]>,
 }
+
+/// Passages narrower than this are doors, not corridors, metres: a follower keeping its
+/// distance from a wall passes them by (the Pioneer 3DX is 0.40 m wide; a person drives it
+/// through a 0.8 m door, but a follower 0.6 m off each side of its line does not), and the
+/// corridors a map's routes should cover are the wider ones.
+pub const PASSAGE_MIN_M: f64 = 1.2;
+/// Followers are started this far apart along the corridors' ridge, metres.
+pub const SEED_SPACING_M: f64 = 12.0;
 
 /// Annotations derived from a map, and what was found on the way.
 #[derive(Debug, Clone, PartialEq)]
@@ -473,8 +488,51 @@ impl<'a> Annotator<'a> {
                 skeleton_m,
                 corridor_half_width_m,
                 warnings,
+                corridor_ridge: self.ridge(&regions[building]),
+                seeds: self.seeds(&regions[building]),
             },
         })
+    }
+
+    /// The ridge of the free space among `cells` where the passage is at least
+    /// [`PASSAGE_MIN_M`] wide: cells whose clearance is a local maximum along one of the four
+    /// directions through them (across a corridor, its middle).
+    fn ridge_cells(&self, cells: &[usize]) -> Vec<usize> {
+        let need = (0.5 * PASSAGE_MIN_M / self.res) as f32;
+        cells
+            .iter()
+            .copied()
+            .filter(|&i| {
+                let d = self.dist[i];
+                d >= need
+                    && (0..4).any(|k| {
+                        let (a, b) = (self.neighbour(i, k), self.neighbour(i, k + 4));
+                        d >= self.dist[a] && d >= self.dist[b]
+                    })
+            })
+            .collect()
+    }
+
+    /// [`AnnotateReport::corridor_ridge`] of the building's `cells`.
+    fn ridge(&self, cells: &[usize]) -> Vec<([f64; 2], f64)> {
+        self.ridge_cells(cells)
+            .into_iter()
+            .map(|i| (self.point(i), self.clearance_m(i)))
+            .collect()
+    }
+
+    /// [`AnnotateReport::seeds`] of the building's `cells`.
+    fn seeds(&self, cells: &[usize]) -> Vec<[f64; 2]> {
+        let mut ridge = self.ridge_cells(cells);
+        ridge.sort_by(|&a, &b| self.dist[b].total_cmp(&self.dist[a]).then(a.cmp(&b)));
+        let mut seeds: Vec<[f64; 2]> = Vec::new();
+        for i in ridge {
+            let p = self.point(i);
+            if seeds.iter().all(|&q| dist(p, q) >= SEED_SPACING_M) {
+                seeds.push(p);
+            }
+        }
+        seeds
     }
 
     /// The corridors' skeleton of the cells where the robot `fits`, and how many small

@@ -137,7 +137,8 @@ impl std::str::FromStr for Sense {
     }
 }
 
-/// A closed route along corridor centres.
+/// A route along the corridors: closed (a circuit, the last waypoint joined to the first),
+/// or open (from its first waypoint to its last).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Circuit {
@@ -149,8 +150,14 @@ pub struct Circuit {
     pub sense: Sense,
     /// Whether it is one of the building's outer tours.
     pub tour: bool,
-    /// Corner points in order; the last connects back to the first.
+    /// Corner points in order; the last connects back to the first unless the route is
+    /// [`open`](Circuit::open).
     pub waypoints: Vec<[f64; 2]>,
+    /// Whether it runs from its first waypoint to its last without closing (a route a
+    /// follower drives before it settles into a loop). Absent (closed) in files written
+    /// before it existed.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub open: bool,
     /// The style whose follower drove it, for a circuit traced by driving (`left`, `right`,
     /// `centre`); absent for one traced on the corridor graph. Absent in files written
     /// before it existed.
@@ -182,6 +189,7 @@ impl Circuit {
             sense,
             tour,
             waypoints,
+            open: false,
             traced_by: None,
         }
     }
@@ -271,15 +279,32 @@ fn invalid(field: String, reason: &str) -> AnnotationsError {
 }
 
 impl Circuit {
-    /// Total length of the closed polyline, metres.
+    /// Total length of the polyline, metres.
     pub fn length(&self) -> f64 {
         self.segments().map(|(a, b)| dist(a, b)).sum()
     }
 
-    /// The closed polyline's segments, last back to first.
+    /// The polyline's segments, last back to first when it is closed.
     pub fn segments(&self) -> impl Iterator<Item = ([f64; 2], [f64; 2])> + '_ {
         let n = self.waypoints.len();
-        (0..n).map(move |i| (self.waypoints[i], self.waypoints[(i + 1) % n]))
+        let count = if self.open { n.saturating_sub(1) } else { n };
+        (0..count).map(move |i| (self.waypoints[i], self.waypoints[(i + 1) % n]))
+    }
+
+    /// The way along the route from arc length `from` to `to`, metres: their difference, the
+    /// short way round a closed route (a step across its start is a step, not a lap back).
+    pub fn progress(&self, from: f64, to: f64) -> f64 {
+        let ds = to - from;
+        let length = self.length();
+        if self.open {
+            ds
+        } else if ds > length / 2.0 {
+            ds - length
+        } else if ds < -length / 2.0 {
+            ds + length
+        } else {
+            ds
+        }
     }
 
     /// The arc length along the circuit of the point on it nearest to `p`, and that
@@ -305,10 +330,15 @@ impl Circuit {
         best
     }
 
-    /// The point at arc length `s` (wrapped) and the direction of travel there, radians.
+    /// The point at arc length `s` (wrapped round a closed route, held to an open one's ends)
+    /// and the direction of travel there, radians.
     pub fn point_at(&self, s: f64) -> ([f64; 2], f64) {
         let total = self.length();
-        let mut s = s.rem_euclid(total.max(f64::MIN_POSITIVE));
+        let mut s = if self.open {
+            s.clamp(0.0, total)
+        } else {
+            s.rem_euclid(total.max(f64::MIN_POSITIVE))
+        };
         for (a, b) in self.segments() {
             let len = dist(a, b);
             if s <= len && len > 0.0 {
