@@ -22,12 +22,13 @@ pub fn annotate(args: &AnnotateArgs) -> Result<()> {
         min_block_m2: args.min_block,
         open_factor: args.open_factor,
         fit_length_m: args.fit_length,
-        unknown_is_obstacle: !args.unknown_free,
+        unknown: args.unknown.cells(),
     };
     let mut annotated = world::annotate(&world.map, &options)
         .with_context(|| format!("{}: cannot annotate", args.map))?;
     // The routes are what the styles' followers drive there, not the corridor graph's.
-    let geometry = world::Geometry::new(&world.map, options.unknown_is_obstacle);
+    let reading = world::read_cells(&world.map, options.unknown);
+    let geometry = world::Geometry::read(&world.map, &reading);
     let route_set = experiment::routes::route_set(&geometry, &annotated);
     annotated.annotations.circuits = route_set.circuits;
     let a = &annotated.annotations;

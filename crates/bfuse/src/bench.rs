@@ -248,7 +248,7 @@ pub fn behaviors(args: &BehaviorsArgs) -> Result<()> {
     count("repeat", args.repeat, MAX_REPEAT, REPEAT_WHY)?;
     let scene = LoadedWorld::load(&WorldArgs {
         world: "office".into(),
-        unknown_free: false,
+        unknown: crate::cli::UnknownArgs::default(),
     })?;
     let params = RobotParams::default();
     let heading_map = robot::HeadingMap::for_limits(&params.limits);

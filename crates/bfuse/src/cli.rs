@@ -246,9 +246,43 @@ pub struct AnnotateArgs {
     /// Length of corridor fitted for each branch direction, metres.
     #[arg(long, default_value_t = 3.0, value_name = "M")]
     pub fit_length: f64,
-    /// Treat unknown map cells as free space (by default they are obstacles).
+    #[command(flatten)]
+    pub unknown: UnknownArgs,
+}
+
+/// How a map's unknown cells are read.
+#[derive(Debug, Args, Clone)]
+pub struct UnknownArgs {
+    /// How unknown map cells (a SLAM map's grey) are read: `band` (the default: the fringe a
+    /// SLAM map leaves along its walls is free, so a wall is as thick as its occupied cells,
+    /// while the outside and unexplored space are obstacles; `band:M` reaches M metres, 0.5 by
+    /// default), `obstacle` (every unknown cell), or `free` (every one). Drawn maps have no
+    /// unknown cells.
+    #[arg(long, default_value = "band", value_name = "band[:M]|obstacle|free")]
+    pub unknown: world::UnknownCells,
+    /// The same as `--unknown free`.
     #[arg(long)]
     pub unknown_free: bool,
+}
+
+impl UnknownArgs {
+    /// How unknown cells are read.
+    pub fn cells(&self) -> world::UnknownCells {
+        if self.unknown_free {
+            world::UnknownCells::Free
+        } else {
+            self.unknown
+        }
+    }
+}
+
+impl Default for UnknownArgs {
+    fn default() -> Self {
+        UnknownArgs {
+            unknown: world::UnknownCells::default(),
+            unknown_free: false,
+        }
+    }
 }
 
 /// Which world to use and how to read it.
@@ -258,9 +292,8 @@ pub struct WorldArgs {
     /// read from NAME.annotations.json beside the YAML when present.
     #[arg(long, default_value = "office", value_name = "NAME|FILE.yaml")]
     pub world: String,
-    /// Treat unknown map cells as free space (by default they are obstacles).
-    #[arg(long)]
-    pub unknown_free: bool,
+    #[command(flatten)]
+    pub unknown: UnknownArgs,
 }
 
 #[derive(Debug, Args)]
@@ -271,9 +304,8 @@ pub struct ShowArgs {
     /// Output picture; the extension picks the format (.png or .svg).
     #[arg(short, long)]
     pub output: PathBuf,
-    /// Treat unknown map cells as free space.
-    #[arg(long)]
-    pub unknown_free: bool,
+    #[command(flatten)]
+    pub unknown: UnknownArgs,
     /// Draw these annotations (e.g. from `bfuse world annotate -o`) instead of the world's.
     #[arg(long, value_name = "FILE.json")]
     pub annotations: Option<PathBuf>,
@@ -765,9 +797,8 @@ pub struct ServeArgs {
     /// is where a page starts.
     #[arg(long, default_value = "office", value_name = "NAME|FILE.yaml")]
     pub world: Vec<String>,
-    /// Treat unknown map cells as free space (by default they are obstacles).
-    #[arg(long)]
-    pub unknown_free: bool,
+    #[command(flatten)]
+    pub unknown: UnknownArgs,
     /// Address and port to listen on; anything but a loopback address lets other machines
     /// drive the robot and write into --dir.
     #[arg(long, default_value = "127.0.0.1:8080", value_name = "ADDR:PORT")]

@@ -135,7 +135,7 @@ fn with_first_seed(args: &ReproduceArgs) -> ReproduceArgs {
 fn transfer_world(args: &ReproduceArgs, name: &str) -> Result<LoadedWorld> {
     let world = LoadedWorld::load(&WorldArgs {
         world: name.to_string(),
-        unknown_free: args.experiment.world.unknown_free,
+        unknown: args.experiment.world.unknown.clone(),
     })
     .with_context(|| format!("--transfer-world {name}"))?;
     world
@@ -355,8 +355,9 @@ fn rerun_command(args: &ReproduceArgs) -> String {
     if args.experiment.world.world != "office" {
         let _ = write!(rerun, " --world {}", args.experiment.world.world);
     }
-    if args.experiment.world.unknown_free {
-        rerun.push_str(" --unknown-free");
+    let unknown = args.experiment.world.unknown.cells();
+    if unknown != world::UnknownCells::default() {
+        let _ = write!(rerun, " --unknown {unknown}");
     }
     if args.experiment.estimator != ["pf"] {
         let _ = write!(

@@ -21,7 +21,8 @@ pub struct LoadedWorld {
 impl LoadedWorld {
     pub fn load(args: &WorldArgs) -> Result<LoadedWorld> {
         let world = load_world(&args.world)?;
-        let geometry = Geometry::new(&world.map, !args.unknown_free);
+        let reading = world::read_cells(&world.map, args.unknown.cells());
+        let geometry = Geometry::read(&world.map, &reading);
         Ok(LoadedWorld { world, geometry })
     }
 

@@ -94,7 +94,7 @@ pub fn merge(args: &MergeArgs) -> Result<()> {
             threads: None,
             world: crate::cli::WorldArgs {
                 world: meta.world.clone(),
-                unknown_free: false,
+                unknown: crate::cli::UnknownArgs::default(),
             },
             estimator: vec![meta.estimator.clone()],
             // Only the number of controllers is read, which the preconditions do not change.

@@ -4,10 +4,10 @@ use crate::cli::{ServeArgs, WorldArgs};
 use anyhow::{Context, Result, bail};
 
 /// A world as the web app needs it: its geometry, a start and its picture.
-fn load(name: &str, unknown_free: bool) -> Result<serve::World> {
+fn load(name: &str, unknown: &crate::cli::UnknownArgs) -> Result<serve::World> {
     let scene = crate::scene::LoadedWorld::load(&WorldArgs {
         world: name.to_string(),
-        unknown_free,
+        unknown: unknown.clone(),
     })?;
     let ppc = crate::picture::pixels_per_cell(scene.world.map.meta.resolution);
     Ok(serve::World::new(scene.world, scene.geometry, ppc)?)
@@ -22,7 +22,7 @@ pub fn serve(args: &ServeArgs) -> Result<()> {
     })?;
     let mut worlds = Vec::new();
     for name in &args.world {
-        let world = load(name, args.unknown_free).with_context(|| format!("--world {name}"))?;
+        let world = load(name, &args.unknown).with_context(|| format!("--world {name}"))?;
         if worlds.iter().any(|w: &serve::World| w.name == world.name) {
             bail!(
                 "--world {name}: a world named {:?} is given twice",

@@ -37,14 +37,19 @@ pub fn list() -> Result<()> {
 pub fn show(args: &ShowArgs) -> Result<()> {
     crate::picture::check_output(&args.output)?;
     let mut world = load_world(&args.world)?;
-    if args.unknown_free {
-        world
-            .map
-            .data
-            .iter_mut()
-            .filter(|v| **v < 0)
-            .for_each(|v| *v = 0);
+    // The map as it is read: unknown cells read as free are drawn free; those read as
+    // obstacles stay grey.
+    let reading = world::read_cells(&world.map, args.unknown.cells());
+    for (v, &occupied) in world.map.data.iter_mut().zip(&reading.occupied) {
+        if *v < 0 && !occupied {
+            *v = 0;
+        }
     }
+    println!(
+        "{}: {}",
+        args.world,
+        reading.describe(world.map.meta.resolution)
+    );
     if let Some(path) = &args.annotations {
         let bytes = std::fs::read(path).with_context(|| format!("{}", path.display()))?;
         world.annotations =

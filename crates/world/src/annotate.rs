@@ -80,8 +80,9 @@ pub struct AnnotateOptions {
     pub open_factor: f64,
     /// Length of a corridor's centre line fitted for a branch direction, metres. Default 3.
     pub fit_length_m: f64,
-    /// Whether unknown cells are obstacles (default) or free.
-    pub unknown_is_obstacle: bool,
+    /// How unknown cells are read (default: the fringe along walls is free, the rest an
+    /// obstacle: [`crate::reading`]).
+    pub unknown: crate::UnknownCells,
 }
 
 impl Default for AnnotateOptions {
@@ -91,7 +92,7 @@ impl Default for AnnotateOptions {
             min_block_m2: 4.0,
             open_factor: 2.0,
             fit_length_m: 3.0,
-            unknown_is_obstacle: true,
+            unknown: crate::UnknownCells::default(),
         }
     }
 }
@@ -222,14 +223,20 @@ pub fn annotate(map: &OccupancyMap, options: &AnnotateOptions) -> Result<Annotat
             need_m: 2.0 * options.clearance_m,
         });
     }
-    let occupied = map.occupied(options.unknown_is_obstacle);
+    let occupied = crate::read_cells(map, options.unknown).occupied;
     if !occupied.contains(&false) {
         return Err(AnnotateError::NoFreeSpace);
     }
     if !occupied.contains(&true) {
         return Err(AnnotateError::AllFree);
     }
-    let geometry = Geometry::new(map, options.unknown_is_obstacle);
+    let geometry = Geometry::from_cells(
+        map.width,
+        map.height,
+        &occupied,
+        map.meta.resolution,
+        map.meta.origin,
+    );
     Annotator::new(&geometry, &occupied, options).run()
 }
 

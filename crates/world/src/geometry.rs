@@ -53,11 +53,20 @@ pub struct Geometry {
 impl Geometry {
     /// Builds the geometry of a map; unknown cells are obstacles when `unknown_is_obstacle`.
     pub fn new(map: &OccupancyMap, unknown_is_obstacle: bool) -> Geometry {
-        let occupied = map.occupied(unknown_is_obstacle);
+        Geometry::of_cells(map, &map.occupied(unknown_is_obstacle))
+    }
+
+    /// Builds the geometry of a map as `reading` read its cells ([`crate::read_cells`]).
+    pub fn read(map: &OccupancyMap, reading: &crate::Reading) -> Geometry {
+        Geometry::of_cells(map, &reading.occupied)
+    }
+
+    /// The geometry of `map`'s grid with `occupied` as its obstacles.
+    fn of_cells(map: &OccupancyMap, occupied: &[bool]) -> Geometry {
         Geometry::from_cells(
             map.width,
             map.height,
-            &occupied,
+            occupied,
             map.meta.resolution,
             map.meta.origin,
         )

@@ -13,11 +13,13 @@ pub mod annotations;
 mod geometry;
 pub mod mapfile;
 mod office;
+pub mod reading;
 
 pub use annotate::{AnnotateError, AnnotateOptions, Annotated, annotate};
 pub use annotations::{Annotations, Circuit, Junction, OpenArea, Sense, TurnRule, UnknownSense};
 pub use geometry::Geometry;
 pub use mapfile::OccupancyMap;
+pub use reading::{Reading, UnknownCells, read_cells};
 
 /// A world: a map, its name and, where known, its annotations.
 #[derive(Debug, Clone)]
