@@ -295,7 +295,7 @@ pub fn sweep_into(
 mod tests {
     use super::*;
 
-    /// `--unknown-free` reads a SLAM map's unknown cells as free: another world for the
+    /// `--unknown` reads a SLAM map's unknown cells another way: another world for the
     /// simulator, so another key for its results (it once was keyed on the map file alone).
     #[test]
     fn reading_unknown_cells_another_way_makes_another_world() {
@@ -303,15 +303,20 @@ mod tests {
             env!("CARGO_MANIFEST_DIR"),
             "/../world/tests/data/basement_hallways_10cm.yaml"
         );
-        let key = |unknown_free| {
+        let key = |unknown: world::UnknownCells| {
             let world = LoadedWorld::load(&crate::cli::WorldArgs {
                 world: map.to_string(),
-                unknown_free,
+                unknown: crate::cli::UnknownArgs {
+                    unknown,
+                    unknown_free: false,
+                },
             })
             .unwrap();
             store::world_fingerprint(&world.world, &world.geometry)
         };
-        assert_ne!(key(false), key(true));
-        assert_eq!(key(false), key(false));
+        let band = world::UnknownCells::default();
+        assert_ne!(key(band), key(world::UnknownCells::Free));
+        assert_ne!(key(band), key(world::UnknownCells::Obstacle));
+        assert_eq!(key(band), key(band));
     }
 }

@@ -5,6 +5,7 @@ use crate::cli::{ExportArgs, ShowArgs};
 use crate::files::write_file;
 use crate::scene::{annotations_path, load_world};
 use anyhow::{Context, Result, bail};
+use experiment::sweep::{DEMONSTRATIONS, demo_name};
 use report::words::count;
 use world::{Annotations, World};
 
@@ -59,10 +60,46 @@ pub fn show(args: &ShowArgs) -> Result<()> {
     pic.title = format!("world {}", world.name);
     if let Some(a) = &world.annotations {
         pic.annotate(a);
+        draw_routes(&mut pic, a);
     }
     crate::picture::write(&pic, &args.output)?;
     println!("wrote {}", args.output.display());
     Ok(())
+}
+
+/// Colours of the six demonstrations' routes, in their order.
+const ROUTE_COLOURS: [draw::Colour; 6] = [
+    draw::Colour(31, 119, 180),
+    draw::Colour(174, 199, 232),
+    draw::Colour(214, 39, 40),
+    draw::Colour(255, 152, 150),
+    draw::Colour(44, 160, 44),
+    draw::Colour(152, 223, 138),
+];
+
+/// On a map whose routes followers traced, each demonstration's route, and in the legend
+/// why a style has none.
+fn draw_routes(pic: &mut draw::Picture, a: &Annotations) {
+    if a.circuits.iter().all(|c| c.traced_by.is_none()) {
+        return;
+    }
+    for (&(style, sense), colour) in DEMONSTRATIONS.iter().zip(ROUTE_COLOURS) {
+        let name = demo_name(style, sense);
+        match teacher::route(a, style, sense) {
+            Ok(c) => {
+                let kind = if c.open { "open route" } else { "loop" };
+                pic.route(
+                    c,
+                    colour,
+                    format!("{name}: {kind} {} ({:.0} m)", c.name, c.length()),
+                );
+            }
+            Err(_) => {
+                let why = format!("{name}: no route (its follower drove no {sense} way here)");
+                pic.legend(draw::Colour(160, 160, 160), why);
+            }
+        }
+    }
 }
 
 pub fn export(args: &ExportArgs) -> Result<()> {

@@ -228,14 +228,34 @@ impl<'m> Picture<'m> {
                 closed: false,
             });
         }
-        self.legend(Colour::TOUR, "tour (clockwise and counter-clockwise)")
-            .legend(
-                kind_colour(JunctionKind::T),
-                "T junction, branch directions",
-            )
-            .legend(kind_colour(JunctionKind::Y), "Y junction (45° branch)")
-            .legend(kind_colour(JunctionKind::X), "crossing")
-            .legend(Colour::START, "named start, heading")
+        // The legend names what the picture shows, and nothing it does not.
+        if a.circuits.iter().any(|c| c.tour) {
+            self.legend(Colour::TOUR, "tour (clockwise and counter-clockwise)");
+        }
+        for (kind, text) in [
+            (JunctionKind::T, "T junction, branch directions"),
+            (JunctionKind::Y, "Y junction (45° branch)"),
+            (JunctionKind::X, "crossing"),
+        ] {
+            if a.junctions.iter().any(|j| j.kind == kind) {
+                self.legend(kind_colour(kind), text);
+            }
+        }
+        if !a.starts.is_empty() {
+            self.legend(Colour::START, "named start, heading");
+        }
+        self
+    }
+
+    /// Adds a route: its polyline (closed for a circuit) and a legend line.
+    pub fn route(&mut self, c: &world::Circuit, colour: Colour, label: String) -> &mut Self {
+        self.push(Shape::Line {
+            points: c.waypoints.clone(),
+            colour,
+            width: 0.1,
+            closed: !c.open,
+        });
+        self.legend(colour, label)
     }
 
     /// The picture as an SVG document.

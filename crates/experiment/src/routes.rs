@@ -14,9 +14,9 @@
 //! Configuration: [`MIN_LOOP_M`] 10 m, [`LOOP_CLOSE_M`] 0.5 m, [`MAX_TRACE_S`] 1800 s,
 //! [`OFF_CIRCUIT_M`] 1.5 m.
 
+use rayon::prelude::*;
 use robot::{Percept, Pose};
 use sim::{Pilot, RobotParams, RobotState, Simulator};
-use rayon::prelude::*;
 use std::collections::HashMap;
 use teacher::{Follower, Imperfections, Style, TeacherConfig};
 use world::annotate::{sense_of, signed_area, simplify_closed};
@@ -183,7 +183,9 @@ pub fn followed_circuits(geometry: &Geometry, starts: &[Pose]) -> Vec<Circuit> {
     let mut circuits: Vec<Circuit> = Vec::new();
     for (&(style, sense, serves, _), driven) in drives.iter().zip(driven) {
         let rule = style.turn_rule(sense);
-        let lap = driven.lap.map(|lap| (false, simplify_closed(&lap, SIMPLIFY_M)));
+        let lap = driven
+            .lap
+            .map(|lap| (false, simplify_closed(&lap, SIMPLIFY_M)));
         let long_lead = route_length(&driven.lead) >= MIN_OPEN_M;
         let lead = long_lead.then(|| (true, simplify_open(&driven.lead, SIMPLIFY_M)));
         for (open, points) in lap.into_iter().chain(lead) {
@@ -327,7 +329,11 @@ pub fn follows(
             return Err(Some(p));
         }
         (last, progress) = (s, progress + circuit.progress(last, s));
-        if progress >= length { Err(None) } else { Ok(()) }
+        if progress >= length {
+            Err(None)
+        } else {
+            Ok(())
+        }
     });
     match ended {
         Err(None) => Ok(()),
@@ -396,10 +402,15 @@ pub const COVER_MARGIN_M: f64 = 0.3;
 /// no follower keeps to are left out: no route is offered that a follower would not take.
 pub fn route_set(geometry: &Geometry, annotated: &world::Annotated) -> RouteSet {
     let annotations = &annotated.annotations;
-    let named = annotations.starts.iter().map(|s| {
-        Pose::new(s.centre[0], s.centre[1], s.heading_deg.to_radians())
-    });
-    let seeds = annotated.report.seeds.iter().map(|p| Pose::new(p[0], p[1], 0.0));
+    let named = annotations
+        .starts
+        .iter()
+        .map(|s| Pose::new(s.centre[0], s.centre[1], s.heading_deg.to_radians()));
+    let seeds = annotated
+        .report
+        .seeds
+        .iter()
+        .map(|p| Pose::new(p[0], p[1], 0.0));
     let starts: Vec<Pose> = named.chain(seeds).collect();
     let mut circuits = followed_circuits(geometry, &starts);
     let graph = Annotations {

@@ -103,9 +103,8 @@ impl Ring {
             let across = (1..BRIDGE_BEAMS.min(n)).rev().find_map(|m| {
                 let j = (k + m) % n;
                 let b = points[j]?;
-                let behind = (1..m).all(|i| {
-                    points[(k + i) % n].is_none_or(|c| range(c) > range(a).max(range(b)))
-                });
+                let behind = (1..m)
+                    .all(|i| points[(k + i) % n].is_none_or(|c| range(c) > range(a).max(range(b))));
                 (dist(a, b) < PASSAGE_MIN_M && (m == 1 || behind)).then_some((m, j))
             });
             if let Some((m, j)) = across {

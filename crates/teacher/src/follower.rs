@@ -131,12 +131,17 @@ impl<'g> Follower<'g> {
         }
     }
 
-    /// The command for `heading`, or, when the next [`CLEAR_AHEAD_S`] of it would touch a
-    /// wall, for the nearest heading within 90° that does not (a person steers round the
-    /// corner of a narrow door rather than into it); where none does, the same over a half
-    /// and a quarter of that time (creeping past a tight spot); turning on the spot or
-    /// backing off when even that fails.
+    /// The command for `heading`, or, when the next second of it would touch a wall, for the
+    /// nearest heading within 90° that does not (a person steers round the corner of a narrow
+    /// door rather than into it); where none does, the same over a half and a quarter of that
+    /// time (creeping past a tight spot); turning on the spot toward the heading wanted, or
+    /// backing off, when even that fails.
     pub fn command(&self, pose: &Pose, heading: f64) -> Command {
+        self.command_with(pose, heading, Escape::Wanted)
+    }
+
+    /// [`Follower::command`], escaping a wedge as `escape` says.
+    pub(crate) fn command_with(&self, pose: &Pose, heading: f64, escape: Escape) -> Command {
         let step = CLEAR_SEARCH_STEP_DEG.to_radians();
         let tries = (90.0 / CLEAR_SEARCH_STEP_DEG) as usize;
         for share in [1.0, 0.5, 0.25] {
@@ -152,7 +157,10 @@ impl<'g> Follower<'g> {
                 }
             }
         }
-        self.wedged(pose, heading)
+        match escape {
+            Escape::Wanted => self.wedged(pose, heading),
+            Escape::Roomier => self.wedged_toward_room(pose),
+        }
     }
 
     /// Wedged: turn on the spot toward the heading wanted (a side chosen by the room on
@@ -161,15 +169,10 @@ impl<'g> Follower<'g> {
     /// a quarter of the look-ahead and then over a single step; else wait.
     fn wedged(&self, pose: &Pose, heading: f64) -> Command {
         let side = if heading >= 0.0 { 1.0 } else { -1.0 };
-        let turn = |sign: f64| self.heading_map.command(sign * std::f64::consts::FRAC_PI_2);
-        let back = |omega: f64| Command {
-            v: -REVERSE_SPEED,
-            omega,
-        };
-        let slow = 0.5 * turn(1.0).omega;
+        let slow = 0.5 * self.turn(1.0).omega;
         let ways = [
-            turn(side),
-            turn(-side),
+            self.turn(side),
+            self.turn(-side),
             back(0.0),
             back(side * slow),
             back(-side * slow),
@@ -178,6 +181,26 @@ impl<'g> Follower<'g> {
             .into_iter()
             .find_map(|seconds| ways.into_iter().find(|&c| self.clear(pose, c, seconds)))
             .unwrap_or(Command { v: 0.0, omega: 0.0 })
+    }
+
+    /// Wedged, as the route-pursuing teacher escapes ([`Escape::Roomier`]): turn on the spot
+    /// toward the side with more room, else the other way, else back off slowly, else wait.
+    fn wedged_toward_room(&self, pose: &Pose) -> Command {
+        let room = |side: f64| self.geometry.cast([pose.x, pose.y], pose.theta + side, 8.0);
+        let side = if room(std::f64::consts::FRAC_PI_2) >= room(-std::f64::consts::FRAC_PI_2) {
+            1.0
+        } else {
+            -1.0
+        };
+        [self.turn(side), self.turn(-side), back(0.0)]
+            .into_iter()
+            .find(|&c| self.clear(pose, c, 0.25 * CLEAR_AHEAD_S))
+            .unwrap_or(Command { v: 0.0, omega: 0.0 })
+    }
+
+    /// Turning on the spot, toward the left for `sign` +1.
+    fn turn(&self, sign: f64) -> Command {
+        self.heading_map.command(sign * std::f64::consts::FRAC_PI_2)
     }
 
     /// Whether driving `command` from `pose` for `seconds` stays off the walls.
@@ -191,6 +214,24 @@ impl<'g> Follower<'g> {
                 .footprint_hits(p.x, p.y, p.theta, self.body.length, self.body.width)
         })
     }
+}
+
+/// Backing off slowly, turning at `omega`.
+fn back(omega: f64) -> Command {
+    Command {
+        v: -REVERSE_SPEED,
+        omega,
+    }
+}
+
+/// How a wedged robot gets out ([`Follower::command_with`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Escape {
+    /// Toward the heading wanted, backing off straight or turning.
+    Wanted,
+    /// Toward the side with more room, backing off straight (the route-pursuing teacher's
+    /// way, kept so that its demonstrations stay as they were).
+    Roomier,
 }
 
 impl Pilot for Follower<'_> {

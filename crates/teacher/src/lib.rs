@@ -1,49 +1,54 @@
 //! The scripted teacher: a reproducible stand-in for the person at the joystick (SPEC §5,
 //! §9, §10).
 //!
-//! **It knows nothing of behavior primitives** (no dependency on the behaviors crate), and
-//! it steers by what it sees, as a person at the joystick does: the walls all round it
-//! ([`follow`]: a ring of ranges cast on the map from its pose), not the route. It turns
-//! where its sight shows the turn: a follower keeps to one side's boundary, so it takes
-//! every opening on that side wide enough to drive ([`follow::PASSAGE_MIN_M`]) and passes
-//! narrower ones (doors), turns away from a wall ahead, and comes back round a dead end.
-//! The route ([`route`]: its style's circuit in the world's annotations) says only where it
-//! starts and which way round is forward.
+//! **It knows nothing of behavior primitives** (no dependency on the behaviors crate): it
+//! steers by its pose and the map's geometry, as a person steers by what they see. It drives
+//! one of two ways, as its route was made:
 //!
-//! Styles: left-wall following keeps the left boundary at [`LEFT_WALL_M`], right-wall
-//! following the right one at [`RIGHT_WALL_M`] (the issue's "about 1.4 m" and "about
-//! 1.7 m", calibrated); in a passage narrower than [`NARROW_CORRIDOR_M`] a wall follower
-//! keeps at most [`NARROW_WALL_SHARE`] of its width from its wall, as a person does. Centre
-//! following keeps half the passage's width from the boundary on the side its turn rule
-//! names: left-follow and centre counter-clockwise take the leftmost branch at every
-//! junction (they keep to the left boundary), right-follow and centre clockwise the
-//! rightmost, which is how a person keeping to a side, or to the middle and turning one
-//! way, drives through a building.
+//! - on a route a follower traced (a map annotated from its free space: [`Circuit::traced_by`])
+//!   it drives as that style's [`Follower`] does, by what it sees all round it ([`follow`]),
+//!   turning where its sight shows the turn: it keeps to one side's boundary, takes every
+//!   opening on that side wide enough to drive ([`follow::PASSAGE_MIN_M`]) and passes narrower
+//!   ones (doors), turns away from a wall ahead, and comes back round a dead end ([`sight`]);
+//! - on a circuit of the corridor graph (the built-in office's) it pursues its style's line
+//!   along the circuit, as it always has, so that the paper's experiment keeps its
+//!   demonstrations ([`pursuit`]).
+//!
+//! Styles: left-wall following keeps the left wall at [`LEFT_WALL_M`], right-wall following
+//! the right one at [`RIGHT_WALL_M`] (the issue's "about 1.4 m" and "about 1.7 m",
+//! calibrated); in a passage narrower than [`NARROW_CORRIDOR_M`] a wall follower keeps at
+//! most [`NARROW_WALL_SHARE`] of its width from its wall, as a person does. Centre following
+//! keeps to the middle. Left-follow and centre counter-clockwise take the leftmost branch at
+//! every junction, right-follow and centre clockwise the rightmost ([`route`]).
 //!
 //! The heading becomes a command through the robot's [`HeadingMap`] — v falls as the turn
 //! grows, exactly the form a learned controller commands in, so the learner's inverse map
 //! recovers the teacher's heading.
 //!
-//! Human imperfections ([`Imperfections`], all seeded): a reaction lag (decisions act
-//! [`Imperfections::lag_s`] late), smooth command noise, occasional over-correction (the turn
-//! exaggerated for a second), a slow drift off the line and back, an inconsistency that
-//! re-draws the kept wall distance on every stretch between junctions, and walls ahead
-//! noticed late: at some of them the teacher keeps straight on until the wall is
-//! [`LATE_WALL_M`] away and then turns hard. That last one matters for learning: a
-//! controller from a random start meets a wall ahead closer than a smooth demonstration
-//! ever does, and it can only know what to do there if the teacher showed it.
+//! Human imperfections ([`Imperfections`], all seeded, `human`): a reaction lag, smooth
+//! command noise, occasional over-correction (the turn exaggerated for a second), a slow
+//! drift off the line and back, an inconsistency that re-draws the kept wall distance on
+//! every stretch between junctions, and corners noticed late: the teacher keeps straight on
+//! toward a wall ahead and then turns hard ([`pursuit::LATE_TURN_M`], [`sight::LATE_WALL_M`]).
+//! That last one matters for learning: a controller from a random start meets a wall ahead
+//! closer than a smooth demonstration ever does, and it can only know what to do there if
+//! the teacher showed it.
 
 pub mod follow;
 mod follower;
+mod human;
+pub mod pursuit;
+pub mod sight;
 
 pub use follower::Follower;
+pub use pursuit::CLOSE_WATCH_M;
 
-use follow::Ring;
-use rand::{Rng, RngExt};
-use rand_distr::{Distribution, StandardNormal};
-use robot::{Command, HeadingMap, Percept, Pose, wrap_angle};
+use human::Human;
+use pursuit::Pursuit;
+use rand::Rng;
+use robot::{Command, HeadingMap, Percept, Pose};
+use sight::Sight;
 use sim::{Decision, Pilot, RobotState};
-use std::collections::VecDeque;
 use std::fmt;
 use std::str::FromStr;
 use world::{Annotations, Circuit, Geometry, Sense, TurnRule};
@@ -55,13 +60,8 @@ pub const LEFT_WALL_M: f64 = 1.3;
 /// Right wall distance kept by right-wall following, metres: the full-lap MRW of the two
 /// right-wall routes then averages near the paper's 1.68 m.
 pub const RIGHT_WALL_M: f64 = 1.5;
-/// A wall ahead noticed late is turned from when it is this close, metres: nearer than the
-/// law turns from it when it is noticed in time (about 1.4 m with the office's distances).
-pub const LATE_WALL_M: f64 = 1.0;
-/// A wall ahead within this is noticed, in time or late, metres.
-const WALL_NOTICED_M: f64 = 3.0;
 /// Walls farther than this straight ahead are not near ([`Watch::wall_ahead_m`]), metres.
-const WALL_SEARCH_M: f64 = 3.5;
+pub(crate) const WALL_SEARCH_M: f64 = 3.5;
 /// In a passage narrower than this (metres) a wall follower keeps its wall at most
 /// [`NARROW_WALL_SHARE`] of the width away, as a person does: 1.3 m from the left wall of a
 /// 1.9 m corridor would be nearer the right one, and of a 3.5 m corridor hardly off its
@@ -189,9 +189,10 @@ pub struct Imperfections {
     /// 0 = the same wall distance everywhere; 1 = re-drawn on every stretch between junctions
     /// with a standard deviation of 0.3 m, and noise 1.5× stronger.
     pub inconsistency: f64,
-    /// Share of walls ahead noticed late: the teacher keeps straight on until the wall ahead
-    /// is [`LATE_WALL_M`] away, then turns hard (so the demonstration shows what to do close to
-    /// a wall ahead, where a learned controller that turns a little late will find itself).
+    /// Share of corners (walls ahead) noticed late: the teacher keeps straight on until the
+    /// wall ahead is near ([`pursuit::LATE_TURN_M`], [`sight::LATE_WALL_M`]), then turns hard
+    /// (so the demonstration shows what to do close to a wall ahead, where a learned
+    /// controller that turns a little late will find itself).
     pub late_corners: f64,
 }
 
@@ -272,7 +273,7 @@ pub struct Watch {
     pub heading_error_rad: f64,
     /// Whether the robot faces against the route's sense.
     pub wrong_way: bool,
-    /// The wall straight ahead, metres ([`WALL_SEARCH_M`] when none is that near).
+    /// The wall straight ahead, metres (3.5 when none is that near).
     pub wall_ahead_m: f64,
     /// The nearest wall in any direction from the robot's centre, metres.
     pub clearance_m: f64,
@@ -339,34 +340,25 @@ impl TakeoverRule {
     }
 }
 
-/// The scripted teacher: a [`Follower`] of one style, started on one circuit, with a
-/// person's imperfections.
+/// How the teacher drives: by its route, or by what it sees.
+#[derive(Debug, Clone)]
+enum Law<'g> {
+    /// Pursuing the corridor graph's circuit ([`pursuit`]).
+    Pursuit(Box<Pursuit<'g>>),
+    /// As its style's follower, on a route a follower traced ([`sight`]).
+    Sight(Sight<'g>),
+}
+
+/// The scripted teacher: one style, started on one route, with a person's imperfections. On
+/// a route a follower traced ([`Circuit::traced_by`]: a map annotated from its free space)
+/// it drives as that follower does, by what it sees ([`sight`]); on a circuit of the
+/// corridor graph (the built-in office's) it pursues the circuit, as it always has
+/// ([`pursuit`]), so the paper's experiment keeps its demonstrations.
 #[derive(Debug, Clone)]
 pub struct Teacher<'g, R> {
-    geometry: &'g Geometry,
     circuit: Circuit,
-    follower: Follower<'g>,
-    imperfections: Imperfections,
-    dt: f64,
-    /// Its randomness, owned by the caller's seed.
-    rng: R,
-    /// Headings decided but not yet acted on (the reaction lag).
-    pending: VecDeque<f64>,
-    /// The smooth heading noise, radians.
-    noise: f64,
-    /// The drift off the line, metres (positive = toward the kept boundary).
-    drift: f64,
-    /// Seconds of over-correction left.
-    overcorrecting: f64,
-    /// The wall distance bias of this stretch, metres.
-    bias: f64,
-    /// Whether the teacher was inside a junction region at the last step.
-    in_junction: bool,
-    junctions: Vec<([f64; 2], f64)>,
-    /// Whether a wall is ahead within [`WALL_NOTICED_M`] (its noticing decided).
-    wall_ahead: bool,
-    /// While a wall ahead noticed late is approached: the heading kept, world frame.
-    holding: Option<f64>,
+    law: Law<'g>,
+    human: Human<R>,
 }
 
 impl<'g, R: Rng> Teacher<'g, R> {
@@ -379,28 +371,15 @@ impl<'g, R: Rng> Teacher<'g, R> {
         rng: R,
     ) -> Result<Teacher<'g, R>, TeacherError> {
         let circuit = route(annotations, config.style, config.sense)?.clone();
-        let imperfections = config.imperfections;
-        let lag = (imperfections.lag_s / config.dt).round().max(0.0) as usize;
+        let law = if circuit.traced_by.is_some() {
+            Law::Sight(Sight::new(geometry, config))
+        } else {
+            Law::Pursuit(Box::new(Pursuit::new(geometry, circuit.clone(), config)))
+        };
         Ok(Teacher {
-            geometry,
             circuit,
-            follower: Follower::new(geometry, config),
-            imperfections,
-            dt: config.dt,
-            rng,
-            pending: VecDeque::from(vec![0.0; lag]),
-            noise: 0.0,
-            drift: 0.0,
-            overcorrecting: 0.0,
-            bias: 0.0,
-            in_junction: false,
-            junctions: annotations
-                .junctions
-                .iter()
-                .map(|j| (j.centre, j.radius))
-                .collect(),
-            wall_ahead: false,
-            holding: None,
+            law,
+            human: Human::new(config, annotations, rng),
         })
     }
 
@@ -429,97 +408,23 @@ impl<'g, R: Rng> Teacher<'g, R> {
         Pose::new(p[0], p[1], heading)
     }
 
-    fn gaussian(&mut self) -> f64 {
-        StandardNormal.sample(&mut self.rng)
-    }
-
     /// What the teacher sees of a robot at `pose` that someone else drives: how far it is off
     /// the teacher's line, how far its heading is off the one the teacher would take, and how
     /// near the wall ahead is. It changes nothing (the teacher's imperfections are not in it).
     pub fn watch(&self, pose: &Pose) -> Watch {
-        let ring = self.follower.ring(pose);
-        let keep = self.follower.keep(self.bias, &ring);
-        let (s, _) = self.circuit.project([pose.x, pose.y]);
-        let (_, along) = self.circuit.point_at(s);
-        Watch {
-            off_line_m: self.follower.off_line(&ring, keep),
-            heading_error_rad: follow::heading(&ring, self.follower.side(), keep)
-                .map_or(0.0, f64::abs),
-            wrong_way: wrap_angle(along - pose.theta).abs() > std::f64::consts::FRAC_PI_2,
-            wall_ahead_m: self
-                .geometry
-                .cast([pose.x, pose.y], pose.theta, WALL_SEARCH_M),
-            clearance_m: self.geometry.clearance([pose.x, pose.y]),
+        let bias = self.human.bias();
+        match &self.law {
+            Law::Pursuit(law) => law.watch(pose, bias),
+            Law::Sight(law) => law.watch(pose, &self.circuit, bias),
         }
-    }
-
-    /// Advances the human imperfections by one step.
-    fn update_imperfections(&mut self, pose: &Pose) {
-        let imp = self.imperfections;
-        let dt = self.dt;
-        let scale = 1.0 + 0.5 * imp.inconsistency;
-        // Heading noise: AR(1) with a 0.5 s correlation time.
-        let a = (-dt / 0.5f64).exp();
-        let sigma = imp.noise_deg.to_radians() * scale;
-        self.noise = a * self.noise + sigma * (1.0 - a * a).sqrt() * self.gaussian();
-        // Drift: Ornstein–Uhlenbeck with an 8 s correlation time.
-        let b = (-dt / 8.0f64).exp();
-        self.drift = b * self.drift + imp.drift_m * (1.0 - b * b).sqrt() * self.gaussian();
-        // Over-correction episodes.
-        self.overcorrecting = (self.overcorrecting - dt).max(0.0);
-        if self.overcorrecting == 0.0
-            && self.rng.random::<f64>() < imp.overcorrections_per_min * dt / 60.0
-        {
-            self.overcorrecting = 1.0;
-        }
-        // Inconsistency: a new wall distance on leaving each junction.
-        let inside = self
-            .junctions
-            .iter()
-            .any(|(c, r)| (pose.x - c[0]).hypot(pose.y - c[1]) < *r);
-        if self.in_junction && !inside {
-            self.bias = 0.3 * imp.inconsistency * self.gaussian();
-        }
-        self.in_junction = inside;
-    }
-
-    /// A wall ahead noticed late: on coming within [`WALL_NOTICED_M`] of a wall straight
-    /// ahead into which the kept boundary runs (an inside corner, [`Ring::closed_ahead`]: at
-    /// a junction with a branch on the kept side, keeping straight would miss the branch),
-    /// decides whether it is noticed late; while one is, the heading to keep (world frame),
-    /// until the wall is [`LATE_WALL_M`] away.
-    fn held_heading(&mut self, pose: &Pose, ring: &Ring) -> Option<f64> {
-        let ahead = ring.ahead();
-        let near = ahead < WALL_NOTICED_M;
-        if near && !self.wall_ahead {
-            let late = self.rng.random::<f64>() < self.imperfections.late_corners;
-            let corner = ring.closed_ahead(self.follower.side());
-            self.holding = (late && corner).then_some(pose.theta);
-        }
-        self.wall_ahead = near;
-        if ahead < LATE_WALL_M || !near {
-            self.holding = None;
-        }
-        self.holding
     }
 
     /// The command at `pose`.
     pub fn command(&mut self, pose: &Pose) -> Command {
-        self.update_imperfections(pose);
-        let ring = self.follower.ring(pose);
-        self.follower.observe(&ring);
-        let keep = (self.follower.keep(self.bias, &ring) - self.drift).max(MIN_KEEP_M);
-        let mut heading = match self.held_heading(pose, &ring) {
-            Some(kept) => wrap_angle(kept - pose.theta),
-            None => self.follower.heading(pose, &ring, keep),
-        };
-        if self.overcorrecting > 0.0 {
-            heading *= self.imperfections.overcorrection_gain;
+        match &mut self.law {
+            Law::Pursuit(law) => law.command(pose, &mut self.human),
+            Law::Sight(law) => law.command(pose, &mut self.human),
         }
-        heading += self.noise;
-        self.pending.push_back(heading);
-        let acted = self.pending.pop_front().unwrap_or(heading);
-        self.follower.command(pose, acted)
     }
 }
 

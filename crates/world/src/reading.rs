@@ -268,14 +268,26 @@ mod tests {
         }
         OccupancyMap {
             data,
-            ..OccupancyMap::from_occupancy(width, height, 0.1, [0.0; 3], &vec![false; width * height])
+            ..OccupancyMap::from_occupancy(
+                width,
+                height,
+                0.1,
+                [0.0; 3],
+                &vec![false; width * height],
+            )
         }
     }
 
     fn row_of(reading: &Reading, map: &OccupancyMap, r: usize) -> String {
         let y = map.height - 1 - r;
         (0..map.width)
-            .map(|x| if reading.occupied[y * map.width + x] { '#' } else { '.' })
+            .map(|x| {
+                if reading.occupied[y * map.width + x] {
+                    '#'
+                } else {
+                    '.'
+                }
+            })
             .collect()
     }
 
@@ -298,12 +310,20 @@ mod tests {
         ]);
         let read = read_cells(&m, UnknownCells::default());
         assert_eq!(row_of(&read, &m, 0), "####################");
-        assert_eq!(row_of(&read, &m, 1), "####################", "behind the gap");
+        assert_eq!(
+            row_of(&read, &m, 1),
+            "####################",
+            "behind the gap"
+        );
         // The gap's own cell lies on lines of sight to the wall beside it: a cell-wide hole,
         // no passage; what lies behind it stays an obstacle.
         assert_eq!(row_of(&read, &m, 2), "#########.##########");
         for r in [3, 4, 7, 8] {
-            assert_eq!(row_of(&read, &m, r), "....................", "fringe row {r}");
+            assert_eq!(
+                row_of(&read, &m, r),
+                "....................",
+                "fringe row {r}"
+            );
         }
         assert_eq!(row_of(&read, &m, 10), "####################");
         assert_eq!(read.unknown_cells, 20 * 7 + 1);
@@ -317,7 +337,9 @@ mod tests {
     /// A fringe wider than the band stays an obstacle beyond the band's reach.
     #[test]
     fn the_band_reaches_only_as_far_as_it_is_told() {
-        let m = map(&["#####", "?????", "?????", "?????", "?????", ".....", "....."]);
+        let m = map(&[
+            "#####", "?????", "?????", "?????", "?????", ".....", ".....",
+        ]);
         let narrow = read_cells(&m, UnknownCells::WallBand { band_m: 0.25 });
         assert_eq!(narrow.read_free, 0, "the wall is 0.4–0.5 m away");
         let wide = read_cells(&m, UnknownCells::WallBand { band_m: 0.6 });
@@ -330,8 +352,13 @@ mod tests {
             let reading: UnknownCells = text.parse().unwrap();
             assert_eq!(reading.to_string(), text);
         }
-        assert_eq!("band".parse::<UnknownCells>().unwrap(), UnknownCells::default());
-        for bad in ["", "wall", "band:", "band:0", "band:-1", "band:nan", "band:25"] {
+        assert_eq!(
+            "band".parse::<UnknownCells>().unwrap(),
+            UnknownCells::default()
+        );
+        for bad in [
+            "", "wall", "band:", "band:0", "band:-1", "band:nan", "band:25",
+        ] {
             assert!(bad.parse::<UnknownCells>().is_err(), "{bad:?}");
         }
     }
