@@ -251,7 +251,7 @@ pub struct AnnotateArgs {
 }
 
 /// How a map's unknown cells are read.
-#[derive(Debug, Args, Clone)]
+#[derive(Debug, Args, Clone, Default)]
 pub struct UnknownArgs {
     /// How unknown map cells (a SLAM map's grey) are read: `band` (the default: the fringe a
     /// SLAM map leaves along its walls is free, so a wall is as thick as its occupied cells,
@@ -272,15 +272,6 @@ impl UnknownArgs {
             world::UnknownCells::Free
         } else {
             self.unknown
-        }
-    }
-}
-
-impl Default for UnknownArgs {
-    fn default() -> Self {
-        UnknownArgs {
-            unknown: world::UnknownCells::default(),
-            unknown_free: false,
         }
     }
 }

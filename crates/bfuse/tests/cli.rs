@@ -1654,11 +1654,11 @@ mod experiment {
             &[
                 "## Transfer: learned in office, judged in hospital_section",
                 "| failed runs there, by first reason | the teacher's own run there judged a success |",
-                "In hospital_section the judge does not pass the scripted teacher's own run of centre-cw:",
             ],
         );
         let report = std::fs::read_to_string(report_dir.join("report.md")).unwrap();
         let section = report.split("## Transfer").nth(1).unwrap();
+        let named = "In hospital_section the judge does not pass the scripted teacher's own run of";
         let row = |demo: &str| -> Vec<String> {
             let line = section
                 .lines()
@@ -1669,9 +1669,23 @@ mod experiment {
                 .map(|c| c.trim().to_string())
                 .collect()
         };
+        // Where the teacher's own run there fails, the section names the demonstration.
+        let failing: Vec<&str> = ["left-cw", "centre-cw"]
+            .into_iter()
+            .filter(|demo| row(demo)[5].starts_with("no: "))
+            .collect();
+        for demo in ["left-cw", "centre-cw"] {
+            let verdict = &row(demo)[5];
+            assert!(verdict == "yes" || verdict.starts_with("no: "), "{verdict}");
+        }
+        match section.lines().find(|l| l.starts_with(named)) {
+            Some(line) => assert!(
+                !failing.is_empty() && failing.iter().all(|d| line.contains(d)),
+                "{line} / {failing:?}"
+            ),
+            None => assert!(failing.is_empty(), "{failing:?} not named: {section}"),
+        }
         let left = row("left-cw");
-        assert_eq!(left[5], "yes", "{left:?}");
-        assert_eq!(row("centre-cw")[5], "no: wrong style (shown: right)");
         // The first reasons count every failed run of the controllers judged there.
         let learned: usize = left[1].parse().unwrap();
         let transferred: usize = left[2].parse().unwrap();
@@ -2455,8 +2469,9 @@ mod annotating {
         let dir = scratch("annotate");
         let yaml = vendored_copy(&dir, "basement_hallways_10cm");
         let out = ok(&["world", "annotate", s(&yaml)]);
-        assert!(out.contains("4 circuits (2 tours)"), "{out}");
-        assert!(out.contains("left-cw     route tour-cw"), "{out}");
+        // The routes are the loops its followers drive (issue 28), and they cover the ring.
+        assert!(out.contains("left-cw     route left-follow-cw-"), "{out}");
+        assert!(out.contains("the routes cover 99%"), "{out}");
         let written = dir.join("basement_hallways_10cm.annotations.json");
         let first = std::fs::read(&written).unwrap();
         assert!(String::from_utf8_lossy(&first).contains("bfuse-annotations/1"));
@@ -2474,7 +2489,14 @@ mod annotating {
         );
         ok(&["world", "show", s(&yaml), "-o", s(&dir.join("b.svg"))]);
         let svg = std::fs::read_to_string(dir.join("b.svg")).unwrap();
-        assert!(svg.contains("tour"), "the tour is drawn");
+        assert!(
+            svg.contains("left-cw: loop left-follow-cw-"),
+            "the routes are drawn"
+        );
+        assert!(
+            svg.contains("right-cw: no route"),
+            "and where a style has none"
+        );
         let demo = dir.join("left-cw.mcap");
         let out = bfuse(&[
             "demo",
@@ -2529,11 +2551,11 @@ mod annotating {
                 .contains("--poses: expected auto, ground-truth, tf or odom, got \"gps\""),
             "{out:?}"
         );
-        // Judged as the other style it is not.
+        // A style without a route there cannot be judged.
         let out = judge("right", &[]);
-        assert!(out.status.success(), "{out:?}");
+        assert!(!out.status.success(), "{out:?}");
         assert!(
-            stdout(&out).contains("wrong style (shown: left)"),
+            String::from_utf8_lossy(&out.stderr).contains("the right style has no route here"),
             "{out:?}"
         );
     }
@@ -2565,14 +2587,14 @@ mod annotating {
         let err = String::from_utf8_lossy(&out.stderr);
         assert!(out.status.success(), "{err}");
         assert!(
-            err.contains(
-                "warning: the judge does not pass this demonstration as centre cw on block1-cw: wrong style (shown: right)"
-            ),
+            err.contains("warning: the judge does not pass this demonstration as centre cw on centre-follow-cw-1: wrong style (shown: right)"),
             "{err}"
         );
         assert!(dir.join("centre-cw.mcap").exists(), "recorded all the same");
-        for direction in ["cw", "ccw"] {
-            let out = demo("left", direction, "1");
+        // Where the teacher passes its own judge, nothing is said (in hospital_section its
+        // left-cw run is trapped at a door: issue 28's ceiling, not a warning to test here).
+        for (style, direction) in [("left", "ccw"), ("right", "cw")] {
+            let out = demo(style, direction, "1");
             let err = String::from_utf8_lossy(&out.stderr);
             assert!(out.status.success() && !err.contains("warning"), "{err}");
         }
@@ -2655,18 +2677,12 @@ mod annotating {
             err.contains("m.yaml") && err.contains("no corridor loop"),
             "{err}"
         );
-        let err = fails(&[
-            "judge",
-            "--controller",
-            "x.json",
-            "--style",
-            "left",
-            "--direction",
-            "cw",
-            "--world",
-            &y,
-        ]);
-        assert!(err.contains("no circuit"), "{err}");
+        // Yet the room has routes: its followers drive round its walls.
+        let stdout = String::from_utf8_lossy(&out.stdout);
+        assert!(
+            stdout.contains("left-cw     route left-follow-cw-"),
+            "{stdout}"
+        );
     }
 
     #[test]

@@ -148,10 +148,17 @@ pub enum TeacherError {
     },
 }
 
-/// The circuit `style` drives going round in `sense`: the longest one its own follower
-/// drove (a circuit [`Circuit::traced_by`] the style), else the building's tour when the
-/// style's rule traces it on the corridor graph, else the longest circuit that rule traces
-/// in that sense.
+/// A loop a follower drove is preferred as a route once it is this long, metres: from any
+/// start on it a follower comes back to it, where on an open route a start past a branch
+/// point can take the follower elsewhere; a shorter loop (round a pillar or a counter) shows
+/// little of a building.
+pub const MIN_LOOP_ROUTE_M: f64 = 40.0;
+
+/// The circuit `style` drives going round in `sense`: of those its own follower drove (a
+/// circuit [`Circuit::traced_by`] the style), the longest loop of at least
+/// [`MIN_LOOP_ROUTE_M`], else the longest of any; else the building's tour when the style's
+/// rule traces it on the corridor graph, else the longest circuit that rule traces in that
+/// sense.
 pub fn route(
     annotations: &Annotations,
     style: Style,
@@ -163,11 +170,14 @@ pub fn route(
         .iter()
         .filter(|c| c.rule == rule && c.sense == sense);
     let longest = |a: &&Circuit, b: &&Circuit| a.length().total_cmp(&b.length());
-    let graph = candidates.clone().filter(|c| c.traced_by.is_none());
-    candidates
+    let own = candidates
         .clone()
-        .filter(|c| c.traced_by.as_deref() == Some(style.name()))
+        .filter(|c| c.traced_by.as_deref() == Some(style.name()));
+    let graph = candidates.filter(|c| c.traced_by.is_none());
+    own.clone()
+        .filter(|c| !c.open && c.length() >= MIN_LOOP_ROUTE_M)
         .max_by(longest)
+        .or_else(|| own.max_by(longest))
         .or_else(|| graph.clone().find(|c| c.tour))
         .or_else(|| graph.max_by(longest))
         .ok_or(TeacherError::NoRoute { style, rule, sense })

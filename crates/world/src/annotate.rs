@@ -455,7 +455,7 @@ impl<'a> Annotator<'a> {
         self.simplify_graph(&mut nodes, &mut edges);
         if edges.is_empty() {
             warnings.push(
-                "no corridor loop: the corridors form no circuit, so no style has a route (a circuit needs corridors that close round a block)".to_string(),
+                "no corridor loop: the corridors close no circuit round a block, so the routes are the ways the styles' followers drive (round the walls, and open ways along the corridors)".to_string(),
             );
         }
         let half_widths: Vec<f64> = edges.iter().map(|e| self.half_width(e)).collect();
