@@ -141,7 +141,7 @@ fn with_first_seed(args: &ReproduceArgs) -> ReproduceArgs {
 fn transfer_world(args: &ReproduceArgs, name: &str) -> Result<LoadedWorld> {
     let world = LoadedWorld::load(&WorldArgs {
         world: name.to_string(),
-        unknown_free: args.experiment.world.unknown_free,
+        unknown: args.experiment.world.unknown.clone(),
     })
     .with_context(|| format!("--transfer-world {name}"))?;
     world
@@ -361,8 +361,9 @@ fn rerun_command(args: &ReproduceArgs) -> String {
     if args.experiment.world.world != "office" {
         let _ = write!(rerun, " --world {}", args.experiment.world.world);
     }
-    if args.experiment.world.unknown_free {
-        rerun.push_str(" --unknown-free");
+    let unknown = args.experiment.world.unknown.cells();
+    if unknown != world::UnknownCells::default() {
+        let _ = write!(rerun, " --unknown {unknown}");
     }
     if args.experiment.estimator != ["pf"] {
         let _ = write!(
@@ -406,7 +407,7 @@ mod tests {
     #[test]
     fn the_rerun_line_keeps_every_option_that_changes_the_report() {
         let line = "bfuse reproduce -o r --seed 1 --quick --world office:corridor=3.5 \
-                    --unknown-free --estimator pf,ls --dmax 2.25 --hysteresis 0.25 --seeds 1,2 --transfer-world w.yaml \
+                    --unknown free --estimator pf,ls --dmax 2.25 --hysteresis 0.25 --seeds 1,2 --transfer-world w.yaml \
                     --rounds 2 --budget 30";
         let line = line.split_whitespace().collect::<Vec<_>>().join(" ");
         assert_eq!(rerun_of(&line), line);

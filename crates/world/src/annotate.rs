@@ -80,8 +80,9 @@ pub struct AnnotateOptions {
     pub open_factor: f64,
     /// Length of a corridor's centre line fitted for a branch direction, metres. Default 3.
     pub fit_length_m: f64,
-    /// Whether unknown cells are obstacles (default) or free.
-    pub unknown_is_obstacle: bool,
+    /// How unknown cells are read (default: the fringe along walls is free, the rest an
+    /// obstacle: [`crate::reading`]).
+    pub unknown: crate::UnknownCells,
 }
 
 impl Default for AnnotateOptions {
@@ -91,7 +92,7 @@ impl Default for AnnotateOptions {
             min_block_m2: 4.0,
             open_factor: 2.0,
             fit_length_m: 3.0,
-            unknown_is_obstacle: true,
+            unknown: crate::UnknownCells::default(),
         }
     }
 }
@@ -169,7 +170,22 @@ pub struct AnnotateReport {
     pub corridor_half_width_m: f64,
     /// Things a user should know (no loop, so no circuits; …).
     pub warnings: Vec<String>,
+    /// The middle of the building's passages at least [`PASSAGE_MIN_M`] wide (the ridge of its
+    /// free space, every cell on it), each point with its clearance, metres: the corridors a
+    /// map's routes should cover.
+    pub corridor_ridge: Vec<([f64; 2], f64)>,
+    /// Points of that ridge at least [`SEED_SPACING_M`] apart, the widest first: where a
+    /// style's follower is started to find the loops it drives.
+    pub seeds: Vec<[f64; 2]>,
 }
+
+/// Passages narrower than this are doors, not corridors, metres: a follower keeping its
+/// distance from a wall passes them by (the Pioneer 3DX is 0.40 m wide; a person drives it
+/// through a 0.8 m door, but a follower 0.6 m off each side of its line does not), and the
+/// corridors a map's routes should cover are the wider ones.
+pub const PASSAGE_MIN_M: f64 = 1.2;
+/// Followers are started this far apart along the corridors' ridge, metres.
+pub const SEED_SPACING_M: f64 = 12.0;
 
 /// Annotations derived from a map, and what was found on the way.
 #[derive(Debug, Clone, PartialEq)]
@@ -207,14 +223,20 @@ pub fn annotate(map: &OccupancyMap, options: &AnnotateOptions) -> Result<Annotat
             need_m: 2.0 * options.clearance_m,
         });
     }
-    let occupied = map.occupied(options.unknown_is_obstacle);
+    let occupied = crate::read_cells(map, options.unknown).occupied;
     if !occupied.contains(&false) {
         return Err(AnnotateError::NoFreeSpace);
     }
     if !occupied.contains(&true) {
         return Err(AnnotateError::AllFree);
     }
-    let geometry = Geometry::new(map, options.unknown_is_obstacle);
+    let geometry = Geometry::from_cells(
+        map.width,
+        map.height,
+        &occupied,
+        map.meta.resolution,
+        map.meta.origin,
+    );
     Annotator::new(&geometry, &occupied, options).run()
 }
 
@@ -433,7 +455,7 @@ impl<'a> Annotator<'a> {
         self.simplify_graph(&mut nodes, &mut edges);
         if edges.is_empty() {
             warnings.push(
-                "no corridor loop: the corridors form no circuit, so no style has a route (a circuit needs corridors that close round a block)".to_string(),
+                "no corridor loop: the corridors close no circuit round a block, so the routes are the ways the styles' followers drive (round the walls, and open ways along the corridors)".to_string(),
             );
         }
         let half_widths: Vec<f64> = edges.iter().map(|e| self.half_width(e)).collect();
@@ -473,8 +495,51 @@ impl<'a> Annotator<'a> {
                 skeleton_m,
                 corridor_half_width_m,
                 warnings,
+                corridor_ridge: self.ridge(&regions[building]),
+                seeds: self.seeds(&regions[building]),
             },
         })
+    }
+
+    /// The ridge of the free space among `cells` where the passage is at least
+    /// [`PASSAGE_MIN_M`] wide: cells whose clearance is a local maximum along one of the four
+    /// directions through them (across a corridor, its middle).
+    fn ridge_cells(&self, cells: &[usize]) -> Vec<usize> {
+        let need = (0.5 * PASSAGE_MIN_M / self.res) as f32;
+        cells
+            .iter()
+            .copied()
+            .filter(|&i| {
+                let d = self.dist[i];
+                d >= need
+                    && (0..4).any(|k| {
+                        let (a, b) = (self.neighbour(i, k), self.neighbour(i, k + 4));
+                        d >= self.dist[a] && d >= self.dist[b]
+                    })
+            })
+            .collect()
+    }
+
+    /// [`AnnotateReport::corridor_ridge`] of the building's `cells`.
+    fn ridge(&self, cells: &[usize]) -> Vec<([f64; 2], f64)> {
+        self.ridge_cells(cells)
+            .into_iter()
+            .map(|i| (self.point(i), self.clearance_m(i)))
+            .collect()
+    }
+
+    /// [`AnnotateReport::seeds`] of the building's `cells`.
+    fn seeds(&self, cells: &[usize]) -> Vec<[f64; 2]> {
+        let mut ridge = self.ridge_cells(cells);
+        ridge.sort_by(|&a, &b| self.dist[b].total_cmp(&self.dist[a]).then(a.cmp(&b)));
+        let mut seeds: Vec<[f64; 2]> = Vec::new();
+        for i in ridge {
+            let p = self.point(i);
+            if seeds.iter().all(|&q| dist(p, q) >= SEED_SPACING_M) {
+                seeds.push(p);
+            }
+        }
+        seeds
     }
 
     /// The corridors' skeleton of the cells where the robot `fits`, and how many small
@@ -1249,7 +1314,8 @@ fn fg_building(cells: &[usize], len: usize) -> Vec<bool> {
     v
 }
 
-fn sense_of(area: f64) -> Sense {
+/// The sense a closed polyline of signed area `area` goes round in.
+pub fn sense_of(area: f64) -> Sense {
     if area < 0.0 { Sense::Cw } else { Sense::Ccw }
 }
 
@@ -1363,7 +1429,8 @@ fn crossing(lines: &[([f64; 2], [f64; 2])]) -> Option<[f64; 2]> {
     Some([(c * rx - b * ry) / det, (a * ry - b * rx) / det])
 }
 
-fn signed_area(points: &[[f64; 2]]) -> f64 {
+/// The signed area a closed polyline encloses, square metres: positive counter-clockwise.
+pub fn signed_area(points: &[[f64; 2]]) -> f64 {
     let n = points.len();
     (0..n)
         .map(|i| {
@@ -1375,7 +1442,7 @@ fn signed_area(points: &[[f64; 2]]) -> f64 {
 }
 
 /// Douglas–Peucker on a closed polyline, keeping points within `tolerance` of the line.
-fn simplify_closed(points: &[[f64; 2]], tolerance: f64) -> Vec<[f64; 2]> {
+pub fn simplify_closed(points: &[[f64; 2]], tolerance: f64) -> Vec<[f64; 2]> {
     let n = points.len();
     if n < 4 {
         return points.to_vec();
