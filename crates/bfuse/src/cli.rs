@@ -124,6 +124,10 @@ pub enum Command {
     /// ground truth where simulated, else odometry (which must be in the map's frame).
     /// Prints each run's verdict and its reasons; --report writes the same as JSON.
     ///
+    /// A controller's starts are also driven by the scripted teacher (with a person's
+    /// imperfections): its count is the ceiling there, since a controller learned from it
+    /// drives at best as it does.
+    ///
     /// Exit code: 0 when it succeeds by the sweep's rule (at least 4 of 5 runs, in
     /// proportion for other --runs; a recording's one run), 1 when it fails, 2 on bad input.
     ///

@@ -25,6 +25,17 @@ struct Report<'a> {
     route: &'a str,
     successes: usize,
     runs: Vec<JudgedRun>,
+    /// The scripted teacher judged from the same starts (a controller's judging only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    teacher_from_the_same_starts: Option<Ceiling>,
+}
+
+/// The teacher's runs from a controller's starts: the most a controller learned from it
+/// can be expected to reach there.
+#[derive(Serialize)]
+struct Ceiling {
+    successes: usize,
+    runs: Vec<JudgedRun>,
 }
 
 /// Most runs one call judges (a typing error beyond).
@@ -45,7 +56,7 @@ pub fn judge(args: &JudgeArgs) -> Result<ExitCode> {
     let route = verdict::task(&scene, style, sense)
         .with_context(|| format!("--world {}", args.world.world))?
         .route;
-    let (judged, runs) = match (&args.trace, &args.controller) {
+    let (judged, runs, ceiling) = match (&args.trace, &args.controller) {
         (Some(trace), _) => {
             let poses = recorded_poses(trace, args)?;
             let judgement = verdict::judge_recording(&scene, style, sense, &poses)
@@ -55,7 +66,7 @@ pub fn judge(args: &JudgeArgs) -> Result<ExitCode> {
                 start: [p.x, p.y, p.theta.to_degrees()],
                 judgement,
             };
-            (trace.display().to_string(), vec![run])
+            (trace.display().to_string(), vec![run], None)
         }
         (None, Some(path)) => {
             check_duration(args.duration)?;
@@ -76,7 +87,16 @@ pub fn judge(args: &JudgeArgs) -> Result<ExitCode> {
                 args.duration,
             )
             .with_context(|| format!("--world {}", args.world.world))?;
-            (path.display().to_string(), runs)
+            let teacher = verdict::judge_teacher_on_route(
+                &scene,
+                style,
+                sense,
+                args.runs,
+                args.seed,
+                args.duration,
+            )
+            .with_context(|| format!("--world {}", args.world.world))?;
+            (path.display().to_string(), runs, Some(teacher))
         }
         (None, None) => bail!("give a TRACE to judge or --controller FILE.json"),
     };
@@ -105,6 +125,15 @@ pub fn judge(args: &JudgeArgs) -> Result<ExitCode> {
             "failure (exit code 1)"
         }
     );
+    let ceiling = ceiling.map(|runs| {
+        let successes = runs.iter().filter(|r| r.judgement.success()).count();
+        println!(
+            "the scripted teacher from the same starts (the ceiling here): {successes} of {} succeed{}",
+            runs.len(),
+            first_reasons(&runs)
+        );
+        Ceiling { successes, runs }
+    });
     if let Some(path) = &args.report {
         let report = Report {
             format: "bfuse-judge/1",
@@ -115,6 +144,7 @@ pub fn judge(args: &JudgeArgs) -> Result<ExitCode> {
             route: &route.name,
             successes,
             runs,
+            teacher_from_the_same_starts: ceiling,
         };
         let json = serde_json::to_string_pretty(&report).context("the report")?;
         crate::files::write_file(path, json.as_bytes())?;
@@ -125,6 +155,28 @@ pub fn judge(args: &JudgeArgs) -> Result<ExitCode> {
     } else {
         ExitCode::from(1)
     })
+}
+
+/// The failed runs counted by their first reason (`; failed first: trapped 3, stall 1`),
+/// empty when none failed.
+fn first_reasons(runs: &[JudgedRun]) -> String {
+    let mut counts: Vec<(String, usize)> = Vec::new();
+    for j in runs.iter().map(|r| &r.judgement).filter(|j| !j.success()) {
+        let reason = j
+            .failures
+            .first()
+            .map_or("none", |f| f.reason())
+            .to_string();
+        match counts.iter_mut().find(|(r, _)| *r == reason) {
+            Some((_, n)) => *n += 1,
+            None => counts.push((reason, 1)),
+        }
+    }
+    if counts.is_empty() {
+        return String::new();
+    }
+    let listed: Vec<String> = counts.iter().map(|(r, n)| format!("{r} {n}")).collect();
+    format!("; failed first: {}", listed.join(", "))
 }
 
 /// One run's verdict in a line.

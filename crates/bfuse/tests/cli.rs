@@ -2712,6 +2712,24 @@ mod annotating {
         let report_json: serde_json::Value = serde_json::from_str(&json).unwrap();
         let wanted = if report_json["successes"] == 3 { 0 } else { 1 };
         assert_eq!(judged.status.code(), Some(wanted), "{out}");
+        // Issue 28: the scripted teacher from the same starts is the ceiling; in the office
+        // it passes every run.
+        assert!(
+            out.contains(
+                "the scripted teacher from the same starts (the ceiling here): 3 of 3 succeed\n"
+            ),
+            "{out}"
+        );
+        let ceiling = &report_json["teacher_from_the_same_starts"];
+        assert_eq!(ceiling["successes"], 3, "{json}");
+        let starts = |runs: &serde_json::Value| -> Vec<serde_json::Value> {
+            runs.as_array()
+                .unwrap()
+                .iter()
+                .map(|r| r["start"].clone())
+                .collect()
+        };
+        assert_eq!(starts(&ceiling["runs"]), starts(&report_json["runs"]));
         bfuse(&args);
         assert_eq!(
             std::fs::read_to_string(&report).unwrap(),

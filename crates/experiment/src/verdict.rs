@@ -9,7 +9,7 @@
 //! run), and a pose whose footprint overlaps an obstacle, or a commanded move that left the
 //! pose exactly where it was, counts as a stall.
 
-use crate::judge::{Judge, Judgement, RunUntil, Task};
+use crate::judge::{Judge, Judgement, RunUntil, Task, judged_run};
 use crate::sweep::{
     self, ControllerResult, Examiner, Job, JobError, RecordedDemo, Scene, SweepConfig, SweepError,
 };
@@ -18,7 +18,7 @@ use rand::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
 use robot::{Command, Pose};
 use sim::{Decision, Readings, RobotParams, RobotState, Simulator, StepView};
-use teacher::Style;
+use teacher::{Imperfections, Style, Teacher, TeacherConfig};
 use world::Sense;
 
 /// Commanded speeds below this are standing still, m/s.
@@ -71,6 +71,45 @@ pub fn judge_on_route(
             judgement: examiner.run(start, run, duration_s, RunUntil::Decided).0,
         })
         .collect())
+}
+
+/// The scripted teacher of (`style`, `sense`), with a person's imperfections, judged from
+/// the starts [`judge_on_route`] gives a controller with the same `seed`: the ceiling there,
+/// since a controller learned from the teacher can at best drive as it does. Run `i` draws
+/// the simulator's noise and the teacher's as a demonstration recorded with seed `seed + i`.
+pub fn judge_teacher_on_route(
+    scene: &Scene,
+    style: Style,
+    sense: Sense,
+    runs: usize,
+    seed: u64,
+    duration_s: f64,
+) -> Result<Vec<JudgedRun>, SweepError> {
+    let task = task(scene, style, sense)?;
+    let params = RobotParams::default();
+    let mut sim = Simulator::new(scene.geometry, params.clone());
+    let starts = sweep::starts_on(task.route, seed, runs, &sim)?;
+    let config = TeacherConfig::new(style, sense, Imperfections::default(), &params);
+    let mut judged = Vec::with_capacity(runs);
+    for (run, start) in starts.into_iter().enumerate() {
+        let (mut rng, teacher_rng) = sweep::demonstration_streams(seed.wrapping_add(run as u64));
+        let mut pilot = Teacher::new(scene.geometry, scene.annotations, &config, teacher_rng)?;
+        let judge = Judge::for_simulator(task, scene.annotations, &sim);
+        let judgement = judged_run(
+            &mut sim,
+            &mut pilot,
+            start,
+            duration_s,
+            judge,
+            RunUntil::Decided,
+            &mut rng,
+        );
+        judged.push(JudgedRun {
+            start: [start.x, start.y, start.theta.to_degrees()],
+            judgement,
+        });
+    }
+    Ok(judged)
 }
 
 /// One recorded step: when, where the robot was, what it was commanded.

@@ -400,12 +400,69 @@ mod derived_annotations {
     use experiment::sweep::{self, Scene, SweepConfig};
     use world::mapfile::{MapMeta, OccupancyMap};
 
+    /// The vendored maps (`crates/world/tests/data`).
+    const MAPS: [&str; 5] = [
+        "basement_hallways_5cm",
+        "basement_hallways_10cm",
+        "hospital_section",
+        "hospital",
+        "autolab",
+    ];
+
     fn map(stem: &str) -> OccupancyMap {
         let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../world/tests/data");
         let yaml = std::fs::read_to_string(dir.join(format!("{stem}.yaml"))).unwrap();
         let meta = MapMeta::parse_yaml(&yaml).unwrap();
         let image = std::fs::read(dir.join(&meta.image)).unwrap();
         OccupancyMap::from_image(meta, &image).unwrap()
+    }
+
+    /// Issue 28: no route or circuit of `bfuse world annotate` passes through an obstacle,
+    /// on any vendored map (three SLAM-like line drawings, two SLAM maps). Every point of
+    /// every segment, sampled at half a cell: a corridor-graph circuit keeps the annotator's
+    /// clearance, less its simplification (2 cells, at least 0.1 m) and a cell of rounding;
+    /// a follower's route keeps the robot's half-width (its footprint never touched a wall),
+    /// less its 0.1 m simplification and a cell.
+    #[test]
+    fn every_route_and_circuit_lies_in_free_space_with_the_robot_s_clearance() {
+        let options = world::AnnotateOptions::default();
+        let half_width = RobotParams::default().body.width / 2.0;
+        for stem in MAPS {
+            let map = map(stem);
+            let annotated = world::annotate(&map, &options).unwrap();
+            let geometry = Geometry::read(&map, &world::read_cells(&map, options.unknown));
+            let routes = experiment::routes::route_set(&geometry, &annotated);
+            let cell = map.meta.resolution;
+            let circuits = annotated
+                .annotations
+                .circuits
+                .iter()
+                .chain(&routes.circuits);
+            let mut checked = 0;
+            for circuit in circuits {
+                let least = match circuit.traced_by {
+                    None => options.clearance_m - (2.0 * cell).max(0.1) - cell,
+                    Some(_) => half_width - 0.1 - cell,
+                };
+                for (a, b) in circuit.segments() {
+                    let steps = (((b[0] - a[0]).hypot(b[1] - a[1])) / (cell / 2.0)).ceil() as usize;
+                    for i in 0..=steps {
+                        let t = i as f64 / steps.max(1) as f64;
+                        let p = [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])];
+                        let clearance = geometry.clearance(p);
+                        assert!(
+                            clearance >= least,
+                            "{stem}: {} passes ({:.2}, {:.2}) {clearance:.2} m from a wall, under {least:.2} m",
+                            circuit.name,
+                            p[0],
+                            p[1]
+                        );
+                        checked += 1;
+                    }
+                }
+            }
+            assert!(checked > 1000, "{stem}: {checked} points");
+        }
     }
 
     /// Each style's demonstration (5 minutes, as `bfuse demo` and the sweep record it) on a
