@@ -33,6 +33,7 @@ pub fn reproduce(args: &ReproduceArgs) -> Result<()> {
     let trajectories = report::figures::trajectories(&scene, swept, &plan.config)?;
     let variants = Variants::sweep(args, &world)?;
     let evidence = report::evidence::Evidence::of(swept, &plan.config)?;
+    let ceilings = report::ceilings::ceilings(&scene, &plan.config)?;
     let transfer = match &other {
         Some(other) => Some((other, judge_elsewhere(args, other, &planned, swept)?)),
         None => None,
@@ -61,6 +62,7 @@ pub fn reproduce(args: &ReproduceArgs) -> Result<()> {
     let extras = report::Extras {
         trajectories,
         evidence,
+        ceilings,
         side_by_side: variants.side_by_side(args, &run),
         transfer: transfer
             .as_ref()

@@ -7,6 +7,7 @@ use crate::scene::{annotations_path, load_world};
 use anyhow::{Context, Result, bail};
 use experiment::sweep::{DEMONSTRATIONS, demo_name};
 use report::words::count;
+use std::path::Path;
 use world::{Annotations, World};
 
 pub fn list() -> Result<()> {
@@ -38,6 +39,7 @@ pub fn list() -> Result<()> {
 
 pub fn show(args: &ShowArgs) -> Result<()> {
     crate::picture::check_output(&args.output)?;
+    refuse_the_map_s_own_image(&args.world, &args.output)?;
     let mut world = load_world(&args.world)?;
     // The map as it is read: unknown cells read as free are drawn free; those read as
     // obstacles stay grey.
@@ -65,6 +67,31 @@ pub fn show(args: &ShowArgs) -> Result<()> {
     }
     crate::picture::write(&pic, &args.output)?;
     println!("wrote {}", args.output.display());
+    Ok(())
+}
+
+/// `world show MAP.yaml -o MAP.png` would draw over the map's own image (a user's only copy,
+/// perhaps): refused, naming both.
+fn refuse_the_map_s_own_image(map: &str, output: &Path) -> Result<()> {
+    if !map.ends_with(".yaml") || !output.exists() {
+        return Ok(());
+    }
+    let yaml = Path::new(map);
+    let text = std::fs::read_to_string(yaml).with_context(|| map.to_string())?;
+    let Ok(meta) = world::mapfile::MapMeta::parse_yaml(&text) else {
+        return Ok(()); // loading the world names the error
+    };
+    let image = yaml.parent().unwrap_or(Path::new("")).join(&meta.image);
+    let same = |a: &Path, b: &Path| match (std::fs::canonicalize(a), std::fs::canonicalize(b)) {
+        (Ok(a), Ok(b)) => a == b,
+        _ => false,
+    };
+    if same(&image, output) {
+        bail!(
+            "-o {}: is the image of {map}; drawing there would overwrite the map (give another file name)",
+            output.display()
+        );
+    }
     Ok(())
 }
 

@@ -117,6 +117,13 @@ mod worlds {
         // The exported files load back as a map with its annotations.
         ok(&["world", "show", s(&yaml), "-o", s(&dir.join("o.png"))]);
         assert!(dir.join("o.png").exists());
+        // Regression: drawing onto the map's own image overwrote the map.
+        let drawn = vendored_copy(&dir, "autolab");
+        let image = dir.join("autolab.png");
+        let before = std::fs::read(&image).unwrap();
+        let err = fails(&["world", "show", s(&drawn), "-o", s(&image)]);
+        assert!(err.contains("would overwrite the map"), "{err}");
+        assert_eq!(std::fs::read(&image).unwrap(), before, "the map is kept");
         for bad in [
             "office:corridor=9",
             "office:corridor=wide",
@@ -1547,6 +1554,19 @@ mod experiment {
             "cargo run --release -p bfuse -- reproduce -o",
         ] {
             assert!(report.contains(needle), "{needle} missing from the report");
+        }
+        // Issue 28: every demonstration's route and the teacher's ceiling from the judge's
+        // starts, beside the controllers' counts (the office's teacher passes every
+        // wall-following run from the quick starts).
+        let routes = report
+            .split("## Routes and the teacher's ceiling")
+            .nth(1)
+            .expect("the routes section");
+        for row in [
+            "| left-cw | loop tour-cw (112 m) | 5 of 5 | ",
+            "| right-ccw | loop tour-ccw (112 m) | 5 of 5 | not swept |",
+        ] {
+            assert!(routes.contains(row), "{row} missing: {routes}");
         }
         let html = std::fs::read_to_string(dir.join("index.html")).unwrap();
         assert!(html.starts_with("<!doctype html>") && html.contains("<table>"));

@@ -14,6 +14,7 @@
 //! times what it runs (the seconds a section reports are handed in).
 
 pub mod blocks;
+pub mod ceilings;
 pub mod charts;
 pub mod claims;
 pub mod evidence;
@@ -86,6 +87,8 @@ pub struct Extras<'a> {
     pub transfer: Option<transfer::Shown<'a>>,
     /// Every controller taught by correction.
     pub rounds: Option<rounds::Shown<'a>>,
+    /// Each demonstration's route and the teacher's ceiling there.
+    pub ceilings: ceilings::Ceilings,
 }
 
 /// A report: its blocks and the files that go with them, each named relative to the
@@ -163,6 +166,7 @@ pub fn render(e: &Experiment, extras: &Extras) -> Report {
     let trajectories = extras.trajectories.figure(&e.world.map, &mut report);
     let paper = sections::paper_sections(e, &summary, &report.claims, teaching, trajectories);
     report.extend(paper);
+    report.extend(extras.ceilings.blocks(e, &summary));
     report.extend(extras.side_by_side.blocks(e.swept));
     stalls::section(&mut report, e.swept);
     extras.evidence.plots(&mut report, e.swept, &e.plan.config);
