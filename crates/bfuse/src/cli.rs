@@ -257,6 +257,49 @@ pub struct AnnotateArgs {
     pub unknown: UnknownArgs,
 }
 
+/// `--dmax`: metres, or fitted to the demonstration.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Dmax {
+    /// This many metres.
+    Fixed(f64),
+    /// Chosen by cross-validation on the demonstration (`learn::choose_dmax`).
+    Auto,
+}
+
+impl Dmax {
+    /// The metres to check and start from: the fixed value, or the paper's 2 for `auto`
+    /// (the fitted one replaces it).
+    pub fn metres(self) -> f64 {
+        match self {
+            Dmax::Fixed(m) => m,
+            Dmax::Auto => behaviors::PrimitiveConfig::default().dmax,
+        }
+    }
+}
+
+impl std::fmt::Display for Dmax {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Dmax::Fixed(m) => write!(f, "{m}"),
+            Dmax::Auto => f.write_str("auto"),
+        }
+    }
+}
+
+impl std::str::FromStr for Dmax {
+    type Err = anyhow::Error;
+
+    /// `--dmax`'s value, as a one-line error naming the flag when it is neither.
+    fn from_str(s: &str) -> anyhow::Result<Dmax> {
+        if s == "auto" {
+            return Ok(Dmax::Auto);
+        }
+        s.parse()
+            .map(Dmax::Fixed)
+            .map_err(|_| anyhow::anyhow!("--dmax: expected metres or auto, got {s:?}"))
+    }
+}
+
 /// How a map's unknown cells are read.
 #[derive(Debug, Args, Clone, Default)]
 pub struct UnknownArgs {
@@ -507,9 +550,12 @@ pub struct LearnArgs {
     /// BACs seen for fewer steps fall back to their nearest well-learned neighbour.
     #[arg(long, default_value_t = 10)]
     pub min_steps: u64,
-    /// Near/far threshold of the preconditions, metres.
-    #[arg(long, default_value_t = 2.0)]
-    pub dmax: f64,
+    /// Near/far threshold of the preconditions, metres (the paper's 2), or `auto`: chosen
+    /// from 1 to 3 m by blocked cross-validation of the held-out heading error on the
+    /// demonstration alone (five blocks, each held out once; never the judge, never ground
+    /// truth), printed as a curve and written into the controller.
+    #[arg(long, default_value = "2", value_name = "M|auto")]
+    pub dmax: String,
     /// Half-width of a band around dmax that a precondition must cross to change, metres,
     /// against BAC flicker; carried by the controller as `hysteresis_m` (0 = off, the
     /// paper's setting; below --dmax).
@@ -674,8 +720,10 @@ pub struct ExperimentArgs {
     pub estimator: Vec<String>,
     /// Near/far threshold of the preconditions, metres, as `bfuse learn --dmax`: every
     /// controller is learned with it and carries it into its judged runs (2, the paper's).
-    #[arg(long, default_value_t = 2.0, value_name = "M")]
-    pub dmax: f64,
+    /// `auto` fits one to each demonstration by cross-validation of its held-out heading
+    /// error (all eight types; never the judge), for all of its subsets.
+    #[arg(long, default_value = "2", value_name = "M|auto")]
+    pub dmax: String,
     /// Half-width of the preconditions' hysteresis band around dmax, metres, as `bfuse learn
     /// --hysteresis`: every controller is learned with it and carries it into its judged runs
     /// (0 = off, the paper's setting; below --dmax).

@@ -1,7 +1,7 @@
 //! `bfuse learn`: demonstration traces in (one, or a demonstration and its corrections), a
 //! controller file and a learning report out.
 
-use crate::cli::LearnArgs;
+use crate::cli::{Dmax, LearnArgs};
 use anyhow::{Context, Result, bail};
 use behaviors::PrimitiveSet;
 use learn::{
@@ -105,7 +105,8 @@ fn estimator(args: &LearnArgs) -> Result<Box<dyn Estimator>> {
 pub fn learn(args: &LearnArgs) -> Result<()> {
     let primitives = PrimitiveSet::parse_types(&args.selection.types).context("--types")?;
     let estimator = estimator(args)?;
-    let preconditions = crate::bounds::preconditions(args.dmax, args.hysteresis)?;
+    let dmax: Dmax = args.dmax.parse()?;
+    let preconditions = crate::bounds::preconditions(dmax.metres(), args.hysteresis)?;
     crate::files::check_parent(&args.output)?;
     if let Some(path) = &args.report {
         crate::files::check_parent(path)?;
@@ -127,7 +128,7 @@ pub fn learn(args: &LearnArgs) -> Result<()> {
         .iter()
         .map(|path| Ok(crate::files::read_trace(path, &args.read)?.demonstration()))
         .collect::<Result<Vec<_>>>()?;
-    let config = LearnConfig {
+    let mut config = LearnConfig {
         data: DataConfig {
             primitives,
             primitive_config: preconditions,
@@ -135,6 +136,10 @@ pub fn learn(args: &LearnArgs) -> Result<()> {
         },
         min_steps: args.min_steps,
         threads,
+    };
+    let fit = match dmax {
+        Dmax::Fixed(_) => None,
+        Dmax::Auto => Some(fit_dmax(&traces, &mut config, &*estimator, args)?),
     };
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(args.seed);
     let bar = console::Bar::new(0, "learning");
@@ -144,6 +149,8 @@ pub fn learn(args: &LearnArgs) -> Result<()> {
         })
         .with_context(|| names(&args.traces))?;
     bar.finish();
+    let mut learned = learned;
+    learned.report.dmax_fit = fit;
     let traces: Vec<String> = args
         .traces
         .iter()
@@ -167,6 +174,36 @@ pub fn learn(args: &LearnArgs) -> Result<()> {
         println!("wrote {}", path.display());
     }
     Ok(())
+}
+
+/// `--dmax auto`: the cross-validation curve printed, the chosen dmax set in `config`.
+fn fit_dmax(
+    traces: &[trace::Demonstration],
+    config: &mut LearnConfig,
+    estimator: &dyn Estimator,
+    args: &LearnArgs,
+) -> Result<learn::DmaxChoice> {
+    let bar = console::Bar::new(0, "fitting dmax");
+    let choice = learn::choose_dmax(traces, config, estimator, args.seed)
+        .with_context(|| names(&args.traces))?;
+    bar.finish();
+    println!(
+        "dmax fitted by {}-fold blocked cross-validation of the held-out heading error (the demonstration alone; another than the paper's 2 m only where it is better by more than one standard error):",
+        learn::FOLDS
+    );
+    for score in &choice.curve {
+        let mark = if score.dmax == choice.chosen {
+            "  ← chosen"
+        } else {
+            ""
+        };
+        println!(
+            "  dmax {:.2} m: {:.2}° mean over {} held-out steps, {:+.2} ± {:.2}° better than 2 m{mark}",
+            score.dmax, score.error_deg, score.steps, score.gain_deg, score.gain_se_deg
+        );
+    }
+    config.data.primitive_config = crate::bounds::preconditions(choice.chosen, args.hysteresis)?;
+    Ok(choice)
 }
 
 /// The traces' file names, for messages: `a.mcap`, or `a.mcap + b.mcap`.

@@ -374,7 +374,8 @@ fn rerun_command(args: &ReproduceArgs) -> String {
             args.experiment.estimator.join(",")
         );
     }
-    if args.experiment.dmax != behaviors::PrimitiveConfig::default().dmax {
+    let paper = crate::cli::Dmax::Fixed(behaviors::PrimitiveConfig::default().dmax);
+    if args.experiment.dmax.parse().ok() != Some(paper) {
         let _ = write!(rerun, " --dmax {}", args.experiment.dmax);
     }
     if args.experiment.hysteresis != 0.0 {

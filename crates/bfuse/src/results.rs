@@ -48,7 +48,8 @@ pub fn estimator(name: &str) -> Result<SweepEstimator> {
 /// The full experiment, or its quick subset, with the first estimator named.
 pub fn plan(args: &ExperimentArgs) -> Result<Planned> {
     let name = args.estimator.first().map_or("pf", String::as_str);
-    let preconditions = crate::bounds::preconditions(args.dmax, args.hysteresis)?;
+    let dmax: crate::cli::Dmax = args.dmax.parse()?;
+    let preconditions = crate::bounds::preconditions(dmax.metres(), args.hysteresis)?;
     let config = SweepConfig {
         demo_seed: args.seed,
         learn_seed: args.seed,
@@ -56,6 +57,7 @@ pub fn plan(args: &ExperimentArgs) -> Result<Planned> {
         estimator: estimator(name)?,
         dmax: preconditions.dmax,
         hysteresis: preconditions.hysteresis,
+        dmax_auto: dmax == crate::cli::Dmax::Auto,
         ..SweepConfig::default()
     };
     let plan = if args.quick {

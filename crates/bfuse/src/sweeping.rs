@@ -98,7 +98,7 @@ pub fn merge(args: &MergeArgs) -> Result<()> {
             },
             estimator: vec![meta.estimator.clone()],
             // Only the number of controllers is read, which the preconditions do not change.
-            dmax: behaviors::PrimitiveConfig::default().dmax,
+            dmax: "2".to_string(),
             hysteresis: 0.0,
         };
         let plan = plan(&quick)?.plan;

@@ -1371,6 +1371,73 @@ mod learning {
         }
     }
 
+    /// Issue 28/29: `--dmax auto` fits dmax by blocked cross-validation on the demonstration,
+    /// prints the curve with its choice, and writes the choice into the controller and the
+    /// report; the same seed gives the same choice.
+    #[test]
+    fn learn_dmax_auto_prints_the_cross_validation_curve_and_writes_its_choice() {
+        let dir = scratch("learn-dmax-auto");
+        let demo = dir.join("left.mcap");
+        ok(&["demo", "--duration", "120", "-o", s(&demo)]);
+        let (controller, report) = (dir.join("c.json"), dir.join("r.json"));
+        let args = [
+            "learn",
+            s(&demo),
+            "--types",
+            "ROF,AOS,AO",
+            "--dmax",
+            "auto",
+            "-o",
+            s(&controller),
+            "--report",
+            s(&report),
+        ];
+        let out = ok(&args);
+        let curve: Vec<&str> = out.lines().filter(|l| l.starts_with("  dmax ")).collect();
+        assert_eq!(curve.len(), 9, "{out}");
+        let chosen: Vec<&&str> = curve.iter().filter(|l| l.ends_with("← chosen")).collect();
+        assert_eq!(chosen.len(), 1, "{out}");
+        let field = |line: &str, n: usize| -> f64 {
+            let word = line.split_whitespace().nth(n).unwrap();
+            word.trim_end_matches(['°', ':']).parse().unwrap()
+        };
+        let metres = field(chosen[0], 1);
+        // The paper's 2 m, unless the chosen one gains more than a standard error on it; and
+        // then no other gains more.
+        let (gain, se) = (field(chosen[0], 9), field(chosen[0], 11));
+        assert!(metres == 2.0 || gain > se, "{out}");
+        assert!(
+            curve
+                .iter()
+                .filter(|l| field(l, 9) > field(l, 11))
+                .all(|l| field(l, 9) <= gain),
+            "{out}"
+        );
+        let read = |path: &Path| -> serde_json::Value {
+            serde_json::from_slice(&std::fs::read(path).unwrap()).unwrap()
+        };
+        assert_eq!(read(&controller)["dmax_m"].as_f64(), Some(metres));
+        let fit = &read(&report)["dmax_fit"];
+        assert_eq!(fit["chosen"].as_f64(), Some(metres), "{fit}");
+        assert_eq!(fit["curve"].as_array().unwrap().len(), 9);
+        assert_eq!(ok(&args), out, "same seed, same choice");
+        // Without it the report has no fit, and a bad value is a one-line error.
+        let plain = ok(&[
+            "learn",
+            s(&demo),
+            "--types",
+            "ROF,AOS,AO",
+            "-o",
+            s(&controller),
+        ]);
+        assert!(!plain.contains("cross-validation"), "{plain}");
+        let e = fails(&["learn", s(&demo), "--dmax", "fast", "-o", s(&controller)]);
+        assert!(
+            e.contains("--dmax") && e.contains("expected metres or auto"),
+            "{e}"
+        );
+    }
+
     #[test]
     fn bad_learning_choices_are_one_line_errors() {
         let dir = scratch("learn-bad");
@@ -1818,6 +1885,25 @@ mod experiment {
             ]);
             assert!(e.contains("other settings"), "{hysteresis}: {e}");
         }
+        // Issue 29: dmax fitted to each demonstration, named with each one's choice, and a
+        // folder of its own.
+        let fitted = scratch("reproduce-dmax-auto");
+        quick_report_says(
+            &fitted,
+            &["--dmax", "auto"],
+            &[
+                "**Preconditions fitted to each demonstration** (`--dmax auto`",
+                "--seed 1 --quick --dmax auto",
+            ],
+        );
+        let report = std::fs::read_to_string(fitted.join("report.md")).unwrap();
+        let named = report.split("into their judged runs: ").nth(1).unwrap();
+        assert!(
+            named.starts_with("left-cw ") && named.contains(", centre-cw "),
+            "{named}"
+        );
+        let e = fails(&["sweep", "--quick", "-o", s(&fitted.join("results"))]);
+        assert!(e.contains("other settings"), "{e}");
     }
 
     /// Issue 15: estimators and demonstration seeds side by side, each in its own folder.

@@ -25,11 +25,11 @@ pub fn held_out_errors(
     learning
         .events
         .retain(|e| e.time <= learning.steps.last().map_or(0.0, |s| s.time));
-    let learned = learn_subset(&demo.name, std::slice::from_ref(&learning), bits, config)?;
+    let learned = learn_subset(demo, std::slice::from_ref(&learning), bits, config)?;
     let mut held_out = demo.recorded.clone();
     held_out.steps = held_out_steps;
     held_out.events.clear();
-    let data = learn_config(bits, config).data;
+    let data = learn_config(bits, &config.for_demo(demo)).data;
     let Ok((segments, _)) = learn::segments(&held_out, &data) else {
         return Ok(Vec::new());
     };
@@ -71,7 +71,7 @@ pub fn convergence(
     config: &SweepConfig,
     counts: &[usize],
 ) -> Result<Option<Convergence>, SweepError> {
-    let data = learn_config(bits, config).data;
+    let data = learn_config(bits, &config.for_demo(demo)).data;
     let (segments, _) = learn::segments(&demo.recorded, &data).map_err(|e| SweepError::Learn {
         demo: demo.name.clone(),
         types: crate::sweep::subset_name(bits),

@@ -135,6 +135,10 @@ pub struct SweepConfig {
     /// learn --hysteresis`): learned with, carried by the controllers and so used in every
     /// judged run; 0 = off, the paper's setting.
     pub hysteresis: f64,
+    /// dmax fitted to each demonstration instead (`--dmax auto`: [`learn::choose_dmax`] on
+    /// it with all eight types), one choice per demonstration for all its subsets; `dmax` is
+    /// then unused. Off, the paper's protocol, by default.
+    pub dmax_auto: bool,
 }
 
 impl Default for SweepConfig {
@@ -151,6 +155,7 @@ impl Default for SweepConfig {
             min_steps: 10,
             dmax: PrimitiveConfig::default().dmax,
             hysteresis: PrimitiveConfig::default().hysteresis,
+            dmax_auto: false,
         }
     }
 }
@@ -248,6 +253,15 @@ impl SweepConfig {
         Ok(())
     }
 
+    /// These settings for learning from `demo`: with `dmax_auto`, its own fitted dmax;
+    /// otherwise unchanged (a caller's dmax is never overridden).
+    pub fn for_demo(&self, demo: &RecordedDemo) -> SweepConfig {
+        SweepConfig {
+            dmax: if self.dmax_auto { demo.dmax } else { self.dmax },
+            ..self.clone()
+        }
+    }
+
     /// Successful runs a controller needs: four of five, in proportion for other counts.
     pub fn needed(&self) -> usize {
         (self.starts * 4).div_ceil(5)
@@ -328,6 +342,9 @@ pub struct RecordedDemo {
     pub teacher_judgement: Judgement,
     /// The random starts of the judged runs.
     pub starts: Vec<Pose>,
+    /// The dmax its controllers are learned with, metres: the sweep's, or the one fitted to
+    /// it ([`SweepConfig::dmax_auto`]).
+    pub dmax: f64,
 }
 
 /// The random streams of a demonstration with `seed`: the simulator's (start, noise) and the
@@ -382,7 +399,9 @@ pub fn demonstrate(
     let trace_file = recorder.finish()?;
     let recorded = read_back(&demo_name(style, sense), &trace_file)?.demonstration();
     let starts = random_starts(&route, config, &sim)?;
+    let dmax = dmax_for(&demo_name(style, sense), &recorded, config)?;
     Ok(RecordedDemo {
+        dmax,
         style,
         sense,
         name: demo_name(style, sense),
@@ -392,6 +411,32 @@ pub fn demonstrate(
         teacher_judgement: judge.finish(config.demo_duration_s),
         route,
         starts,
+    })
+}
+
+/// The dmax a demonstration's controllers are learned with: `config`'s, or, with
+/// [`SweepConfig::dmax_auto`], the one cross-validation on `recorded` chooses (all eight
+/// types, the learning seed).
+pub fn dmax_for(
+    demo: &str,
+    recorded: &trace::Demonstration,
+    config: &SweepConfig,
+) -> Result<f64, SweepError> {
+    if !config.dmax_auto {
+        return Ok(config.dmax);
+    }
+    let all = learn_config(255, config);
+    learn::choose_dmax(
+        std::slice::from_ref(recorded),
+        &all,
+        config.estimator.as_estimator(),
+        config.learn_seed,
+    )
+    .map(|choice| choice.chosen)
+    .map_err(|source| SweepError::Learn {
+        demo: demo.to_string(),
+        types: subset_name(255),
+        source,
     })
 }
 
@@ -601,7 +646,8 @@ pub struct Job {
 }
 
 /// How the sweep learns the subset `bits` (as `bfuse learn --types … --dmax … --hysteresis …`
-/// with its other defaults).
+/// with its other defaults); for a demonstration's own dmax, pass
+/// [`SweepConfig::for_demo`].
 pub fn learn_config(bits: u8, config: &SweepConfig) -> learn::LearnConfig {
     learn::LearnConfig {
         data: learn::DataConfig {
@@ -621,11 +667,13 @@ pub fn learn_config(bits: u8, config: &SweepConfig) -> learn::LearnConfig {
 /// and its corrections) as `bfuse learn --types … --seed` does: the controller and the
 /// learning report.
 pub fn learn_subset(
-    demo: &str,
+    demo: &RecordedDemo,
     traces: &[trace::Demonstration],
     bits: u8,
     config: &SweepConfig,
 ) -> Result<learn::Learned, SweepError> {
+    let config = &config.for_demo(demo);
+    let demo = &demo.name;
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(config.learn_seed);
     learn::learn(
         traces,
@@ -647,12 +695,7 @@ pub fn learn_controller(
     bits: u8,
     config: &SweepConfig,
 ) -> Result<(behaviors::Controller, usize), SweepError> {
-    let learned = learn_subset(
-        &demo.name,
-        std::slice::from_ref(&demo.recorded),
-        bits,
-        config,
-    )?;
+    let learned = learn_subset(demo, std::slice::from_ref(&demo.recorded), bits, config)?;
     let bacs = learned.report.nodes.iter().map(|n| n.bacs.len()).sum();
     Ok((learned.controller, bacs))
 }

@@ -411,7 +411,7 @@ pub fn teach(
     // The kept candidate: its round, controller, takeover seconds and files learned from.
     let mut kept: Option<(usize, Controller, f64, usize)> = None;
     for round in 0..=teach.rounds {
-        let learned = learn_subset(&demo.name, &traces, bits, config)?;
+        let learned = learn_subset(demo, &traces, bits, config)?;
         let bacs: usize = learned.report.nodes.iter().map(|n| n.bacs.len()).sum();
         let correction = correct(
             scene,

@@ -272,13 +272,8 @@ fn the_sweep_s_preconditions_reach_the_learned_controllers() {
     let demo = sweep::demonstrate(&scene, Style::Centre, Sense::Cw, &paper).unwrap();
     let sim = Simulator::new(&geometry, RobotParams::default());
     let steps_per_bac = |config: &SweepConfig| {
-        let learned = sweep::learn_subset(
-            &demo.name,
-            std::slice::from_ref(&demo.recorded),
-            255,
-            config,
-        )
-        .unwrap();
+        let learned =
+            sweep::learn_subset(&demo, std::slice::from_ref(&demo.recorded), 255, config).unwrap();
         let carried = learned.controller.config();
         assert_eq!(
             (carried.dmax, carried.hysteresis),
@@ -598,7 +593,7 @@ mod teaching {
         let held_out = teach::correct(&scene, &demo, &before, &config, &teach_config, 9).unwrap();
         let mut traces = vec![demo.recorded.clone()];
         traces.extend(taught.traces);
-        let after = sweep::learn_subset(&demo.name, &traces, ALL_TYPES, &config)
+        let after = sweep::learn_subset(&demo, &traces, ALL_TYPES, &config)
             .unwrap()
             .controller;
         let was = error_on_takeovers(&before, &held_out.traces, ALL_TYPES, &config);

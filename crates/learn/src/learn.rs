@@ -106,6 +106,9 @@ pub struct Report {
     pub no_return_readings: usize,
     /// The nodes, in network order.
     pub nodes: Vec<NodeReport>,
+    /// How dmax was fitted to the demonstration (`--dmax auto`), if it was.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub dmax_fit: Option<crate::fit::DmaxChoice>,
 }
 
 /// What one trace gave to learning.
@@ -285,6 +288,7 @@ pub fn learn_with_progress(
             invalid_readings: traces.iter().map(|t| t.invalid_readings).sum(),
             no_return_readings: traces.iter().map(|t| t.no_return_readings).sum(),
             nodes: reports,
+            dmax_fit: None,
         },
     })
 }

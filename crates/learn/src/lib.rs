@@ -20,6 +20,7 @@
 
 mod data;
 mod estimator;
+mod fit;
 mod learn;
 mod ls;
 mod nm;
@@ -30,6 +31,7 @@ pub use data::{
     BacData, DataConfig, DataError, Pooled, Sample, Segment, TraceShare, pool, segments,
 };
 pub use estimator::{Estimate, Estimator};
+pub use fit::{DMAX_GRID, DmaxChoice, FOLDS, FoldScore, choose_dmax};
 pub use learn::{
     BacReport, LearnConfig, LearnError, Learned, NodeReport, Progress, Report, TraceReport,
     WeightReport, learn, learn_with_progress,

@@ -53,7 +53,7 @@ impl Evidence {
                 Some(Learned {
                     demo: demo.name.clone(),
                     bits,
-                    report: sweep::learn_subset(&demo.name, traces, bits, config)?.report,
+                    report: sweep::learn_subset(demo, traces, bits, config)?.report,
                     convergence: evidence::convergence(demo, bits, config, &CONVERGENCE_STEPS)?,
                 })
             }

@@ -121,7 +121,22 @@ fn what_was_run(b: &mut Vec<Block>, e: &Experiment) {
         c.needed(),
     )));
     let paper = behaviors::PrimitiveConfig::default();
-    if c.dmax != paper.dmax || c.hysteresis != paper.hysteresis {
+    if c.dmax_auto {
+        let fitted: Vec<String> = swept
+            .demos
+            .iter()
+            .map(|d| format!("{} {} m", d.name, d.dmax))
+            .collect();
+        b.push(Block::Para(format!(
+            "**Preconditions fitted to each demonstration** (`--dmax auto`; the paper's setting is dmax = {} m): dmax chosen from {} to {} m by {}-fold blocked cross-validation of the held-out heading error of the all-types controller on the demonstration alone (never the judge), hysteresis ±{} m; each demonstration's controllers were learned with its own and carry it (`dmax_m`) into their judged runs: {}.",
+            paper.dmax,
+            learn::DMAX_GRID[0],
+            learn::DMAX_GRID[learn::DMAX_GRID.len() - 1],
+            learn::FOLDS,
+            c.hysteresis,
+            fitted.join(", ")
+        )));
+    } else if c.dmax != paper.dmax || c.hysteresis != paper.hysteresis {
         b.push(Block::Para(format!(
             "**Preconditions: dmax = {} m, hysteresis ±{} m** (`--dmax`, `--hysteresis`, SPEC §4; the paper's setting is dmax = {} m without hysteresis): every controller was learned with them and carries them (`dmax_m`, `hysteresis_m`) into its judged runs.",
             c.dmax, c.hysteresis, paper.dmax
