@@ -78,6 +78,15 @@ fn estimator(args: &LearnArgs) -> Result<Box<dyn Estimator>> {
                 bail!("--burn-in: must be a share in [0, 1), got {}", args.burn_in);
             }
             let defaults = ParticleFilter::default();
+            // Accepted, but a slip costs an afternoon: say so before it starts.
+            if args.particles >= 10 * defaults.particles {
+                eprintln!(
+                    "warning: --particles {} is {} times the default {}: learning takes about that many times as long (`bfuse bench learn` times one filter), and the estimate stops improving long before",
+                    args.particles,
+                    args.particles / defaults.particles,
+                    defaults.particles
+                );
+            }
             Box::new(ParticleFilter {
                 particles: args.particles,
                 resampling,

@@ -817,6 +817,11 @@ mod demonstrations {
             text.contains("<svg") && text.contains("ROF"),
             "legend names the BACs"
         );
+        // Regression (issue 35): a path showed neither its direction nor its end.
+        assert!(
+            text.contains("start (ring) and end (the robot, heading)"),
+            "the way it went is marked"
+        );
     }
 
     #[test]
@@ -1454,6 +1459,14 @@ mod learning {
             let e = fails(&["learn", s(&bag), flag, value, "-o", s(&out)]);
             assert!(e.contains(needle), "{flag} {value}: {e}");
         }
+        // Regression (issue 35): a million particles were taken without a word.
+        let slow = bfuse(&["learn", s(&bag), "--particles", "3000", "-o", s(&out)]);
+        let err = String::from_utf8_lossy(&slow.stderr);
+        assert!(slow.status.success(), "{err}");
+        assert!(
+            err.contains("warning: --particles 3000 is 10 times the default 300"),
+            "{err}"
+        );
     }
 }
 

@@ -192,6 +192,19 @@ pub fn path_picture<'m>(
             start = i;
         }
     }
+    // Where it began and where it ended, heading shown, so the way it went reads at a glance.
+    let (first, last) = (poses[0], poses[poses.len() - 1]);
+    pic.push(draw::Shape::Circle {
+        centre: [first.x, first.y],
+        radius: 0.35,
+        colour: draw::Colour(0, 0, 0),
+        filled: false,
+    });
+    pic.robot(&last, &robot::Body::default());
+    pic.legend(
+        draw::Colour(0, 0, 0),
+        "start (ring) and end (the robot, heading)",
+    );
     let n = bacs.len() as f64;
     for (bac, count) in hist.iter().take(PALETTE.len()) {
         let c = colour_of[&bac.to_string()];
