@@ -9,7 +9,10 @@
 //! - **Stall**: any refused move fails the run (the paper: no collision).
 //! - **Corner trap**: the robot is less than [`TRAP_DISPLACEMENT_M`] from where it was
 //!   [`TRAP_WINDOW_S`] earlier (the "no progress for 20 s"; a follower at the
-//!   Pioneer's speed covers ten metres in that time).
+//!   Pioneer's speed covers ten metres in that time), and has made less than that much
+//!   progress along the route meanwhile: a route that turns round a dead end comes back
+//!   within a metre of where it was while going on along its way (12 of the left-wall
+//!   teacher's 20 runs on hospital_section were called trapped there, 2026-12-22).
 //! - **Spin**: the heading turns through a full circle within [`SPIN_WINDOW_S`]: a follower
 //!   turns 90° at a corner and at most 180° round a block end in that time.
 //! - **Oscillation**: more than [`MAX_OSCILLATIONS_PER_MIN`] sign changes of the turn rate per
@@ -73,6 +76,18 @@ pub const STYLE_MARGIN_M: f64 = 0.5;
 pub const PASS_DEPTH_M: f64 = 2.0;
 /// A junction is left this far outside its radius (so a run skimming the edge is one pass).
 pub const JUNCTION_HYSTERESIS_M: f64 = 0.3;
+/// Progress is tracked among the route's points within this arc length of the last one,
+/// metres: forty steps at the robot's top speed, so tracking never falls behind, and less
+/// than the way into and out of a door recess, so a route that passes one place twice (a
+/// follower's loop along both sides of a corridor) does not jump between its legs: on
+/// hospital_section's 195 m left-wall loop the nearest leg made runs leap 20–80 m in a step.
+pub const TRACK_WINDOW_M: f64 = 2.0;
+/// Unless the route's nearest point is this much nearer than the tracked one, metres: then
+/// the robot has cut a detour of the route short (a bay the route goes round), and the
+/// tracked point would stay behind it. Two legs of a corridor driven both ways lie closer
+/// together than this. (Tracking alone lost 4 of the left-wall teacher's 20 runs on the
+/// 10 cm basement to little progress.)
+pub const TRACK_JUMP_M: f64 = 1.0;
 
 /// How the robot entered a junction.
 #[derive(Debug, Clone, Copy)]
@@ -254,8 +269,8 @@ pub struct Judge<'a> {
     tally: Tally,
     progress: f64,
     last_s: Option<f64>,
-    /// Positions over the trap window, oldest first.
-    positions: VecDeque<[f64; 2]>,
+    /// Positions over the trap window, oldest first, with the progress at each.
+    positions: VecDeque<([f64; 2], f64)>,
     /// Heading changes over the spin window, oldest first, and their sum.
     turns: VecDeque<f64>,
     turned: f64,
@@ -345,9 +360,24 @@ impl<'a> Judge<'a> {
             self.decide(Failure::Stall { time });
         }
 
-        // Progress along the route: the change of the projection's arc length.
+        // Progress along the route: the change of the projection's arc length, tracked near
+        // where the robot was (a route that passes one place twice must not jump legs).
         let route = self.demonstrated.route;
-        let (s, _) = route.project([after.x, after.y]);
+        let here = [after.x, after.y];
+        let nearest = route.project(here);
+        let (s, _) = match self.last_s {
+            Some(last) => {
+                let tracked = route.project_near(here, last, TRACK_WINDOW_M);
+                // A leg much nearer than the tracked one is where the robot now is (it cut
+                // a detour of the route short).
+                if tracked.1 > nearest.1 + TRACK_JUMP_M {
+                    nearest
+                } else {
+                    tracked
+                }
+            }
+            None => nearest,
+        };
         if let Some(last) = self.last_s {
             self.progress += route.progress(last, s);
         }
@@ -355,10 +385,12 @@ impl<'a> Judge<'a> {
 
         // Trap: the displacement over the trap window.
         let window = (TRAP_WINDOW_S / self.dt).round() as usize;
-        self.positions.push_back([after.x, after.y]);
+        self.positions.push_back((here, self.progress));
         if self.positions.len() > window {
-            let old = self.positions.pop_front().unwrap_or([after.x, after.y]);
-            if (after.x - old[0]).hypot(after.y - old[1]) < TRAP_DISPLACEMENT_M {
+            let (old, progress_then) = self.positions.pop_front().unwrap_or((here, self.progress));
+            let moved = (after.x - old[0]).hypot(after.y - old[1]);
+            let went_on = (self.progress - progress_then).abs();
+            if moved < TRAP_DISPLACEMENT_M && went_on < TRAP_DISPLACEMENT_M {
                 self.decide(Failure::Trap { time });
             }
         }

@@ -182,26 +182,44 @@ impl Summary {
             self.seed,
             self.world
         );
-        if let (Some(t), Some(r)) = (
+        s.push_str(&self.table_one_sentence());
+        s.push_str(&self.per_demo_sentence());
+        s.push_str(&self.single_types_sentence());
+        s.push_str(&self.agreement_sentences());
+        s
+    }
+
+    /// The findings' sentence on left-follow clockwise and Table I (empty without it).
+    fn table_one_sentence(&self) -> String {
+        let (Some(t), Some(r)) = (
             &self.table_one,
             self.demos.iter().find(|d| d.name == REFERENCE),
-        ) {
-            s.push_str(&format!(
-                " left-follow clockwise is learned by {} of {} subsets: {} of two types and {} of three (the paper: 2 and 3), and {} of four or more, of which {} {} no successful pair or triple (the paper counted 14 such sets, the full set among them although it holds its pairs); the full set {}.",
-                r.successes,
-                r.subsets,
-                t.pairs,
-                t.triples,
-                t.four_or_more_total,
-                t.four_or_more_minimal,
-                if t.four_or_more_minimal == 1 { "holds" } else { "hold" },
-                if t.full_set {
-                    "succeeds, as in the paper"
-                } else {
-                    "fails, unlike in the paper"
-                }
-            ));
-        }
+        ) else {
+            return String::new();
+        };
+        format!(
+            " left-follow clockwise is learned by {} of {} subsets: {} of two types and {} of three (the paper: 2 and 3), and {} of four or more, of which {} {} no successful pair or triple (the paper counted 14 such sets, the full set among them although it holds its pairs); the full set {}.",
+            r.successes,
+            r.subsets,
+            t.pairs,
+            t.triples,
+            t.four_or_more_total,
+            t.four_or_more_minimal,
+            if t.four_or_more_minimal == 1 {
+                "holds"
+            } else {
+                "hold"
+            },
+            if t.full_set {
+                "succeeds, as in the paper"
+            } else {
+                "fails, unlike in the paper"
+            }
+        )
+    }
+
+    /// The findings' sentence on each demonstration's successful subsets.
+    fn per_demo_sentence(&self) -> String {
         let same_size = self
             .demos
             .first()
@@ -229,7 +247,7 @@ impl Summary {
                 format!("{} {}{of}{why}", d.name, d.successes)
             })
             .collect();
-        s.push_str(&match same_size {
+        match same_size {
             Some(n) => format!(
                 " Of the {n} subsets, each demonstration is learned by: {}.",
                 per_demo.join("; ")
@@ -238,7 +256,11 @@ impl Summary {
                 " Subsets learned per demonstration: {}.",
                 per_demo.join("; ")
             ),
-        });
+        }
+    }
+
+    /// The findings' sentence on single types that succeed alone.
+    fn single_types_sentence(&self) -> String {
         let mut singles: Vec<(String, Vec<String>)> = Vec::new();
         for d in &self.demos {
             for t in &d.single_types {
@@ -248,15 +270,20 @@ impl Summary {
                 }
             }
         }
-        s.push_str(&if singles.is_empty() {
-            " No single type succeeds alone (the paper: none).".to_string()
-        } else {
-            let alone: Vec<String> = singles
-                .iter()
-                .map(|(t, demos)| format!("{t} alone learns {}", demos.join(", ")))
-                .collect();
-            format!(" {} (the paper: no single type).", alone.join("; "))
-        });
+        if singles.is_empty() {
+            return " No single type succeeds alone (the paper: none).".to_string();
+        }
+        let alone: Vec<String> = singles
+            .iter()
+            .map(|(t, demos)| format!("{t} alone learns {}", demos.join(", ")))
+            .collect();
+        format!(" {} (the paper: no single type).", alone.join("; "))
+    }
+
+    /// The findings' sentences on agreement with left-follow clockwise: its range where it
+    /// means something, and why where it does not.
+    fn agreement_sentences(&self) -> String {
+        let mut s = String::new();
         let (meaningful, meaningless): (Vec<_>, Vec<_>) = self
             .agreement
             .iter()
@@ -264,21 +291,10 @@ impl Summary {
         if !meaningful.is_empty() {
             let shares: Vec<f64> = meaningful.iter().map(|a| a.share()).collect();
             let kappas: Vec<f64> = meaningful.iter().filter_map(|a| a.kappa).collect();
-            let range = |v: &[f64], digits: usize| {
-                let lo = v.iter().copied().fold(f64::INFINITY, f64::min);
-                let hi = v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-                if v.is_empty() {
-                    "–".to_string()
-                } else if (hi - lo).abs() < 0.5 * 10f64.powi(-(digits as i32)) {
-                    format!("{lo:.digits$}")
-                } else {
-                    format!("{lo:.digits$}–{hi:.digits$}")
-                }
-            };
             s.push_str(&format!(
                 " Agreement with left-follow clockwise, subset by subset: {}% (Cohen's kappa {}; the paper: about 95%).",
-                range(&shares, 0),
-                range(&kappas, 2)
+                span(&shares, 0),
+                span(&kappas, 2)
             ));
         }
         if !meaningless.is_empty() {
@@ -322,6 +338,20 @@ impl Summary {
         } else {
             None
         }
+    }
+}
+
+/// `values` as a range at `digits` decimals (`29–81`), one figure when they agree there, `–`
+/// for none.
+fn span(values: &[f64], digits: usize) -> String {
+    let lo = values.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    if values.is_empty() {
+        "–".to_string()
+    } else if (hi - lo).abs() < 0.5 * 10f64.powi(-(digits as i32)) {
+        format!("{lo:.digits$}")
+    } else {
+        format!("{lo:.digits$}–{hi:.digits$}")
     }
 }
 

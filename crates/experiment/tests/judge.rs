@@ -465,6 +465,48 @@ mod derived_annotations {
         }
     }
 
+    /// Regression (issue 28): on hospital_section the left-wall route (a follower's 195 m loop,
+    /// into the north corridor's dead end and out again) made the judge call the teacher
+    /// trapped where it turned round the dead end: back within a metre of where it was 20 s
+    /// before, though 8 m on along its route. The first of the judge's seed-1 starts is that
+    /// one (14.24, 3.17, heading east).
+    #[test]
+    fn a_u_turn_round_a_dead_end_on_the_route_is_not_a_trap() {
+        let map = map("hospital_section");
+        let options = world::AnnotateOptions::default();
+        let mut annotated = world::annotate(&map, &options).unwrap();
+        let geometry = Geometry::read(&map, &world::read_cells(&map, options.unknown));
+        annotated.annotations.circuits =
+            experiment::routes::route_set(&geometry, &annotated).circuits;
+        let scene = Scene {
+            geometry: &geometry,
+            map: &map,
+            annotations: &annotated.annotations,
+        };
+        let runs = experiment::verdict::judge_teacher_on_route(
+            &scene,
+            Style::Left,
+            Sense::Cw,
+            1,
+            1,
+            120.0,
+        )
+        .unwrap();
+        let start = runs[0].start;
+        assert!(
+            (start[0] - 14.24).abs() < 0.01 && (start[1] - 3.17).abs() < 0.01,
+            "{start:?}"
+        );
+        let j = &runs[0].judgement;
+        assert!(
+            j.failures.iter().all(|f| f.reason() != "trap"),
+            "{:?}, {:.1} m along the route",
+            j.failures,
+            j.progress_m
+        );
+        assert!(j.progress_m > 8.0, "it went on along its route: {j:?}");
+    }
+
     /// Each style's demonstration (5 minutes, as `bfuse demo` and the sweep record it) on a
     /// map whose annotations are derived: whether the judge passes it with a lap closed.
     /// The teacher's six demonstrations on the vendored map `stem`, recorded with each of

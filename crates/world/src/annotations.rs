@@ -310,13 +310,43 @@ impl Circuit {
     /// The arc length along the circuit of the point on it nearest to `p`, and that
     /// point's distance from `p`.
     pub fn project(&self, p: [f64; 2]) -> (f64, f64) {
+        self.nearest(p, None)
+    }
+
+    /// [`Circuit::project`] among the route's points within `window` metres of arc length of
+    /// `around`: where a route passes one place twice (a follower's loop drives a corridor
+    /// there and back), the point a moving robot is at, not the nearest leg. A route too
+    /// short for the window to matter is projected whole.
+    pub fn project_near(&self, p: [f64; 2], around: f64, window: f64) -> (f64, f64) {
+        if self.length() <= 4.0 * window {
+            return self.project(p);
+        }
+        self.nearest(p, Some((around, window)))
+    }
+
+    /// The nearest point on the polyline to `p` (arc length, distance), among the points
+    /// within `window.1` of arc length `window.0` when a window is given.
+    fn nearest(&self, p: [f64; 2], window: Option<(f64, f64)>) -> (f64, f64) {
         let mut best = (0.0, f64::INFINITY);
         let mut start = 0.0;
         for (a, b) in self.segments() {
             let len = dist(a, b);
+            // The share of this segment, as t in [0, 1], that the window keeps.
+            let (lo, hi) = match window {
+                None => (0.0, 1.0),
+                Some((around, w)) => {
+                    let offset = self.progress(around, start);
+                    let (lo, hi) = ((-w - offset).max(0.0), (w - offset).min(len));
+                    if lo > hi || len <= 0.0 {
+                        start += len;
+                        continue;
+                    }
+                    (lo / len, hi / len)
+                }
+            };
             let t = if len > 0.0 {
                 (((p[0] - a[0]) * (b[0] - a[0]) + (p[1] - a[1]) * (b[1] - a[1])) / (len * len))
-                    .clamp(0.0, 1.0)
+                    .clamp(lo, hi)
             } else {
                 0.0
             };
@@ -364,6 +394,45 @@ fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {
 mod tests {
     use super::*;
     use proptest::prelude::*;
+
+    /// A loop that drives a 20 m corridor out along one side and back along the other, 1 m
+    /// apart (as a wall follower's loop does in a dead-end corridor), then round a 10 m block.
+    fn there_and_back() -> Circuit {
+        let mut blocks = 0;
+        Circuit::traced(
+            TurnRule::Leftmost,
+            Sense::Ccw,
+            false,
+            vec![
+                [0.0, 0.0],
+                [20.0, 0.0],
+                [20.0, 1.0],
+                [0.0, 1.0],
+                [0.0, 10.0],
+                [-10.0, 10.0],
+                [-10.0, 0.0],
+            ],
+            &mut blocks,
+        )
+    }
+
+    /// Regression (issue 28): a robot on the outward leg, nearer the return leg, is tracked on
+    /// the leg it drives; the whole route's nearest point is the other leg's.
+    #[test]
+    fn tracking_near_the_last_point_keeps_to_the_leg_being_driven() {
+        let loop_ = there_and_back();
+        let p = [10.0, 0.6];
+        let (nearest, _) = loop_.project(p);
+        assert!((nearest - 31.0).abs() < 1e-9, "the return leg: {nearest}");
+        let (tracked, d) = loop_.project_near(p, 9.5, 2.0);
+        assert!(
+            (tracked - 10.0).abs() < 1e-9 && (d - 0.6).abs() < 1e-9,
+            "{tracked} {d}"
+        );
+        // Across the start of a closed route, the window wraps.
+        let (s, _) = loop_.project_near([-10.0, 0.5], 0.5, 2.0);
+        assert!((s - 78.5).abs() < 1e-9, "2 m before the start: {s}");
+    }
 
     /// Regression: a circuit of coincident points passed validation and made random starts
     /// panic on an empty range.
