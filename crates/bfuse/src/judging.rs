@@ -77,25 +77,16 @@ pub fn judge(args: &JudgeArgs) -> Result<ExitCode> {
                 );
             }
             let controller = crate::files::read_controller(path)?;
-            let runs = verdict::judge_on_route(
-                &scene,
-                &controller,
+            let on = verdict::RouteRuns {
                 style,
                 sense,
-                args.runs,
-                args.seed,
-                args.duration,
-            )
-            .with_context(|| format!("--world {}", args.world.world))?;
-            let teacher = verdict::judge_teacher_on_route(
-                &scene,
-                style,
-                sense,
-                args.runs,
-                args.seed,
-                args.duration,
-            )
-            .with_context(|| format!("--world {}", args.world.world))?;
+                runs: args.runs,
+                seed: args.seed,
+                duration_s: args.duration,
+            };
+            let world = || format!("--world {}", args.world.world);
+            let runs = verdict::judge_on_route(&scene, &controller, &on).with_context(world)?;
+            let teacher = verdict::judge_teacher_on_route(&scene, &on).with_context(world)?;
             (path.display().to_string(), runs, Some(teacher))
         }
         (None, None) => bail!("give a TRACE to judge or --controller FILE.json"),

@@ -53,6 +53,7 @@ use sim::{Pilot, Simulator, StepView};
 use std::collections::VecDeque;
 use std::f64::consts::{PI, TAU};
 use teacher::Style;
+use world::plane::segment_distance;
 use world::{Annotations, Circuit, TurnRule};
 
 /// A trap: displacement below this over [`TRAP_WINDOW_S`], metres.
@@ -589,18 +590,6 @@ fn route_meets_a_junction(route: &Circuit, annotations: &Annotations) -> bool {
             segment_distance(j.centre, a, b) < j.radius
         })
     })
-}
-
-/// Distance from `p` to the segment `a`–`b`, metres.
-fn segment_distance(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
-    let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
-    let length2 = dx * dx + dy * dy;
-    let t = if length2 > 0.0 {
-        (((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / length2).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    (p[0] - a[0] - t * dx).hypot(p[1] - a[1] - t * dy)
 }
 
 /// The style that the differences left − right between the side readings show (metres,

@@ -20,6 +20,7 @@ use sim::{Pilot, RobotParams, RobotState, Simulator};
 use std::collections::HashMap;
 use teacher::{Follower, Imperfections, Style, TeacherConfig};
 use world::annotate::{sense_of, signed_area, simplify_closed};
+use world::plane::segment_distance;
 use world::{Annotations, Circuit, Geometry, Sense};
 
 /// Loops shorter than this are not routes (a follower circling a pillar), metres.
@@ -292,17 +293,6 @@ fn simplify_open(points: &[[f64; 2]], tolerance: f64) -> Vec<[f64; 2]> {
             .map(|(_, p)| *p),
     );
     out
-}
-
-fn segment_distance(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
-    let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
-    let l2 = dx * dx + dy * dy;
-    let t = if l2 > 0.0 {
-        (((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / l2).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    (p[0] - a[0] - t * dx).hypot(p[1] - a[1] - t * dy)
 }
 
 /// Whether the follower of (`style`, `sense`), started in the middle of `circuit`'s longest

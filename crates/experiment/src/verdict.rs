@@ -46,51 +46,67 @@ pub fn task<'a>(
     })
 }
 
-/// Judges `controller` as a demonstration of (`style`, `sense`) from `runs` random starts on
-/// that route, each for `duration_s` simulated seconds. Starts and runs follow `seed` as the
-/// sweep's follow its evaluation seed, so a sweep's controller judged with its seed, runs and
-/// run length gets the sweep's verdicts.
+/// What to judge on a route: whose, how many runs from which seed, how long each.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RouteRuns {
+    /// The demonstrated style.
+    pub style: Style,
+    /// The sense it goes round in.
+    pub sense: Sense,
+    /// Runs, each from its own random start.
+    pub runs: usize,
+    /// The seed of the starts and of each run's streams (as the sweep's evaluation seed).
+    pub seed: u64,
+    /// Each run's length, simulated seconds.
+    pub duration_s: f64,
+}
+
+impl RouteRuns {
+    /// The task in `scene` and the starts on its route, drawn as the sweep draws them.
+    fn task_and_starts<'a>(
+        &self,
+        scene: &Scene<'a>,
+        sim: &Simulator,
+    ) -> Result<(Task<'a>, Vec<Pose>), SweepError> {
+        let task = task(scene, self.style, self.sense)?;
+        let starts = sweep::starts_on(task.route, self.seed, self.runs, sim)?;
+        Ok((task, starts))
+    }
+}
+
+/// Judges `controller` as a demonstration of the style and sense of `on` from its random
+/// starts on that route. Starts and runs follow the seed as the sweep's follow its
+/// evaluation seed, so a sweep's controller judged with its seed, runs and run length gets
+/// the sweep's verdicts.
 pub fn judge_on_route(
     scene: &Scene,
     controller: &Controller,
-    style: Style,
-    sense: Sense,
-    runs: usize,
-    seed: u64,
-    duration_s: f64,
+    on: &RouteRuns,
 ) -> Result<Vec<JudgedRun>, SweepError> {
-    let task = task(scene, style, sense)?;
     let sim = Simulator::new(scene.geometry, RobotParams::default());
-    let starts = sweep::starts_on(task.route, seed, runs, &sim)?;
-    let mut examiner = Examiner::new(*scene, task, controller, seed);
+    let (task, starts) = on.task_and_starts(scene, &sim)?;
+    let mut examiner = Examiner::new(*scene, task, controller, on.seed);
     Ok(starts
         .into_iter()
         .enumerate()
         .map(|(run, start)| JudgedRun {
             start: [start.x, start.y, start.theta.to_degrees()],
-            judgement: examiner.run(start, run, duration_s, RunUntil::Decided).0,
+            judgement: examiner.run(start, run, on.duration_s, RunUntil::Decided).0,
         })
         .collect())
 }
 
-/// The scripted teacher of (`style`, `sense`), with a person's imperfections, judged from
-/// the starts [`judge_on_route`] gives a controller with the same `seed`: the ceiling there,
-/// since a controller learned from the teacher can at best drive as it does. Run `i` draws
-/// the simulator's noise and the teacher's as a demonstration recorded with seed `seed + i`.
-pub fn judge_teacher_on_route(
-    scene: &Scene,
-    style: Style,
-    sense: Sense,
-    runs: usize,
-    seed: u64,
-    duration_s: f64,
-) -> Result<Vec<JudgedRun>, SweepError> {
-    let task = task(scene, style, sense)?;
+/// The scripted teacher of the style and sense of `on`, with a person's imperfections,
+/// judged from the starts [`judge_on_route`] gives a controller: the ceiling there, since a
+/// controller learned from the teacher can at best drive as it does. Run `i` draws the
+/// simulator's noise and the teacher's as a demonstration recorded with seed `seed + i`.
+pub fn judge_teacher_on_route(scene: &Scene, on: &RouteRuns) -> Result<Vec<JudgedRun>, SweepError> {
     let params = RobotParams::default();
     let mut sim = Simulator::new(scene.geometry, params.clone());
-    let starts = sweep::starts_on(task.route, seed, runs, &sim)?;
+    let (task, starts) = on.task_and_starts(scene, &sim)?;
+    let (style, sense, seed, duration_s) = (on.style, on.sense, on.seed, on.duration_s);
     let config = TeacherConfig::new(style, sense, Imperfections::default(), &params);
-    let mut judged = Vec::with_capacity(runs);
+    let mut judged = Vec::with_capacity(on.runs);
     for (run, start) in starts.into_iter().enumerate() {
         let (mut rng, teacher_rng) = sweep::demonstration_streams(seed.wrapping_add(run as u64));
         let mut pilot = Teacher::new(scene.geometry, scene.annotations, &config, teacher_rng)?;

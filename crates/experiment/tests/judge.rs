@@ -483,15 +483,14 @@ mod derived_annotations {
             map: &map,
             annotations: &annotated.annotations,
         };
-        let runs = experiment::verdict::judge_teacher_on_route(
-            &scene,
-            Style::Left,
-            Sense::Cw,
-            1,
-            1,
-            120.0,
-        )
-        .unwrap();
+        let on = experiment::verdict::RouteRuns {
+            style: Style::Left,
+            sense: Sense::Cw,
+            runs: 1,
+            seed: 1,
+            duration_s: 120.0,
+        };
+        let runs = experiment::verdict::judge_teacher_on_route(&scene, &on).unwrap();
         let start = runs[0].start;
         assert!(
             (start[0] - 14.24).abs() < 0.01 && (start[1] - 3.17).abs() < 0.01,

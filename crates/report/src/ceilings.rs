@@ -40,14 +40,14 @@ pub fn ceilings(scene: &Scene, config: &SweepConfig) -> Result<Ceilings, SweepEr
             });
             continue;
         };
-        let runs = experiment::verdict::judge_teacher_on_route(
-            scene,
+        let on = experiment::verdict::RouteRuns {
             style,
             sense,
-            config.starts,
-            config.eval_seed,
-            config.run_duration_s,
-        )?;
+            runs: config.starts,
+            seed: config.eval_seed,
+            duration_s: config.run_duration_s,
+        };
+        let runs = experiment::verdict::judge_teacher_on_route(scene, &on)?;
         let passed = runs.iter().filter(|r| r.judgement.success()).count();
         rows.push(Row {
             demo,

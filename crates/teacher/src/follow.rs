@@ -23,6 +23,7 @@
 
 use robot::Pose;
 use world::Geometry;
+use world::plane::closest_on_segment;
 
 /// Beams of the ring a follower sees, all round (2° apart).
 pub const RING_BEAMS: usize = 180;
@@ -341,17 +342,6 @@ pub fn follow(
 
 fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {
     (a[0] - b[0]).hypot(a[1] - b[1])
-}
-
-fn closest_on_segment(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> [f64; 2] {
-    let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
-    let l2 = dx * dx + dy * dy;
-    let t = if l2 > 0.0 {
-        (((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / l2).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    [a[0] + t * dx, a[1] + t * dy]
 }
 
 #[cfg(test)]

@@ -39,6 +39,7 @@ use crate::annotations::{
 };
 use crate::geometry::Geometry;
 use crate::mapfile::OccupancyMap;
+use crate::plane::segment_distance;
 use std::f64::consts::{PI, TAU};
 
 /// Corridors shorter than this get no named start, metres.
@@ -1475,17 +1476,6 @@ pub fn simplify_closed(points: &[[f64; 2]], tolerance: f64) -> Vec<[f64; 2]> {
     let mut out: Vec<[f64; 2]> = (0..n).filter(|&i| keep[i]).map(|i| points[i]).collect();
     out.dedup_by(|a, b| dist(*a, *b) < 1e-9);
     out
-}
-
-fn segment_distance(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
-    let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
-    let len2 = dx * dx + dy * dy;
-    let t = if len2 > 0.0 {
-        (((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / len2).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    dist(p, [a[0] + t * dx, a[1] + t * dy])
 }
 
 #[cfg(test)]

@@ -13,6 +13,7 @@ pub mod annotations;
 mod geometry;
 pub mod mapfile;
 mod office;
+pub mod plane;
 pub mod reading;
 
 pub use annotate::{AnnotateError, AnnotateOptions, Annotated, annotate};
