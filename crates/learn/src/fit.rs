@@ -24,6 +24,7 @@
 //! 93 → 0, 2026-12-22.) Every fold of every dmax draws from the same seed, so the comparison
 //! is not one of random streams.
 
+pub use crate::choice::{DmaxChoice, FoldScore};
 use crate::data::segments;
 use crate::estimator::Estimator;
 use crate::learn::{LearnConfig, LearnError, learn};
@@ -31,7 +32,6 @@ use crate::score::heading_error_deg;
 use behaviors::PrimitiveConfig;
 use rand::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
-use serde::Serialize;
 use trace::Demonstration;
 
 /// The dmax values tried, metres: from half the paper's 2 m to half as much again, in
@@ -41,32 +41,6 @@ pub const DMAX_GRID: [f64; 9] = [1.0, 1.25, 1.5, 1.75, 2.0, 2.25, 2.5, 2.75, 3.0
 pub const FOLDS: usize = 5;
 /// The paper's dmax, preferred on a tie.
 const PAPER_DMAX: f64 = 2.0;
-
-/// One dmax's cross-validated score.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct FoldScore {
-    /// The dmax tried, metres.
-    pub dmax: f64,
-    /// Mean heading error over every held-out driving step, degrees.
-    pub error_deg: f64,
-    /// Held-out steps scored.
-    pub steps: usize,
-    /// Each fold's mean heading error, degrees (NaN for a fold with nothing to score).
-    pub fold_errors_deg: Vec<f64>,
-    /// Mean over the folds of the paper's dmax's error less this one's, degrees: its gain.
-    pub gain_deg: f64,
-    /// Standard error of that gain over the folds, degrees.
-    pub gain_se_deg: f64,
-}
-
-/// The cross-validation curve and the dmax chosen from it.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct DmaxChoice {
-    /// The dmax with the lowest held-out error, metres.
-    pub chosen: f64,
-    /// Every dmax tried, in grid order.
-    pub curve: Vec<FoldScore>,
-}
 
 /// Chooses dmax for learning from `traces` (the demonstration first) as the module docs
 /// say; `config`'s hysteresis is kept (grid values it does not fit below are skipped).

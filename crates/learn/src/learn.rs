@@ -108,7 +108,7 @@ pub struct Report {
     pub nodes: Vec<NodeReport>,
     /// How dmax was fitted to the demonstration (`--dmax auto`), if it was.
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub dmax_fit: Option<crate::fit::DmaxChoice>,
+    pub dmax_fit: Option<crate::choice::DmaxChoice>,
 }
 
 /// What one trace gave to learning.

@@ -18,6 +18,7 @@
 //! thread count.** Weights are known up to scale, so every estimate is scaled to a largest
 //! weight of 1; judge estimates by the heading they predict (SPEC §8).
 
+mod choice;
 mod data;
 mod estimator;
 mod fit;
