@@ -78,15 +78,6 @@ fn estimator(args: &LearnArgs) -> Result<Box<dyn Estimator>> {
                 bail!("--burn-in: must be a share in [0, 1), got {}", args.burn_in);
             }
             let defaults = ParticleFilter::default();
-            // Accepted, but a slip costs an afternoon: say so before it starts.
-            if args.particles >= 10 * defaults.particles {
-                eprintln!(
-                    "warning: --particles {} is {} times the default {}: learning takes about that many times as long (`bfuse bench learn` times one filter), and the estimate stops improving long before",
-                    args.particles,
-                    args.particles / defaults.particles,
-                    defaults.particles
-                );
-            }
             Box::new(ParticleFilter {
                 particles: args.particles,
                 resampling,
@@ -137,6 +128,7 @@ pub fn learn(args: &LearnArgs) -> Result<()> {
         .iter()
         .map(|path| Ok(crate::files::read_trace(path, &args.read)?.demonstration()))
         .collect::<Result<Vec<_>>>()?;
+    warn_of_many_particles(args);
     let mut config = LearnConfig {
         data: DataConfig {
             primitives,
@@ -183,6 +175,19 @@ pub fn learn(args: &LearnArgs) -> Result<()> {
         println!("wrote {}", path.display());
     }
     Ok(())
+}
+
+/// Accepted, but a slip costs an afternoon: said once every flag has passed its checks, before
+/// learning starts (an error alone stays one line).
+fn warn_of_many_particles(args: &LearnArgs) {
+    let default = ParticleFilter::default().particles;
+    if args.estimator.starts_with("pf") && args.particles >= 10 * default {
+        eprintln!(
+            "warning: --particles {} is {} times the default {default}: learning takes about that many times as long (`bfuse bench learn` times one filter), and the estimate stops improving long before",
+            args.particles,
+            args.particles / default,
+        );
+    }
 }
 
 /// `--dmax auto`: the cross-validation curve printed, the chosen dmax set in `config`.
