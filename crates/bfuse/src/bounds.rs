@@ -69,6 +69,11 @@ pub fn preconditions(dmax: f64, hysteresis: f64) -> Result<PrimitiveConfig> {
     })
 }
 
+/// The perturbations `--recoveries RATE` asks for, or a one-line error naming the flag.
+pub fn recoveries(rate: f64) -> Result<teacher::Recoveries> {
+    teacher::Recoveries::per_minute(rate).map_err(|e| anyhow!("--recoveries: {e}"))
+}
+
 /// The cores of this machine.
 pub fn cores() -> usize {
     std::thread::available_parallelism().map_or(1, |n| n.get())

@@ -482,6 +482,12 @@ pub struct DemoArgs {
     /// How much the kept wall distance changes from one corridor to the next, 0 to 1.
     #[arg(long, default_value_t = 0.3)]
     pub inconsistency: f64,
+    /// Show recoveries (DART): perturb the teacher's drive this many times a minute, for
+    /// 0.8–1.6 s each (a 25–45° push toward the wall, or its turn withheld), and let it
+    /// recover. The perturbations are marked on /bfuse/events; `bfuse learn` leaves their
+    /// steps out and learns the recoveries. 0, the default, perturbs nothing; 4 is a start.
+    #[arg(long, default_value_t = 0.0, value_name = "RATE")]
+    pub recoveries: f64,
     /// Write the paper's six demonstrations into the folder -o, {left,right,centre}-{cw,ccw}.mcap:
     /// with the defaults, the very demonstrations `bfuse reproduce` (same --seed) learns from.
     #[arg(long)]
@@ -729,6 +735,10 @@ pub struct ExperimentArgs {
     /// (0 = off, the paper's setting; below --dmax).
     #[arg(long, default_value_t = 0.0, value_name = "M")]
     pub hysteresis: f64,
+    /// Demonstrations that show recoveries, as `bfuse demo --recoveries`: the teacher's drive
+    /// is perturbed this many times a minute and it recovers (0 = none, the paper's protocol).
+    #[arg(long, default_value_t = 0.0, value_name = "RATE")]
+    pub recoveries: f64,
 }
 
 /// A style and the sense it goes round in: the route judged or taught.

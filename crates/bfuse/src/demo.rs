@@ -82,8 +82,10 @@ fn one(
     let params = RobotParams::default();
     let config = TeacherConfig::new(style, sense, imperfections, &params);
     let (mut rng, teacher_rng) = experiment::sweep::demonstration_streams(seed);
+    let recoveries = crate::bounds::recoveries(args.recoveries)?;
     let mut teacher = Teacher::new(&scene.geometry, annotations, &config, teacher_rng)
-        .with_context(|| format!("--world {}", args.world.world))?;
+        .with_context(|| format!("--world {}", args.world.world))?
+        .with_recoveries(recoveries, experiment::sweep::recovery_stream(seed));
     let mut sim = Simulator::new(&scene.geometry, params.clone());
     let route = teacher.circuit().clone();
     let mut judge = experiment::Judge::for_simulator(
@@ -102,6 +104,7 @@ fn one(
     let mut file = TraceFile::create(path, &params, &scene.world.map, start)?;
     let steps = (args.duration / params.dt).round() as usize;
     let bar = console::Bar::new(steps as u64, &format!("{style}-{sense}"));
+    let mut perturbations = Perturbations::default();
     let episode = experiment::run_episode(
         &mut sim,
         &mut teacher,
@@ -112,6 +115,7 @@ fn one(
         |step| {
             bar.tick(step.after.steps);
             judge.observe(step);
+            perturbations.observe(&step.decision.events);
             file.record(step)
         },
     )?;
@@ -130,6 +134,14 @@ fn one(
         m.mrw_m,
         path.display()
     );
+    if recoveries.per_min > 0.0 {
+        println!(
+            "  recoveries shown: {}, {} perturbed ({:.1}%, left out of learning), each followed by the teacher's recovery",
+            report::words::count(perturbations.episodes, "perturbation"),
+            report::words::count(perturbations.steps, "step"),
+            100.0 * perturbations.steps as f64 / recorded.max(1) as f64
+        );
+    }
     // The teacher is a stand-in for a person; where the judge cannot see its style, the
     // controllers learned from it are judged against a style it did not show.
     let judgement = judge.finish(args.duration);
@@ -142,4 +154,28 @@ fn one(
         );
     }
     Ok(())
+}
+
+/// The perturbations a demonstration showed (`--recoveries`), counted from its events.
+#[derive(Debug, Default)]
+struct Perturbations {
+    episodes: usize,
+    steps: usize,
+    under_way: bool,
+}
+
+impl Perturbations {
+    fn observe(&mut self, events: &[String]) {
+        for event in events {
+            let value: serde_json::Value = serde_json::from_str(event).unwrap_or_default();
+            if let Some(on) = value
+                .get("perturbation")
+                .and_then(serde_json::Value::as_bool)
+            {
+                self.episodes += usize::from(on);
+                self.under_way = on;
+            }
+        }
+        self.steps += usize::from(self.under_way);
+    }
 }

@@ -381,6 +381,9 @@ fn rerun_command(args: &ReproduceArgs) -> String {
     if args.experiment.hysteresis != 0.0 {
         let _ = write!(rerun, " --hysteresis {}", args.experiment.hysteresis);
     }
+    if args.experiment.recoveries != 0.0 {
+        let _ = write!(rerun, " --recoveries {}", args.experiment.recoveries);
+    }
     if !args.seeds.is_empty() {
         let seeds: Vec<String> = args.seeds.iter().map(u64::to_string).collect();
         let _ = write!(rerun, " --seeds {}", seeds.join(","));
@@ -410,7 +413,7 @@ mod tests {
     #[test]
     fn the_rerun_line_keeps_every_option_that_changes_the_report() {
         let line = "bfuse reproduce -o r --seed 1 --quick --world office:corridor=3.5 \
-                    --unknown free --estimator pf,ls --dmax 2.25 --hysteresis 0.25 --seeds 1,2 --transfer-world w.yaml \
+                    --unknown free --estimator pf,ls --dmax 2.25 --hysteresis 0.25 --recoveries 4 --seeds 1,2 --transfer-world w.yaml \
                     --rounds 2 --budget 30";
         let line = line.split_whitespace().collect::<Vec<_>>().join(" ");
         assert_eq!(rerun_of(&line), line);

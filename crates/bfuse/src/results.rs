@@ -58,6 +58,7 @@ pub fn plan(args: &ExperimentArgs) -> Result<Planned> {
         dmax: preconditions.dmax,
         hysteresis: preconditions.hysteresis,
         dmax_auto: dmax == crate::cli::Dmax::Auto,
+        recoveries: crate::bounds::recoveries(args.recoveries)?,
         ..SweepConfig::default()
     };
     let plan = if args.quick {

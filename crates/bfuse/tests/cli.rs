@@ -706,6 +706,8 @@ mod bad_input {
         assert!(out.contains("start (-1.00, 0.00, 0.0°)"), "{out}");
         let err = fails(&["sim", "--noise", "-0.1,0,0"]);
         assert!(err.contains("--noise"), "{err}");
+        let err = fails(&["demo", "--recoveries", "-1", "-o", "/tmp/never.mcap"]);
+        assert!(err.contains("--recoveries: must be from 0 to 30"), "{err}");
     }
 
     /// Regression: a run used to go all the way before its output path was refused.
@@ -788,6 +790,42 @@ mod demonstrations {
         let read = |p: &Path| std::fs::read(p).unwrap();
         assert_eq!(read(&a), read(&b));
         assert_ne!(read(&a), read(&c));
+    }
+
+    #[test]
+    fn a_demonstration_of_recoveries_marks_its_perturbations_and_learn_leaves_them_out() {
+        let dir = scratch("demo-recoveries");
+        let (plain, shown) = (dir.join("plain.mcap"), dir.join("shown.mcap"));
+        let demo = |rate: &str, file: &Path| {
+            ok(&[
+                "demo",
+                "--duration",
+                "120",
+                "--recoveries",
+                rate,
+                "-o",
+                s(file),
+            ])
+        };
+        let without = demo("0", &plain);
+        assert!(!without.contains("recoveries shown"), "{without}");
+        let with = demo("8", &shown);
+        assert!(with.contains(", 0 stalls"), "{with}");
+        let line = with
+            .lines()
+            .find(|l| l.contains("recoveries shown"))
+            .unwrap();
+        let episodes: usize = line.split_whitespace().nth(2).unwrap().parse().unwrap();
+        assert!((4..=20).contains(&episodes), "{line}");
+        let info = ok(&["trace", "info", s(&shown)]);
+        assert!(info.contains("warnings: none"), "{info}");
+        let learned = ok(&["learn", s(&shown), "-o", s(&dir.join("c.json"))]);
+        assert!(
+            learned.contains("driven by the teacher's perturbations"),
+            "{learned}"
+        );
+        let plain_learned = ok(&["learn", s(&plain), "-o", s(&dir.join("p.json"))]);
+        assert!(!plain_learned.contains("perturbations"), "{plain_learned}");
     }
 
     #[test]
@@ -1795,9 +1833,10 @@ mod experiment {
         let unannotated = vendored_copy(&dir, "hospital_section");
         let missing = dir.join("missing.yaml");
         let out = dir.join("never");
-        let cases: [(&[&str], &str); 7] = [
+        let cases: [(&[&str], &str); 8] = [
             (&["--dmax", "0"], "--dmax"),
             (&["--hysteresis", "5"], "--hysteresis"),
+            (&["--recoveries", "31"], "--recoveries"),
             (&["--estimator", "nope"], "nope"),
             (&["--threads", "0"], "--threads"),
             (&["--transfer-world", s(&missing)], "--transfer-world"),

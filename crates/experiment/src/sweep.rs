@@ -139,6 +139,10 @@ pub struct SweepConfig {
     /// it with all eight types), one choice per demonstration for all its subsets; `dmax` is
     /// then unused. Off, the paper's protocol, by default.
     pub dmax_auto: bool,
+    /// How often the teacher's drive is perturbed so that each demonstration shows it
+    /// recovering (`--recoveries`, DART: [`teacher::perturb`]); none, the paper's protocol, by
+    /// default.
+    pub recoveries: teacher::Recoveries,
 }
 
 impl Default for SweepConfig {
@@ -156,6 +160,7 @@ impl Default for SweepConfig {
             dmax: PrimitiveConfig::default().dmax,
             hysteresis: PrimitiveConfig::default().hysteresis,
             dmax_auto: false,
+            recoveries: teacher::Recoveries::none(),
         }
     }
 }
@@ -357,6 +362,14 @@ pub fn demonstration_streams(seed: u64) -> (Xoshiro256PlusPlus, Xoshiro256PlusPl
     (simulator, teacher)
 }
 
+/// The random stream of a demonstration's perturbations (`--recoveries`), apart from the two
+/// of [`demonstration_streams`], so that perturbing changes no draw of the person's.
+pub fn recovery_stream(seed: u64) -> Xoshiro256PlusPlus {
+    let (_, mut stream) = demonstration_streams(seed);
+    stream.jump();
+    stream
+}
+
 /// Records the demonstration of (`style`, `sense`) as `bfuse demo` does and reads it back.
 pub fn demonstrate(
     scene: &Scene,
@@ -373,7 +386,8 @@ pub fn demonstrate(
         scene.annotations,
         &teacher_config,
         teacher_rng,
-    )?;
+    )?
+    .with_recoveries(config.recoveries, recovery_stream(config.demo_seed));
     let route = teacher.circuit().clone();
     let start = teacher.start_pose();
     let mut sim = Simulator::new(scene.geometry, params.clone());

@@ -7,7 +7,10 @@
 //! (`{"takeover": true}` … `{"takeover": false}`, a correction) teaches only while the
 //! corrector drove: the steps before and between takeovers are its lead-in, evaluated (the
 //! primitives' hysteresis needs them) but not learned from, since the learned controller drove
-//! them.
+//! them. A demonstration that shows recoveries (`bfuse demo --recoveries`) marks its
+//! perturbations (`{"perturbation": true}` … `{"perturbation": false}`): the steps between
+//! are evaluated but not learned from, since the perturbation drove them, not the teacher; the
+//! recovery after each is learned.
 
 use behaviors::{Bac, Evaluator, Goal, PrimitiveConfig, PrimitiveSet, PrimitiveType};
 use robot::HeadingMap;
@@ -100,6 +103,8 @@ pub struct TraceShare {
     pub idle: usize,
     /// Steps left out because no one took over (a correction's lead-in).
     pub lead_in: usize,
+    /// Steps left out because a perturbation drove them (a demonstration of recoveries).
+    pub perturbed: usize,
 }
 
 /// Several traces read into one set of segments.
@@ -122,11 +127,13 @@ pub struct DataConfig {
     pub heading_map: HeadingMap,
 }
 
-/// An event of a trace, read: a goal met (a segment ends) or a takeover starting or ending.
+/// An event of a trace, read: a goal met (a segment ends), a takeover or a perturbation
+/// starting or ending.
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum Event {
     Goal(Option<Goal>),
     Takeover(bool),
+    Perturbation(bool),
 }
 
 /// The trace's events that matter to learning, read; others are skipped.
@@ -139,11 +146,16 @@ fn events(trace: &Demonstration) -> Result<Vec<(f64, Event)>, DataError> {
         };
         let value: serde_json::Value =
             serde_json::from_str(&e.json).map_err(|err| bad(err.to_string()))?;
-        if let Some(takeover) = value.get("takeover") {
-            let on = takeover
-                .as_bool()
-                .ok_or_else(|| bad(format!("\"takeover\" is {takeover}, not true or false")))?;
-            out.push((e.time, Event::Takeover(on)));
+        let switch = |key: &str| {
+            value.get(key).map(|v| {
+                v.as_bool()
+                    .ok_or_else(|| bad(format!("\"{key}\" is {v}, not true or false")))
+            })
+        };
+        if let Some(on) = switch("takeover") {
+            out.push((e.time, Event::Takeover(on?)));
+        } else if let Some(on) = switch("perturbation") {
+            out.push((e.time, Event::Perturbation(on?)));
         } else if value.get("goal").is_some() || value.get("goal_met").is_some() {
             let goal = match value.get("goal") {
                 Some(g) if !g.is_null() => Some(
@@ -265,6 +277,7 @@ fn one_trace(
     let events = events(trace)?;
     // A correction teaches only while someone took over; a plain demonstration throughout.
     let mut taken_over = !events.iter().any(|(_, e)| matches!(e, Event::Takeover(_)));
+    let mut perturbed = false;
     let mut evaluator = Evaluator::new(config.primitive_config);
     let mut segments = Vec::new();
     let mut current: BTreeMap<usize, BacData> = BTreeMap::new();
@@ -290,12 +303,20 @@ fn one_trace(
                     taken_over = on;
                     last_bac = None;
                 }
+                Event::Perturbation(on) => {
+                    perturbed = on;
+                    last_bac = None;
+                }
             }
             next_event += 1;
         }
         let outputs = evaluator.evaluate(&step.percept);
         if !taken_over {
             share.lead_in += 1;
+            continue;
+        }
+        if perturbed {
+            share.perturbed += 1;
             continue;
         }
         if !is_driving(step) {

@@ -98,6 +98,8 @@ pub struct Report {
     pub steps: usize,
     /// Steps left out because the demonstrator stood still.
     pub idle_steps: usize,
+    /// Steps left out because a perturbation drove them (a demonstration of recoveries).
+    pub perturbed_steps: usize,
     /// What each trace gave, in the order given (one entry for a single demonstration).
     pub traces: Vec<TraceReport>,
     /// Laser readings left out of the trace (NaN, below the scanner's minimum range).
@@ -122,6 +124,8 @@ pub struct TraceReport {
     pub idle_steps: usize,
     /// Steps left out because no one had taken over (a correction's lead-in).
     pub lead_in_steps: usize,
+    /// Steps left out because a perturbation drove them (a demonstration of recoveries).
+    pub perturbed_steps: usize,
 }
 
 /// A learned controller and its report.
@@ -275,6 +279,7 @@ pub fn learn_with_progress(
                 .collect(),
             steps,
             idle_steps: idle,
+            perturbed_steps: shares.iter().map(|s| s.perturbed).sum(),
             traces: traces
                 .iter()
                 .zip(&shares)
@@ -283,6 +288,7 @@ pub fn learn_with_progress(
                     steps: s.steps,
                     idle_steps: s.idle,
                     lead_in_steps: s.lead_in,
+                    perturbed_steps: s.perturbed,
                 })
                 .collect(),
             invalid_readings: traces.iter().map(|t| t.invalid_readings).sum(),

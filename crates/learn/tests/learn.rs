@@ -543,6 +543,60 @@ mod pooling {
     }
 
     #[test]
+    fn a_perturbation_s_steps_are_left_out_and_the_recovery_after_it_is_learned() {
+        let truth = known_controller(TYPES, true_weight);
+        let mut demo = recorded_run(&truth, 1, 20.0);
+        let t0 = demo.steps[0].time;
+        demo.events = vec![
+            event(t0 + 4.0, r#"{"perturbation": true, "kind": "straight-on"}"#),
+            event(t0 + 5.5, r#"{"perturbation": false}"#),
+            event(
+                t0 + 12.0,
+                r#"{"perturbation": true, "kind": "toward-wall"}"#,
+            ),
+            event(t0 + 13.0, r#"{"perturbation": false}"#),
+        ];
+        let perturbed = |t: f64| {
+            let t = t - t0;
+            (4.0 - 1e-9..5.5 - 1e-9).contains(&t) || (12.0 - 1e-9..13.0 - 1e-9).contains(&t)
+        };
+        let expected = demo.steps.iter().filter(|s| perturbed(s.time)).count();
+        let pooled = learn::pool(std::slice::from_ref(&demo), &config(TYPES).data).unwrap();
+        assert_eq!(pooled.segments.len(), 1, "a perturbation is no goal");
+        let share = pooled.traces[0];
+        assert_eq!(share.perturbed, expected);
+        assert_eq!(
+            share.lead_in, 0,
+            "a demonstration with perturbations is no correction"
+        );
+        assert_eq!(share.steps + share.idle, demo.steps.len() - expected);
+        let learned: Vec<f64> = pooled.segments[0]
+            .bacs
+            .iter()
+            .flat_map(|b| b.samples.iter().map(|s| s.time))
+            .collect();
+        assert!(learned.iter().all(|&t| !perturbed(t)));
+        assert!(
+            learned.iter().any(|&t| (t - t0 - 5.5).abs() < 0.05),
+            "the recovery"
+        );
+    }
+
+    #[test]
+    fn a_perturbation_event_that_is_not_true_or_false_is_a_clear_error() {
+        let truth = known_controller(TYPES, true_weight);
+        let mut trace = recorded_run(&truth, 1, 5.0);
+        trace.events = vec![event(1.0, r#"{"perturbation": 1}"#)];
+        let err = learn::pool(std::slice::from_ref(&trace), &config(TYPES).data)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("\"perturbation\" is 1, not true or false"),
+            "{err}"
+        );
+    }
+
+    #[test]
     fn a_takeover_event_that_is_not_true_or_false_is_a_clear_error() {
         let truth = known_controller(TYPES, true_weight);
         let mut trace = recorded_run(&truth, 1, 5.0);

@@ -11,9 +11,16 @@ use std::fmt::Write;
 pub fn text(report: &Report, traces: &[String]) -> String {
     let mut s = String::new();
     let _ = writeln!(s, "estimator: {}", report.estimator);
+    let perturbed = match report.perturbed_steps {
+        0 => String::new(),
+        n => format!(
+            ", {} driven by the teacher's perturbations, whose recoveries are learned",
+            count(n, "step")
+        ),
+    };
     let _ = writeln!(
         s,
-        "primitives: {}; {} learned from ({} left out)",
+        "primitives: {}; {} learned from ({} left out{perturbed})",
         report.primitives.join(", "),
         count(report.steps, "step"),
         count(report.idle_steps, "idle step")

@@ -142,6 +142,17 @@ fn what_was_run(b: &mut Vec<Block>, e: &Experiment) {
             c.dmax, c.hysteresis, paper.dmax
         )));
     }
+    if c.recoveries.per_min > 0.0 {
+        b.push(Block::Para(format!(
+            "**Demonstrations that show recoveries** (`--recoveries {}`, DART; the paper's demonstrations have none): the teacher's drive was perturbed in short seeded episodes ({}–{} s: a {}–{}° push toward the wall, or its turn withheld) at that chance per minute, with at least {} s of its own driving after each; the perturbed steps were left out of learning and the recoveries learned.",
+            c.recoveries.per_min,
+            teacher::perturb::EPISODE_S.0,
+            teacher::perturb::EPISODE_S.1,
+            teacher::perturb::OFFSET_DEG.0,
+            teacher::perturb::OFFSET_DEG.1,
+            teacher::perturb::RECOVER_S,
+        )));
+    }
     b.push(Block::Para(format!(
         "bfuse {}; to rerun exactly, in the repository's folder (the result does not depend on the thread count; once built, `target/release/bfuse {}` is the same):",
         env!("CARGO_PKG_VERSION"),

@@ -6,6 +6,7 @@
 //! Every draw comes from the caller's generator, in a fixed order each step ([`Human::update`],
 //! then the law's own draws, then [`Human::act`]), so a seed gives the same person.
 
+use crate::perturb::Perturber;
 use crate::{Imperfections, TeacherConfig};
 use rand::{Rng, RngExt};
 use rand_distr::{Distribution, StandardNormal};
@@ -32,6 +33,8 @@ pub(crate) struct Human<R> {
     /// Whether the robot was inside a junction region at the last step.
     in_junction: bool,
     junctions: Vec<([f64; 2], f64)>,
+    /// The demonstration's perturbations, if it shows recoveries ([`crate::perturb`]).
+    perturber: Option<Perturber<R>>,
 }
 
 impl<R: Rng> Human<R> {
@@ -55,7 +58,18 @@ impl<R: Rng> Human<R> {
                 .iter()
                 .map(|j| (j.centre, j.radius))
                 .collect(),
+            perturber: None,
         }
+    }
+
+    /// Perturbs the heading acted on as `perturber` says, from now on.
+    pub(crate) fn perturbed_by(&mut self, perturber: Perturber<R>) {
+        self.perturber = Some(perturber);
+    }
+
+    /// The perturbations, if any.
+    pub(crate) fn perturber(&mut self) -> Option<&mut Perturber<R>> {
+        self.perturber.as_mut()
     }
 
     /// The drift off the line now, metres.
@@ -111,13 +125,16 @@ impl<R: Rng> Human<R> {
     }
 
     /// The heading acted on now, for the `heading` (robot frame, radians) the law wants: an
-    /// over-correction exaggerates it, the noise is added, and the lag delays it.
+    /// over-correction exaggerates it, the noise is added, and the lag delays it; a
+    /// perturbation under way replaces what comes out (it is not the person's, so it is not
+    /// lagged).
     pub(crate) fn act(&mut self, mut heading: f64) -> f64 {
         if self.overcorrecting > 0.0 {
             heading *= self.imperfections.overcorrection_gain;
         }
         heading += self.noise;
         self.pending.push_back(heading);
-        self.pending.pop_front().unwrap_or(heading)
+        let acted = self.pending.pop_front().unwrap_or(heading);
+        self.perturber.as_ref().map_or(acted, |p| p.apply(acted))
     }
 }

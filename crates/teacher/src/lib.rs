@@ -37,13 +37,16 @@
 pub mod follow;
 mod follower;
 mod human;
+pub mod perturb;
 pub mod pursuit;
 pub mod sight;
 
 pub use follower::Follower;
+pub use perturb::Recoveries;
 pub use pursuit::CLOSE_WATCH_M;
 
 use human::Human;
+use perturb::Perturber;
 use pursuit::Pursuit;
 use rand::Rng;
 use robot::{Command, HeadingMap, Percept, Pose};
@@ -369,6 +372,8 @@ pub struct Teacher<'g, R> {
     circuit: Circuit,
     law: Law<'g>,
     human: Human<R>,
+    style: Style,
+    dt: f64,
 }
 
 impl<'g, R: Rng> Teacher<'g, R> {
@@ -390,7 +395,20 @@ impl<'g, R: Rng> Teacher<'g, R> {
             circuit,
             law,
             human: Human::new(config, annotations, rng),
+            style: config.style,
+            dt: config.dt,
         })
+    }
+
+    /// The same teacher, its drive perturbed in short episodes at `recoveries`' rate, drawn
+    /// from `rng`, so that the demonstration shows it recovering ([`perturb`]: DART). The
+    /// episodes are marked in the events of its decisions ([`Pilot::decide`]).
+    pub fn with_recoveries(mut self, recoveries: Recoveries, rng: R) -> Teacher<'g, R> {
+        if recoveries.per_min > 0.0 {
+            let perturber = Perturber::new(recoveries, self.style, self.dt, rng);
+            self.human.perturbed_by(perturber);
+        }
+        self
     }
 
     /// The circuit it starts on.
@@ -439,9 +457,14 @@ impl<'g, R: Rng> Teacher<'g, R> {
 }
 
 impl<R: Rng> Pilot for Teacher<'_, R> {
-    fn decide(&mut self, _percept: &Percept, state: &RobotState) -> Decision {
+    fn decide(&mut self, percept: &Percept, state: &RobotState) -> Decision {
+        let perturbation = self
+            .human
+            .perturber()
+            .and_then(|p| p.step(percept, state.time));
         Decision {
             command: self.command(&state.pose),
+            events: perturbation.into_iter().collect(),
             ..Decision::default()
         }
     }
