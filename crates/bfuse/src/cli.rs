@@ -724,6 +724,14 @@ pub struct ExperimentArgs {
         value_name = "NAME[,NAME…]"
     )]
     pub estimator: Vec<String>,
+    #[command(flatten)]
+    pub remedies: RemedyArgs,
+}
+
+/// How the demonstrations are shown and the controllers learned, beside the paper's protocol
+/// (issue 29's remedies): shared by the experiment's commands and `teach`.
+#[derive(Debug, Args, Clone)]
+pub struct RemedyArgs {
     /// Near/far threshold of the preconditions, metres, as `bfuse learn --dmax`: every
     /// controller is learned with it and carries it into its judged runs (2, the paper's).
     /// `auto` fits one to each demonstration by cross-validation of its held-out heading
@@ -739,6 +747,17 @@ pub struct ExperimentArgs {
     /// is perturbed this many times a minute and it recovers (0 = none, the paper's protocol).
     #[arg(long, default_value_t = 0.0, value_name = "RATE")]
     pub recoveries: f64,
+}
+
+impl Default for RemedyArgs {
+    /// The paper's protocol.
+    fn default() -> RemedyArgs {
+        RemedyArgs {
+            dmax: "2".to_string(),
+            hysteresis: 0.0,
+            recoveries: 0.0,
+        }
+    }
 }
 
 /// A style and the sense it goes round in: the route judged or taught.
@@ -783,6 +802,8 @@ pub struct TeachArgs {
     /// Seed of the demonstration, of learning and of the starts (as `bfuse reproduce --seed`).
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
+    #[command(flatten)]
+    pub remedies: RemedyArgs,
     /// The folder to write the traces, the controller and the rounds into.
     #[arg(short, long, value_name = "DIR")]
     pub output: PathBuf,

@@ -375,14 +375,22 @@ fn rerun_command(args: &ReproduceArgs) -> String {
         );
     }
     let paper = crate::cli::Dmax::Fixed(behaviors::PrimitiveConfig::default().dmax);
-    if args.experiment.dmax.parse().ok() != Some(paper) {
-        let _ = write!(rerun, " --dmax {}", args.experiment.dmax);
+    if args.experiment.remedies.dmax.parse().ok() != Some(paper) {
+        let _ = write!(rerun, " --dmax {}", args.experiment.remedies.dmax);
     }
-    if args.experiment.hysteresis != 0.0 {
-        let _ = write!(rerun, " --hysteresis {}", args.experiment.hysteresis);
+    if args.experiment.remedies.hysteresis != 0.0 {
+        let _ = write!(
+            rerun,
+            " --hysteresis {}",
+            args.experiment.remedies.hysteresis
+        );
     }
-    if args.experiment.recoveries != 0.0 {
-        let _ = write!(rerun, " --recoveries {}", args.experiment.recoveries);
+    if args.experiment.remedies.recoveries != 0.0 {
+        let _ = write!(
+            rerun,
+            " --recoveries {}",
+            args.experiment.remedies.recoveries
+        );
     }
     if !args.seeds.is_empty() {
         let seeds: Vec<String> = args.seeds.iter().map(u64::to_string).collect();

@@ -45,22 +45,32 @@ pub fn estimator(name: &str) -> Result<SweepEstimator> {
     name.parse().context("--estimator")
 }
 
-/// The full experiment, or its quick subset, with the first estimator named.
-pub fn plan(args: &ExperimentArgs) -> Result<Planned> {
-    let name = args.estimator.first().map_or("pf", String::as_str);
-    let dmax: crate::cli::Dmax = args.dmax.parse()?;
-    let preconditions = crate::bounds::preconditions(dmax.metres(), args.hysteresis)?;
-    let config = SweepConfig {
-        demo_seed: args.seed,
-        learn_seed: args.seed,
-        eval_seed: args.seed,
-        estimator: estimator(name)?,
+/// `base` with the remedies `remedies` names, checked: a one-line error naming the flag.
+pub fn with_remedies(base: SweepConfig, remedies: &crate::cli::RemedyArgs) -> Result<SweepConfig> {
+    let dmax: crate::cli::Dmax = remedies.dmax.parse()?;
+    let preconditions = crate::bounds::preconditions(dmax.metres(), remedies.hysteresis)?;
+    Ok(SweepConfig {
         dmax: preconditions.dmax,
         hysteresis: preconditions.hysteresis,
         dmax_auto: dmax == crate::cli::Dmax::Auto,
-        recoveries: crate::bounds::recoveries(args.recoveries)?,
-        ..SweepConfig::default()
-    };
+        recoveries: crate::bounds::recoveries(remedies.recoveries)?,
+        ..base
+    })
+}
+
+/// The full experiment, or its quick subset, with the first estimator named.
+pub fn plan(args: &ExperimentArgs) -> Result<Planned> {
+    let name = args.estimator.first().map_or("pf", String::as_str);
+    let config = with_remedies(
+        SweepConfig {
+            demo_seed: args.seed,
+            learn_seed: args.seed,
+            eval_seed: args.seed,
+            estimator: estimator(name)?,
+            ..SweepConfig::default()
+        },
+        &args.remedies,
+    )?;
     let plan = if args.quick {
         Plan::quick(config)
     } else {

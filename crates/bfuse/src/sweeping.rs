@@ -97,11 +97,8 @@ pub fn merge(args: &MergeArgs) -> Result<()> {
                 unknown: crate::cli::UnknownArgs::default(),
             },
             estimator: vec![meta.estimator.clone()],
-            // Only the number of controllers is read, which the preconditions and the
-            // demonstrations' perturbations do not change.
-            dmax: "2".to_string(),
-            hysteresis: 0.0,
-            recoveries: 0.0,
+            // Only the number of controllers is read, which the remedies do not change.
+            remedies: crate::cli::RemedyArgs::default(),
         };
         let plan = plan(&quick)?.plan;
         plan.demos.len() * plan.subsets.len()

@@ -109,13 +109,16 @@ pub fn teach(args: &TeachArgs) -> Result<()> {
         budget_s: args.budget,
         ..TeachConfig::default()
     };
-    let config = SweepConfig {
-        demo_seed: args.seed,
-        learn_seed: args.seed,
-        eval_seed: args.seed,
-        estimator: crate::results::estimator(&args.estimator)?,
-        ..SweepConfig::default()
-    };
+    let config = crate::results::with_remedies(
+        SweepConfig {
+            demo_seed: args.seed,
+            learn_seed: args.seed,
+            eval_seed: args.seed,
+            estimator: crate::results::estimator(&args.estimator)?,
+            ..SweepConfig::default()
+        },
+        &args.remedies,
+    )?;
     crate::files::create_folder(&args.output)?;
     let world = crate::scene::LoadedWorld::load(&args.world)?;
     let scene = world.experiment_scene().with_context(|| {
@@ -135,6 +138,12 @@ pub fn teach(args: &TeachArgs) -> Result<()> {
         config.demo_duration_s,
         demo_path.display()
     );
+    if config.dmax_auto {
+        println!(
+            "dmax fitted to the demonstration (--dmax auto): {} m, for every round",
+            demo.dmax
+        );
+    }
     let needed = config.needed();
     let taught = experiment::teach::teach(&scene, &demo, bits, &config, &teach, |round| {
         println!("{}", describe(round, needed));

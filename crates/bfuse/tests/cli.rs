@@ -1585,6 +1585,43 @@ mod teaching {
         assert!(with(&["--rounds", "99"]).contains("--rounds: at most 20"));
         assert!(with(&["--types", "ROF,XYZ"]).contains("--types"));
         assert!(with(&["--estimator", "magic"]).contains("--estimator"));
+        assert!(with(&["--dmax", "0"]).contains("--dmax"));
+        assert!(with(&["--recoveries", "99"]).contains("--recoveries"));
+    }
+
+    /// Issue 29: `teach` takes the remedies `reproduce` takes.
+    #[test]
+    fn teach_fits_dmax_and_shows_recoveries_when_asked() {
+        let dir = scratch("teach-remedies");
+        let out = ok(&[
+            "teach",
+            "--style",
+            "left",
+            "--direction",
+            "cw",
+            "--rounds",
+            "0",
+            "--dmax",
+            "auto",
+            "--recoveries",
+            "8",
+            "-o",
+            s(&dir),
+        ]);
+        assert!(
+            out.contains("dmax fitted to the demonstration (--dmax auto): "),
+            "{out}"
+        );
+        let learned = ok(&[
+            "learn",
+            s(&dir.join("demonstration.mcap")),
+            "-o",
+            s(&dir.join("again.json")),
+        ]);
+        assert!(
+            learned.contains("driven by the teacher's perturbations"),
+            "{learned}"
+        );
     }
 
     #[test]
