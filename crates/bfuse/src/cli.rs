@@ -257,13 +257,15 @@ pub struct AnnotateArgs {
     pub unknown: UnknownArgs,
 }
 
-/// `--dmax`: metres, or fitted to the demonstration.
+/// `--dmax`: metres, or chosen on the demonstration.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Dmax {
     /// This many metres.
     Fixed(f64),
     /// Chosen by cross-validation on the demonstration (`learn::choose_dmax`).
     Auto,
+    /// Chosen where the demonstration's BAC changes least (`learn::choose_steady_dmax`).
+    Steady,
 }
 
 impl Dmax {
@@ -272,7 +274,7 @@ impl Dmax {
     pub fn metres(self) -> f64 {
         match self {
             Dmax::Fixed(m) => m,
-            Dmax::Auto => behaviors::PrimitiveConfig::default().dmax,
+            Dmax::Auto | Dmax::Steady => behaviors::PrimitiveConfig::default().dmax,
         }
     }
 }
@@ -282,6 +284,7 @@ impl std::fmt::Display for Dmax {
         match self {
             Dmax::Fixed(m) => write!(f, "{m}"),
             Dmax::Auto => f.write_str("auto"),
+            Dmax::Steady => f.write_str("steady"),
         }
     }
 }
@@ -291,12 +294,14 @@ impl std::str::FromStr for Dmax {
 
     /// `--dmax`'s value, as a one-line error naming the flag when it is neither.
     fn from_str(s: &str) -> anyhow::Result<Dmax> {
-        if s == "auto" {
-            return Ok(Dmax::Auto);
+        match s {
+            "auto" => return Ok(Dmax::Auto),
+            "steady" => return Ok(Dmax::Steady),
+            _ => {}
         }
         s.parse()
             .map(Dmax::Fixed)
-            .map_err(|_| anyhow::anyhow!("--dmax: expected metres or auto, got {s:?}"))
+            .map_err(|_| anyhow::anyhow!("--dmax: expected metres, auto or steady, got {s:?}"))
     }
 }
 
@@ -556,11 +561,12 @@ pub struct LearnArgs {
     /// BACs seen for fewer steps fall back to their nearest well-learned neighbour.
     #[arg(long, default_value_t = 10)]
     pub min_steps: u64,
-    /// Near/far threshold of the preconditions, metres (the paper's 2), or `auto`: chosen
-    /// from 1 to 3 m by blocked cross-validation of the held-out heading error on the
-    /// demonstration alone (five blocks, each held out once; never the judge, never ground
-    /// truth), printed as a curve and written into the controller.
-    #[arg(long, default_value = "2", value_name = "M|auto")]
+    /// Near/far threshold of the preconditions, metres (the paper's 2), or chosen on the
+    /// demonstration alone (never the judge, never ground truth), printed and written into
+    /// the controller: `auto` from 1 to 3 m by blocked cross-validation of the held-out
+    /// heading error (five blocks, each held out once); `steady` from 2 to 3 m where the BAC
+    /// changes least (the paper's 2 unless another cuts the BAC runs by a quarter).
+    #[arg(long, default_value = "2", value_name = "M|auto|steady")]
     pub dmax: String,
     /// Half-width of a band around dmax that a precondition must cross to change, metres,
     /// against BAC flicker; carried by the controller as `hysteresis_m` (0 = off, the
@@ -730,13 +736,20 @@ pub struct ExperimentArgs {
 
 /// How the demonstrations are shown and the controllers learned, beside the paper's protocol
 /// (issue 29's remedies): shared by the experiment's commands and `teach`.
-#[derive(Debug, Args, Clone)]
+#[derive(Debug, Args, Clone, PartialEq)]
 pub struct RemedyArgs {
+    /// The protocol: `paper` (dmax 2 m, demonstrations without perturbations; the other
+    /// flags here change it) or `bfuse`, the setting recommended from issue 29's
+    /// measurements in the 4 m office (`--dmax steady`; docs/experiment.md, *Remedies side by
+    /// side*), which the other flags do not combine with.
+    #[arg(long, default_value = "paper", value_name = "paper|bfuse")]
+    pub method: String,
     /// Near/far threshold of the preconditions, metres, as `bfuse learn --dmax`: every
     /// controller is learned with it and carries it into its judged runs (2, the paper's).
     /// `auto` fits one to each demonstration by cross-validation of its held-out heading
-    /// error (all eight types; never the judge), for all of its subsets.
-    #[arg(long, default_value = "2", value_name = "M|auto")]
+    /// error, `steady` where its BAC changes least (all eight types; never the judge), for
+    /// all of its subsets.
+    #[arg(long, default_value = "2", value_name = "M|auto|steady")]
     pub dmax: String,
     /// Half-width of the preconditions' hysteresis band around dmax, metres, as `bfuse learn
     /// --hysteresis`: every controller is learned with it and carries it into its judged runs
@@ -749,10 +762,21 @@ pub struct RemedyArgs {
     pub recoveries: f64,
 }
 
+impl RemedyArgs {
+    /// `--method bfuse` with nothing else set.
+    pub fn bfuse() -> RemedyArgs {
+        RemedyArgs {
+            method: "bfuse".to_string(),
+            ..RemedyArgs::default()
+        }
+    }
+}
+
 impl Default for RemedyArgs {
     /// The paper's protocol.
     fn default() -> RemedyArgs {
         RemedyArgs {
+            method: "paper".to_string(),
             dmax: "2".to_string(),
             hysteresis: 0.0,
             recoveries: 0.0,

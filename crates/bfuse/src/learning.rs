@@ -138,9 +138,13 @@ pub fn learn(args: &LearnArgs) -> Result<()> {
         min_steps: args.min_steps,
         threads,
     };
-    let fit = match dmax {
-        Dmax::Fixed(_) => None,
-        Dmax::Auto => Some(fit_dmax(&traces, &mut config, &*estimator, args)?),
+    let (fit, steady) = match dmax {
+        Dmax::Fixed(_) => (None, None),
+        Dmax::Auto => (
+            Some(fit_dmax(&traces, &mut config, &*estimator, args)?),
+            None,
+        ),
+        Dmax::Steady => (None, Some(steady_dmax(&traces, &mut config, args)?)),
     };
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(args.seed);
     let bar = console::Bar::new(0, "learning");
@@ -152,6 +156,7 @@ pub fn learn(args: &LearnArgs) -> Result<()> {
     bar.finish();
     let mut learned = learned;
     learned.report.dmax_fit = fit;
+    learned.report.dmax_steady = steady;
     let traces: Vec<String> = args
         .traces
         .iter()
@@ -214,6 +219,34 @@ fn fit_dmax(
         println!(
             "  dmax {:.2} m: {:.2}° mean over {} held-out steps, {:+.2} ± {:.2}° better than 2 m{mark}",
             score.dmax, score.error_deg, score.steps, score.gain_deg, score.gain_se_deg
+        );
+    }
+    config.data.primitive_config = crate::bounds::preconditions(choice.chosen, args.hysteresis)?;
+    Ok(choice)
+}
+
+/// `--dmax steady`: the dmax where the traces' BAC changes least, printed with each count,
+/// set into `config`.
+fn steady_dmax(
+    traces: &[trace::Demonstration],
+    config: &mut LearnConfig,
+    args: &LearnArgs,
+) -> Result<learn::SteadyChoice> {
+    let choice = learn::choose_steady_dmax(traces, config).with_context(|| names(&args.traces))?;
+    println!(
+        "dmax where the demonstration's BAC changes least (the paper's 2 m unless another has {:.0}% fewer BAC runs):",
+        100.0 * learn::STEADY_MIN_CUT
+    );
+    for score in &choice.counts {
+        let mark = if score.dmax == choice.chosen {
+            "  ← chosen"
+        } else {
+            ""
+        };
+        println!(
+            "  dmax {:.2} m: {}{mark}",
+            score.dmax,
+            report::words::count(score.bac_runs, "BAC run")
         );
     }
     config.data.primitive_config = crate::bounds::preconditions(choice.chosen, args.hysteresis)?;

@@ -374,6 +374,9 @@ fn rerun_command(args: &ReproduceArgs) -> String {
             args.experiment.estimator.join(",")
         );
     }
+    if args.experiment.remedies.method != "paper" {
+        let _ = write!(rerun, " --method {}", args.experiment.remedies.method);
+    }
     let paper = crate::cli::Dmax::Fixed(behaviors::PrimitiveConfig::default().dmax);
     if args.experiment.remedies.dmax.parse().ok() != Some(paper) {
         let _ = write!(rerun, " --dmax {}", args.experiment.remedies.dmax);
@@ -428,6 +431,10 @@ mod tests {
         assert_eq!(
             rerun_of("bfuse reproduce"),
             "bfuse reproduce -o report --seed 1"
+        );
+        assert_eq!(
+            rerun_of("bfuse reproduce --method bfuse --seed 2"),
+            "bfuse reproduce -o report --seed 2 --method bfuse"
         );
     }
 }

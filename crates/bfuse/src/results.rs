@@ -9,8 +9,8 @@ use anyhow::{Context, Result, bail};
 use console::Bar;
 use experiment::store::{self, META_FILE, RESULTS_FILE, SweepMeta};
 use experiment::sweep::{
-    self, ControllerResult, Job, JobError, Plan, RecordedDemo, Scene, SweepConfig, SweepEstimator,
-    Swept,
+    self, ControllerResult, DmaxRule, Job, JobError, Plan, RecordedDemo, Scene, SweepConfig,
+    SweepEstimator, Swept,
 };
 use rayon::prelude::*;
 use std::collections::HashSet;
@@ -45,14 +45,29 @@ pub fn estimator(name: &str) -> Result<SweepEstimator> {
     name.parse().context("--estimator")
 }
 
+/// `--method bfuse`'s dmax: where each demonstration's BAC holds.
+const BFUSE_DMAX: &str = "steady";
+
 /// `base` with the remedies `remedies` names, checked: a one-line error naming the flag.
 pub fn with_remedies(base: SweepConfig, remedies: &crate::cli::RemedyArgs) -> Result<SweepConfig> {
-    let dmax: crate::cli::Dmax = remedies.dmax.parse()?;
+    let dmax = match remedies.method.as_str() {
+        "paper" => remedies.dmax.as_str(),
+        "bfuse" if *remedies != crate::cli::RemedyArgs::bfuse() => bail!(
+            "--method bfuse: sets --dmax, --hysteresis and --recoveries itself; leave them out, or use --method paper with them"
+        ),
+        "bfuse" => BFUSE_DMAX,
+        other => bail!("--method: expected paper or bfuse, got {other:?}"),
+    };
+    let dmax: crate::cli::Dmax = dmax.parse()?;
     let preconditions = crate::bounds::preconditions(dmax.metres(), remedies.hysteresis)?;
     Ok(SweepConfig {
         dmax: preconditions.dmax,
         hysteresis: preconditions.hysteresis,
-        dmax_auto: dmax == crate::cli::Dmax::Auto,
+        dmax_rule: match dmax {
+            crate::cli::Dmax::Fixed(_) => DmaxRule::Fixed,
+            crate::cli::Dmax::Auto => DmaxRule::CrossValidated,
+            crate::cli::Dmax::Steady => DmaxRule::Steadiest,
+        },
         recoveries: crate::bounds::recoveries(remedies.recoveries)?,
         ..base
     })

@@ -138,10 +138,10 @@ pub fn teach(args: &TeachArgs) -> Result<()> {
         config.demo_duration_s,
         demo_path.display()
     );
-    if config.dmax_auto {
+    if config.dmax_rule != sweep::DmaxRule::Fixed {
         println!(
-            "dmax fitted to the demonstration (--dmax auto): {} m, for every round",
-            demo.dmax
+            "dmax chosen on the demonstration (--dmax {}): {} m, for every round",
+            args.remedies.dmax, demo.dmax
         );
     }
     let needed = config.needed();

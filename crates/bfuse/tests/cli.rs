@@ -1476,8 +1476,60 @@ mod learning {
         assert!(!plain.contains("cross-validation"), "{plain}");
         let e = fails(&["learn", s(&demo), "--dmax", "fast", "-o", s(&controller)]);
         assert!(
-            e.contains("--dmax") && e.contains("expected metres or auto"),
+            e.contains("--dmax") && e.contains("expected metres, auto or steady"),
             "{e}"
+        );
+    }
+
+    /// Issue 29: `--dmax steady` counts the demonstration's BAC runs at each dmax from 2 to
+    /// 3 m and keeps the paper's 2 m unless another has a quarter fewer; a centre follower
+    /// in the 4 m office, whose walls are at 2 m, gets another.
+    #[test]
+    fn learn_dmax_steady_prints_the_bac_runs_and_moves_a_centre_follower_off_its_walls() {
+        let dir = scratch("learn-dmax-steady");
+        let (demo, controller, report) =
+            (dir.join("c.mcap"), dir.join("c.json"), dir.join("r.json"));
+        ok(&[
+            "demo",
+            "--style",
+            "centre",
+            "--duration",
+            "120",
+            "-o",
+            s(&demo),
+        ]);
+        let out = ok(&[
+            "learn",
+            s(&demo),
+            "--dmax",
+            "steady",
+            "-o",
+            s(&controller),
+            "--report",
+            s(&report),
+        ]);
+        let counts: Vec<(f64, usize)> = out
+            .lines()
+            .filter(|l| l.starts_with("  dmax "))
+            .map(|l| {
+                let words: Vec<&str> = l.split_whitespace().collect();
+                (words[1].parse().unwrap(), words[3].parse().unwrap())
+            })
+            .collect();
+        assert_eq!(counts.len(), 5, "{out}");
+        let chosen = out.lines().find(|l| l.ends_with("← chosen")).unwrap();
+        let metres: f64 = chosen.split_whitespace().nth(1).unwrap().parse().unwrap();
+        assert_ne!(metres, 2.0, "{out}");
+        let fewest = counts.iter().map(|c| c.1).min().unwrap();
+        assert!(counts.contains(&(metres, fewest)), "{out}");
+        assert!(4 * fewest <= 3 * counts[0].1, "{out}");
+        let read = |path: &Path| -> serde_json::Value {
+            serde_json::from_slice(&std::fs::read(path).unwrap()).unwrap()
+        };
+        assert_eq!(read(&controller)["dmax_m"].as_f64(), Some(metres));
+        assert_eq!(
+            read(&report)["dmax_steady"]["chosen"].as_f64(),
+            Some(metres)
         );
     }
 
@@ -1609,7 +1661,7 @@ mod teaching {
             s(&dir),
         ]);
         assert!(
-            out.contains("dmax fitted to the demonstration (--dmax auto): "),
+            out.contains("dmax chosen on the demonstration (--dmax auto): "),
             "{out}"
         );
         let learned = ok(&[
@@ -1870,7 +1922,9 @@ mod experiment {
         let unannotated = vendored_copy(&dir, "hospital_section");
         let missing = dir.join("missing.yaml");
         let out = dir.join("never");
-        let cases: [(&[&str], &str); 8] = [
+        let cases: [(&[&str], &str); 10] = [
+            (&["--method", "best"], "--method: expected paper or bfuse"),
+            (&["--method", "bfuse", "--dmax", "2.5"], "--method"),
             (&["--dmax", "0"], "--dmax"),
             (&["--hysteresis", "5"], "--hysteresis"),
             (&["--recoveries", "31"], "--recoveries"),

@@ -135,14 +135,26 @@ pub struct SweepConfig {
     /// learn --hysteresis`): learned with, carried by the controllers and so used in every
     /// judged run; 0 = off, the paper's setting.
     pub hysteresis: f64,
-    /// dmax fitted to each demonstration instead (`--dmax auto`: [`learn::choose_dmax`] on
-    /// it with all eight types), one choice per demonstration for all its subsets; `dmax` is
-    /// then unused. Off, the paper's protocol, by default.
-    pub dmax_auto: bool,
+    /// Whether dmax is `dmax` or chosen for each demonstration (one choice for all its
+    /// subsets; `dmax` is then unused). Fixed, the paper's protocol, by default.
+    pub dmax_rule: DmaxRule,
     /// How often the teacher's drive is perturbed so that each demonstration shows it
     /// recovering (`--recoveries`, DART: [`teacher::perturb`]); none, the paper's protocol, by
     /// default.
     pub recoveries: teacher::Recoveries,
+}
+
+/// How a sweep's dmax is set (`--dmax M|auto|steady`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum DmaxRule {
+    /// [`SweepConfig::dmax`], for every demonstration: the paper's protocol.
+    Fixed,
+    /// Fitted to each demonstration by cross-validation of its held-out heading error
+    /// ([`learn::choose_dmax`], `--dmax auto`).
+    CrossValidated,
+    /// Where each demonstration's BAC changes least ([`learn::choose_steady_dmax`], `--dmax
+    /// steady`).
+    Steadiest,
 }
 
 impl Default for SweepConfig {
@@ -159,7 +171,7 @@ impl Default for SweepConfig {
             min_steps: 10,
             dmax: PrimitiveConfig::default().dmax,
             hysteresis: PrimitiveConfig::default().hysteresis,
-            dmax_auto: false,
+            dmax_rule: DmaxRule::Fixed,
             recoveries: teacher::Recoveries::none(),
         }
     }
@@ -258,11 +270,14 @@ impl SweepConfig {
         Ok(())
     }
 
-    /// These settings for learning from `demo`: with `dmax_auto`, its own fitted dmax;
-    /// otherwise unchanged (a caller's dmax is never overridden).
+    /// These settings for learning from `demo`: with a [`DmaxRule`] that chooses, its own
+    /// dmax; otherwise unchanged (a caller's dmax is never overridden).
     pub fn for_demo(&self, demo: &RecordedDemo) -> SweepConfig {
         SweepConfig {
-            dmax: if self.dmax_auto { demo.dmax } else { self.dmax },
+            dmax: match self.dmax_rule {
+                DmaxRule::Fixed => self.dmax,
+                DmaxRule::CrossValidated | DmaxRule::Steadiest => demo.dmax,
+            },
             ..self.clone()
         }
     }
@@ -348,7 +363,7 @@ pub struct RecordedDemo {
     /// The random starts of the judged runs.
     pub starts: Vec<Pose>,
     /// The dmax its controllers are learned with, metres: the sweep's, or the one fitted to
-    /// it ([`SweepConfig::dmax_auto`]).
+    /// it ([`SweepConfig::dmax_rule`]).
     pub dmax: f64,
 }
 
@@ -428,30 +443,34 @@ pub fn demonstrate(
     })
 }
 
-/// The dmax a demonstration's controllers are learned with: `config`'s, or, with
-/// [`SweepConfig::dmax_auto`], the one cross-validation on `recorded` chooses (all eight
-/// types, the learning seed).
+/// The dmax a demonstration's controllers are learned with: `config`'s, or the one its
+/// [`DmaxRule`] chooses on `recorded` (all eight types, the learning seed).
 pub fn dmax_for(
     demo: &str,
     recorded: &trace::Demonstration,
     config: &SweepConfig,
 ) -> Result<f64, SweepError> {
-    if !config.dmax_auto {
-        return Ok(config.dmax);
-    }
     let all = learn_config(255, config);
-    learn::choose_dmax(
-        std::slice::from_ref(recorded),
-        &all,
-        config.estimator.as_estimator(),
-        config.learn_seed,
-    )
-    .map(|choice| choice.chosen)
-    .map_err(|source| SweepError::Learn {
+    let traces = std::slice::from_ref(recorded);
+    let failed = |source| SweepError::Learn {
         demo: demo.to_string(),
         types: subset_name(255),
         source,
-    })
+    };
+    match config.dmax_rule {
+        DmaxRule::Fixed => Ok(config.dmax),
+        DmaxRule::CrossValidated => learn::choose_dmax(
+            traces,
+            &all,
+            config.estimator.as_estimator(),
+            config.learn_seed,
+        )
+        .map(|choice| choice.chosen)
+        .map_err(failed),
+        DmaxRule::Steadiest => learn::choose_steady_dmax(traces, &all)
+            .map(|choice| choice.chosen)
+            .map_err(|e| failed(e.into())),
+    }
 }
 
 /// An in-memory recorder of a run in `scene` from `start`, as `bfuse demo` records one

@@ -111,6 +111,9 @@ pub struct Report {
     /// How dmax was fitted to the demonstration (`--dmax auto`), if it was.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub dmax_fit: Option<crate::choice::DmaxChoice>,
+    /// How dmax was chosen where the BAC holds (`--dmax steady`), if it was.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub dmax_steady: Option<crate::steady::SteadyChoice>,
 }
 
 /// What one trace gave to learning.
@@ -295,6 +298,7 @@ pub fn learn_with_progress(
             no_return_readings: traces.iter().map(|t| t.no_return_readings).sum(),
             nodes: reports,
             dmax_fit: None,
+            dmax_steady: None,
         },
     })
 }

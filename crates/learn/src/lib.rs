@@ -27,6 +27,7 @@ mod ls;
 mod nm;
 mod pf;
 mod score;
+mod steady;
 
 pub use data::{
     BacData, DataConfig, DataError, Pooled, Sample, Segment, TraceShare, pool, segments,
@@ -41,3 +42,4 @@ pub use ls::LeastSquares;
 pub use nm::NelderMead;
 pub use pf::{Likelihood, ParticleFilter, Resampling};
 pub use score::{alpha, fused, heading_error_deg, quantile};
+pub use steady::{STEADY_GRID, STEADY_MIN_CUT, SteadyChoice, SteadyScore, choose_steady_dmax};

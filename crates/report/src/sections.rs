@@ -10,7 +10,7 @@ use crate::words::{metres, share};
 use behaviors::PrimitiveType;
 use experiment::analysis::{self, Outcomes};
 use experiment::summary::{Summary, counted, readable};
-use experiment::sweep;
+use experiment::sweep::{self, DmaxRule};
 use rand::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
 
@@ -121,20 +121,34 @@ fn what_was_run(b: &mut Vec<Block>, e: &Experiment) {
         c.needed(),
     )));
     let paper = behaviors::PrimitiveConfig::default();
-    if c.dmax_auto {
-        let fitted: Vec<String> = swept
+    let chosen = || {
+        let each: Vec<String> = swept
             .demos
             .iter()
             .map(|d| format!("{} {} m", d.name, d.dmax))
             .collect();
+        each.join(", ")
+    };
+    let carried = "each demonstration's controllers were learned with its own and carry it (`dmax_m`) into their judged runs";
+    if c.dmax_rule == DmaxRule::CrossValidated {
         b.push(Block::Para(format!(
-            "**Preconditions fitted to each demonstration** (`--dmax auto`; the paper's setting is dmax = {} m): dmax chosen from {} to {} m by {}-fold blocked cross-validation of the held-out heading error of the all-types controller on the demonstration alone (never the judge), hysteresis ±{} m; each demonstration's controllers were learned with its own and carry it (`dmax_m`) into their judged runs: {}.",
+            "**Preconditions fitted to each demonstration** (`--dmax auto`; the paper's setting is dmax = {} m): dmax chosen from {} to {} m by {}-fold blocked cross-validation of the held-out heading error of the all-types controller on the demonstration alone (never the judge), hysteresis ±{} m; {carried}: {}.",
             paper.dmax,
             learn::DMAX_GRID[0],
             learn::DMAX_GRID[learn::DMAX_GRID.len() - 1],
             learn::FOLDS,
             c.hysteresis,
-            fitted.join(", ")
+            chosen()
+        )));
+    } else if c.dmax_rule == DmaxRule::Steadiest {
+        b.push(Block::Para(format!(
+            "**Preconditions where each demonstration's BAC holds** (`--dmax steady`; the paper's setting is dmax = {} m): dmax chosen from {} to {} m as the one with the fewest BAC runs over the demonstration with all eight types (the paper's unless another has at least {:.0}% fewer; the demonstration alone, never the judge), hysteresis ±{} m; {carried}: {}.",
+            paper.dmax,
+            learn::STEADY_GRID[0],
+            learn::STEADY_GRID[learn::STEADY_GRID.len() - 1],
+            100.0 * learn::STEADY_MIN_CUT,
+            c.hysteresis,
+            chosen()
         )));
     } else if c.dmax != paper.dmax || c.hysteresis != paper.hysteresis {
         b.push(Block::Para(format!(
