@@ -6,37 +6,11 @@ use crate::bounds::check_duration;
 use crate::cli::JudgeArgs;
 use crate::scene::LoadedWorld;
 use anyhow::{Context, Result, anyhow, bail};
-use experiment::Judgement;
 use experiment::sweep::SweepConfig;
 use experiment::verdict::{self, JudgedRun, RecordedPose};
-use serde::Serialize;
+use report::judging::{Ceiling, Report, describe, first_reasons, successes};
 use std::path::Path;
 use std::process::ExitCode;
-
-/// The `--report` file.
-#[derive(Serialize)]
-struct Report<'a> {
-    format: &'static str,
-    world: &'a str,
-    style: &'a str,
-    direction: &'a str,
-    /// The controller or the trace judged.
-    judged: String,
-    route: &'a str,
-    successes: usize,
-    runs: Vec<JudgedRun>,
-    /// The scripted teacher judged from the same starts (a controller's judging only).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    teacher_from_the_same_starts: Option<Ceiling>,
-}
-
-/// The teacher's runs from a controller's starts: the most a controller learned from it
-/// can be expected to reach there.
-#[derive(Serialize)]
-struct Ceiling {
-    successes: usize,
-    runs: Vec<JudgedRun>,
-}
 
 /// Most runs one call judges (a typing error beyond).
 const MAX_RUNS: usize = 10_000;
@@ -100,7 +74,7 @@ pub fn judge(args: &JudgeArgs) -> Result<ExitCode> {
     for (i, run) in runs.iter().enumerate() {
         println!("  run {}: {}", i + 1, describe(run));
     }
-    let successes = runs.iter().filter(|r| r.judgement.success()).count();
+    let successes = successes(&runs);
     let needed = SweepConfig {
         starts: runs.len(),
         ..SweepConfig::default()
@@ -117,17 +91,18 @@ pub fn judge(args: &JudgeArgs) -> Result<ExitCode> {
         }
     );
     let ceiling = ceiling.map(|runs| {
-        let successes = runs.iter().filter(|r| r.judgement.success()).count();
+        let ceiling = Ceiling::of(runs);
         println!(
-            "the scripted teacher from the same starts (the ceiling here): {successes} of {} succeed{}",
-            runs.len(),
-            first_reasons(&runs)
+            "the scripted teacher from the same starts (the ceiling here): {} of {} succeed{}",
+            ceiling.successes,
+            ceiling.runs.len(),
+            first_reasons(&ceiling.runs)
         );
-        Ceiling { successes, runs }
+        ceiling
     });
     if let Some(path) = &args.report {
         let report = Report {
-            format: "bfuse-judge/1",
+            format: Report::FORMAT,
             world: &world.world.name,
             style: style.name(),
             direction: sense.name(),
@@ -137,8 +112,7 @@ pub fn judge(args: &JudgeArgs) -> Result<ExitCode> {
             runs,
             teacher_from_the_same_starts: ceiling,
         };
-        let json = serde_json::to_string_pretty(&report).context("the report")?;
-        crate::files::write_file(path, json.as_bytes())?;
+        crate::files::write_file(path, report.to_json().as_bytes())?;
         println!("wrote {}", path.display());
     }
     Ok(if succeeds {
@@ -146,53 +120,6 @@ pub fn judge(args: &JudgeArgs) -> Result<ExitCode> {
     } else {
         ExitCode::from(1)
     })
-}
-
-/// The failed runs counted by their first reason (`; failed first: trapped 3, stall 1`),
-/// empty when none failed.
-fn first_reasons(runs: &[JudgedRun]) -> String {
-    let mut counts: Vec<(String, usize)> = Vec::new();
-    for j in runs.iter().map(|r| &r.judgement).filter(|j| !j.success()) {
-        let reason = j
-            .failures
-            .first()
-            .map_or("none", |f| f.reason())
-            .to_string();
-        match counts.iter_mut().find(|(r, _)| *r == reason) {
-            Some((_, n)) => *n += 1,
-            None => counts.push((reason, 1)),
-        }
-    }
-    if counts.is_empty() {
-        return String::new();
-    }
-    let listed: Vec<String> = counts.iter().map(|(r, n)| format!("{r} {n}")).collect();
-    format!("; failed first: {}", listed.join(", "))
-}
-
-/// One run's verdict in a line.
-fn describe(run: &JudgedRun) -> String {
-    let j: &Judgement = &run.judgement;
-    let correct = j.passes.iter().filter(|p| p.correct()).count();
-    let facts = format!(
-        "from ({:.2}, {:.2}, {:.0}°), {:.1} m along the route in {:.0} s, {} junction(s) passed ({correct} the demonstrated way), style shown {}",
-        run.start[0],
-        run.start[1],
-        run.start[2],
-        j.progress_m,
-        j.metrics.duration_s,
-        j.passes.len(),
-        j.shown.as_deref().unwrap_or("none"),
-    );
-    if j.success() {
-        format!(
-            "success{} — {facts}",
-            if j.lap_closed { ", lap closed" } else { "" }
-        )
-    } else {
-        let reasons: Vec<String> = j.failures.iter().map(ToString::to_string).collect();
-        format!("failed: {} — {facts}", reasons.join("; "))
-    }
 }
 
 /// Where a recorded run's poses can come from.

@@ -19,6 +19,7 @@ pub mod charts;
 pub mod claims;
 pub mod evidence;
 pub mod figures;
+pub mod judging;
 pub mod learning;
 mod paper;
 pub mod rounds;
