@@ -119,24 +119,9 @@ pub fn primitives(args: &PrimitivesArgs) -> Result<()> {
         outputs.bac(types).index(types)
     );
     if let Some(path) = &args.setup.output {
-        let mut pic = draw::Picture::new(&scene.world.map);
-        pic.title = command_line();
-        let angles: Vec<f64> = sim.laser_angles().iter().map(|a| a + pose.theta).collect();
-        pic.rays(
-            pose.transform(sim.params().laser.offset),
-            &angles,
-            &readings.laser,
-        );
-        for v in arrows {
-            let tip = pose.transform([1.5 * v[0], 1.5 * v[1]]);
-            pic.path(vec![[pose.x, pose.y], tip], draw::Colour::RED, 0.06);
-        }
-        pic.robot(&pose, &sim.params().body)
-            .legend(
-                draw::Colour::RED,
-                "active primitives' headings (1.5 m arrows)",
-            )
-            .legend(draw::Colour::LASER, "laser scan");
+        let map = &scene.world.map;
+        let pic =
+            report::runs::primitives_picture(map, command_line(), &sim, &pose, &readings, &arrows);
         crate::picture::write(&pic, path)?;
         println!("wrote {}", path.display());
     }

@@ -69,8 +69,7 @@ pub fn write(pic: &draw::Picture, path: &Path) -> Result<()> {
     crate::files::write_file(path, &bytes)
 }
 
-/// Draws a run: the map, the trajectory (dot at the start), the last laser scan and the
-/// robot where it ended, and writes it to `path`.
+/// Draws a run (`report::runs::picture`) and writes it to `path`.
 pub fn write_run(
     path: &Path,
     map: &world::OccupancyMap,
@@ -79,32 +78,5 @@ pub fn write_run(
     states: &[sim::RobotState],
     last: &sim::Readings,
 ) -> Result<()> {
-    let (Some(first), Some(end)) = (states.first(), states.last()) else {
-        bail!("nothing to draw: the run has no steps");
-    };
-    let mut pic = draw::Picture::new(map);
-    pic.title = title;
-    let laser_origin = end.pose.transform(sim.params().laser.offset);
-    let angles: Vec<f64> = sim
-        .laser_angles()
-        .iter()
-        .map(|a| a + end.pose.theta)
-        .collect();
-    pic.rays(laser_origin, &angles, &last.laser)
-        .path(
-            states.iter().map(|s| [s.pose.x, s.pose.y]).collect(),
-            draw::Colour::RED,
-            0.08,
-        )
-        .push(draw::Shape::Circle {
-            centre: [first.pose.x, first.pose.y],
-            radius: 0.25,
-            colour: draw::Colour::RED,
-            filled: true,
-        })
-        .robot(&end.pose, &sim.params().body)
-        .legend(draw::Colour::RED, "trajectory (dot: start)")
-        .legend(draw::Colour::LASER, "final laser scan")
-        .legend(draw::Colour::ROBOT, "robot at the end");
-    write(&pic, path)
+    write(&report::runs::picture(map, title, sim, states, last)?, path)
 }

@@ -7,7 +7,6 @@ use crate::scene::{LoadedWorld, robot_params};
 use anyhow::{Context, Result};
 use robot::Command;
 use sim::{Readings, RobotState, Simulator};
-use std::fmt::Write;
 
 pub fn sim(args: &SimArgs) -> Result<()> {
     let params = robot_params(args.noise.as_deref())?;
@@ -52,20 +51,7 @@ pub fn sim(args: &SimArgs) -> Result<()> {
         println!("wrote {}", path.display());
     }
     if let Some(path) = &args.poses {
-        let mut csv = String::from("t,x,y,theta_deg,v,omega,stalled\n");
-        for s in &poses {
-            let _ = writeln!(
-                csv,
-                "{:.1},{:.4},{:.4},{:.3},{:.4},{:.4},{}",
-                s.time,
-                s.pose.x,
-                s.pose.y,
-                s.pose.theta.to_degrees(),
-                s.command.v,
-                s.command.omega,
-                u8::from(s.stalled)
-            );
-        }
+        let csv = report::runs::poses_csv(&poses);
         crate::files::write_file(path, csv.as_bytes()).context("--poses")?;
         println!("wrote {}", path.display());
     }

@@ -5,29 +5,13 @@ use crate::cli::{ExportArgs, ShowArgs};
 use crate::files::write_file;
 use crate::scene::{annotations_path, load_world};
 use anyhow::{Context, Result, bail};
-use experiment::sweep::{DEMONSTRATIONS, demo_name};
-use report::words::count;
 use std::path::Path;
 use world::{Annotations, World};
 
 pub fn list() -> Result<()> {
     for name in world::BUILTIN {
         let w = World::builtin(name).expect("listed built-in worlds exist");
-        let a = w.annotations.as_ref();
-        println!(
-            "{name}\t{}{:.1} × {:.1} m at {} cm cells, {}, {}, {}: {}",
-            w.office_dimensions().map_or(String::new(), |d| format!(
-                "{} m corridors, ",
-                d.corridor_width
-            )),
-            w.map.width as f64 * w.map.meta.resolution,
-            w.map.height as f64 * w.map.meta.resolution,
-            w.map.meta.resolution * 100.0,
-            count(a.map_or(0, |a| a.junctions.len()), "junction"),
-            count(a.map_or(0, |a| a.starts.len()), "named start"),
-            count(a.map_or(0, |a| a.circuits.len()), "circuit"),
-            world::purpose(name).unwrap_or_default(),
-        );
+        println!("{}", report::worlds::listed(name, &w));
     }
     println!(
         "office:corridor=W\tthe office with corridors W m wide ({}…{} m), annotations derived for it",
@@ -63,7 +47,7 @@ pub fn show(args: &ShowArgs) -> Result<()> {
     pic.title = format!("world {}", world.name);
     if let Some(a) = &world.annotations {
         pic.annotate(a);
-        draw_routes(&mut pic, a);
+        report::worlds::draw_routes(&mut pic, a);
     }
     crate::picture::write(&pic, &args.output)?;
     println!("wrote {}", args.output.display());
@@ -93,41 +77,6 @@ fn refuse_the_map_s_own_image(map: &str, output: &Path) -> Result<()> {
         );
     }
     Ok(())
-}
-
-/// Colours of the six demonstrations' routes, in their order.
-const ROUTE_COLOURS: [draw::Colour; 6] = [
-    draw::Colour(31, 119, 180),
-    draw::Colour(174, 199, 232),
-    draw::Colour(214, 39, 40),
-    draw::Colour(255, 152, 150),
-    draw::Colour(44, 160, 44),
-    draw::Colour(152, 223, 138),
-];
-
-/// On a map whose routes followers traced, each demonstration's route, and in the legend
-/// why a style has none.
-fn draw_routes(pic: &mut draw::Picture, a: &Annotations) {
-    if a.circuits.iter().all(|c| c.traced_by.is_none()) {
-        return;
-    }
-    for (&(style, sense), colour) in DEMONSTRATIONS.iter().zip(ROUTE_COLOURS) {
-        let name = demo_name(style, sense);
-        match teacher::route(a, style, sense) {
-            Ok(c) => {
-                let kind = if c.open { "open route" } else { "loop" };
-                pic.route(
-                    c,
-                    colour,
-                    format!("{name}: {kind} {} ({:.0} m)", c.name, c.length()),
-                );
-            }
-            Err(_) => {
-                let why = format!("{name}: no route (its follower drove no {sense} way here)");
-                pic.legend(draw::Colour(160, 160, 160), why);
-            }
-        }
-    }
 }
 
 pub fn export(args: &ExportArgs) -> Result<()> {

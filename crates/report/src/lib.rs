@@ -23,6 +23,7 @@ pub mod judging;
 pub mod learning;
 mod paper;
 pub mod rounds;
+pub mod runs;
 mod sections;
 pub mod side_by_side;
 mod stalls;
@@ -30,6 +31,7 @@ mod tables;
 pub mod traces;
 pub mod transfer;
 pub mod words;
+pub mod worlds;
 
 pub use blocks::Block;
 
