@@ -201,21 +201,7 @@ fn fit_dmax(
     let choice = learn::choose_dmax(traces, config, estimator, args.seed)
         .with_context(|| names(&args.traces))?;
     bar.finish();
-    println!(
-        "dmax fitted by {}-fold blocked cross-validation of the held-out heading error (the demonstration alone; another than the paper's 2 m only where it is better by more than one standard error):",
-        learn::FOLDS
-    );
-    for score in &choice.curve {
-        let mark = if score.dmax == choice.chosen {
-            "  ← chosen"
-        } else {
-            ""
-        };
-        println!(
-            "  dmax {:.2} m: {:.2}° mean over {} held-out steps, {:+.2} ± {:.2}° better than 2 m{mark}",
-            score.dmax, score.error_deg, score.steps, score.gain_deg, score.gain_se_deg
-        );
-    }
+    print!("{}", report::learning::dmax_fit(&choice));
     config.data.primitive_config = crate::bounds::preconditions(choice.chosen, args.hysteresis)?;
     Ok(choice)
 }

@@ -6,7 +6,7 @@ use crate::cli::TeachArgs;
 use anyhow::{Context, Result, bail};
 use behaviors::{PrimitiveSet, PrimitiveType};
 use experiment::sweep::{self, SweepConfig};
-use experiment::teach::{Round, TeachConfig};
+use experiment::teach::TeachConfig;
 use report::words::count;
 
 /// Most rounds one call runs (each learns again from every correction before it).
@@ -23,34 +23,6 @@ fn bits_of(types: &str) -> Result<u8> {
         .filter(|(_, t)| PrimitiveSet::from_types([**t]).is_subset(set))
         .fold(0u8, |bits, (i, _)| bits | 1 << i);
     Ok(bits)
-}
-
-/// One round's line: what the teacher spent on the round's candidate, which is kept, and how
-/// the judge rates the kept controller.
-fn describe(round: &Round, needed: usize) -> String {
-    let r = &round.result;
-    let kept = if round.kept == round.round {
-        "kept".to_string()
-    } else {
-        format!(
-            "round {}'s kept (the teacher took over less there)",
-            round.kept
-        )
-    };
-    let fallback = r.runs.iter().map(|run| run.fallback_share).sum::<f64>() / r.runs.len() as f64;
-    format!(
-        "round {}: the teacher took over {:.1} s in {} (the candidate drove {:.0}% of its steps on a neighbour's weights); {kept}; judged: {} of {} runs succeed ({}, {} needed), {} stalled, fallback {:.0}%",
-        round.round,
-        round.takeover_s,
-        count(round.takeovers, "takeover"),
-        100.0 * round.correction_fallback_share,
-        r.successes,
-        r.runs.len(),
-        if r.success { "success" } else { "failure" },
-        needed,
-        round.stalls(),
-        100.0 * fallback
-    )
 }
 
 /// Whether `name` is a correction trace as [`teach`] names them (`correction-r1-01.mcap`).
@@ -146,7 +118,7 @@ pub fn teach(args: &TeachArgs) -> Result<()> {
     }
     let needed = config.needed();
     let taught = experiment::teach::teach(&scene, &demo, bits, &config, &teach, |round| {
-        println!("{}", describe(round, needed));
+        println!("{}", report::rounds::round_line(round, needed));
     })?;
     remove_earlier_corrections(&args.output)?;
     let mut corrections = Vec::new();

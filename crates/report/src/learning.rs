@@ -1,8 +1,8 @@
 //! A learning report in words (`bfuse learn`): what the estimator learned, node by node and
-//! BAC by BAC, with the weights' spread and the heading errors.
+//! BAC by BAC, with the weights' spread and the heading errors; and how `--dmax auto` chose.
 
 use crate::words::count;
-use learn::Report;
+use learn::{DmaxChoice, Report};
 use std::fmt::Write;
 
 /// The learning report as `bfuse learn` prints it: the estimator, the steps learned from
@@ -100,4 +100,57 @@ pub fn text(report: &Report, traces: &[String]) -> String {
         }
     }
     s
+}
+
+/// `--dmax auto`'s choice in words: how it was fitted, then a line per candidate dmax with
+/// its held-out heading error and its gain over the paper's 2 m, the chosen one marked.
+pub fn dmax_fit(choice: &DmaxChoice) -> String {
+    let mut s = format!(
+        "dmax fitted by {}-fold blocked cross-validation of the held-out heading error (the demonstration alone; another than the paper's 2 m only where it is better by more than one standard error):\n",
+        learn::FOLDS
+    );
+    for score in &choice.curve {
+        let mark = if score.dmax == choice.chosen {
+            "  ← chosen"
+        } else {
+            ""
+        };
+        let _ = writeln!(
+            s,
+            "  dmax {:.2} m: {:.2}° mean over {} held-out steps, {:+.2} ± {:.2}° better than 2 m{mark}",
+            score.dmax, score.error_deg, score.steps, score.gain_deg, score.gain_se_deg
+        );
+    }
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use learn::FoldScore;
+
+    #[test]
+    fn the_dmax_fit_marks_the_chosen_dmax_among_the_scored() {
+        let score = |dmax: f64, gain_deg: f64| FoldScore {
+            dmax,
+            error_deg: 10.0 - gain_deg,
+            steps: 400,
+            fold_errors_deg: Vec::new(),
+            gain_deg,
+            gain_se_deg: 0.5,
+        };
+        let choice = DmaxChoice {
+            chosen: 1.5,
+            curve: vec![score(1.5, 2.0), score(2.0, 0.0)],
+        };
+        let text = dmax_fit(&choice);
+        let lines: Vec<&str> = text.lines().collect();
+        assert_eq!(lines.len(), 3, "{text}");
+        assert!(lines[0].starts_with("dmax fitted by "), "{text}");
+        assert_eq!(
+            lines[1],
+            "  dmax 1.50 m: 8.00° mean over 400 held-out steps, +2.00 ± 0.50° better than 2 m  ← chosen"
+        );
+        assert!(lines[2].ends_with("better than 2 m"), "{text}");
+    }
 }

@@ -1,8 +1,9 @@
 //! Teaching by correction for every controller of the sweep (`reproduce --rounds`):
 //! successes after 0, 1, … R rounds per demonstration, the takeover seconds, the stall share;
-//! `rounds.csv` per controller and round.
+//! `rounds.csv` per controller and round; and one round in a line, as `bfuse teach` says it.
 
 use crate::blocks::{Block, table};
+use crate::words::count;
 use crate::{Experiment, Report};
 use experiment::sweep::{Plan, RecordedDemo, Scene, SweepConfig, SweepError, Swept};
 use experiment::teach::{Round, TeachConfig, TransferTo, stall_share};
@@ -175,5 +176,83 @@ impl Shown<'_> {
             );
         }
         csv
+    }
+}
+
+/// One round of `bfuse teach` in a line: what the teacher spent on the round's candidate,
+/// which controller is kept, and how the judge rates the kept one (`needed` runs of its
+/// judged runs must succeed).
+pub fn round_line(round: &Round, needed: usize) -> String {
+    let r = &round.result;
+    let kept = if round.kept == round.round {
+        "kept".to_string()
+    } else {
+        format!(
+            "round {}'s kept (the teacher took over less there)",
+            round.kept
+        )
+    };
+    let fallback = r.runs.iter().map(|run| run.fallback_share).sum::<f64>() / r.runs.len() as f64;
+    format!(
+        "round {}: the teacher took over {:.1} s in {} (the candidate drove {:.0}% of its steps on a neighbour's weights); {kept}; judged: {} of {} runs succeed ({}, {} needed), {} stalled, fallback {:.0}%",
+        round.round,
+        round.takeover_s,
+        count(round.takeovers, "takeover"),
+        100.0 * round.correction_fallback_share,
+        r.successes,
+        r.runs.len(),
+        if r.success { "success" } else { "failure" },
+        needed,
+        round.stalls(),
+        100.0 * fallback
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use experiment::sweep::{ControllerResult, RunResult};
+
+    fn run(reasons: &[&str], fallback_share: f64) -> RunResult {
+        RunResult {
+            success: reasons.is_empty(),
+            reasons: reasons.iter().map(ToString::to_string).collect(),
+            progress_m: 10.0,
+            distance_m: 10.0,
+            seconds: 60.0,
+            steps: 600,
+            stopped_early: false,
+            junctions: 0,
+            junctions_correct: 0,
+            shown: None,
+            fallback_share,
+            stall: None,
+        }
+    }
+
+    #[test]
+    fn a_round_s_line_says_what_the_teacher_spent_and_which_controller_is_kept() {
+        let round = Round {
+            round: 2,
+            kept: 1,
+            result: ControllerResult {
+                demo: "left-cw".to_string(),
+                bits: 255,
+                types: String::new(),
+                success: false,
+                successes: 1,
+                runs: vec![run(&[], 0.1), run(&["stall", "trap"], 0.3)],
+                lap: None,
+                bacs: 9,
+            },
+            takeover_s: 3.3,
+            takeovers: 1,
+            correction_fallback_share: 0.5,
+            transferred: None,
+        };
+        assert_eq!(
+            round_line(&round, 2),
+            "round 2: the teacher took over 3.3 s in 1 takeover (the candidate drove 50% of its steps on a neighbour's weights); round 1's kept (the teacher took over less there); judged: 1 of 2 runs succeed (failure, 2 needed), 1 stalled, fallback 20%"
+        );
     }
 }
