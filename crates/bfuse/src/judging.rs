@@ -7,8 +7,8 @@ use crate::cli::JudgeArgs;
 use crate::scene::LoadedWorld;
 use anyhow::{Context, Result, anyhow, bail};
 use experiment::sweep::SweepConfig;
-use experiment::verdict::{self, JudgedRun, RecordedPose};
-use report::judging::{Ceiling, Report, describe, first_reasons, successes};
+use experiment::verdict::{self, JudgedRun, PoseSource, RecordedPose};
+use report::judging::{Ceiling, Report, successes};
 use std::path::Path;
 use std::process::ExitCode;
 
@@ -71,33 +71,17 @@ pub fn judge(args: &JudgeArgs) -> Result<ExitCode> {
         world.world.name,
         route.length()
     );
-    for (i, run) in runs.iter().enumerate() {
-        println!("  run {}: {}", i + 1, describe(run));
-    }
-    let successes = successes(&runs);
     let needed = SweepConfig {
         starts: runs.len(),
         ..SweepConfig::default()
     }
     .needed();
+    print!("{}", report::judging::runs_text(&runs, needed));
+    let successes = successes(&runs);
     let succeeds = successes >= needed;
-    println!(
-        "{successes} of {} run(s) succeed, {needed} needed: {}",
-        runs.len(),
-        if succeeds {
-            "success"
-        } else {
-            "failure (exit code 1)"
-        }
-    );
     let ceiling = ceiling.map(|runs| {
         let ceiling = Ceiling::of(runs);
-        println!(
-            "the scripted teacher from the same starts (the ceiling here): {} of {} succeed{}",
-            ceiling.successes,
-            ceiling.runs.len(),
-            first_reasons(&ceiling.runs)
-        );
+        println!("{}", report::judging::ceiling_line(&ceiling));
         ceiling
     });
     if let Some(path) = &args.report {
@@ -122,77 +106,31 @@ pub fn judge(args: &JudgeArgs) -> Result<ExitCode> {
     })
 }
 
-/// Where a recorded run's poses can come from.
-#[derive(Clone, Copy)]
-struct PoseSource {
-    /// Its name for --poses.
-    name: &'static str,
-    /// What the recording holds for it.
-    recorded_as: &'static str,
-    pose: fn(&trace::TraceStep) -> Option<robot::Pose>,
-}
-
-/// The sources, best first: `--poses auto` takes the first one recorded.
-const POSE_SOURCES: [PoseSource; 3] = [
-    PoseSource {
-        name: "ground-truth",
-        recorded_as: "/ground_truth",
-        pose: |s| s.ground_truth,
-    },
-    PoseSource {
-        name: "tf",
-        recorded_as: "/tf linking map to base_link",
-        pose: |s| s.map_pose,
-    },
-    PoseSource {
-        name: "odom",
-        recorded_as: "/odom",
-        pose: |s| s.odom,
-    },
-];
-
 /// A recorded run's poses, from the source --poses names.
 fn recorded_poses(path: &Path, args: &JudgeArgs) -> Result<Vec<RecordedPose>> {
     let trace = crate::files::read_trace(path, &args.read)?;
-    let recorded = |source: &PoseSource| trace.steps.iter().any(|s| (source.pose)(s).is_some());
     let source = match args.poses.as_str() {
-        "auto" => *POSE_SOURCES
-            .iter()
-            .find(|source| recorded(source))
-            .ok_or_else(|| {
-                anyhow!(
-                    "{}: no poses: neither /ground_truth, nor /tf linking map to base_link, nor /odom was recorded",
-                    path.display()
-                )
-            })?,
+        "auto" => PoseSource::best_in(&trace.steps).ok_or_else(|| {
+            anyhow!(
+                "{}: no poses: neither /ground_truth, nor /tf linking map to base_link, nor /odom was recorded",
+                path.display()
+            )
+        })?,
         wanted => {
-            let source = POSE_SOURCES
-                .iter()
-                .find(|source| source.name == wanted)
-                .ok_or_else(|| {
-                    anyhow!("--poses: expected auto, ground-truth, tf or odom, got {wanted:?}")
-                })?;
-            if !recorded(source) {
-                bail!("{}: no {} recorded (--poses)", path.display(), source.recorded_as);
+            let source = PoseSource::from_name(wanted).ok_or_else(|| {
+                anyhow!("--poses: expected auto, ground-truth, tf or odom, got {wanted:?}")
+            })?;
+            if !source.recorded_in(&trace.steps) {
+                bail!("{}: no {} recorded (--poses)", path.display(), source.recorded_as());
             }
-            *source
+            source
         }
     };
-    if source.name == "odom" {
+    if source == PoseSource::Odom {
         eprintln!(
             "warning: {}: judging odometry poses: they must be in the map's frame (odometry drifts)",
             path.display()
         );
     }
-    Ok(trace
-        .steps
-        .iter()
-        .filter_map(|s| {
-            Some(RecordedPose {
-                time: s.time,
-                pose: (source.pose)(s)?,
-                command: s.command,
-            })
-        })
-        .collect())
+    Ok(source.poses(&trace.steps))
 }

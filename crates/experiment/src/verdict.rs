@@ -139,6 +139,78 @@ pub struct RecordedPose {
     pub command: Command,
 }
 
+/// Where a recorded run's poses come from: one of a trace's pose topics.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PoseSource {
+    /// `/ground_truth`: a simulated run's exact poses.
+    GroundTruth,
+    /// `/tf` linking `map` to `base_link`: a localiser's poses.
+    Tf,
+    /// `/odom`: odometry, which must be in the map's frame (it drifts).
+    Odom,
+}
+
+impl PoseSource {
+    /// Every source, best first.
+    pub const ALL: [PoseSource; 3] = [PoseSource::GroundTruth, PoseSource::Tf, PoseSource::Odom];
+
+    /// The source named `name` (`ground-truth`, `tf` or `odom`).
+    pub fn from_name(name: &str) -> Option<PoseSource> {
+        PoseSource::ALL.into_iter().find(|s| s.name() == name)
+    }
+
+    /// Its name: `ground-truth`, `tf` or `odom`.
+    pub fn name(self) -> &'static str {
+        match self {
+            PoseSource::GroundTruth => "ground-truth",
+            PoseSource::Tf => "tf",
+            PoseSource::Odom => "odom",
+        }
+    }
+
+    /// What a recording holds for it.
+    pub fn recorded_as(self) -> &'static str {
+        match self {
+            PoseSource::GroundTruth => "/ground_truth",
+            PoseSource::Tf => "/tf linking map to base_link",
+            PoseSource::Odom => "/odom",
+        }
+    }
+
+    /// The pose it gives at `step`, if recorded there.
+    fn pose(self, step: &trace::TraceStep) -> Option<Pose> {
+        match self {
+            PoseSource::GroundTruth => step.ground_truth,
+            PoseSource::Tf => step.map_pose,
+            PoseSource::Odom => step.odom,
+        }
+    }
+
+    /// Whether any of `steps` holds its pose.
+    pub fn recorded_in(self, steps: &[trace::TraceStep]) -> bool {
+        steps.iter().any(|s| self.pose(s).is_some())
+    }
+
+    /// The best source recorded in `steps`, if any.
+    pub fn best_in(steps: &[trace::TraceStep]) -> Option<PoseSource> {
+        PoseSource::ALL.into_iter().find(|s| s.recorded_in(steps))
+    }
+
+    /// Its poses in `steps`, where recorded, with their times and commands.
+    pub fn poses(self, steps: &[trace::TraceStep]) -> Vec<RecordedPose> {
+        steps
+            .iter()
+            .filter_map(|s| {
+                Some(RecordedPose {
+                    time: s.time,
+                    pose: self.pose(s)?,
+                    command: s.command,
+                })
+            })
+            .collect()
+    }
+}
+
 /// Why a recorded run cannot be judged.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
@@ -325,6 +397,39 @@ pub fn transfer(
 mod tests {
     use super::*;
     use crate::judge::Failure;
+
+    fn step(time: f64, odom: Option<Pose>, map_pose: Option<Pose>) -> trace::TraceStep {
+        trace::TraceStep {
+            time,
+            percept: robot::Percept {
+                front: robot::Scan::from_parts(&[0.0], &[1.0], 8.0),
+                rear: None,
+            },
+            command: Command { v: 0.2, omega: 0.0 },
+            odom,
+            ground_truth: None,
+            map_pose,
+        }
+    }
+
+    #[test]
+    fn the_best_pose_source_recorded_is_taken_and_its_poses_only_where_recorded() {
+        let p = Pose::new(1.0, 2.0, 0.5);
+        let steps = [
+            step(0.0, Some(p), None),
+            step(0.1, Some(p), Some(p)),
+            step(0.2, None, None),
+        ];
+        assert_eq!(PoseSource::best_in(&steps), Some(PoseSource::Tf));
+        assert!(!PoseSource::GroundTruth.recorded_in(&steps));
+        let poses = PoseSource::Odom.poses(&steps);
+        assert_eq!(poses.iter().map(|r| r.time).collect::<Vec<_>>(), [0.0, 0.1]);
+        assert_eq!(PoseSource::best_in(&steps[2..]), None);
+        for source in PoseSource::ALL {
+            assert_eq!(PoseSource::from_name(source.name()), Some(source));
+        }
+        assert_eq!(PoseSource::from_name("auto"), None);
+    }
 
     /// A recording that runs into the wall south of the office's south corridor: its pose
     /// stops while the command still drives, which is a stall.

@@ -1,10 +1,11 @@
-//! A judging in words and as a file (`bfuse judge`): each run's verdict in a line, the
-//! teacher's failures from the same starts counted by their first reason, and the
-//! `--report` file.
+//! A judging in words and as a file (`bfuse judge`): each run's verdict in a line and the
+//! count against the runs needed, the teacher's from the same starts with its failures
+//! counted by their first reason, and the `--report` file.
 
 use experiment::Judgement;
 use experiment::verdict::JudgedRun;
 use serde::Serialize;
+use std::fmt::Write;
 
 /// The `--report` file of `bfuse judge` (format [`Report::FORMAT`]).
 #[derive(Debug, Serialize)]
@@ -60,6 +61,38 @@ impl Ceiling {
     }
 }
 
+/// The judged runs in words, a line each (`  run 1: success — …`), then how many succeed of
+/// the `needed`: the verdict, which `bfuse judge` exits with.
+pub fn runs_text(runs: &[JudgedRun], needed: usize) -> String {
+    let mut s = String::new();
+    for (i, run) in runs.iter().enumerate() {
+        let _ = writeln!(s, "  run {}: {}", i + 1, describe(run));
+    }
+    let successes = successes(runs);
+    let _ = writeln!(
+        s,
+        "{successes} of {} run(s) succeed, {needed} needed: {}",
+        runs.len(),
+        if successes >= needed {
+            "success"
+        } else {
+            "failure (exit code 1)"
+        }
+    );
+    s
+}
+
+/// The teacher's runs from a controller's starts in a line: how many succeed, and the
+/// failed ones by their first reason.
+pub fn ceiling_line(ceiling: &Ceiling) -> String {
+    format!(
+        "the scripted teacher from the same starts (the ceiling here): {} of {} succeed{}",
+        ceiling.successes,
+        ceiling.runs.len(),
+        first_reasons(&ceiling.runs)
+    )
+}
+
 /// How many of `runs` succeeded.
 pub fn successes(runs: &[JudgedRun]) -> usize {
     runs.iter().filter(|r| r.judgement.success()).count()
@@ -67,7 +100,7 @@ pub fn successes(runs: &[JudgedRun]) -> usize {
 
 /// The failed runs counted by their first reason (`; failed first: trapped 3, stall 1`),
 /// empty when none failed.
-pub fn first_reasons(runs: &[JudgedRun]) -> String {
+fn first_reasons(runs: &[JudgedRun]) -> String {
     let mut counts: Vec<(String, usize)> = Vec::new();
     for j in runs.iter().map(|r| &r.judgement).filter(|j| !j.success()) {
         let reason = j
@@ -88,7 +121,7 @@ pub fn first_reasons(runs: &[JudgedRun]) -> String {
 }
 
 /// One run's verdict in a line.
-pub fn describe(run: &JudgedRun) -> String {
+fn describe(run: &JudgedRun) -> String {
     let j: &Judgement = &run.judgement;
     let correct = j.passes.iter().filter(|p| p.correct()).count();
     let facts = format!(
@@ -149,7 +182,10 @@ mod tests {
     #[test]
     fn failed_runs_are_counted_by_their_first_reason_in_the_order_met() {
         let runs = [
-            run(vec![Failure::Trap { time: 3.0 }, Failure::Stall { time: 4.0 }]),
+            run(vec![
+                Failure::Trap { time: 3.0 },
+                Failure::Stall { time: 4.0 },
+            ]),
             run(Vec::new()),
             run(vec![Failure::Stall { time: 1.0 }]),
             run(vec![Failure::Trap { time: 5.0 }]),
@@ -157,6 +193,17 @@ mod tests {
         assert_eq!(first_reasons(&runs), "; failed first: trap 2, stall 1");
         assert_eq!(successes(&runs), 1);
         assert_eq!(first_reasons(&runs[1..2]), "");
+        let text = runs_text(&runs, 4);
+        assert!(text.starts_with("  run 1: failed: trapped"), "{text}");
+        assert!(
+            text.ends_with("\n1 of 4 run(s) succeed, 4 needed: failure (exit code 1)\n"),
+            "{text}"
+        );
+        let ceiling = ceiling_line(&Ceiling::of(runs.to_vec()));
+        assert!(
+            ceiling.ends_with(": 1 of 4 succeed; failed first: trap 2, stall 1"),
+            "{ceiling}"
+        );
     }
 
     #[test]
