@@ -55,8 +55,8 @@ pub fn reproduce(args: &ReproduceArgs) -> Result<()> {
         plan,
         meta: &planned.meta,
         swept,
-        ran: run.ran,
-        seconds: run.seconds,
+        ran: run.took.ran,
+        seconds: run.took.seconds,
         rerun: rerun_command(args),
     };
     let extras = report::Extras {

@@ -9,11 +9,11 @@ use anyhow::{Context, Result, bail};
 use console::Bar;
 use experiment::store::{self, META_FILE, RESULTS_FILE, SweepMeta};
 use experiment::sweep::{
-    self, ControllerResult, Job, JobError, Plan, RecordedDemo, Scene, SweepConfig, SweepEstimator,
-    Swept,
+    self, ControllerResult, Effort, JobError, Plan, RecordedDemo, Scene, SweepConfig,
+    SweepEstimator, Swept,
 };
 use rayon::prelude::*;
-use std::collections::HashSet;
+use report::sweeps::Took;
 use std::fs::{File, OpenOptions};
 use std::io::Write;
 use std::path::Path;
@@ -28,16 +28,7 @@ pub struct Planned {
 /// A sweep run into its folder: its outcome, and what running it took.
 pub struct SweepRun {
     pub swept: Swept,
-    /// Controllers run now (the rest were in the folder already).
-    pub ran: usize,
-    /// Simulated steps of the controllers run now, and how many of their runs stopped early.
-    pub steps: u64,
-    pub runs: usize,
-    pub stopped_early: usize,
-    pub seconds: f64,
-    /// The process's CPU seconds over the sweep, every thread (demonstrations and learning
-    /// included).
-    pub cpu_seconds: f64,
+    pub took: Took,
 }
 
 /// The estimator `name` stands for, or a one-line error.
@@ -170,16 +161,7 @@ pub fn run(
             .map(|&(style, sense)| sweep::demonstrate(scene, style, sense, &plan.config))
             .collect::<Result<_, _>>()
     })?;
-    let done: HashSet<(String, u8)> = results.iter().map(|r| (r.demo.clone(), r.bits)).collect();
-    let all = plan.jobs(demos.len());
-    let mine = match shard {
-        Some((k, n)) => sweep::shard(&all, k, n),
-        None => all,
-    };
-    let todo: Vec<Job> = mine
-        .into_iter()
-        .filter(|j| !done.contains(&(demos[j.demo].name.clone(), j.bits)))
-        .collect();
+    let todo = sweep::missing_jobs(plan, &demos, &results, shard);
     let path = dir.join(RESULTS_FILE);
     let file = append_to(dir)?;
     let bar = Bar::new(todo.len() as u64, "controllers");
@@ -204,68 +186,19 @@ pub fn run(
         Err(JobError::Sweep(e)) => return Err(e.into()),
         Err(JobError::Done(e)) => return Err(e),
     }
-    let runs = fresh.iter().map(|r| r.runs.len()).sum();
-    let stopped_early = fresh
-        .iter()
-        .flat_map(|r| &r.runs)
-        .filter(|r| r.stopped_early)
-        .count();
-    let steps = fresh.iter().map(ControllerResult::steps).sum();
-    let ran = fresh.len();
     let elapsed = started.elapsed();
-    results.extend(fresh);
-    results.sort_by_key(|r| (order(&demos, &r.demo), r.bits));
-    Ok(SweepRun {
-        swept: Swept { demos, results },
-        ran,
-        steps,
-        runs,
-        stopped_early,
+    let took = Took {
+        ran: fresh.len(),
+        effort: Effort::of(&fresh),
         seconds: elapsed.wall,
         cpu_seconds: elapsed.cpu,
+    };
+    results.extend(fresh);
+    sweep::in_report_order(&demos, &mut results);
+    Ok(SweepRun {
+        swept: Swept { demos, results },
+        took,
     })
-}
-
-/// A demonstration's place in the report's order.
-fn order(demos: &[RecordedDemo], name: &str) -> usize {
-    demos
-        .iter()
-        .position(|d| d.name == name)
-        .unwrap_or(usize::MAX)
-}
-
-/// Prints what a sweep did.
-fn summary(run: &SweepRun, plan: &Plan) {
-    let swept = &run.swept;
-    let total = swept.demos.len() * plan.subsets.len();
-    println!(
-        "{} controllers run now, {} of {total} in the folder; {:.1} s",
-        run.ran,
-        swept.results.len(),
-        run.seconds
-    );
-    if run.runs > 0 {
-        println!(
-            "simulated {} steps in {} judged runs; {:.0}% of runs stopped early (verdict decided: stall, trap, spin or wrong turn)",
-            run.steps,
-            run.runs,
-            100.0 * run.stopped_early as f64 / run.runs as f64
-        );
-        println!(
-            "{:.0} simulated steps per core-second ({:.1} s of process CPU time, demonstrations and learning included)",
-            run.steps as f64 / run.cpu_seconds,
-            run.cpu_seconds
-        );
-    }
-    for demo in &swept.demos {
-        let of_demo: Vec<_> = sweep::results_of(&swept.results, &demo.name).collect();
-        let ok = of_demo.iter().filter(|r| r.success).count();
-        println!(
-            "  {:<11} {ok:>3} of {:>3} subsets succeed",
-            demo.name,
-            of_demo.len()
-        );
-    }
 }
 
 /// Runs the experiment into a results folder, printing its summary.
@@ -300,7 +233,11 @@ pub fn sweep_into(
         );
     }
     let run = run(&scene, &planned, dir, shard, args.threads)?;
-    summary(&run, &planned.plan);
+    let subsets = planned.plan.subsets.len();
+    print!(
+        "{}",
+        report::sweeps::summary(&run.swept, subsets, &run.took)
+    );
     Ok((planned, run))
 }
 

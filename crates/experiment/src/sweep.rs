@@ -18,6 +18,7 @@ use rayon::prelude::*;
 use robot::{HeadingMap, Pose};
 use serde::{Deserialize, Serialize};
 use sim::{RobotParams, Simulator};
+use std::collections::HashSet;
 use teacher::{Imperfections, Style, Teacher, TeacherConfig};
 use trace::{Compression, Recorder, StepRecord, Trace, TraceHeader};
 use world::{Annotations, Circuit, Geometry, OccupancyMap, Sense};
@@ -916,3 +917,59 @@ pub fn shard(jobs: &[Job], k: usize, n: usize) -> Vec<Job> {
         .map(|(_, &j)| j)
         .collect()
 }
+
+/// The jobs of `plan` (of shard `k` of `n`, if given) whose controllers are not among
+/// `done`: what a resumed sweep still has to run, in job order.
+pub fn missing_jobs(
+    plan: &Plan,
+    demos: &[RecordedDemo],
+    done: &[ControllerResult],
+    shard: Option<(usize, usize)>,
+) -> Vec<Job> {
+    let done: HashSet<(&str, u8)> = done.iter().map(|r| (r.demo.as_str(), r.bits)).collect();
+    let all = plan.jobs(demos.len());
+    let mine = match shard {
+        Some((k, n)) => self::shard(&all, k, n),
+        None => all,
+    };
+    mine.into_iter()
+        .filter(|j| !done.contains(&(demos[j.demo].name.as_str(), j.bits)))
+        .collect()
+}
+
+/// Puts `results` in the report's order: by demonstration, as `demos` has them, then by
+/// subset.
+pub fn in_report_order(demos: &[RecordedDemo], results: &mut [ControllerResult]) {
+    let order = |name: &str| {
+        demos
+            .iter()
+            .position(|d| d.name == name)
+            .unwrap_or(usize::MAX)
+    };
+    results.sort_by_key(|r| (order(&r.demo), r.bits));
+}
+
+/// What some controllers' judged runs took: their simulated steps, how many runs, and how
+/// many of them stopped early (the verdict decided).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Effort {
+    /// Simulated steps.
+    pub steps: u64,
+    /// Judged runs.
+    pub runs: usize,
+    /// Runs that stopped before their time.
+    pub stopped_early: usize,
+}
+
+impl Effort {
+    /// The effort of `results`' judged runs.
+    pub fn of(results: &[ControllerResult]) -> Effort {
+        let runs = results.iter().flat_map(|r| &r.runs);
+        Effort {
+            steps: results.iter().map(ControllerResult::steps).sum(),
+            runs: runs.clone().count(),
+            stopped_early: runs.filter(|r| r.stopped_early).count(),
+        }
+    }
+}
+

@@ -147,6 +147,57 @@ fn a_controller_s_result_depends_on_its_seeds_not_on_job_order_or_threads() {
     assert_ne!(demos[0].starts, moved.starts);
 }
 
+/// A resumed sweep runs only the controllers its shard still lacks, and its results come
+/// back in the report's order whatever order they finished in.
+#[test]
+fn a_resumed_shard_runs_only_what_it_lacks_and_results_come_in_the_report_s_order() {
+    let (world, geometry) = office();
+    let scene = scene(&world, &geometry);
+    let config = SweepConfig::default().quick();
+    let demos = [Style::Left, Style::Right]
+        .map(|style| sweep::demonstrate(&scene, style, Sense::Cw, &config).unwrap());
+    let plan = sweep::Plan {
+        config,
+        demos: Vec::new(),
+        subsets: vec![1, 2, 255],
+    };
+    let result = |demo: &str, bits: u8| sweep::ControllerResult {
+        demo: demo.to_string(),
+        bits,
+        types: sweep::subset_name(bits),
+        success: false,
+        successes: 0,
+        runs: Vec::new(),
+        lap: None,
+        bacs: 0,
+    };
+    let job = |demo, bits| sweep::Job { demo, bits };
+    let done = [result("right-cw", 2), result("left-cw", 1)];
+    let missing = sweep::missing_jobs(&plan, &demos, &done, None);
+    assert_eq!(missing, [job(0, 2), job(0, 255), job(1, 1), job(1, 255)]);
+    // Shard 1 of 2 holds every other job: (0, 1), (0, 255) and (1, 2).
+    let mine = sweep::missing_jobs(&plan, &demos, &done, Some((1, 2)));
+    assert_eq!(mine, [job(0, 255)]);
+    let mut results = vec![
+        result("right-cw", 1),
+        result("left-cw", 255),
+        result("right-cw", 2),
+        result("left-cw", 1),
+    ];
+    sweep::in_report_order(&demos, &mut results);
+    let order: Vec<(&str, u8)> = results.iter().map(|r| (r.demo.as_str(), r.bits)).collect();
+    assert_eq!(
+        order,
+        [
+            ("left-cw", 1),
+            ("left-cw", 255),
+            ("right-cw", 1),
+            ("right-cw", 2)
+        ]
+    );
+    assert_eq!(sweep::Effort::of(&results), sweep::Effort::default());
+}
+
 /// Issue 16, item 5: judged again in the world it was learned in, on the same route from the
 /// same starts, every controller that succeeded succeeds again, and the teacher's own run
 /// there is the demonstration's own verdict.

@@ -27,6 +27,7 @@ pub mod runs;
 mod sections;
 pub mod side_by_side;
 mod stalls;
+pub mod sweeps;
 mod tables;
 pub mod traces;
 pub mod transfer;
