@@ -5,9 +5,7 @@ use crate::cli::{ExperimentArgs, MergeArgs, SweepArgs};
 use crate::results::{append_to, plan, prepare, read_meta, read_results, sweep_into};
 use crate::scene::LoadedWorld;
 use anyhow::{Context, Result, bail};
-use experiment::store::{self, FORMAT, META_FILE, RESULTS_FILE, SweepMeta};
-use experiment::sweep::ControllerResult;
-use std::collections::HashSet;
+use experiment::store::{self, META_FILE, Merged, RESULTS_FILE, SweepMeta};
 use std::io::Write;
 use std::path::PathBuf;
 
@@ -35,8 +33,7 @@ pub fn sweep(args: &SweepArgs) -> Result<()> {
 
 pub fn merge(args: &MergeArgs) -> Result<()> {
     let mut meta: Option<(SweepMeta, PathBuf)> = None;
-    let mut merged: Vec<ControllerResult> = Vec::new();
-    let mut seen = HashSet::new();
+    let mut merged = Merged::default();
     for dir in &args.shards {
         if !dir.is_dir() {
             bail!("{}: no such folder", dir.display());
@@ -51,38 +48,23 @@ pub fn merge(args: &MergeArgs) -> Result<()> {
                 }
             }
             None => {
-                let this = SweepMeta {
-                    format: FORMAT.to_string(),
-                    code: experiment::verdict_code().to_string(),
-                    ..found.clone()
-                };
-                if let Some(why) = found.mismatch(&this) {
+                if let Some(why) = found.mismatch(&found.as_swept_here()) {
                     bail!("{}: {why}", dir.display());
                 }
                 meta = Some((found, dir.clone()));
             }
         }
-        for r in read_results(dir)? {
-            if seen.insert((r.demo.clone(), r.bits)) {
-                merged.push(r);
-            }
-        }
+        merged.add(read_results(dir)?);
     }
     let Some((meta, _)) = meta else {
         bail!("no results folders given");
     };
     prepare(&args.output, &meta)?;
-    let already: HashSet<(String, u8)> = read_results(&args.output)?
-        .into_iter()
-        .map(|r| (r.demo, r.bits))
-        .collect();
+    let already = store::controllers(&read_results(&args.output)?);
     let path = args.output.join(RESULTS_FILE);
     let mut file = append_to(&args.output)?;
     let mut added = 0;
-    for r in merged
-        .iter()
-        .filter(|r| !already.contains(&(r.demo.clone(), r.bits)))
-    {
+    for r in merged.missing_from(&already) {
         file.write_all(store::result_line(r).as_bytes())
             .with_context(|| format!("{}", path.display()))?;
         added += 1;
@@ -106,7 +88,7 @@ pub fn merge(args: &MergeArgs) -> Result<()> {
     let total = already.len() + added;
     println!(
         "{} controllers from {} folder{} ({added} new) → {}: {}",
-        merged.len(),
+        merged.results().len(),
         args.shards.len(),
         if args.shards.len() == 1 { "" } else { "s" },
         path.display(),

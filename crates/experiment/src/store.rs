@@ -7,6 +7,7 @@
 
 use crate::sweep::{ControllerResult, Plan};
 use serde::{Deserialize, Serialize};
+use std::collections::HashSet;
 
 /// The file that says what a results folder was swept with.
 pub const META_FILE: &str = "sweep.json";
@@ -145,6 +146,17 @@ impl SweepMeta {
         (self.settings != wanted.settings).then_some(Mismatch::Settings)
     }
 
+    /// This description as this bfuse would write it: its format and verdict code in place of
+    /// the folder's, the rest as it is (so [`SweepMeta::mismatch`] says whether this code may
+    /// take the folder's results).
+    pub fn as_swept_here(&self) -> SweepMeta {
+        SweepMeta {
+            format: FORMAT.to_string(),
+            code: crate::verdict_code().to_string(),
+            ..self.clone()
+        }
+    }
+
     /// This description as a results folder keeps it.
     pub fn to_json(&self) -> String {
         serde_json::to_string_pretty(self).expect("a sweep description is plain data")
@@ -175,6 +187,46 @@ pub fn world_fingerprint(world: &world::World, geometry: &world::Geometry) -> St
         "{:016x}",
         crate::fingerprint::fold(hash, described.as_bytes())
     )
+}
+
+/// Results folders' results combined (`bfuse merge`): each controller's once, from the
+/// first folder that holds it.
+#[derive(Debug, Default)]
+pub struct Merged {
+    results: Vec<ControllerResult>,
+    seen: HashSet<(String, u8)>,
+}
+
+impl Merged {
+    /// Adds a folder's `results`, leaving out controllers already added.
+    pub fn add(&mut self, results: Vec<ControllerResult>) {
+        for r in results {
+            if self.seen.insert((r.demo.clone(), r.bits)) {
+                self.results.push(r);
+            }
+        }
+    }
+
+    /// Every controller's result, in the order added.
+    pub fn results(&self) -> &[ControllerResult] {
+        &self.results
+    }
+
+    /// The results of controllers not among `already` (a folder merged into before:
+    /// [`controllers`]).
+    pub fn missing_from<'a>(
+        &'a self,
+        already: &'a HashSet<(String, u8)>,
+    ) -> impl Iterator<Item = &'a ControllerResult> {
+        self.results
+            .iter()
+            .filter(|r| !already.contains(&(r.demo.clone(), r.bits)))
+    }
+}
+
+/// The controllers `results` hold, each once: its demonstration and subset.
+pub fn controllers(results: &[ControllerResult]) -> HashSet<(String, u8)> {
+    results.iter().map(|r| (r.demo.clone(), r.bits)).collect()
 }
 
 /// A line of [`RESULTS_FILE`] that does not hold a result.
@@ -214,4 +266,69 @@ pub fn result_line(result: &ControllerResult) -> String {
     let mut line = serde_json::to_string(result).expect("a result is plain data");
     line.push('\n');
     line
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn result(demo: &str, bits: u8, bacs: usize) -> ControllerResult {
+        ControllerResult {
+            demo: demo.to_string(),
+            bits,
+            types: String::new(),
+            success: false,
+            successes: 0,
+            runs: Vec::new(),
+            lap: None,
+            bacs,
+        }
+    }
+
+    #[test]
+    fn merged_folders_keep_each_controller_once_from_the_first_that_holds_it() {
+        let mut merged = Merged::default();
+        merged.add(vec![result("left-cw", 1, 10), result("left-cw", 2, 10)]);
+        merged.add(vec![result("left-cw", 2, 20), result("centre-cw", 2, 20)]);
+        let kept: Vec<(&str, u8, usize)> = merged
+            .results()
+            .iter()
+            .map(|r| (r.demo.as_str(), r.bits, r.bacs))
+            .collect();
+        assert_eq!(
+            kept,
+            [("left-cw", 1, 10), ("left-cw", 2, 10), ("centre-cw", 2, 20)]
+        );
+        let already = controllers(&[result("left-cw", 2, 30), result("left-cw", 2, 40)]);
+        assert_eq!(already.len(), 1);
+        let new: Vec<u8> = merged.missing_from(&already).map(|r| r.bits).collect();
+        assert_eq!(new, [1, 2]);
+    }
+
+    #[test]
+    fn a_folder_described_as_swept_here_differs_from_its_own_description_only_in_the_code() {
+        let old = SweepMeta {
+            format: "bfuse-sweep/1".to_string(),
+            version: "0.0.1".to_string(),
+            code: "old".to_string(),
+            settings: "s".to_string(),
+            world: "office".to_string(),
+            map: "m".to_string(),
+            seed: 3,
+            quick: true,
+            estimator: "pf".to_string(),
+        };
+        let here = old.as_swept_here();
+        assert_eq!(here.format, FORMAT);
+        assert_eq!(here.code, crate::verdict_code());
+        assert!(matches!(old.mismatch(&here), Some(Mismatch::Format { .. })));
+        let current = SweepMeta {
+            format: FORMAT.to_string(),
+            ..old
+        };
+        assert!(matches!(
+            current.mismatch(&current.as_swept_here()),
+            Some(Mismatch::Code { .. })
+        ));
+    }
 }
