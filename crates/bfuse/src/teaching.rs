@@ -4,38 +4,15 @@
 
 use crate::cli::TeachArgs;
 use anyhow::{Context, Result, bail};
-use behaviors::{PrimitiveSet, PrimitiveType};
+use behaviors::PrimitiveSet;
 use experiment::sweep::{self, SweepConfig};
-use experiment::teach::TeachConfig;
+use experiment::teach::{TeachConfig, correction_file, is_correction_file};
 use report::words::count;
 
 /// Most rounds one call runs (each learns again from every correction before it).
 const MAX_ROUNDS: usize = 20;
 /// Most takeover seconds per round: an hour of a person's driving.
 const MAX_BUDGET_S: f64 = 3600.0;
-
-/// The subset mask of a `--types` list (bit i = [`PrimitiveType::ALL`]`[i]`).
-fn bits_of(types: &str) -> Result<u8> {
-    let set = PrimitiveSet::parse_types(types).context("--types")?;
-    let bits = PrimitiveType::ALL
-        .iter()
-        .enumerate()
-        .filter(|(_, t)| PrimitiveSet::from_types([**t]).is_subset(set))
-        .fold(0u8, |bits, (i, _)| bits | 1 << i);
-    Ok(bits)
-}
-
-/// Whether `name` is a correction trace as [`teach`] names them (`correction-r1-01.mcap`).
-fn is_correction(name: &str) -> bool {
-    name.strip_prefix("correction-r")
-        .and_then(|rest| rest.strip_suffix(".mcap"))
-        .and_then(|rest| rest.split_once('-'))
-        .is_some_and(|(round, index)| {
-            [round, index]
-                .iter()
-                .all(|n| !n.is_empty() && n.bytes().all(|b| b.is_ascii_digit()))
-        })
-}
 
 /// Removes the correction traces an earlier `teach` left in `dir`: a rerun that records
 /// fewer would leave them beside its own, and `bfuse learn … correction-*.mcap` would learn
@@ -45,7 +22,7 @@ fn remove_earlier_corrections(dir: &std::path::Path) -> Result<()> {
     let mut removed = 0;
     for entry in entries {
         let entry = entry.with_context(|| format!("{}", dir.display()))?;
-        if entry.file_name().to_str().is_some_and(is_correction) {
+        if entry.file_name().to_str().is_some_and(is_correction_file) {
             std::fs::remove_file(entry.path())
                 .with_context(|| format!("{}", entry.path().display()))?;
             removed += 1;
@@ -63,7 +40,8 @@ fn remove_earlier_corrections(dir: &std::path::Path) -> Result<()> {
 
 pub fn teach(args: &TeachArgs) -> Result<()> {
     let (style, sense) = args.route.parse()?;
-    let bits = bits_of(&args.selection.types)?;
+    let types = PrimitiveSet::parse_types(&args.selection.types).context("--types")?;
+    let bits = sweep::subset_bits(types);
     if args.rounds > MAX_ROUNDS {
         bail!(
             "--rounds: at most {MAX_ROUNDS} (each round learns again from every correction), got {}",
@@ -123,9 +101,7 @@ pub fn teach(args: &TeachArgs) -> Result<()> {
     remove_earlier_corrections(&args.output)?;
     let mut corrections = Vec::new();
     for (i, (round, file)) in taught.corrections.iter().enumerate() {
-        let path = args
-            .output
-            .join(format!("correction-r{round}-{:02}.mcap", i + 1));
+        let path = args.output.join(correction_file(*round, i + 1));
         crate::files::write_file(&path, file)?;
         corrections.push(path);
     }
@@ -153,26 +129,4 @@ pub fn teach(args: &TeachArgs) -> Result<()> {
         args.seed
     );
     Ok(())
-}
-
-#[cfg(test)]
-mod tests {
-    use super::is_correction;
-
-    #[test]
-    fn only_teach_s_own_correction_names_are_taken_for_its_traces() {
-        for name in ["correction-r1-01.mcap", "correction-r12-103.mcap"] {
-            assert!(is_correction(name), "{name}");
-        }
-        for name in [
-            "correction-r1-01.mcap.bak",
-            "correction-rx-01.mcap",
-            "correction-r1.mcap",
-            "my-correction-r1-01.mcap",
-            "correction-r-01.mcap",
-            "demonstration.mcap",
-        ] {
-            assert!(!is_correction(name), "{name}");
-        }
-    }
 }

@@ -50,6 +50,16 @@ pub fn subset_types(bits: u8) -> impl Iterator<Item = PrimitiveType> {
         .map(|(_, t)| t)
 }
 
+/// The mask of the subset `set` (the inverse of [`subset_types`]): bit i for each of
+/// [`PrimitiveType::ALL`] in it.
+pub fn subset_bits(set: PrimitiveSet) -> u8 {
+    PrimitiveType::ALL
+        .iter()
+        .enumerate()
+        .filter(|(_, t)| PrimitiveSet::from_types([**t]).is_subset(set))
+        .fold(0u8, |bits, (i, _)| bits | 1 << i)
+}
+
 /// A subset mask's types as the command line writes them, e.g. `ROF,AOS,AO`.
 pub fn subset_name(bits: u8) -> String {
     subset_types(bits)
@@ -973,3 +983,15 @@ impl Effort {
     }
 }
 
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_subset_s_mask_is_the_one_its_types_came_from() {
+        for bits in SUBSETS {
+            let set = PrimitiveSet::from_types(subset_types(bits));
+            assert_eq!(subset_bits(set), bits);
+        }
+    }
+}

@@ -532,3 +532,44 @@ pub fn stall_share<'a>(results: impl IntoIterator<Item = &'a ControllerResult>) 
         stalled as f64 / failed as f64
     }
 }
+
+/// The file name of a teaching's `index`-th correction trace (from 1), recorded in round
+/// `round`: `correction-r1-01.mcap`.
+pub fn correction_file(round: usize, index: usize) -> String {
+    format!("correction-r{round}-{index:02}.mcap")
+}
+
+/// Whether `name` is a correction trace's file name as [`correction_file`] makes them.
+pub fn is_correction_file(name: &str) -> bool {
+    name.strip_prefix("correction-r")
+        .and_then(|rest| rest.strip_suffix(".mcap"))
+        .and_then(|rest| rest.split_once('-'))
+        .is_some_and(|(round, index)| {
+            [round, index]
+                .iter()
+                .all(|n| !n.is_empty() && n.bytes().all(|b| b.is_ascii_digit()))
+        })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn only_the_correction_file_names_teaching_makes_are_taken_for_its_traces() {
+        assert_eq!(correction_file(1, 1), "correction-r1-01.mcap");
+        for name in [correction_file(1, 1), correction_file(12, 103)] {
+            assert!(is_correction_file(&name), "{name}");
+        }
+        for name in [
+            "correction-r1-01.mcap.bak",
+            "correction-rx-01.mcap",
+            "correction-r1.mcap",
+            "my-correction-r1-01.mcap",
+            "correction-r-01.mcap",
+            "demonstration.mcap",
+        ] {
+            assert!(!is_correction_file(name), "{name}");
+        }
+    }
+}
