@@ -104,7 +104,6 @@ fn one(
     let mut file = TraceFile::create(path, &params, &scene.world.map, start)?;
     let steps = (args.duration / params.dt).round() as usize;
     let bar = console::Bar::new(steps as u64, &format!("{style}-{sense}"));
-    let mut perturbations = Perturbations::default();
     let episode = experiment::run_episode(
         &mut sim,
         &mut teacher,
@@ -115,7 +114,6 @@ fn one(
         |step| {
             bar.tick(step.after.steps);
             judge.observe(step);
-            perturbations.observe(&step.decision.events);
             file.record(step)
         },
     )?;
@@ -135,6 +133,7 @@ fn one(
         path.display()
     );
     if recoveries.per_min > 0.0 {
+        let perturbations = teacher.perturbations_shown();
         println!(
             "  recoveries shown: {}, {} perturbed ({:.1}%, left out of learning), each followed by the teacher's recovery",
             report::words::count(perturbations.episodes, "perturbation"),
@@ -154,28 +153,4 @@ fn one(
         );
     }
     Ok(())
-}
-
-/// The perturbations a demonstration showed (`--recoveries`), counted from its events.
-#[derive(Debug, Default)]
-struct Perturbations {
-    episodes: usize,
-    steps: usize,
-    under_way: bool,
-}
-
-impl Perturbations {
-    fn observe(&mut self, events: &[String]) {
-        for event in events {
-            let value: serde_json::Value = serde_json::from_str(event).unwrap_or_default();
-            if let Some(on) = value
-                .get("perturbation")
-                .and_then(serde_json::Value::as_bool)
-            {
-                self.episodes += usize::from(on);
-                self.under_way = on;
-            }
-        }
-        self.steps += usize::from(self.under_way);
-    }
 }

@@ -67,6 +67,13 @@ impl<R: Rng> Human<R> {
         self.perturber = Some(perturber);
     }
 
+    /// What the perturbations have come to (nothing, without any).
+    pub(crate) fn perturbations_shown(&self) -> crate::perturb::Shown {
+        self.perturber
+            .as_ref()
+            .map_or(crate::perturb::Shown::default(), Perturber::shown)
+    }
+
     /// The perturbations, if any.
     pub(crate) fn perturber(&mut self) -> Option<&mut Perturber<R>> {
         self.perturber.as_mut()

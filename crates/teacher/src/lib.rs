@@ -411,6 +411,12 @@ impl<'g, R: Rng> Teacher<'g, R> {
         self
     }
 
+    /// What its perturbations have come to so far: the episodes started and the steps driven
+    /// in them (none without [`Teacher::with_recoveries`]).
+    pub fn perturbations_shown(&self) -> perturb::Shown {
+        self.human.perturbations_shown()
+    }
+
     /// The circuit it starts on.
     pub fn circuit(&self) -> &Circuit {
         &self.circuit

@@ -103,6 +103,16 @@ impl Kind {
     }
 }
 
+/// What a demonstration's perturbations have come to: the episodes started, and the steps
+/// driven while one was under way (the learner leaves those out).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Shown {
+    /// Episodes started.
+    pub episodes: usize,
+    /// Steps driven perturbed.
+    pub steps: usize,
+}
+
 /// An episode under way.
 #[derive(Debug, Clone, Copy)]
 struct Episode {
@@ -120,6 +130,7 @@ pub(crate) struct Perturber<R> {
     episode: Option<Episode>,
     /// Seconds since the last episode ended (or since the start).
     calm_s: f64,
+    shown: Shown,
 }
 
 impl<R: Rng> Perturber<R> {
@@ -133,12 +144,24 @@ impl<R: Rng> Perturber<R> {
             rng,
             episode: None,
             calm_s: 0.0,
+            shown: Shown::default(),
         }
     }
 
     /// Advances by the step that starts at `time` with `percept` sensed: an episode may start
     /// or end. The event to record if one did.
     pub(crate) fn step(&mut self, percept: &Percept, time: f64) -> Option<String> {
+        let event = self.advance(percept, time);
+        self.shown.steps += usize::from(self.episode.is_some());
+        event
+    }
+
+    /// What the perturbations have come to so far.
+    pub(crate) fn shown(&self) -> Shown {
+        self.shown
+    }
+
+    fn advance(&mut self, percept: &Percept, time: f64) -> Option<String> {
         match &mut self.episode {
             Some(episode) => {
                 episode.left_s -= self.dt;
@@ -157,6 +180,7 @@ impl<R: Rng> Perturber<R> {
                     return None;
                 }
                 let kind = self.draw_kind();
+                self.shown.episodes += 1;
                 let length = self.rng.random_range(EPISODE_S.0..EPISODE_S.1);
                 self.episode = Some(Episode {
                     kind,
@@ -253,6 +277,33 @@ mod tests {
                 assert!(gap >= RECOVER_S - 1e-9, "{pair:?}");
             }
         }
+    }
+
+    /// Counted as a reader of the events counts them: an episode from the step that marks
+    /// its start up to the step that marks its end.
+    #[test]
+    fn the_perturbations_shown_are_the_episodes_marked_and_the_steps_between() {
+        let mut p = perturber(6.0, Style::Left);
+        let open = open_scan();
+        let (mut starts, mut under_way, mut steps) = (0, false, 0);
+        for i in 0..6000 {
+            if let Some(event) = p.step(&open, i as f64 * 0.1) {
+                under_way = event.contains("\"perturbation\": true");
+                starts += usize::from(under_way);
+            }
+            steps += usize::from(under_way);
+        }
+        assert!(
+            starts > 0 && steps > starts,
+            "{starts} episodes, {steps} steps"
+        );
+        assert_eq!(
+            p.shown(),
+            Shown {
+                episodes: starts,
+                steps
+            }
+        );
     }
 
     #[test]
