@@ -2,7 +2,7 @@
 //! controller file and a learning report out.
 
 use crate::cli::{Dmax, LearnArgs};
-use anyhow::{Context, Result, bail};
+use anyhow::{Context, Result, anyhow, bail};
 use behaviors::PrimitiveSet;
 use learn::{
     DataConfig, Estimator, LearnConfig, LeastSquares, Likelihood, NelderMead, ParticleFilter,
@@ -18,11 +18,6 @@ use robot::{DriveLimits, HeadingMap};
 const MAX_PARTICLES: usize = 1_000_000;
 /// More updates than this is a slip: 1,600 times the default of 600.
 const MAX_UPDATES: usize = 1_000_000;
-
-/// A particle's memory in one filter, bytes: three f32 coordinate buffers (its parent, its
-/// move, its noise) per active primitive, at most 14, and six 8-byte numbers (likelihood,
-/// fused x/y, weight, log-weight, its draw).
-const PARTICLE_BYTES: u64 = 3 * 4 * 14 + 6 * 8;
 
 /// The estimator the flags describe.
 fn estimator(args: &LearnArgs) -> Result<Box<dyn Estimator>> {
@@ -48,15 +43,12 @@ fn estimator(args: &LearnArgs) -> Result<Box<dyn Estimator>> {
                 MAX_UPDATES,
                 "1,600 times the default",
             )?;
-            let resampling = match args.resampling.as_str() {
-                "systematic" => Resampling::Systematic,
-                "stratified" => Resampling::Stratified,
-                "multinomial" => Resampling::Multinomial,
-                "residual" => Resampling::Residual,
-                other => bail!(
-                    "--resampling: expected systematic, stratified, multinomial or residual, got {other:?}"
-                ),
-            };
+            let resampling = Resampling::from_name(&args.resampling).ok_or_else(|| {
+                anyhow!(
+                    "--resampling: expected systematic, stratified, multinomial or residual, got {:?}",
+                    args.resampling
+                )
+            })?;
             // pf-gauss is the sweep's name for the filter with the Gaussian likelihood.
             let likelihood = match args.likelihood.as_str() {
                 _ if name == "pf-gauss" => Likelihood::Gaussian {
@@ -117,7 +109,7 @@ pub fn learn(args: &LearnArgs) -> Result<()> {
     let threads = crate::bounds::threads(args.threads)?;
     if args.estimator == "pf" {
         // Each thread runs one filter at a time.
-        let bytes = PARTICLE_BYTES * args.particles as u64 * threads as u64;
+        let bytes = ParticleFilter::PARTICLE_BYTES * args.particles as u64 * threads as u64;
         crate::bounds::check_memory(
             &format!("--particles {} on {threads} threads", args.particles),
             bytes,

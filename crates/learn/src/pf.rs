@@ -40,6 +40,31 @@ pub enum Resampling {
     Residual,
 }
 
+impl Resampling {
+    /// Every scheme, as [`Resampling::name`]s them.
+    pub const ALL: [Resampling; 4] = [
+        Resampling::Systematic,
+        Resampling::Stratified,
+        Resampling::Multinomial,
+        Resampling::Residual,
+    ];
+
+    /// Its name: `systematic`, `stratified`, `multinomial` or `residual`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Resampling::Systematic => "systematic",
+            Resampling::Stratified => "stratified",
+            Resampling::Multinomial => "multinomial",
+            Resampling::Residual => "residual",
+        }
+    }
+
+    /// The scheme named `name`.
+    pub fn from_name(name: &str) -> Option<Resampling> {
+        Resampling::ALL.into_iter().find(|r| r.name() == name)
+    }
+}
+
 /// How a particle is scored against a step.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Likelihood {
@@ -159,6 +184,11 @@ fn reflect(x: f32) -> f32 {
 }
 
 impl ParticleFilter {
+    /// A particle's memory in one filter, bytes: three f32 coordinate buffers (its parent, its
+    /// move, its noise) per active primitive, at most 14, and six 8-byte numbers (likelihood,
+    /// fused x/y, weight, log-weight, its draw).
+    pub const PARTICLE_BYTES: u64 = 3 * 4 * 14 + 6 * 8;
+
     /// Predict, and the first half of the update, in one pass over the particles
     /// (coordinate-major, `n` of them): every coordinate of the particles' parents moves by
     /// `sigma` × its noise, reflected into [0, 1], and the particles' fused vectors Σ wᵢ vᵢ
@@ -679,6 +709,14 @@ impl Estimator for ParticleFilter {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn every_resampling_scheme_is_found_by_its_name_alone() {
+        for r in Resampling::ALL {
+            assert_eq!(Resampling::from_name(r.name()), Some(r));
+        }
+        assert_eq!(Resampling::from_name("Systematic"), None);
+    }
 
     #[test]
     fn the_noise_table_is_a_standard_normal() {
