@@ -50,19 +50,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
         println!("recorded {} in {}", count(steps, "step"), path.display());
     }
     let m = &episode.metrics;
-    println!(
-        "{:.1} m in {:.1} s from ({:.2}, {:.2}, {:.1}°): {}, {} (refused moves), MLW {:.2} m, MRW {:.2} m, fallback {:.1}% of steps",
-        m.distance_m,
-        m.duration_s,
-        start.x,
-        start.y,
-        start.theta.to_degrees(),
-        count(m.stalls, "stall"),
-        count(m.collisions, "collision"),
-        m.mlw_m,
-        m.mrw_m,
-        100.0 * m.fallback_share
-    );
+    println!("{}", report::runs::metrics_line(&start, m));
     if let Some(path) = &args.setup.output {
         let title = command_line();
         let (states, last) = (&episode.states, &episode.last_readings);
@@ -95,29 +83,12 @@ pub fn primitives(args: &PrimitivesArgs) -> Result<()> {
         pose.theta.to_degrees(),
         args.dmax
     );
-    let mut arrows = Vec::new();
-    for out in outputs.iter().filter(|o| types.contains(o.primitive)) {
-        let state = if !out.available {
-            "unavailable".to_string()
-        } else if out.active {
-            // Adding 0 turns a −0° into 0°.
-            format!(
-                "active   {:+7.1}",
-                out.vector[1].atan2(out.vector[0]).to_degrees() + 0.0
-            )
-        } else {
-            "inactive".to_string()
-        };
-        println!("  {:<7} {state}", out.primitive.name());
-        if out.active {
-            arrows.push(out.vector);
-        }
-    }
-    println!(
-        "BAC {} (table index {})",
-        outputs.bac(types),
-        outputs.bac(types).index(types)
-    );
+    print!("{}", report::runs::primitives(outputs, types));
+    let arrows: Vec<[f64; 2]> = outputs
+        .iter()
+        .filter(|o| o.active && types.contains(o.primitive))
+        .map(|o| o.vector)
+        .collect();
     if let Some(path) = &args.setup.output {
         let map = &scene.world.map;
         let pic =

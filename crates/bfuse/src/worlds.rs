@@ -28,11 +28,7 @@ pub fn show(args: &ShowArgs) -> Result<()> {
     // The map as it is read: unknown cells read as free are drawn free; those read as
     // obstacles stay grey.
     let reading = world::read_cells(&world.map, args.unknown.cells());
-    for (v, &occupied) in world.map.data.iter_mut().zip(&reading.occupied) {
-        if *v < 0 && !occupied {
-            *v = 0;
-        }
-    }
+    reading.mark_free(&mut world.map);
     println!(
         "{}: {}",
         args.world,

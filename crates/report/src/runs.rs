@@ -1,8 +1,11 @@
-//! A simulated run drawn and tabled (`bfuse sim`, `bfuse run`, `bfuse primitives`): its
-//! trajectory with the last laser scan and the robot where it ended, the active primitives'
-//! headings at one pose, and its poses as CSV.
+//! A simulated run in words, drawn and tabled (`bfuse sim`, `bfuse run`, `bfuse primitives`):
+//! its figures, its trajectory with the last laser scan and the robot where it ended, the
+//! primitives at one pose in words and their headings drawn, and its poses as CSV.
 
+use crate::words::count;
+use behaviors::{Outputs, PrimitiveSet};
 use draw::{Colour, Picture, Shape};
+use experiment::RunMetrics;
 use robot::Pose;
 use sim::{Readings, RobotState, Simulator};
 use std::fmt::Write;
@@ -76,6 +79,47 @@ pub fn primitives_picture<'m>(
     pic
 }
 
+/// A run's figures in a line: distance and time from `start`, stalls and refused moves, the
+/// wall means and the share of steps on a neighbouring BAC's weights.
+pub fn metrics_line(start: &Pose, m: &RunMetrics) -> String {
+    format!(
+        "{:.1} m in {:.1} s from ({:.2}, {:.2}, {:.1}°): {}, {} (refused moves), MLW {:.2} m, MRW {:.2} m, fallback {:.1}% of steps",
+        m.distance_m,
+        m.duration_s,
+        start.x,
+        start.y,
+        start.theta.to_degrees(),
+        count(m.stalls, "stall"),
+        count(m.collisions, "collision"),
+        m.mlw_m,
+        m.mrw_m,
+        100.0 * m.fallback_share
+    )
+}
+
+/// The primitives of `types` at one pose (`outputs`), a line each: active with its heading
+/// (degrees, robot frame: 0 ahead, + left), inactive or unavailable; then the BAC they make.
+pub fn primitives(outputs: &Outputs, types: PrimitiveSet) -> String {
+    let mut s = String::new();
+    for out in outputs.iter().filter(|o| types.contains(o.primitive)) {
+        let state = if !out.available {
+            "unavailable".to_string()
+        } else if out.active {
+            // Adding 0 turns a −0° into 0°.
+            format!(
+                "active   {:+7.1}",
+                out.vector[1].atan2(out.vector[0]).to_degrees() + 0.0
+            )
+        } else {
+            "inactive".to_string()
+        };
+        let _ = writeln!(s, "  {:<7} {state}", out.primitive.name());
+    }
+    let bac = outputs.bac(types);
+    let _ = writeln!(s, "BAC {bac} (table index {})", bac.index(types));
+    s
+}
+
 /// The laser's beam angles in the map's frame, for the robot at `pose`.
 fn laser_angles(sim: &Simulator, pose: &Pose) -> Vec<f64> {
     sim.laser_angles().iter().map(|a| a + pose.theta).collect()
@@ -113,6 +157,20 @@ mod tests {
         let last = Readings::default();
         let drawn = picture(&world.map, String::new(), &sim, &[], &last);
         assert_eq!(drawn.err(), Some(NoSteps));
+    }
+
+    #[test]
+    fn with_nothing_sensed_every_primitive_is_inactive_and_the_bac_empty() {
+        let types = PrimitiveSet::parse_types("ROF,AO").unwrap();
+        let text = primitives(&Outputs::default(), types);
+        let lines: Vec<&str> = text.lines().collect();
+        let listed = lines.len() - 1;
+        assert!(listed >= 2, "{text}");
+        assert!(
+            lines[..listed].iter().all(|l| l.ends_with(" inactive")),
+            "{text}"
+        );
+        assert!(lines[listed].starts_with("BAC "), "{text}");
     }
 
     #[test]

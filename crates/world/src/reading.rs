@@ -109,6 +109,16 @@ pub struct Reading {
 }
 
 impl Reading {
+    /// Marks free in `map` (the map read) the unknown cells this reading takes as free, so
+    /// that a drawing of it shows the map as read; those read as obstacles stay unknown.
+    pub fn mark_free(&self, map: &mut OccupancyMap) {
+        for (v, &occupied) in map.data.iter_mut().zip(&self.occupied) {
+            if *v < 0 && !occupied {
+                *v = 0;
+            }
+        }
+    }
+
     /// One sentence for a user: how the map was read.
     pub fn describe(&self, resolution: f64) -> String {
         let area = |cells: usize| cells as f64 * resolution * resolution;
@@ -250,6 +260,15 @@ fn march(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn only_the_unknown_cells_read_as_free_are_marked_free() {
+        for (unknown, marked) in [(UnknownCells::Free, 0), (UnknownCells::Obstacle, -1)] {
+            let mut m = map(&["#?.#"]);
+            read_cells(&m, unknown).mark_free(&mut m);
+            assert_eq!(m.data, [100, marked, 0, 100], "{unknown:?}");
+        }
+    }
 
     /// A SLAM-like corridor at 10 cm cells, read from text rows (top row first): `.` free,
     /// `#` occupied, `?` unknown.
