@@ -12,7 +12,7 @@ use console::Bar;
 use experiment::sweep::Swept;
 use experiment::teach::{Round, TeachConfig, TransferTo};
 use experiment::verdict::Transfer;
-use report::side_by_side::{Column, SideBySide};
+use report::side_by_side::SideBySide;
 use std::fmt::Write;
 use std::path::Path;
 use std::sync::Mutex;
@@ -244,31 +244,17 @@ impl Variants {
     /// The tables' columns, the report's own sweep first in each.
     fn side_by_side<'a>(&'a self, args: &'a ReproduceArgs, main: &'a SweepRun) -> SideBySide<'a> {
         let e = &args.experiment;
-        let column = |label: String, run: &'a SweepRun, seed: u64| Column {
-            label,
-            results: &run.swept.results,
-            seed,
-        };
-        let mut side = SideBySide {
-            estimator_seed: e.seed,
-            seeds_estimator: e.estimator[0].clone(),
-            ..SideBySide::default()
-        };
-        if !self.estimators.is_empty() {
-            side.estimators
-                .push(column(e.estimator[0].clone(), main, e.seed));
-            for (name, run) in e.estimator[1..].iter().zip(&self.estimators) {
-                side.estimators.push(column(name.clone(), run, e.seed));
-            }
-        }
-        if !self.seeds.is_empty() {
-            side.seeds
-                .push(column(args.seeds[0].to_string(), main, args.seeds[0]));
-            for (&seed, run) in args.seeds[1..].iter().zip(&self.seeds) {
-                side.seeds.push(column(seed.to_string(), run, seed));
-            }
-        }
-        side
+        let results = |run: &'a SweepRun| run.swept.results.as_slice();
+        let estimators = e.estimator[1..].iter().cloned();
+        let seeds = args.seeds.iter().skip(1).copied();
+        SideBySide::of(
+            results(main),
+            (&e.estimator[0], e.seed),
+            estimators
+                .zip(self.estimators.iter().map(results))
+                .collect(),
+            seeds.zip(self.seeds.iter().map(results)).collect(),
+        )
     }
 }
 

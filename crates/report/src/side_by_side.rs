@@ -33,6 +33,43 @@ pub struct SideBySide<'a> {
     pub seeds_estimator: String,
 }
 
+impl<'a> SideBySide<'a> {
+    /// The tables of the report's own sweep (its results `own`, with `estimator` at `seed`)
+    /// beside the sweeps of the other `estimators` at that seed and of the other demonstration
+    /// `seeds` with that estimator; a table with no other sweep is left empty (not shown).
+    pub fn of(
+        own: &'a [ControllerResult],
+        (estimator, seed): (&str, u64),
+        estimators: Vec<(String, &'a [ControllerResult])>,
+        seeds: Vec<(u64, &'a [ControllerResult])>,
+    ) -> SideBySide<'a> {
+        let column = |label: String, results, seed| Column {
+            label,
+            results,
+            seed,
+        };
+        let mut side = SideBySide {
+            estimator_seed: seed,
+            seeds_estimator: estimator.to_string(),
+            ..SideBySide::default()
+        };
+        if !estimators.is_empty() {
+            side.estimators
+                .push(column(estimator.to_string(), own, seed));
+            let others = estimators.into_iter();
+            side.estimators
+                .extend(others.map(|(name, results)| column(name, results, seed)));
+        }
+        if !seeds.is_empty() {
+            side.seeds.push(column(seed.to_string(), own, seed));
+            let others = seeds.into_iter();
+            side.seeds
+                .extend(others.map(|(s, results)| column(s.to_string(), results, s)));
+        }
+        side
+    }
+}
+
 /// One row's figures for a sweep: successes per demonstration, stalls' share of the failure
 /// reasons, and agreement with left-follow clockwise over all subsets with Cohen's kappa.
 fn figures_of(results: &[ControllerResult], demo: &str, seed: u64) -> String {
@@ -116,5 +153,33 @@ mod tests {
             results: Vec::new(),
         };
         assert!(SideBySide::default().blocks(&main).is_empty());
+        assert!(
+            SideBySide::of(&[], ("pf", 1), Vec::new(), Vec::new())
+                .blocks(&main)
+                .is_empty()
+        );
+    }
+
+    #[test]
+    fn each_table_asked_for_starts_with_the_report_s_own_sweep() {
+        let side = SideBySide::of(
+            &[],
+            ("pf", 1),
+            vec![("ls".to_string(), &[][..])],
+            vec![(2, &[][..])],
+        );
+        let labels = |columns: &[Column]| -> Vec<(String, u64)> {
+            columns.iter().map(|c| (c.label.clone(), c.seed)).collect()
+        };
+        let (pf, ls) = (("pf".to_string(), 1), ("ls".to_string(), 1));
+        assert_eq!(labels(&side.estimators), [pf, ls]);
+        assert_eq!(
+            labels(&side.seeds),
+            [("1".to_string(), 1), ("2".to_string(), 2)]
+        );
+        assert_eq!(
+            (side.estimator_seed, side.seeds_estimator.as_str()),
+            (1, "pf")
+        );
     }
 }
