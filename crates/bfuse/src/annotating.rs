@@ -38,16 +38,9 @@ pub fn annotate(args: &AnnotateArgs) -> Result<()> {
     for w in &annotated.report.warnings {
         eprintln!("warning: {}: {w}", args.map);
     }
-    for line in report::worlds::routes(a) {
-        println!("  {line}");
-    }
-    for line in &route_set.refused {
-        println!("  refused {line}");
-    }
-    println!(
-        "  the routes cover {:.0}% of the building's corridors at least {} m wide (the middle of its passages)",
-        100.0 * route_set.coverage,
-        world::annotate::PASSAGE_MIN_M
+    print!(
+        "{}",
+        report::worlds::routes_found(a, &route_set.refused, route_set.coverage)
     );
     println!("wrote {}", output.display());
     Ok(())

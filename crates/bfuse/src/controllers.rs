@@ -76,14 +76,8 @@ pub fn primitives(args: &PrimitivesArgs) -> Result<()> {
     sim.sense(&pose, &mut rng, &mut readings);
     let mut evaluator = behaviors::Evaluator::new(config);
     let outputs = evaluator.evaluate(&sim.percept(&readings));
-    println!(
-        "at ({:.2}, {:.2}, {:.1}°), dmax {} m — headings in degrees, robot frame (0 = ahead, + = left)",
-        pose.x,
-        pose.y,
-        pose.theta.to_degrees(),
-        args.dmax
-    );
-    print!("{}", report::runs::primitives(outputs, types));
+    let listing = report::runs::primitives(&pose, args.dmax, outputs, types);
+    print!("{listing}");
     let arrows: Vec<[f64; 2]> = outputs
         .iter()
         .filter(|o| o.active && types.contains(o.primitive))

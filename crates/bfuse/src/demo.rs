@@ -119,27 +119,15 @@ fn one(
     )?;
     bar.finish();
     let recorded = file.finish()?;
-    let m = &episode.metrics;
+    let (name, file) = (format!("{style} {sense}"), path.display().to_string());
+    let (m, circuit) = (&episode.metrics, teacher.circuit());
     println!(
-        "{style} {sense}: {}, {:.1} m in {:.0} s along {} ({:.2} laps), {}, MLW {:.2} m, MRW {:.2} m → {}",
-        report::words::count(recorded, "step"),
-        m.distance_m,
-        m.duration_s,
-        teacher.circuit().name,
-        m.distance_m / teacher.circuit().length(),
-        report::words::count(m.stalls, "stall"),
-        m.mlw_m,
-        m.mrw_m,
-        path.display()
+        "{}",
+        report::runs::demonstration_line(&name, recorded, m, circuit, &file)
     );
     if recoveries.per_min > 0.0 {
-        let perturbations = teacher.perturbations_shown();
-        println!(
-            "  recoveries shown: {}, {} perturbed ({:.1}%, left out of learning), each followed by the teacher's recovery",
-            report::words::count(perturbations.episodes, "perturbation"),
-            report::words::count(perturbations.steps, "step"),
-            100.0 * perturbations.steps as f64 / recorded.max(1) as f64
-        );
+        let shown = teacher.perturbations_shown();
+        println!("{}", report::runs::recoveries_line(&shown, recorded));
     }
     // The teacher is a stand-in for a person; where the judge cannot see its style, the
     // controllers learned from it are judged against a style it did not show.

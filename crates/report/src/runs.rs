@@ -9,6 +9,8 @@ use experiment::RunMetrics;
 use robot::Pose;
 use sim::{Readings, RobotState, Simulator};
 use std::fmt::Write;
+use teacher::perturb::Shown;
+use world::Circuit;
 
 /// A run with no steps: nothing to draw.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
@@ -79,6 +81,38 @@ pub fn primitives_picture<'m>(
     pic
 }
 
+/// A demonstration recorded, in a line: `name`, its `recorded` steps, distance and time along
+/// `route` (and the laps that makes), stalls and wall means, and the `file` it went to.
+pub fn demonstration_line(
+    name: &str,
+    recorded: u64,
+    m: &RunMetrics,
+    route: &Circuit,
+    file: &str,
+) -> String {
+    format!(
+        "{name}: {}, {:.1} m in {:.0} s along {} ({:.2} laps), {}, MLW {:.2} m, MRW {:.2} m → {file}",
+        count(recorded, "step"),
+        m.distance_m,
+        m.duration_s,
+        route.name,
+        m.distance_m / route.length(),
+        count(m.stalls, "stall"),
+        m.mlw_m,
+        m.mrw_m,
+    )
+}
+
+/// The perturbations a demonstration of `recorded` steps showed (`--recoveries`), in a line.
+pub fn recoveries_line(shown: &Shown, recorded: u64) -> String {
+    format!(
+        "  recoveries shown: {}, {} perturbed ({:.1}%, left out of learning), each followed by the teacher's recovery",
+        count(shown.episodes, "perturbation"),
+        count(shown.steps, "step"),
+        100.0 * shown.steps as f64 / recorded.max(1) as f64
+    )
+}
+
 /// A run's figures in a line: distance and time from `start`, stalls and refused moves, the
 /// wall means and the share of steps on a neighbouring BAC's weights.
 pub fn metrics_line(start: &Pose, m: &RunMetrics) -> String {
@@ -97,10 +131,16 @@ pub fn metrics_line(start: &Pose, m: &RunMetrics) -> String {
     )
 }
 
-/// The primitives of `types` at one pose (`outputs`), a line each: active with its heading
-/// (degrees, robot frame: 0 ahead, + left), inactive or unavailable; then the BAC they make.
-pub fn primitives(outputs: &Outputs, types: PrimitiveSet) -> String {
-    let mut s = String::new();
+/// The primitives of `types` at `pose` (`outputs`, with `dmax`): a header, then a line each,
+/// active with its heading (degrees, robot frame: 0 ahead, + left), inactive or unavailable;
+/// then the BAC they make.
+pub fn primitives(pose: &Pose, dmax: f64, outputs: &Outputs, types: PrimitiveSet) -> String {
+    let mut s = format!(
+        "at ({:.2}, {:.2}, {:.1}°), dmax {dmax} m — headings in degrees, robot frame (0 = ahead, + = left)\n",
+        pose.x,
+        pose.y,
+        pose.theta.to_degrees(),
+    );
     for out in outputs.iter().filter(|o| types.contains(o.primitive)) {
         let state = if !out.available {
             "unavailable".to_string()
@@ -162,15 +202,34 @@ mod tests {
     #[test]
     fn with_nothing_sensed_every_primitive_is_inactive_and_the_bac_empty() {
         let types = PrimitiveSet::parse_types("ROF,AO").unwrap();
-        let text = primitives(&Outputs::default(), types);
+        let pose = Pose::new(1.0, 2.0, 0.0);
+        let text = primitives(&pose, 2.0, &Outputs::default(), types);
         let lines: Vec<&str> = text.lines().collect();
         let listed = lines.len() - 1;
-        assert!(listed >= 2, "{text}");
         assert!(
-            lines[..listed].iter().all(|l| l.ends_with(" inactive")),
+            lines[0].starts_with("at (1.00, 2.00, 0.0°), dmax 2 m — "),
+            "{text}"
+        );
+        assert!(listed >= 3, "{text}");
+        assert!(
+            lines[1..listed].iter().all(|l| l.ends_with(" inactive")),
             "{text}"
         );
         assert!(lines[listed].starts_with("BAC "), "{text}");
+    }
+
+    #[test]
+    fn a_demonstration_s_perturbations_are_a_share_of_its_steps() {
+        let shown = Shown {
+            episodes: 2,
+            steps: 30,
+        };
+        let line = recoveries_line(&shown, 600);
+        assert!(
+            line.starts_with("  recoveries shown: 2 perturbations, 30 steps perturbed (5.0%,"),
+            "{line}"
+        );
+        assert!(recoveries_line(&Shown::default(), 0).contains("(0.0%"));
     }
 
     #[test]

@@ -89,6 +89,26 @@ pub fn routes(a: &Annotations) -> Vec<String> {
         .collect()
 }
 
+/// The routes of a map annotated: each demonstration's (or why it has none), the corridor
+/// graph's circuits `refused` and the share of the corridors the routes cover (`coverage`,
+/// `experiment::routes::RouteSet`'s); a line each.
+pub fn routes_found(a: &Annotations, refused: &[String], coverage: f64) -> String {
+    let mut s = String::new();
+    for line in routes(a) {
+        let _ = writeln!(s, "  {line}");
+    }
+    for line in refused {
+        let _ = writeln!(s, "  refused {line}");
+    }
+    let _ = writeln!(
+        s,
+        "  the routes cover {:.0}% of the building's corridors at least {} m wide (the middle of its passages)",
+        100.0 * coverage,
+        world::annotate::PASSAGE_MIN_M
+    );
+    s
+}
+
 /// Colours of the six demonstrations' routes, in their order.
 const ROUTE_COLOURS: [Colour; 6] = [
     Colour(31, 119, 180),
