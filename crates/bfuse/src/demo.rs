@@ -104,7 +104,6 @@ fn one(
     let mut file = TraceFile::create(path, &params, &scene.world.map, start)?;
     let steps = (args.duration / params.dt).round() as usize;
     let bar = console::Bar::new(steps as u64, &format!("{style}-{sense}"));
-    let mut perturbations = Perturbations::default();
     let episode = experiment::run_episode(
         &mut sim,
         &mut teacher,
@@ -115,32 +114,20 @@ fn one(
         |step| {
             bar.tick(step.after.steps);
             judge.observe(step);
-            perturbations.observe(&step.decision.events);
             file.record(step)
         },
     )?;
     bar.finish();
     let recorded = file.finish()?;
-    let m = &episode.metrics;
+    let (name, file) = (format!("{style} {sense}"), path.display().to_string());
+    let (m, circuit) = (&episode.metrics, teacher.circuit());
     println!(
-        "{style} {sense}: {}, {:.1} m in {:.0} s along {} ({:.2} laps), {}, MLW {:.2} m, MRW {:.2} m → {}",
-        report::words::count(recorded, "step"),
-        m.distance_m,
-        m.duration_s,
-        teacher.circuit().name,
-        m.distance_m / teacher.circuit().length(),
-        report::words::count(m.stalls, "stall"),
-        m.mlw_m,
-        m.mrw_m,
-        path.display()
+        "{}",
+        report::runs::demonstration_line(&name, recorded, m, circuit, &file)
     );
     if recoveries.per_min > 0.0 {
-        println!(
-            "  recoveries shown: {}, {} perturbed ({:.1}%, left out of learning), each followed by the teacher's recovery",
-            report::words::count(perturbations.episodes, "perturbation"),
-            report::words::count(perturbations.steps, "step"),
-            100.0 * perturbations.steps as f64 / recorded.max(1) as f64
-        );
+        let shown = teacher.perturbations_shown();
+        println!("{}", report::runs::recoveries_line(&shown, recorded));
     }
     // The teacher is a stand-in for a person; where the judge cannot see its style, the
     // controllers learned from it are judged against a style it did not show.
@@ -154,28 +141,4 @@ fn one(
         );
     }
     Ok(())
-}
-
-/// The perturbations a demonstration showed (`--recoveries`), counted from its events.
-#[derive(Debug, Default)]
-struct Perturbations {
-    episodes: usize,
-    steps: usize,
-    under_way: bool,
-}
-
-impl Perturbations {
-    fn observe(&mut self, events: &[String]) {
-        for event in events {
-            let value: serde_json::Value = serde_json::from_str(event).unwrap_or_default();
-            if let Some(on) = value
-                .get("perturbation")
-                .and_then(serde_json::Value::as_bool)
-            {
-                self.episodes += usize::from(on);
-                self.under_way = on;
-            }
-        }
-        self.steps += usize::from(self.under_way);
-    }
 }

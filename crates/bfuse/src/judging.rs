@@ -6,37 +6,11 @@ use crate::bounds::check_duration;
 use crate::cli::JudgeArgs;
 use crate::scene::LoadedWorld;
 use anyhow::{Context, Result, anyhow, bail};
-use experiment::Judgement;
 use experiment::sweep::SweepConfig;
-use experiment::verdict::{self, JudgedRun, RecordedPose};
-use serde::Serialize;
+use experiment::verdict::{self, JudgedRun, PoseSource, RecordedPose};
+use report::judging::{Ceiling, Report, successes};
 use std::path::Path;
 use std::process::ExitCode;
-
-/// The `--report` file.
-#[derive(Serialize)]
-struct Report<'a> {
-    format: &'static str,
-    world: &'a str,
-    style: &'a str,
-    direction: &'a str,
-    /// The controller or the trace judged.
-    judged: String,
-    route: &'a str,
-    successes: usize,
-    runs: Vec<JudgedRun>,
-    /// The scripted teacher judged from the same starts (a controller's judging only).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    teacher_from_the_same_starts: Option<Ceiling>,
-}
-
-/// The teacher's runs from a controller's starts: the most a controller learned from it
-/// can be expected to reach there.
-#[derive(Serialize)]
-struct Ceiling {
-    successes: usize,
-    runs: Vec<JudgedRun>,
-}
 
 /// Most runs one call judges (a typing error beyond).
 const MAX_RUNS: usize = 10_000;
@@ -97,37 +71,22 @@ pub fn judge(args: &JudgeArgs) -> Result<ExitCode> {
         world.world.name,
         route.length()
     );
-    for (i, run) in runs.iter().enumerate() {
-        println!("  run {}: {}", i + 1, describe(run));
-    }
-    let successes = runs.iter().filter(|r| r.judgement.success()).count();
     let needed = SweepConfig {
         starts: runs.len(),
         ..SweepConfig::default()
     }
     .needed();
+    print!("{}", report::judging::runs_text(&runs, needed));
+    let successes = successes(&runs);
     let succeeds = successes >= needed;
-    println!(
-        "{successes} of {} run(s) succeed, {needed} needed: {}",
-        runs.len(),
-        if succeeds {
-            "success"
-        } else {
-            "failure (exit code 1)"
-        }
-    );
     let ceiling = ceiling.map(|runs| {
-        let successes = runs.iter().filter(|r| r.judgement.success()).count();
-        println!(
-            "the scripted teacher from the same starts (the ceiling here): {successes} of {} succeed{}",
-            runs.len(),
-            first_reasons(&runs)
-        );
-        Ceiling { successes, runs }
+        let ceiling = Ceiling::of(runs);
+        println!("{}", report::judging::ceiling_line(&ceiling));
+        ceiling
     });
     if let Some(path) = &args.report {
         let report = Report {
-            format: "bfuse-judge/1",
+            format: Report::FORMAT,
             world: &world.world.name,
             style: style.name(),
             direction: sense.name(),
@@ -137,8 +96,7 @@ pub fn judge(args: &JudgeArgs) -> Result<ExitCode> {
             runs,
             teacher_from_the_same_starts: ceiling,
         };
-        let json = serde_json::to_string_pretty(&report).context("the report")?;
-        crate::files::write_file(path, json.as_bytes())?;
+        crate::files::write_file(path, report.to_json().as_bytes())?;
         println!("wrote {}", path.display());
     }
     Ok(if succeeds {
@@ -148,124 +106,31 @@ pub fn judge(args: &JudgeArgs) -> Result<ExitCode> {
     })
 }
 
-/// The failed runs counted by their first reason (`; failed first: trapped 3, stall 1`),
-/// empty when none failed.
-fn first_reasons(runs: &[JudgedRun]) -> String {
-    let mut counts: Vec<(String, usize)> = Vec::new();
-    for j in runs.iter().map(|r| &r.judgement).filter(|j| !j.success()) {
-        let reason = j
-            .failures
-            .first()
-            .map_or("none", |f| f.reason())
-            .to_string();
-        match counts.iter_mut().find(|(r, _)| *r == reason) {
-            Some((_, n)) => *n += 1,
-            None => counts.push((reason, 1)),
-        }
-    }
-    if counts.is_empty() {
-        return String::new();
-    }
-    let listed: Vec<String> = counts.iter().map(|(r, n)| format!("{r} {n}")).collect();
-    format!("; failed first: {}", listed.join(", "))
-}
-
-/// One run's verdict in a line.
-fn describe(run: &JudgedRun) -> String {
-    let j: &Judgement = &run.judgement;
-    let correct = j.passes.iter().filter(|p| p.correct()).count();
-    let facts = format!(
-        "from ({:.2}, {:.2}, {:.0}°), {:.1} m along the route in {:.0} s, {} junction(s) passed ({correct} the demonstrated way), style shown {}",
-        run.start[0],
-        run.start[1],
-        run.start[2],
-        j.progress_m,
-        j.metrics.duration_s,
-        j.passes.len(),
-        j.shown.as_deref().unwrap_or("none"),
-    );
-    if j.success() {
-        format!(
-            "success{} — {facts}",
-            if j.lap_closed { ", lap closed" } else { "" }
-        )
-    } else {
-        let reasons: Vec<String> = j.failures.iter().map(ToString::to_string).collect();
-        format!("failed: {} — {facts}", reasons.join("; "))
-    }
-}
-
-/// Where a recorded run's poses can come from.
-#[derive(Clone, Copy)]
-struct PoseSource {
-    /// Its name for --poses.
-    name: &'static str,
-    /// What the recording holds for it.
-    recorded_as: &'static str,
-    pose: fn(&trace::TraceStep) -> Option<robot::Pose>,
-}
-
-/// The sources, best first: `--poses auto` takes the first one recorded.
-const POSE_SOURCES: [PoseSource; 3] = [
-    PoseSource {
-        name: "ground-truth",
-        recorded_as: "/ground_truth",
-        pose: |s| s.ground_truth,
-    },
-    PoseSource {
-        name: "tf",
-        recorded_as: "/tf linking map to base_link",
-        pose: |s| s.map_pose,
-    },
-    PoseSource {
-        name: "odom",
-        recorded_as: "/odom",
-        pose: |s| s.odom,
-    },
-];
-
 /// A recorded run's poses, from the source --poses names.
 fn recorded_poses(path: &Path, args: &JudgeArgs) -> Result<Vec<RecordedPose>> {
     let trace = crate::files::read_trace(path, &args.read)?;
-    let recorded = |source: &PoseSource| trace.steps.iter().any(|s| (source.pose)(s).is_some());
     let source = match args.poses.as_str() {
-        "auto" => *POSE_SOURCES
-            .iter()
-            .find(|source| recorded(source))
-            .ok_or_else(|| {
-                anyhow!(
-                    "{}: no poses: neither /ground_truth, nor /tf linking map to base_link, nor /odom was recorded",
-                    path.display()
-                )
-            })?,
+        "auto" => PoseSource::best_in(&trace.steps).ok_or_else(|| {
+            anyhow!(
+                "{}: no poses: neither /ground_truth, nor /tf linking map to base_link, nor /odom was recorded",
+                path.display()
+            )
+        })?,
         wanted => {
-            let source = POSE_SOURCES
-                .iter()
-                .find(|source| source.name == wanted)
-                .ok_or_else(|| {
-                    anyhow!("--poses: expected auto, ground-truth, tf or odom, got {wanted:?}")
-                })?;
-            if !recorded(source) {
-                bail!("{}: no {} recorded (--poses)", path.display(), source.recorded_as);
+            let source = PoseSource::from_name(wanted).ok_or_else(|| {
+                anyhow!("--poses: expected auto, ground-truth, tf or odom, got {wanted:?}")
+            })?;
+            if !source.recorded_in(&trace.steps) {
+                bail!("{}: no {} recorded (--poses)", path.display(), source.recorded_as());
             }
-            *source
+            source
         }
     };
-    if source.name == "odom" {
+    if source == PoseSource::Odom {
         eprintln!(
             "warning: {}: judging odometry poses: they must be in the map's frame (odometry drifts)",
             path.display()
         );
     }
-    Ok(trace
-        .steps
-        .iter()
-        .filter_map(|s| {
-            Some(RecordedPose {
-                time: s.time,
-                pose: (source.pose)(s)?,
-                command: s.command,
-            })
-        })
-        .collect())
+    Ok(source.poses(&trace.steps))
 }

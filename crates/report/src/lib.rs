@@ -19,16 +19,20 @@ pub mod charts;
 pub mod claims;
 pub mod evidence;
 pub mod figures;
+pub mod judging;
 pub mod learning;
 mod paper;
 pub mod rounds;
+pub mod runs;
 mod sections;
 pub mod side_by_side;
 mod stalls;
+pub mod sweeps;
 mod tables;
 pub mod traces;
 pub mod transfer;
 pub mod words;
+pub mod worlds;
 
 pub use blocks::Block;
 
