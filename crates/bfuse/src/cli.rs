@@ -1024,6 +1024,13 @@ pub struct ReproduceArgs {
     /// place of --seed), and a table shows how far the counts move with the demonstration.
     #[arg(long, value_delimiter = ',', value_name = "N[,N…]")]
     pub seeds: Vec<u64>,
+    /// Also sweep each of issue 29's remedies (--recoveries 4, --dmax auto, --dmax steady,
+    /// and --dmax steady --recoveries 4) for every seed of --seeds (or --seed), and set them
+    /// beside the paper's protocol in a table: the worst seed's successes, stall share and
+    /// agreement, and each one's time. Four more sweeps a seed, each in a folder of its own
+    /// beside results/ (resumed on a rerun); the report itself stays the paper's protocol.
+    #[arg(long)]
+    pub remedies: bool,
     /// The report folder (created if missing).
     #[arg(short, long, value_name = "DIR", default_value = "report")]
     pub output: PathBuf,

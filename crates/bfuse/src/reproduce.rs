@@ -4,7 +4,7 @@
 //! any set beside it, each into a results folder of its own), shows progress, times what it
 //! runs and writes the files. What the report computes and says is crate `report`'s.
 
-use crate::cli::{ExperimentArgs, ReproduceArgs, WorldArgs};
+use crate::cli::{ExperimentArgs, RemedyArgs, ReproduceArgs, WorldArgs};
 use crate::results::{Planned, SweepRun};
 use crate::scene::LoadedWorld;
 use anyhow::{Context, Result};
@@ -12,7 +12,7 @@ use console::Bar;
 use experiment::sweep::Swept;
 use experiment::teach::{Round, TeachConfig, TransferTo};
 use experiment::verdict::Transfer;
-use report::side_by_side::SideBySide;
+use report::side_by_side::{Column, Remedy, SideBySide};
 use std::fmt::Write;
 use std::path::Path;
 use std::sync::Mutex;
@@ -106,6 +106,12 @@ fn check(args: &ReproduceArgs) -> Result<(LoadedWorld, Option<LoadedWorld>, Teac
         .experiment_scene()
         .with_context(|| format!("--world {}", args.experiment.world.world))?;
     crate::results::plan(&args.experiment)?;
+    let paper = RemedyArgs::default();
+    if args.remedies && crate::results::as_paper_flags(&args.experiment.remedies)? != paper {
+        anyhow::bail!(
+            "--remedies: sweeps the paper's protocol and each remedy itself; leave --method, --dmax, --hysteresis and --recoveries out"
+        );
+    }
     crate::bounds::threads(args.experiment.threads)?;
     let other = args
         .transfer_world
@@ -132,6 +138,7 @@ fn with_first_seed(args: &ReproduceArgs) -> ReproduceArgs {
     ReproduceArgs {
         experiment,
         seeds: args.seeds.clone(),
+        remedies: args.remedies,
         output: args.output.clone(),
         transfer_world: args.transfer_world.clone(),
         rounds: args.rounds,
@@ -157,6 +164,36 @@ fn side_folder(seed: u64, estimator: &str) -> String {
     format!("results-seed{seed}-{estimator}")
 }
 
+/// The remedies `--remedies` sweeps beside the paper's protocol (issue 29), as `--method
+/// paper`'s flags, each with the suffix of its folders.
+fn remedies() -> [(&'static str, RemedyArgs); 4] {
+    let with = |dmax: &str, recoveries| RemedyArgs {
+        dmax: dmax.to_string(),
+        recoveries,
+        ..RemedyArgs::default()
+    };
+    [
+        ("recoveries4", with("2", 4.0)),
+        ("dmax-auto", with("auto", 0.0)),
+        ("dmax-steady", with("steady", 0.0)),
+        ("dmax-steady-recoveries4", with("steady", 4.0)),
+    ]
+}
+
+/// The seeds `--remedies` sweeps each remedy for: `--seeds`, or `--seed`.
+fn remedy_seeds(args: &ReproduceArgs) -> Vec<u64> {
+    if args.seeds.is_empty() {
+        vec![args.experiment.seed]
+    } else {
+        args.seeds.clone()
+    }
+}
+
+/// The folder beside `results/` that `remedy`'s sweep of `seed` and `estimator` uses.
+fn remedy_folder(seed: u64, estimator: &str, suffix: &str) -> String {
+    format!("{}-{suffix}", side_folder(seed, estimator))
+}
+
 /// The side-by-side folders this run sweeps into ([`Variants::sweep`]).
 fn side_folders(args: &ReproduceArgs) -> Vec<String> {
     let e = &args.experiment;
@@ -171,7 +208,14 @@ fn side_folders(args: &ReproduceArgs) -> Vec<String> {
         .iter()
         .skip(1)
         .map(|&seed| side_folder(seed, first));
-    estimators.chain(seeds).collect()
+    let mut folders: Vec<String> = estimators.chain(seeds).collect();
+    if args.remedies {
+        for (suffix, _) in remedies() {
+            let each = remedy_seeds(args).into_iter();
+            folders.extend(each.map(|seed| remedy_folder(seed, first, suffix)));
+        }
+    }
+    folders
 }
 
 /// Removes what an earlier run left in `dir` that this run will not make again, so that
@@ -210,19 +254,25 @@ fn remove_stale(dir: &Path, args: &ReproduceArgs) -> Result<()> {
 struct Variants {
     estimators: Vec<SweepRun>,
     seeds: Vec<SweepRun>,
+    /// Each remedy's sweeps, a seed each (none without `--remedies`).
+    remedies: Vec<(String, Vec<(u64, SweepRun)>)>,
 }
 
 impl Variants {
     fn sweep(args: &ReproduceArgs, world: &LoadedWorld) -> Result<Variants> {
         let e = &args.experiment;
-        let sweep_with = |seed: u64, estimator: &str| -> Result<SweepRun> {
+        let sweep_in = |folder: String, seed: u64, estimator: &str, remedies: &RemedyArgs| {
             let variant = ExperimentArgs {
                 seed,
                 estimator: vec![estimator.to_string()],
+                remedies: remedies.clone(),
                 ..e.clone()
             };
-            let folder = args.output.join(side_folder(seed, estimator));
-            Ok(crate::results::sweep_into(&variant, &folder, None, world)?.1)
+            let folder = args.output.join(folder);
+            Ok::<_, anyhow::Error>(crate::results::sweep_into(&variant, &folder, None, world)?.1)
+        };
+        let sweep_with = |seed: u64, estimator: &str| {
+            sweep_in(side_folder(seed, estimator), seed, estimator, &e.remedies)
         };
         let estimators = match e.estimator.get(1..) {
             Some(others) => others
@@ -238,7 +288,34 @@ impl Variants {
                 .collect::<Result<_>>()?,
             None => Vec::new(),
         };
-        Ok(Variants { estimators, seeds })
+        let mut swept_remedies = Vec::new();
+        if args.remedies {
+            let bfuse = crate::results::bfuse_protocol();
+            for (suffix, remedy) in remedies() {
+                println!(
+                    "remedy {}, seeds {:?}",
+                    flags_of(&remedy).trim(),
+                    remedy_seeds(args)
+                );
+                let sweeps = remedy_seeds(args)
+                    .into_iter()
+                    .map(|seed| {
+                        let folder = remedy_folder(seed, &e.estimator[0], suffix);
+                        Ok((seed, sweep_in(folder, seed, &e.estimator[0], &remedy)?))
+                    })
+                    .collect::<Result<_>>()?;
+                let mut label = flags_of(&remedy).trim().to_string();
+                if remedy == bfuse {
+                    label.push_str(" (= --method bfuse)");
+                }
+                swept_remedies.push((label, sweeps));
+            }
+        }
+        Ok(Variants {
+            estimators,
+            seeds,
+            remedies: swept_remedies,
+        })
     }
 
     /// The tables' columns, the report's own sweep first in each.
@@ -247,14 +324,46 @@ impl Variants {
         let results = |run: &'a SweepRun| run.swept.results.as_slice();
         let estimators = e.estimator[1..].iter().cloned();
         let seeds = args.seeds.iter().skip(1).copied();
-        SideBySide::of(
+        let mut side = SideBySide::of(
             results(main),
             (&e.estimator[0], e.seed),
             estimators
                 .zip(self.estimators.iter().map(results))
                 .collect(),
             seeds.zip(self.seeds.iter().map(results)).collect(),
-        )
+        );
+        if !self.remedies.is_empty() {
+            let paper: Vec<(u64, &SweepRun)> = remedy_seeds(args)
+                .into_iter()
+                .zip(std::iter::once(main).chain(&self.seeds))
+                .collect();
+            side.remedies
+                .push(remedy_column("the paper's protocol".into(), &paper));
+            for (label, sweeps) in &self.remedies {
+                let sweeps: Vec<(u64, &SweepRun)> = sweeps.iter().map(|(s, r)| (*s, r)).collect();
+                side.remedies.push(remedy_column(label.clone(), &sweeps));
+            }
+        }
+        side
+    }
+}
+
+/// A protocol's column of the remedies' table: `sweeps`, one per seed.
+fn remedy_column<'a>(label: String, sweeps: &[(u64, &'a SweepRun)]) -> Remedy<'a> {
+    Remedy {
+        label,
+        sweeps: sweeps
+            .iter()
+            .map(|&(seed, run)| Column {
+                label: seed.to_string(),
+                results: &run.swept.results,
+                seed,
+            })
+            .collect(),
+        seconds: sweeps.iter().map(|(_, run)| run.took.seconds).sum(),
+        all_ran: sweeps
+            .iter()
+            .all(|(_, run)| run.took.ran == run.swept.results.len()),
     }
 }
 
@@ -360,27 +469,7 @@ fn rerun_command(args: &ReproduceArgs) -> String {
             args.experiment.estimator.join(",")
         );
     }
-    if args.experiment.remedies.method != "paper" {
-        let _ = write!(rerun, " --method {}", args.experiment.remedies.method);
-    }
-    let paper = crate::cli::Dmax::Fixed(behaviors::PrimitiveConfig::default().dmax);
-    if args.experiment.remedies.dmax.parse().ok() != Some(paper) {
-        let _ = write!(rerun, " --dmax {}", args.experiment.remedies.dmax);
-    }
-    if args.experiment.remedies.hysteresis != 0.0 {
-        let _ = write!(
-            rerun,
-            " --hysteresis {}",
-            args.experiment.remedies.hysteresis
-        );
-    }
-    if args.experiment.remedies.recoveries != 0.0 {
-        let _ = write!(
-            rerun,
-            " --recoveries {}",
-            args.experiment.remedies.recoveries
-        );
-    }
+    rerun.push_str(&flags_of(&args.experiment.remedies));
     if !args.seeds.is_empty() {
         let seeds: Vec<String> = args.seeds.iter().map(u64::to_string).collect();
         let _ = write!(rerun, " --seeds {}", seeds.join(","));
@@ -388,10 +477,32 @@ fn rerun_command(args: &ReproduceArgs) -> String {
     if let Some(world) = &args.transfer_world {
         let _ = write!(rerun, " --transfer-world {world}");
     }
+    if args.remedies {
+        rerun.push_str(" --remedies");
+    }
     if args.rounds > 0 {
         let _ = write!(rerun, " --rounds {} --budget {}", args.rounds, args.budget);
     }
     rerun
+}
+
+/// The flags that ask for `remedies`, each after a space: none for the paper's protocol.
+fn flags_of(remedies: &RemedyArgs) -> String {
+    let mut flags = String::new();
+    if remedies.method != "paper" {
+        let _ = write!(flags, " --method {}", remedies.method);
+    }
+    let paper = crate::cli::Dmax::Fixed(behaviors::PrimitiveConfig::default().dmax);
+    if remedies.dmax.parse().ok() != Some(paper) {
+        let _ = write!(flags, " --dmax {}", remedies.dmax);
+    }
+    if remedies.hysteresis != 0.0 {
+        let _ = write!(flags, " --hysteresis {}", remedies.hysteresis);
+    }
+    if remedies.recoveries != 0.0 {
+        let _ = write!(flags, " --recoveries {}", remedies.recoveries);
+    }
+    flags
 }
 
 #[cfg(test)]
@@ -411,7 +522,7 @@ mod tests {
     fn the_rerun_line_keeps_every_option_that_changes_the_report() {
         let line = "bfuse reproduce -o r --seed 1 --quick --world office:corridor=3.5 \
                     --unknown free --estimator pf,ls --dmax 2.25 --hysteresis 0.25 --recoveries 4 --seeds 1,2 --transfer-world w.yaml \
-                    --rounds 2 --budget 30";
+                    --remedies --rounds 2 --budget 30";
         let line = line.split_whitespace().collect::<Vec<_>>().join(" ");
         assert_eq!(rerun_of(&line), line);
         assert_eq!(

@@ -3,7 +3,7 @@
 //! controller finishes. A rerun drops a last line cut short by a kill and runs only what is
 //! missing. What the files hold is `experiment::store`'s.
 
-use crate::cli::ExperimentArgs;
+use crate::cli::{ExperimentArgs, RemedyArgs};
 use crate::scene::LoadedWorld;
 use anyhow::{Context, Result, bail};
 use console::Bar;
@@ -36,20 +36,32 @@ pub fn estimator(name: &str) -> Result<SweepEstimator> {
     name.parse().context("--estimator")
 }
 
-/// `--method bfuse`'s dmax: where each demonstration's BAC holds.
-const BFUSE_DMAX: &str = "steady";
+/// What `--method bfuse` sets, as `--method paper`'s flags would: dmax where each
+/// demonstration's BAC holds (docs/experiment.md, *Remedies side by side*).
+pub fn bfuse_protocol() -> RemedyArgs {
+    RemedyArgs {
+        dmax: "steady".to_string(),
+        ..RemedyArgs::default()
+    }
+}
 
-/// `base` with the remedies `remedies` names, checked: a one-line error naming the flag.
-pub fn with_remedies(base: SweepConfig, remedies: &crate::cli::RemedyArgs) -> Result<SweepConfig> {
-    let dmax = match remedies.method.as_str() {
-        "paper" => remedies.dmax.as_str(),
-        "bfuse" if *remedies != crate::cli::RemedyArgs::bfuse() => bail!(
+/// `remedies` as `--method paper`'s flags (`--method bfuse` replaced by what it sets),
+/// checked: a one-line error naming the flag.
+pub fn as_paper_flags(remedies: &RemedyArgs) -> Result<RemedyArgs> {
+    match remedies.method.as_str() {
+        "paper" => Ok(remedies.clone()),
+        "bfuse" if *remedies != RemedyArgs::bfuse() => bail!(
             "--method bfuse: sets --dmax, --hysteresis and --recoveries itself; leave them out, or use --method paper with them"
         ),
-        "bfuse" => BFUSE_DMAX,
+        "bfuse" => Ok(bfuse_protocol()),
         other => bail!("--method: expected paper or bfuse, got {other:?}"),
-    };
-    let dmax: crate::cli::Dmax = dmax.parse()?;
+    }
+}
+
+/// `base` with the remedies `remedies` names, checked: a one-line error naming the flag.
+pub fn with_remedies(base: SweepConfig, remedies: &RemedyArgs) -> Result<SweepConfig> {
+    let remedies = as_paper_flags(remedies)?;
+    let dmax: crate::cli::Dmax = remedies.dmax.parse()?;
     let preconditions = crate::bounds::preconditions(dmax.metres(), remedies.hysteresis)?;
     Ok(SweepConfig {
         dmax: preconditions.dmax,

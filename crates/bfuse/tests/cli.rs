@@ -1922,8 +1922,9 @@ mod experiment {
         let unannotated = vendored_copy(&dir, "hospital_section");
         let missing = dir.join("missing.yaml");
         let out = dir.join("never");
-        let cases: [(&[&str], &str); 10] = [
+        let cases: [(&[&str], &str); 11] = [
             (&["--method", "best"], "--method: expected paper or bfuse"),
+            (&["--remedies", "--recoveries", "2"], "--remedies"),
             (&["--method", "bfuse", "--dmax", "2.5"], "--method"),
             (&["--dmax", "0"], "--dmax"),
             (&["--hysteresis", "5"], "--hysteresis"),
@@ -2081,6 +2082,47 @@ mod experiment {
         );
         assert!(dir.join("results-seed2-ls").join("results.jsonl").exists());
         assert!(dir.join("results-seed1-pf").join("results.jsonl").exists());
+    }
+
+    /// Issue 29, item 5: each remedy swept beside the paper's protocol, the recommended one
+    /// marked, with the time each took; `--dmax steady` learns the centre style by more
+    /// subsets than the paper's 2 m (quick subset, seed 1: 19 against 3 of 93).
+    #[test]
+    fn reproduce_sets_the_remedies_beside_the_paper_s_protocol() {
+        let dir = scratch("remedies");
+        quick_report_says(
+            &dir,
+            &["--remedies"],
+            &[
+                "## Remedies side by side",
+                "| demonstration | the paper's protocol | --recoveries 4 | --dmax auto | --dmax steady (= --method bfuse) | --dmax steady --recoveries 4 |",
+                "| time | ",
+                " s (1.0×) |",
+                "--seed 1 --quick --remedies",
+            ],
+        );
+        let report = std::fs::read_to_string(dir.join("report.md")).unwrap();
+        let (_, remedies) = report.split_once("## Remedies side by side").unwrap();
+        let row = remedies
+            .lines()
+            .find(|l| l.starts_with("| centre-cw |"))
+            .unwrap();
+        let successes: Vec<u32> = row
+            .split('|')
+            .skip(2)
+            .filter_map(|cell| cell.trim().split('/').next()?.parse().ok())
+            .collect();
+        assert_eq!(successes.len(), 5, "{row}");
+        assert!(successes[3] > successes[0] + 5, "{row}");
+        for suffix in [
+            "recoveries4",
+            "dmax-auto",
+            "dmax-steady",
+            "dmax-steady-recoveries4",
+        ] {
+            let folder = dir.join(format!("results-seed1-pf-{suffix}"));
+            assert!(folder.join("results.jsonl").exists(), "{suffix}");
+        }
     }
 
     #[test]

@@ -31,6 +31,22 @@ pub struct SideBySide<'a> {
     pub seeds: Vec<Column<'a>>,
     /// That estimator's name.
     pub seeds_estimator: String,
+    /// The paper's protocol, then each remedy (none unless asked for), over the same seeds.
+    pub remedies: Vec<Remedy<'a>>,
+}
+
+/// A protocol's column in the remedies' table: its sweeps, one per demonstration seed, and
+/// what they took.
+pub struct Remedy<'a> {
+    /// How it is asked for, e.g. `--dmax steady`.
+    pub label: String,
+    /// Its sweeps, each labelled with its seed.
+    pub sweeps: Vec<Column<'a>>,
+    /// Wall-clock seconds of its sweeps.
+    pub seconds: f64,
+    /// Whether its sweeps ran every controller now (else some came from the folder, and its
+    /// time is not comparable).
+    pub all_ran: bool,
 }
 
 impl<'a> SideBySide<'a> {
@@ -70,31 +86,114 @@ impl<'a> SideBySide<'a> {
     }
 }
 
-/// One row's figures for a sweep: successes per demonstration, stalls' share of the failure
-/// reasons, and agreement with left-follow clockwise over all subsets with Cohen's kappa.
-fn figures_of(results: &[ControllerResult], demo: &str, seed: u64) -> String {
-    let o = Outcomes::of(results, demo);
-    let reasons: Vec<&String> = sweep::results_of(results, demo)
-        .flat_map(|r| r.runs.iter().flat_map(|x| &x.reasons))
-        .collect();
-    let stalls = reasons.iter().filter(|r| r.as_str() == "stall").count();
-    let mut cell = format!(
-        "{} · stalls {}",
-        share(o.successes().len(), o.len()),
-        share(stalls, reasons.len())
-    );
-    if demo != "left-cw" {
-        let reference = Outcomes::of(results, "left-cw");
-        let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
-        let a = analysis::agreement(&reference, &o, demo, &mut rng);
-        let _ = write!(
-            cell,
-            " · agreement {} κ {}",
-            share(a.all.0, a.all.1),
-            a.kappa.map_or("–".into(), |k| format!("{k:.2}"))
-        );
+/// A sweep's figures for one demonstration: successes, stalls among the failure reasons, and
+/// (but for left-follow clockwise itself) agreement with left-follow clockwise over all
+/// subsets with Cohen's kappa.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Figures {
+    successes: (usize, usize),
+    stalls: (usize, usize),
+    agreement: Option<((usize, usize), Option<f64>)>,
+}
+
+impl Figures {
+    /// `demo`'s figures in `results`, its agreement sample drawn with `seed`.
+    fn of(results: &[ControllerResult], demo: &str, seed: u64) -> Figures {
+        let o = Outcomes::of(results, demo);
+        let reasons: Vec<&String> = sweep::results_of(results, demo)
+            .flat_map(|r| r.runs.iter().flat_map(|x| &x.reasons))
+            .collect();
+        let stalls = reasons.iter().filter(|r| r.as_str() == "stall").count();
+        let agreement = (demo != "left-cw").then(|| {
+            let reference = Outcomes::of(results, "left-cw");
+            let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
+            let a = analysis::agreement(&reference, &o, demo, &mut rng);
+            (a.all, a.kappa)
+        });
+        Figures {
+            successes: (o.successes().len(), o.len()),
+            stalls: (stalls, reasons.len()),
+            agreement,
+        }
     }
-    cell
+
+    /// The worst of `each` figure by figure (fewest successes, largest stall share, least
+    /// agreement, smallest kappa), each possibly from another sweep; `None` if `each` is empty.
+    fn worst(each: &[Figures]) -> Option<Figures> {
+        fn ratio((a, n): (usize, usize)) -> f64 {
+            if n == 0 { 0.0 } else { a as f64 / n as f64 }
+        }
+        let least = |shares: &mut dyn Iterator<Item = (usize, usize)>| {
+            shares.min_by(|a, b| ratio(*a).total_cmp(&ratio(*b)))
+        };
+        let successes = least(&mut each.iter().map(|f| f.successes))?;
+        let stalls = each
+            .iter()
+            .map(|f| f.stalls)
+            .max_by(|a, b| ratio(*a).total_cmp(&ratio(*b)))?;
+        let agreements: Vec<_> = each.iter().filter_map(|f| f.agreement).collect();
+        let agreement = least(&mut agreements.iter().map(|a| a.0)).map(|share| {
+            let kappa = agreements.iter().filter_map(|a| a.1).min_by(f64::total_cmp);
+            (share, kappa)
+        });
+        Some(Figures {
+            successes,
+            stalls,
+            agreement,
+        })
+    }
+
+    /// `successes · stalls s · agreement a κ k`.
+    fn cell(&self) -> String {
+        let mut cell = format!(
+            "{} · stalls {}",
+            share(self.successes.0, self.successes.1),
+            share(self.stalls.0, self.stalls.1)
+        );
+        if let Some(((agree, of), kappa)) = self.agreement {
+            let _ = write!(
+                cell,
+                " · agreement {} κ {}",
+                share(agree, of),
+                kappa.map_or("–".into(), |k| format!("{k:.2}"))
+            );
+        }
+        cell
+    }
+}
+
+/// The remedies' table: a row per demonstration of `main`, each cell the worst seed's
+/// figures, then a row of the time each column took and its ratio to the first's.
+fn remedies_table(main: &Swept, remedies: &[Remedy]) -> Block {
+    let mut head = vec!["demonstration".to_string()];
+    head.extend(remedies.iter().map(|r| r.label.clone()));
+    let mut rows: Vec<Vec<String>> = main
+        .demos
+        .iter()
+        .map(|d| {
+            let mut row = vec![d.name.clone()];
+            row.extend(remedies.iter().map(|r| {
+                let each: Vec<Figures> = r
+                    .sweeps
+                    .iter()
+                    .map(|c| Figures::of(c.results, &d.name, c.seed))
+                    .collect();
+                Figures::worst(&each).map_or("–".into(), |f| f.cell())
+            }));
+            row
+        })
+        .collect();
+    let paper = remedies.first().map_or(0.0, |r| r.seconds);
+    let mut time = vec!["time".to_string()];
+    time.extend(remedies.iter().map(|r| match (r.all_ran, paper > 0.0) {
+        (true, true) => format!("{:.0} s ({:.1}×)", r.seconds, r.seconds / paper),
+        _ => format!(
+            "{:.0} s (partly from the folder: not comparable)",
+            r.seconds
+        ),
+    }));
+    rows.push(time);
+    Block::Table { head, rows }
 }
 
 /// The table of `columns`, a row per demonstration of `main`.
@@ -109,7 +208,7 @@ fn table_of(main: &Swept, label: &str, columns: &[Column]) -> Block {
             row.extend(
                 columns
                     .iter()
-                    .map(|c| figures_of(c.results, &d.name, c.seed)),
+                    .map(|c| Figures::of(c.results, &d.name, c.seed).cell()),
             );
             row
         })
@@ -137,6 +236,15 @@ impl SideBySide<'_> {
                 self.seeds_estimator
             )));
             b.push(table_of(main, "seed", &self.seeds));
+        }
+        if let Some(paper) = self.remedies.first() {
+            let seeds: Vec<&str> = paper.sweeps.iter().map(|c| c.label.as_str()).collect();
+            b.push(Block::Heading("Remedies side by side".into()));
+            b.push(Block::Para(format!(
+                "Issue 29's remedies, each swept for demonstration seeds {} with the subsets, starts and judge of the paper's protocol (the first column). Each cell is the worst seed's, figure by figure: successful subsets · stalls among the failure reasons · agreement with left-follow clockwise over all subsets and Cohen's kappa. The last row is the wall-clock time of each column's sweeps, one after another on this machine, and its ratio to the paper's. `--method bfuse` is the setting recommended from these measurements in the 4 m office (docs/experiment.md, *Remedies side by side*).",
+                seeds.join(", ")
+            )));
+            b.push(remedies_table(main, &self.remedies));
         }
         b
     }
@@ -180,6 +288,38 @@ mod tests {
         assert_eq!(
             (side.estimator_seed, side.seeds_estimator.as_str()),
             (1, "pf")
+        );
+    }
+
+    #[test]
+    fn the_worst_of_the_seeds_is_taken_figure_by_figure() {
+        let f = |s, stalls, agree, kappa| Figures {
+            successes: (s, 255),
+            stalls: (stalls, 100),
+            agreement: Some(((agree, 255), kappa)),
+        };
+        let each = [
+            f(100, 10, 200, Some(0.5)),
+            f(150, 30, 180, Some(0.6)),
+            f(120, 20, 220, None),
+        ];
+        assert_eq!(
+            Figures::worst(&each),
+            Some(Figures {
+                successes: (100, 255),
+                stalls: (30, 100),
+                agreement: Some(((180, 255), Some(0.5))),
+            })
+        );
+        assert_eq!(Figures::worst(&[]), None);
+        let left = Figures {
+            agreement: None,
+            ..each[0]
+        };
+        assert_eq!(Figures::worst(&[left]).unwrap().agreement, None);
+        assert_eq!(
+            each[1].cell(),
+            "150/255 (59%) · stalls 30/100 (30%) · agreement 180/255 (71%) κ 0.60"
         );
     }
 }
