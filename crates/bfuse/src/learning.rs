@@ -211,22 +211,7 @@ fn steady_dmax(
     args: &LearnArgs,
 ) -> Result<learn::SteadyChoice> {
     let choice = learn::choose_steady_dmax(traces, config).with_context(|| names(&args.traces))?;
-    println!(
-        "dmax where the demonstration's BAC changes least (the paper's 2 m unless another has {:.0}% fewer BAC runs):",
-        100.0 * learn::STEADY_MIN_CUT
-    );
-    for score in &choice.counts {
-        let mark = if score.dmax == choice.chosen {
-            "  ← chosen"
-        } else {
-            ""
-        };
-        println!(
-            "  dmax {:.2} m: {}{mark}",
-            score.dmax,
-            report::words::count(score.bac_runs, "BAC run")
-        );
-    }
+    print!("{}", report::learning::dmax_steady(&choice));
     config.data.primitive_config = crate::bounds::preconditions(choice.chosen, args.hysteresis)?;
     Ok(choice)
 }

@@ -1,5 +1,6 @@
-//! What fitting dmax found (`--dmax auto`, [`crate::choose_dmax`]): its own file, so that the
-//! learning report can carry it without the learner and the fit importing each other.
+//! What choosing dmax found (`--dmax auto`, [`crate::choose_dmax`]; `--dmax steady`,
+//! [`crate::choose_steady_dmax`]): its own file, so that the learning report can carry it
+//! without the learner and the choosers importing each other.
 
 use serde::Serialize;
 
@@ -27,4 +28,22 @@ pub struct DmaxChoice {
     pub chosen: f64,
     /// Every dmax tried, in grid order.
     pub curve: Vec<FoldScore>,
+}
+
+/// One dmax's count.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct SteadyScore {
+    /// The dmax tried, metres.
+    pub dmax: f64,
+    /// BAC runs (sub-segments) over the traces with it.
+    pub bac_runs: usize,
+}
+
+/// The counts and the dmax chosen from them.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SteadyChoice {
+    /// The dmax chosen, metres.
+    pub chosen: f64,
+    /// Every dmax tried, in grid order.
+    pub counts: Vec<SteadyScore>,
 }

@@ -113,7 +113,7 @@ pub struct Report {
     pub dmax_fit: Option<crate::choice::DmaxChoice>,
     /// How dmax was chosen where the BAC holds (`--dmax steady`), if it was.
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub dmax_steady: Option<crate::steady::SteadyChoice>,
+    pub dmax_steady: Option<crate::choice::SteadyChoice>,
 }
 
 /// What one trace gave to learning.

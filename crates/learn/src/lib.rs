@@ -29,6 +29,7 @@ mod pf;
 mod score;
 mod steady;
 
+pub use choice::{SteadyChoice, SteadyScore};
 pub use data::{
     BacData, DataConfig, DataError, Pooled, Sample, Segment, TraceShare, pool, segments,
 };
@@ -42,4 +43,4 @@ pub use ls::LeastSquares;
 pub use nm::NelderMead;
 pub use pf::{Likelihood, ParticleFilter, Resampling};
 pub use score::{alpha, fused, heading_error_deg, quantile};
-pub use steady::{STEADY_GRID, STEADY_MIN_CUT, SteadyChoice, SteadyScore, choose_steady_dmax};
+pub use steady::{STEADY_GRID, STEADY_MIN_CUT, choose_steady_dmax};

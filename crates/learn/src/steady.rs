@@ -18,10 +18,10 @@
 //! noise (seeds 1–3 of the 4 m office's wall followers vary by 10–30% between neighbouring
 //! grid values). Of those that do, the one with the fewest runs is chosen.
 
+use crate::choice::{SteadyChoice, SteadyScore};
 use crate::data::{DataError, pool};
 use crate::learn::LearnConfig;
 use behaviors::PrimitiveConfig;
-use serde::Serialize;
 use trace::Demonstration;
 
 /// The dmax values tried, metres: the paper's 2 m up to 3 m in quarter metres.
@@ -30,24 +30,6 @@ pub const STEADY_GRID: [f64; 5] = [2.0, 2.25, 2.5, 2.75, 3.0];
 pub const STEADY_MIN_CUT: f64 = 0.25;
 /// The paper's dmax, kept unless another earns its keep.
 const PAPER_DMAX: f64 = 2.0;
-
-/// One dmax's count.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct SteadyScore {
-    /// The dmax tried, metres.
-    pub dmax: f64,
-    /// BAC runs (sub-segments) over the traces with it.
-    pub bac_runs: usize,
-}
-
-/// The counts and the dmax chosen from them.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct SteadyChoice {
-    /// The dmax chosen, metres.
-    pub chosen: f64,
-    /// Every dmax tried, in grid order.
-    pub counts: Vec<SteadyScore>,
-}
 
 /// Chooses dmax for learning from `traces` as the module docs say; `config`'s primitives and
 /// hysteresis are kept (grid values it does not fit below are skipped).

@@ -2,7 +2,7 @@
 //! BAC by BAC, with the weights' spread and the heading errors; and how `--dmax auto` chose.
 
 use crate::words::count;
-use learn::{DmaxChoice, Report};
+use learn::{DmaxChoice, Report, SteadyChoice};
 use std::fmt::Write;
 
 /// The learning report as `bfuse learn` prints it: the estimator, the steps learned from
@@ -124,10 +124,43 @@ pub fn dmax_fit(choice: &DmaxChoice) -> String {
     s
 }
 
+/// `--dmax steady`'s choice in words: the rule, then a line per candidate dmax with the BAC
+/// runs it gives, the chosen one marked.
+pub fn dmax_steady(choice: &SteadyChoice) -> String {
+    let mut s = format!(
+        "dmax where the demonstration's BAC changes least (the paper's 2 m unless another has {:.0}% fewer BAC runs):\n",
+        100.0 * learn::STEADY_MIN_CUT
+    );
+    for score in &choice.counts {
+        let mark = if score.dmax == choice.chosen {
+            "  ← chosen"
+        } else {
+            ""
+        };
+        let runs = count(score.bac_runs, "BAC run");
+        let _ = writeln!(s, "  dmax {:.2} m: {runs}{mark}", score.dmax);
+    }
+    s
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
-    use learn::FoldScore;
+    use learn::{FoldScore, SteadyScore};
+
+    #[test]
+    fn the_steady_choice_marks_the_dmax_with_the_fewest_runs() {
+        let score = |dmax, bac_runs| SteadyScore { dmax, bac_runs };
+        let choice = SteadyChoice {
+            chosen: 2.75,
+            counts: vec![score(2.0, 122), score(2.75, 74)],
+        };
+        let text = dmax_steady(&choice);
+        let lines: Vec<&str> = text.lines().collect();
+        assert!(lines[0].contains("25% fewer BAC runs"), "{text}");
+        assert_eq!(lines[1], "  dmax 2.00 m: 122 BAC runs");
+        assert_eq!(lines[2], "  dmax 2.75 m: 74 BAC runs  ← chosen");
+    }
 
     #[test]
     fn the_dmax_fit_marks_the_chosen_dmax_among_the_scored() {
