@@ -58,6 +58,11 @@ pub fn check_duration(seconds: f64) -> Result<()> {
     }
 }
 
+/// `--dmax`'s setting, or a one-line error naming the flag.
+pub fn dmax(text: &str) -> Result<learn::DmaxSetting> {
+    text.parse().map_err(|e| anyhow!("--dmax: {e}"))
+}
+
 /// The preconditions `--dmax` and `--hysteresis` give, or a one-line error naming the flag.
 pub fn preconditions(dmax: f64, hysteresis: f64) -> Result<PrimitiveConfig> {
     PrimitiveConfig::new(dmax, hysteresis).map_err(|e| {

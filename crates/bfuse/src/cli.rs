@@ -257,54 +257,6 @@ pub struct AnnotateArgs {
     pub unknown: UnknownArgs,
 }
 
-/// `--dmax`: metres, or chosen on the demonstration.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Dmax {
-    /// This many metres.
-    Fixed(f64),
-    /// Chosen by cross-validation on the demonstration (`learn::choose_dmax`).
-    Auto,
-    /// Chosen where the demonstration's BAC changes least (`learn::choose_steady_dmax`).
-    Steady,
-}
-
-impl Dmax {
-    /// The metres to check and start from: the fixed value, or the paper's 2 for `auto`
-    /// (the fitted one replaces it).
-    pub fn metres(self) -> f64 {
-        match self {
-            Dmax::Fixed(m) => m,
-            Dmax::Auto | Dmax::Steady => behaviors::PrimitiveConfig::default().dmax,
-        }
-    }
-}
-
-impl std::fmt::Display for Dmax {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            Dmax::Fixed(m) => write!(f, "{m}"),
-            Dmax::Auto => f.write_str("auto"),
-            Dmax::Steady => f.write_str("steady"),
-        }
-    }
-}
-
-impl std::str::FromStr for Dmax {
-    type Err = anyhow::Error;
-
-    /// `--dmax`'s value, as a one-line error naming the flag when it is neither.
-    fn from_str(s: &str) -> anyhow::Result<Dmax> {
-        match s {
-            "auto" => return Ok(Dmax::Auto),
-            "steady" => return Ok(Dmax::Steady),
-            _ => {}
-        }
-        s.parse()
-            .map(Dmax::Fixed)
-            .map_err(|_| anyhow::anyhow!("--dmax: expected metres, auto or steady, got {s:?}"))
-    }
-}
-
 /// How a map's unknown cells are read.
 #[derive(Debug, Args, Clone, Default)]
 pub struct UnknownArgs {

@@ -1,9 +1,10 @@
 //! `bfuse learn`: demonstration traces in (one, or a demonstration and its corrections), a
 //! controller file and a learning report out.
 
-use crate::cli::{Dmax, LearnArgs};
+use crate::cli::LearnArgs;
 use anyhow::{Context, Result, anyhow, bail};
 use behaviors::PrimitiveSet;
+use learn::DmaxSetting;
 use learn::{
     DataConfig, Estimator, LearnConfig, LeastSquares, Likelihood, NelderMead, ParticleFilter,
     Resampling,
@@ -97,7 +98,7 @@ fn estimator(args: &LearnArgs) -> Result<Box<dyn Estimator>> {
 pub fn learn(args: &LearnArgs) -> Result<()> {
     let primitives = PrimitiveSet::parse_types(&args.selection.types).context("--types")?;
     let estimator = estimator(args)?;
-    let dmax: Dmax = args.dmax.parse()?;
+    let dmax = crate::bounds::dmax(&args.dmax)?;
     let preconditions = crate::bounds::preconditions(dmax.metres(), args.hysteresis)?;
     crate::files::check_parent(&args.output)?;
     if let Some(path) = &args.report {
@@ -131,12 +132,12 @@ pub fn learn(args: &LearnArgs) -> Result<()> {
         threads,
     };
     let (fit, steady) = match dmax {
-        Dmax::Fixed(_) => (None, None),
-        Dmax::Auto => (
+        DmaxSetting::Fixed(_) => (None, None),
+        DmaxSetting::CrossValidated => (
             Some(fit_dmax(&traces, &mut config, &*estimator, args)?),
             None,
         ),
-        Dmax::Steady => (None, Some(steady_dmax(&traces, &mut config, args)?)),
+        DmaxSetting::Steadiest => (None, Some(steady_dmax(&traces, &mut config, args)?)),
     };
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(args.seed);
     let bar = console::Bar::new(0, "learning");

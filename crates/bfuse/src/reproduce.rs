@@ -492,7 +492,7 @@ fn flags_of(remedies: &RemedyArgs) -> String {
     if remedies.method != "paper" {
         let _ = write!(flags, " --method {}", remedies.method);
     }
-    let paper = crate::cli::Dmax::Fixed(behaviors::PrimitiveConfig::default().dmax);
+    let paper = learn::DmaxSetting::Fixed(behaviors::PrimitiveConfig::default().dmax);
     if remedies.dmax.parse().ok() != Some(paper) {
         let _ = write!(flags, " --dmax {}", remedies.dmax);
     }

@@ -9,7 +9,7 @@ use anyhow::{Context, Result, bail};
 use console::Bar;
 use experiment::store::{self, META_FILE, RESULTS_FILE, SweepMeta};
 use experiment::sweep::{
-    self, ControllerResult, DmaxRule, Effort, JobError, Plan, RecordedDemo, Scene, SweepConfig,
+    self, ControllerResult, Effort, JobError, Plan, RecordedDemo, Scene, SweepConfig,
     SweepEstimator, Swept,
 };
 use rayon::prelude::*;
@@ -61,16 +61,12 @@ pub fn as_paper_flags(remedies: &RemedyArgs) -> Result<RemedyArgs> {
 /// `base` with the remedies `remedies` names, checked: a one-line error naming the flag.
 pub fn with_remedies(base: SweepConfig, remedies: &RemedyArgs) -> Result<SweepConfig> {
     let remedies = as_paper_flags(remedies)?;
-    let dmax: crate::cli::Dmax = remedies.dmax.parse()?;
+    let dmax = crate::bounds::dmax(&remedies.dmax)?;
     let preconditions = crate::bounds::preconditions(dmax.metres(), remedies.hysteresis)?;
     Ok(SweepConfig {
         dmax: preconditions.dmax,
         hysteresis: preconditions.hysteresis,
-        dmax_rule: match dmax {
-            crate::cli::Dmax::Fixed(_) => DmaxRule::Fixed,
-            crate::cli::Dmax::Auto => DmaxRule::CrossValidated,
-            crate::cli::Dmax::Steady => DmaxRule::Steadiest,
-        },
+        dmax_rule: dmax.into(),
         recoveries: crate::bounds::recoveries(remedies.recoveries)?,
         ..base
     })

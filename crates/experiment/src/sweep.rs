@@ -168,6 +168,16 @@ pub enum DmaxRule {
     Steadiest,
 }
 
+impl From<learn::DmaxSetting> for DmaxRule {
+    fn from(setting: learn::DmaxSetting) -> DmaxRule {
+        match setting {
+            learn::DmaxSetting::Fixed(_) => DmaxRule::Fixed,
+            learn::DmaxSetting::CrossValidated => DmaxRule::CrossValidated,
+            learn::DmaxSetting::Steadiest => DmaxRule::Steadiest,
+        }
+    }
+}
+
 impl Default for SweepConfig {
     fn default() -> Self {
         SweepConfig {

@@ -29,7 +29,7 @@ mod pf;
 mod score;
 mod steady;
 
-pub use choice::{SteadyChoice, SteadyScore};
+pub use choice::{DmaxSetting, DmaxSettingError, SteadyChoice, SteadyScore};
 pub use data::{
     BacData, DataConfig, DataError, Pooled, Sample, Segment, TraceShare, pool, segments,
 };
