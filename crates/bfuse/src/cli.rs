@@ -908,6 +908,11 @@ pub struct ServeArgs {
     /// recording).
     #[arg(long, default_value = "recordings", value_name = "DIR")]
     pub dir: PathBuf,
+    /// The most tabs (sessions, each a simulator at 10 Hz) open at once; one more is refused
+    /// with a page and a close message naming this limit. The default is what a 2-core
+    /// machine holds at real time with no frame dropped (docs/reliability.md).
+    #[arg(long, default_value_t = 100, value_name = "N")]
+    pub max_sessions: usize,
 }
 
 /// Where the robot's topics are.
@@ -1062,6 +1067,41 @@ pub enum BenchCommand {
     ///
     /// Example: taskset -c 1 bfuse bench annotate --side 1000
     Annotate(AnnotateBenchArgs),
+    /// How many sessions `bfuse serve` holds: it starts the server on a loopback port of its
+    /// own, teleoperates each session at 10 Hz, and measures step latency, frames dropped,
+    /// the server's CPU and memory (docs/reliability.md).
+    ///
+    /// Example: bfuse bench serve --sessions 1,10,50,100 --seconds 60
+    Serve(ServeBenchArgs),
+}
+
+#[derive(Debug, Args)]
+pub struct ServeBenchArgs {
+    /// Sessions open at once, a level each, e.g. 1,10,50,100 (a fresh server for each).
+    #[arg(long, default_value = "1,10,50,100", value_name = "N,N,...")]
+    pub sessions: String,
+    /// Seconds measured at each level, once every session is greeted.
+    #[arg(long, default_value_t = 60)]
+    pub seconds: u64,
+    /// The server's --max-sessions (default: the largest level).
+    #[arg(long, value_name = "N")]
+    pub max_sessions: Option<usize>,
+    /// Sessions come and go (each held a seeded 1 to 10 s, then opened again): a soak.
+    #[arg(long)]
+    pub churn: bool,
+    /// Seconds between samples of the server's memory.
+    #[arg(long, default_value_t = 10)]
+    pub sample: u64,
+    /// Fail if the server's memory grows by more than this many MB after the first sample.
+    #[arg(long, value_name = "MB")]
+    pub rss_growth_limit: Option<f64>,
+    /// The world the server offers.
+    #[arg(long, default_value = "office", value_name = "NAME|FILE.yaml")]
+    pub world: String,
+    /// Seed of when each drive message goes within its 100 ms (and, with --churn, how long
+    /// each session is held).
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
 }
 
 #[derive(Debug, Args)]

@@ -12,6 +12,7 @@ mod controllers;
 mod demo;
 mod judging;
 mod learning;
+mod loadtest;
 mod reproduce;
 mod ros;
 mod simulate;
@@ -80,6 +81,7 @@ fn run(cli: cli::Cli) -> anyhow::Result<ExitCode> {
             BenchCommand::Behaviors(args) => bench::behaviors(&args),
             BenchCommand::Learn(args) => bench::learn(&args),
             BenchCommand::Annotate(args) => bench::annotate(&args),
+            BenchCommand::Serve(args) => loadtest::serve(&args),
         },
     };
     done.map(|()| ExitCode::SUCCESS)

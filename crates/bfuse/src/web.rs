@@ -12,6 +12,9 @@ fn load(name: &str, unknown: &crate::cli::UnknownArgs) -> Result<serve::World> {
     Ok(serve::World::new(scene.world, scene.geometry)?)
 }
 
+/// More sessions than this is a typing slip: each holds a socket and a simulator.
+const MAX_SESSIONS: usize = 10_000;
+
 pub fn serve(args: &ServeArgs) -> Result<()> {
     let address: std::net::SocketAddr = args.bind.parse().with_context(|| {
         format!(
@@ -38,6 +41,12 @@ pub fn serve(args: &ServeArgs) -> Result<()> {
             file.display()
         );
     }
+    crate::bounds::count(
+        "max-sessions",
+        args.max_sessions,
+        MAX_SESSIONS,
+        "a descriptor and a simulator each; the machine runs out long before",
+    )?;
     let listener =
         std::net::TcpListener::bind(address).with_context(|| format!("--bind {address}"))?;
     listener
@@ -67,6 +76,8 @@ pub fn serve(args: &ServeArgs) -> Result<()> {
             dir: args.dir.clone(),
             tick: std::time::Duration::from_millis(100),
             log: true,
+            max_sessions: args.max_sessions,
+            patience: std::time::Duration::from_secs(5),
         };
         serve::serve(listener, worlds, options)
             .await

@@ -1421,7 +1421,7 @@ mod learning {
     fn learn_dmax_auto_prints_the_cross_validation_curve_and_writes_its_choice() {
         let dir = scratch("learn-dmax-auto");
         let demo = dir.join("left.mcap");
-        ok(&["demo", "--duration", "120", "-o", s(&demo)]);
+        ok(&["demo", "--duration", "300", "-o", s(&demo)]);
         let (controller, report) = (dir.join("c.json"), dir.join("r.json"));
         let args = [
             "learn",
@@ -2496,6 +2496,56 @@ mod benchmarks {
         );
         let err = fails(&[&args[..], &["--processes", "0"]].concat());
         assert!(err.contains("--processes"), "{err}");
+    }
+
+    /// Issue 34: `bench serve` starts its own server and reports each level; a session the
+    /// server refuses or drops under its limit fails it.
+    #[test]
+    fn bench_serve_measures_each_level_of_sessions_and_a_soak() {
+        let out = ok(&["bench", "serve", "--sessions", "1,3", "--seconds", "2"]);
+        let rows: Vec<&str> = out
+            .lines()
+            .filter(|l| l.trim_start().starts_with(|c: char| c.is_ascii_digit()))
+            .collect();
+        assert_eq!(rows.len(), 2, "{out}");
+        for (row, sessions) in rows.iter().zip([1, 3]) {
+            let cells: Vec<f64> = row.split_whitespace().map(|c| c.parse().unwrap()).collect();
+            assert_eq!(cells[0], f64::from(sessions), "{row}");
+            // States came (about 20 a session in 2 s), each answering a drive within 1 s.
+            assert!(cells[1] >= f64::from(sessions * 10), "{row}");
+            assert!(cells[3] > 0.0 && cells[4] < 1000.0, "{row}");
+        }
+        let soak = ok(&[
+            "bench",
+            "serve",
+            "--sessions",
+            "3",
+            "--seconds",
+            "3",
+            "--churn",
+            "--sample",
+            "1",
+        ]);
+        assert!(soak.contains("RSS MB every 1 s: "), "{soak}");
+        let e = fails(&["bench", "serve", "--sessions", "5", "--max-sessions", "2"]);
+        assert!(e.contains("--max-sessions 2"), "{e}");
+        let e = fails(&["bench", "serve", "--sessions", "1,x"]);
+        assert!(e.contains("--sessions"), "{e}");
+        let e = fails(&[
+            "bench",
+            "serve",
+            "--sessions",
+            "2",
+            "--churn",
+            "--seconds",
+            "3",
+            "--sample",
+            "1",
+            "--rss-growth-limit=-1",
+        ]);
+        assert!(e.contains("--rss-growth-limit -1"), "{e}");
+        let e = fails(&["serve", "--max-sessions", "0"]);
+        assert!(e.contains("--max-sessions"), "{e}");
     }
 }
 

@@ -14,6 +14,14 @@
 //! network, and it writes recordings and learned controllers into the folder it is given
 //! (created with the first recording). With [`Options::log`] it says on stderr what happens:
 //! each request, each session opened and closed, each recording and each controller learned.
+//!
+//! Load is bounded. At most [`Options::max_sessions`] tabs have a session at once (each runs
+//! a simulator); one more is refused with the limit and the flag that sets it, as a `503` page
+//! on `/` and as an `error` message and a close frame (code 1013, try again later) on `/ws`.
+//! A tab that stops reading is dropped: the server pings every quarter of
+//! [`Options::patience`], and a tab that sends nothing (not even the pong a browser sends by
+//! itself) for that long, or takes that long to take one message, loses its session; each
+//! session is its own task, so the others are not held up meanwhile.
 
 pub mod protocol;
 mod session;
@@ -21,7 +29,7 @@ mod session;
 pub use session::{Session, World};
 
 use axum::Router;
-use axum::extract::ws::{Message, WebSocket, WebSocketUpgrade};
+use axum::extract::ws::{CloseFrame, Message, WebSocket, WebSocketUpgrade, close_code};
 use axum::extract::{Path as UrlPath, Request, State};
 use axum::http::{StatusCode, header};
 use axum::middleware::Next;
@@ -31,7 +39,8 @@ use protocol::{ClientMessage, ServerMessage};
 use std::path::PathBuf;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicU64, Ordering};
-use std::time::Duration;
+use std::time::{Duration, Instant};
+use tokio::sync::{OwnedSemaphorePermit, Semaphore};
 
 /// The page: HTML, style and script in one file.
 const PAGE: &str = include_str!("../assets/index.html");
@@ -49,6 +58,21 @@ pub struct Options {
     pub tick: Duration,
     /// Whether to log requests, sessions, recordings and learning to stderr, one line each.
     pub log: bool,
+    /// The most sessions (tabs) open at once; one more is refused.
+    pub max_sessions: usize,
+    /// How long a tab may stay silent (no message, no pong) or take to take one message
+    /// before its session is dropped.
+    pub patience: Duration,
+}
+
+/// The flag that sets [`Options::max_sessions`], named in the refusal.
+pub const MAX_SESSIONS_FLAG: &str = "--max-sessions";
+
+/// What a tab over the limit is told: the limit and the flag that sets it.
+pub fn refusal(max_sessions: usize) -> String {
+    format!(
+        "bfuse serve is full: {max_sessions} sessions open, the most {MAX_SESSIONS_FLAG} allows; close a tab or restart the server with a larger {MAX_SESSIONS_FLAG}"
+    )
 }
 
 /// What every connection shares.
@@ -56,6 +80,8 @@ struct Shared {
     worlds: &'static [World],
     options: Options,
     next_session: AtomicU64,
+    /// One permit per session that may still open.
+    sessions: Arc<Semaphore>,
 }
 
 impl Shared {
@@ -88,11 +114,12 @@ pub async fn serve(
 ) -> std::io::Result<()> {
     let shared = Arc::new(Shared {
         worlds,
+        sessions: Arc::new(Semaphore::new(options.max_sessions)),
         options,
         next_session: AtomicU64::new(1),
     });
     let app = Router::new()
-        .route("/", get(|| async { Html(PAGE) }))
+        .route("/", get(page))
         .route("/map/{file}", get(map_picture))
         .route("/ws", get(upgrade))
         .fallback(|| async { (StatusCode::NOT_FOUND, "not found") })
@@ -118,10 +145,52 @@ async fn map_picture(
     }
 }
 
+/// The page, or the refusal page when no session could open.
+async fn page(State(shared): State<Arc<Shared>>) -> Response {
+    if shared.sessions.available_permits() > 0 {
+        return Html(PAGE).into_response();
+    }
+    let text = refusal(shared.options.max_sessions);
+    let html =
+        format!("<!doctype html><meta charset=\"utf-8\"><title>bfuse: full</title><p>{text}.</p>");
+    (StatusCode::SERVICE_UNAVAILABLE, Html(html)).into_response()
+}
+
 async fn upgrade(ws: WebSocketUpgrade, State(shared): State<Arc<Shared>>) -> Response {
+    let permit = shared.sessions.clone().try_acquire_owned().ok();
     ws.max_message_size(MAX_FRAME_BYTES)
         .max_frame_size(MAX_FRAME_BYTES)
-        .on_upgrade(move |socket| connection(socket, shared))
+        .on_upgrade(move |socket| async move {
+            match permit {
+                Some(permit) => connection(socket, shared, permit).await,
+                None => refuse(socket, &shared).await,
+            }
+        })
+}
+
+/// A tab over the limit: told why in an `error` message and in the close frame.
+async fn refuse(mut socket: WebSocket, shared: &Shared) {
+    let message = refusal(shared.options.max_sessions);
+    shared.log(&format!("a tab refused: {message}"));
+    let error = ServerMessage::Error {
+        message: message.clone(),
+    };
+    let patience = shared.options.patience;
+    let told = async {
+        if send(&mut socket, &error).await {
+            // A close frame's reason holds at most 123 bytes: the limit and the flag fit.
+            let reason = format!(
+                "full: {} sessions open, the most {MAX_SESSIONS_FLAG} allows",
+                shared.options.max_sessions
+            );
+            let frame = CloseFrame {
+                code: close_code::AGAIN,
+                reason: reason.into(),
+            };
+            let _ = socket.send(Message::Close(Some(frame))).await;
+        }
+    };
+    let _ = tokio::time::timeout(patience, told).await;
 }
 
 async fn send(socket: &mut WebSocket, message: &ServerMessage) -> bool {
@@ -131,14 +200,20 @@ async fn send(socket: &mut WebSocket, message: &ServerMessage) -> bool {
     }
 }
 
-/// One tab: its session, stepped at 10 Hz, and its messages.
-async fn connection(mut socket: WebSocket, shared: Arc<Shared>) {
+/// One tab: its session, stepped at 10 Hz, and its messages; `_permit` is its place under
+/// the limit, given back when the tab goes.
+async fn connection(mut socket: WebSocket, shared: Arc<Shared>, _permit: OwnedSemaphorePermit) {
     let id = shared.next_session.fetch_add(1, Ordering::Relaxed);
     let mut session = Session::new(shared.worlds, &shared.options.dir, id);
     shared.log(&format!("session {id} opened"));
     let opened = std::time::Instant::now();
-    if send(&mut socket, &session.hello()).await && send(&mut socket, &session.recordings()).await {
-        talk(&mut socket, &mut session, &shared).await;
+    let patience = shared.options.patience;
+    let (hello, recordings) = (session.hello(), session.recordings());
+    let greeted = async { send(&mut socket, &hello).await && send(&mut socket, &recordings).await };
+    if tokio::time::timeout(patience, greeted).await == Ok(true)
+        && let Err(dropped) = talk(&mut socket, &mut session, &shared).await
+    {
+        shared.log(&format!("session {id} dropped: {dropped}"));
     }
     if let Some(file) = session.recording_file() {
         shared.log(&format!("session {id}: {file} closed with the tab"));
@@ -149,16 +224,46 @@ async fn connection(mut socket: WebSocket, shared: Arc<Shared>) {
     ));
 }
 
-/// The tab's messages and the session's ticks, until the tab goes away.
-async fn talk(socket: &mut WebSocket, session: &mut Session<'_>, shared: &Shared) {
+/// Why a tab lost its session while still connected.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+enum Dropped {
+    /// Nothing came from it for the patience.
+    #[error("the tab sent nothing, not even a pong, for {0:?}")]
+    Silent(Duration),
+    /// A message took the patience to go out: it does not read.
+    #[error("the tab took no message for {0:?}")]
+    NotReading(Duration),
+}
+
+/// The tab's messages and the session's ticks, until the tab goes away (`Ok`) or is dropped
+/// for not keeping up (`Err`).
+async fn talk(
+    socket: &mut WebSocket,
+    session: &mut Session<'_>,
+    shared: &Shared,
+) -> Result<(), Dropped> {
     let id = session.id();
+    let patience = shared.options.patience;
     let mut ticker = tokio::time::interval(shared.options.tick);
     ticker.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Delay);
+    let mut pinger = tokio::time::interval(patience / 4);
+    pinger.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Delay);
+    let mut heard = Instant::now();
     loop {
         let recording = session.recording_file().map(str::to_string);
         let replies = tokio::select! {
             _ = ticker.tick() => tokio::task::block_in_place(|| session.tick()),
-            incoming = socket.recv() => match incoming {
+            _ = pinger.tick() => {
+                if heard.elapsed() >= patience {
+                    return Err(Dropped::Silent(patience));
+                }
+                match tokio::time::timeout(patience, socket.send(Message::Ping(Default::default()))).await {
+                    Ok(Ok(())) => Vec::new(),
+                    Ok(Err(_)) => return Ok(()),
+                    Err(_) => return Err(Dropped::NotReading(patience)),
+                }
+            }
+            incoming = socket.recv() => { heard = Instant::now(); match incoming {
                 Some(Ok(Message::Text(text))) => match ClientMessage::parse(text.as_str()) {
                     // Learning takes a while: off the async workers' hands.
                     Ok(message) => tokio::task::block_in_place(|| session.handle(message)),
@@ -169,13 +274,15 @@ async fn talk(socket: &mut WebSocket, session: &mut Session<'_>, shared: &Shared
                 }],
                 Some(Ok(_)) => Vec::new(),
                 // Closed or broken: the session ends, closing any recording.
-                _ => break,
-            },
+                _ => return Ok(()),
+            }},
         };
         log_outcome(shared, id, recording, session, &replies);
         for reply in &replies {
-            if !send(socket, reply).await {
-                return;
+            match tokio::time::timeout(patience, send(socket, reply)).await {
+                Ok(true) => {}
+                Ok(false) => return Ok(()),
+                Err(_) => return Err(Dropped::NotReading(patience)),
             }
         }
     }

@@ -1,7 +1,9 @@
 //! The web app over a real socket: the page and the map are served and nothing else; a tab
 //! drives, records, learns and watches its controller; the person takes over from it and
 //! hands back, the correction is recorded and learned from again; bad messages are refused;
-//! tabs keep their recordings apart; a tab closed mid-recording leaves a readable file.
+//! tabs keep their recordings apart; a tab closed mid-recording leaves a readable file; a
+//! tab over the session limit is refused with the limit and the flag; a tab that stops
+//! reading is dropped while the others drive on.
 
 use futures_util::{SinkExt, StreamExt};
 use serde_json::{Value, json};
@@ -41,12 +43,20 @@ fn scratch(name: &str) -> PathBuf {
 
 /// Starts a server (stepping every 2 ms) and returns its address.
 async fn start(dir: &Path) -> std::net::SocketAddr {
+    start_with(dir, 8, Duration::from_secs(30)).await
+}
+
+/// Starts a server (stepping every 2 ms) holding at most `max_sessions`, dropping a tab silent
+/// for `patience`, and returns its address.
+async fn start_with(dir: &Path, max_sessions: usize, patience: Duration) -> std::net::SocketAddr {
     let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();
     let address = listener.local_addr().unwrap();
     let options = serve::Options {
         dir: dir.to_path_buf(),
         tick: Duration::from_millis(2),
         log: false,
+        max_sessions,
+        patience,
     };
     tokio::spawn(serve::serve(listener, worlds(), options));
     address
@@ -493,4 +503,110 @@ async fn tabs_keep_their_recordings_apart_and_a_closed_tab_leaves_a_readable_fil
     let steps: Vec<usize> = names.iter().map(|n| read(n).unwrap().steps.len()).collect();
     assert!(steps.iter().all(|&s| s >= 25), "{steps:?}");
     assert_ne!(names[0], names[1]);
+}
+
+/// The frames a tab over the limit gets: the error's text and the close frame's code and
+/// reason; `None` if it got a session (a hello) instead.
+async fn refusal(address: std::net::SocketAddr) -> Option<(String, u16, String)> {
+    let mut tab = connect(address).await;
+    let mut error = None;
+    tokio::time::timeout(PATIENCE, async {
+        loop {
+            match tab.next().await {
+                Some(Ok(Message::Text(text))) => {
+                    let value: Value = serde_json::from_str(text.as_str()).unwrap();
+                    match value["type"].as_str() {
+                        Some("hello") => return None,
+                        Some("error") => error = value["message"].as_str().map(str::to_string),
+                        _ => {}
+                    }
+                }
+                Some(Ok(Message::Close(Some(frame)))) => {
+                    let error = error.clone().expect("an error message before the close");
+                    return Some((error, u16::from(frame.code), frame.reason.to_string()));
+                }
+                other => panic!("neither a hello nor a refusal: {other:?}"),
+            }
+        }
+    })
+    .await
+    .expect("a hello or a refusal")
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_tab_over_the_session_limit_is_refused_with_the_limit_and_the_flag() {
+    let address = start_with(&scratch("limit"), 2, Duration::from_secs(30)).await;
+    let mut first = connect(address).await;
+    next_of(&mut first, "hello").await;
+    let mut second = connect(address).await;
+    next_of(&mut second, "hello").await;
+    let (error, code, reason) = refusal(address).await.expect("the third tab refused");
+    assert!(
+        error.contains("2 sessions open") && error.contains("--max-sessions"),
+        "{error}"
+    );
+    // 1013: try again later.
+    assert_eq!(code, 1013);
+    assert!(
+        reason.contains("2 sessions") && reason.contains("--max-sessions"),
+        "{reason}"
+    );
+    let page = http_get(address, "/").await;
+    assert!(page.starts_with("HTTP/1.1 503"), "{page}");
+    assert!(page.contains("2 sessions open") && page.contains("--max-sessions"));
+    // A tab closed gives its place back.
+    first.close(None).await.unwrap();
+    let admitted = tokio::time::timeout(PATIENCE, async {
+        while refusal(address).await.is_some() {
+            tokio::time::sleep(Duration::from_millis(20)).await;
+        }
+    })
+    .await;
+    assert!(
+        admitted.is_ok(),
+        "the closed tab's place was not given back"
+    );
+    assert!(http_get(address, "/").await.starts_with("HTTP/1.1 200"));
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_tab_that_stops_reading_is_dropped_and_the_others_drive_on() {
+    let address = start_with(&scratch("stalled"), 2, Duration::from_millis(500)).await;
+    let mut driving = connect(address).await;
+    next_of(&mut driving, "hello").await;
+    // The stalled tab reads its hello, then nothing more: no state, no ping answered.
+    let mut stalled = connect(address).await;
+    next_of(&mut stalled, "hello").await;
+    let before = drive(&mut driving, 1.0, 0.0, 1).await;
+    // While it stalls the other tab keeps driving, and once it is dropped its place is free.
+    let mut states = 0;
+    let admitted = tokio::time::timeout(PATIENCE, async {
+        loop {
+            for _ in 0..50 {
+                next_of(&mut driving, "state").await;
+                states += 1;
+            }
+            if refusal(address).await.is_none() {
+                return;
+            }
+        }
+    })
+    .await;
+    assert!(admitted.is_ok(), "the stalled tab kept its session");
+    let after = next_of(&mut driving, "state").await;
+    assert!(states >= 50 && after["time"].as_f64() > before["time"].as_f64());
+    assert!(
+        distance(&before, &after) > 0.0,
+        "the driving tab did not move"
+    );
+    // The stalled tab's connection is closed: what was queued, then its end.
+    let ended = tokio::time::timeout(PATIENCE, async {
+        while let Some(Ok(frame)) = stalled.next().await {
+            if frame.is_close() {
+                break;
+            }
+        }
+    })
+    .await;
+    assert!(ended.is_ok(), "the stalled tab's connection stayed open");
 }

@@ -1,0 +1,484 @@
+//! `bfuse bench serve`: how many sessions `bfuse serve` holds. It starts the server as a
+//! child process on a loopback port of its own (a fresh one for each level), opens the
+//! sessions, teleoperates each at 10 Hz as a page does, and measures:
+//!
+//! - the step latency: from a `drive` message sent to the first `state` that shows its axes,
+//!   as a person sees it: each message goes at a seeded random moment of its 100 ms, so the
+//!   wait for the server's next tick spreads evenly over 0 to 100 ms, and what the server adds
+//!   shows above that;
+//! - the interval between a session's states (100 ms at real time);
+//! - the frames dropped: the states 10 Hz would have given between a session's first
+//!   measured state and its last, less those received;
+//! - the server's CPU (utime + stime, `/proc/PID/stat`, in % of one core) and memory (VmRSS,
+//!   VmHWM), and the clients' own CPU beside it (they share the machine).
+//!
+//! With `--churn` the sessions come and go instead (each held a seeded 1 to 10 s, then
+//! closed and opened again): a soak, the server's memory sampled every `--sample` seconds.
+//! A session refused or dropped by the server under its limit is an error.
+
+use crate::cli::ServeBenchArgs;
+use anyhow::{Context, Result, anyhow, bail};
+use futures_util::{SinkExt, StreamExt};
+use rand::{RngExt, SeedableRng};
+use rand_xoshiro::Xoshiro256PlusPlus;
+use std::collections::VecDeque;
+use std::io::BufRead;
+use std::net::SocketAddr;
+use std::path::PathBuf;
+use std::process::{Child, Command, Stdio};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::time::{Duration, Instant};
+use tokio_tungstenite::tungstenite::Message;
+
+/// More sessions than this at one level is a typing slip: the server's own limit is 10,000.
+const MAX_LEVEL: usize = 10_000;
+/// A level runs at most a day.
+const MAX_SECONDS: u64 = 86_400;
+/// The wait for every session of a level to be greeted.
+const RAMP: Duration = Duration::from_secs(60);
+/// Linux reports CPU time in clock ticks of 1/100 s (USER_HZ, fixed by the kernel's ABI).
+const USER_HZ: f64 = 100.0;
+/// A page's teleoperation: a drive message every 100 ms.
+const DRIVE_EVERY: Duration = Duration::from_millis(100);
+
+pub fn serve(args: &ServeBenchArgs) -> Result<()> {
+    let levels = levels(&args.sessions)?;
+    crate::bounds::count(
+        "seconds",
+        args.seconds as usize,
+        MAX_SECONDS as usize,
+        "a day",
+    )?;
+    crate::bounds::count(
+        "sample",
+        args.sample as usize,
+        MAX_SECONDS as usize,
+        "a day",
+    )?;
+    if let Some(limit) = args.rss_growth_limit
+        && !(limit.is_finite() && limit >= 0.0)
+    {
+        bail!("--rss-growth-limit {limit}: expected a number of MB, 0 or more");
+    }
+    let max_sessions = args
+        .max_sessions
+        .unwrap_or_else(|| levels.iter().copied().max().unwrap_or(1));
+    if let Some(&over) = levels.iter().find(|&&n| n > max_sessions) {
+        bail!("--sessions: {over} is more than --max-sessions {max_sessions}");
+    }
+    let runtime = tokio::runtime::Builder::new_current_thread()
+        .enable_all()
+        .build()
+        .context("starting the clients' thread")?;
+    println!(
+        "bfuse bench serve: world {}, {} s a level, a fresh `bfuse serve --max-sessions {max_sessions}` for each, every session teleoperated at 10 Hz{}",
+        args.world,
+        args.seconds,
+        if args.churn {
+            ", sessions coming and going (each held 1-10 s)"
+        } else {
+            ""
+        }
+    );
+    if args.churn {
+        println!(
+            "sessions  opened  latency p50 ms  p99 ms  server CPU %  RSS MB: first sample, last, most (VmHWM)"
+        );
+    } else {
+        println!(
+            "sessions  states  dropped  latency p50 ms  p99 ms  interval p99 ms  server CPU %  RSS MB  VmHWM MB  clients CPU %"
+        );
+    }
+    for &sessions in &levels {
+        let server = Server::start(args, max_sessions)?;
+        let level = runtime.block_on(measure(&server, args, sessions));
+        drop(server);
+        let level = level?;
+        if args.churn {
+            let rss = &level.rss_samples_kb;
+            let mb = |kb: u64| kb as f64 / 1024.0;
+            println!(
+                "{sessions:>8}  {:>6}  {:>14.1}  {:>6.1}  {:>12.1}  {:.1}, {:.1}, {:.1}",
+                level.opened,
+                level.latency.quantile(0.5),
+                level.latency.quantile(0.99),
+                level.cpu_percent,
+                mb(rss.first().copied().unwrap_or(0)),
+                mb(rss.last().copied().unwrap_or(0)),
+                mb(level.hwm_kb),
+            );
+            let series: Vec<String> = rss.iter().map(|&kb| format!("{:.1}", mb(kb))).collect();
+            println!(
+                "          RSS MB every {} s: {}",
+                args.sample,
+                series.join(" ")
+            );
+            check_growth(args, rss)?;
+        } else {
+            println!(
+                "{sessions:>8}  {:>6}  {:>7}  {:>14.1}  {:>6.1}  {:>15.1}  {:>12.1}  {:>6.1}  {:>8.1}  {:>13.1}",
+                level.states,
+                level.dropped,
+                level.latency.quantile(0.5),
+                level.latency.quantile(0.99),
+                level.interval.quantile(0.99),
+                level.cpu_percent,
+                level.rss_samples_kb.last().copied().unwrap_or(0) as f64 / 1024.0,
+                level.hwm_kb as f64 / 1024.0,
+                level.clients_cpu_percent,
+            );
+        }
+    }
+    Ok(())
+}
+
+/// `--sessions 1,10,50`: each level at least 1 session.
+fn levels(text: &str) -> Result<Vec<usize>> {
+    text.split(',')
+        .map(|part| {
+            let n: usize = part.trim().parse().map_err(|_| {
+                anyhow!("--sessions: expected comma-separated counts (e.g. 1,10,50), got {text:?}")
+            })?;
+            crate::bounds::count("sessions", n, MAX_LEVEL, "the server's own limit")
+        })
+        .collect()
+}
+
+/// The soak's check: memory after the first sample grows by at most `--rss-growth-limit` MB.
+fn check_growth(args: &ServeBenchArgs, rss: &[u64]) -> Result<()> {
+    let (Some(limit), Some(&first), Some(&most)) =
+        (args.rss_growth_limit, rss.first(), rss.iter().max())
+    else {
+        return Ok(());
+    };
+    let grown = most.saturating_sub(first) as f64 / 1024.0;
+    if grown > limit {
+        bail!(
+            "--rss-growth-limit {limit}: the server's memory grew by {grown:.1} MB over the soak (samples above)"
+        );
+    }
+    Ok(())
+}
+
+/// `bfuse serve` as a child process, killed when dropped.
+struct Server {
+    child: Child,
+    address: SocketAddr,
+    dir: PathBuf,
+}
+
+impl Server {
+    fn start(args: &ServeBenchArgs, max_sessions: usize) -> Result<Server> {
+        let dir = std::env::temp_dir().join(format!("bfuse-bench-serve-{}", std::process::id()));
+        let exe = std::env::current_exe().context("finding the bfuse binary")?;
+        let mut child = Command::new(exe)
+            .args(["serve", "--bind", "127.0.0.1:0", "--world", &args.world])
+            .arg("--max-sessions")
+            .arg(max_sessions.to_string())
+            .arg("--dir")
+            .arg(&dir)
+            .stdin(Stdio::null())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::null())
+            .spawn()
+            .context("starting bfuse serve")?;
+        // Its first line names the address: "bfuse serve: open http://127.0.0.1:PORT/ — …".
+        let mut line = String::new();
+        let stdout = child.stdout.take().context("bfuse serve's output")?;
+        std::io::BufReader::new(stdout)
+            .read_line(&mut line)
+            .context("reading bfuse serve's first line")?;
+        let address = line
+            .split("http://")
+            .nth(1)
+            .and_then(|rest| rest.split('/').next())
+            .and_then(|a| a.parse().ok());
+        let Some(address) = address else {
+            let _ = child.kill();
+            let _ = child.wait();
+            bail!("bfuse serve did not say where it listens (it printed {line:?})");
+        };
+        Ok(Server {
+            child,
+            address,
+            dir,
+        })
+    }
+
+    /// Its CPU time so far, seconds, and its memory now and at most, kB.
+    fn usage(&self) -> Result<(f64, u64, u64)> {
+        usage_of(&self.child.id().to_string())
+    }
+}
+
+/// A process's CPU time so far (every thread), seconds, and its memory now and at most, kB;
+/// `pid` is a number or `self`.
+fn usage_of(pid: &str) -> Result<(f64, u64, u64)> {
+    {
+        let stat = std::fs::read_to_string(format!("/proc/{pid}/stat"))
+            .with_context(|| format!("/proc/{pid}/stat"))?;
+        // The fields after the command's name (in parentheses, which may hold spaces).
+        let fields: Vec<&str> = stat
+            .rsplit_once(')')
+            .map(|(_, rest)| rest.split_whitespace().collect())
+            .unwrap_or_default();
+        let ticks = |i: usize| fields.get(i).and_then(|f| f.parse::<f64>().ok());
+        // utime and stime are fields 14 and 15 of the line, 12 and 13 after the name.
+        let (Some(user), Some(system)) = (ticks(11), ticks(12)) else {
+            bail!("/proc/{pid}/stat: no utime and stime in {stat:?}");
+        };
+        let status = std::fs::read_to_string(format!("/proc/{pid}/status"))
+            .with_context(|| format!("/proc/{pid}/status"))?;
+        let kb = |key: &str| {
+            status
+                .lines()
+                .find_map(|l| l.strip_prefix(key))
+                .and_then(|v| v.trim().trim_end_matches("kB").trim().parse::<u64>().ok())
+        };
+        let (Some(rss), Some(hwm)) = (kb("VmRSS:"), kb("VmHWM:")) else {
+            bail!("/proc/{pid}/status: no VmRSS and VmHWM");
+        };
+        Ok(((user + system) / USER_HZ, rss, hwm))
+    }
+}
+
+impl Drop for Server {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+        let _ = std::fs::remove_dir_all(&self.dir);
+    }
+}
+
+/// Milliseconds measured, for quantiles.
+#[derive(Debug, Default)]
+struct Samples(Vec<f64>);
+
+impl Samples {
+    /// The `q` quantile (nearest rank), 0 if nothing was measured.
+    fn quantile(&self, q: f64) -> f64 {
+        let mut sorted = self.0.clone();
+        sorted.sort_by(f64::total_cmp);
+        match sorted.len() {
+            0 => 0.0,
+            n => sorted[((q * n as f64).ceil() as usize).clamp(1, n) - 1],
+        }
+    }
+}
+
+/// What one level measured.
+#[derive(Debug, Default)]
+struct Level {
+    states: u64,
+    dropped: u64,
+    opened: u64,
+    latency: Samples,
+    interval: Samples,
+    cpu_percent: f64,
+    clients_cpu_percent: f64,
+    rss_samples_kb: Vec<u64>,
+    hwm_kb: u64,
+}
+
+/// What the clients share with the measurement: how many are greeted, whether to measure,
+/// whether to stop.
+#[derive(Debug, Default)]
+struct Phase {
+    greeted: AtomicUsize,
+    measuring: AtomicBool,
+    stop: AtomicBool,
+}
+
+/// What one client measured.
+#[derive(Debug, Default)]
+struct ClientFigures {
+    states: u64,
+    expected: f64,
+    opened: u64,
+    latency: Vec<f64>,
+    interval: Vec<f64>,
+}
+
+async fn measure(server: &Server, args: &ServeBenchArgs, sessions: usize) -> Result<Level> {
+    let phase = Arc::new(Phase::default());
+    let clients: Vec<_> = (0..sessions)
+        .map(|i| {
+            let phase = phase.clone();
+            let (address, churn) = (server.address, args.churn);
+            let seed = args.seed.wrapping_add(i as u64);
+            tokio::spawn(async move { client(address, phase, churn, seed).await })
+        })
+        .collect();
+    let ramp = Instant::now();
+    while phase.greeted.load(Ordering::Relaxed) < sessions {
+        if ramp.elapsed() > RAMP {
+            phase.stop.store(true, Ordering::Relaxed);
+            bail!(
+                "only {} of {sessions} sessions were greeted within {} s",
+                phase.greeted.load(Ordering::Relaxed),
+                RAMP.as_secs()
+            );
+        }
+        tokio::time::sleep(Duration::from_millis(20)).await;
+    }
+    let (cpu_before, _, _) = server.usage()?;
+    let (clients_before, _, _) = usage_of("self")?;
+    let started = Instant::now();
+    phase.measuring.store(true, Ordering::Relaxed);
+    let mut level = Level::default();
+    let sample = Duration::from_secs(args.sample);
+    let end = started + Duration::from_secs(args.seconds);
+    let mut next_sample = started + sample.min(Duration::from_secs(args.seconds));
+    loop {
+        tokio::time::sleep_until(next_sample.min(end).into()).await;
+        let (_, rss, _) = server.usage()?;
+        level.rss_samples_kb.push(rss);
+        if Instant::now() >= end {
+            break;
+        }
+        next_sample += sample;
+    }
+    let (cpu_after, _, hwm) = server.usage()?;
+    let (clients_after, _, _) = usage_of("self")?;
+    let wall = started.elapsed().as_secs_f64();
+    phase.stop.store(true, Ordering::Relaxed);
+    let mut expected = 0.0;
+    for client in clients {
+        let figures = client.await.context("a client")??;
+        level.states += figures.states;
+        level.opened += figures.opened;
+        expected += figures.expected;
+        level.latency.0.extend(figures.latency);
+        level.interval.0.extend(figures.interval);
+    }
+    level.dropped = (expected as u64).saturating_sub(level.states);
+    level.cpu_percent = 100.0 * (cpu_after - cpu_before) / wall;
+    level.clients_cpu_percent = 100.0 * (clients_after - clients_before) / wall;
+    level.hwm_kb = hwm;
+    Ok(level)
+}
+
+/// One page: its sessions (one, or with churn one after another), each teleoperated at 10 Hz.
+async fn client(
+    address: SocketAddr,
+    phase: Arc<Phase>,
+    churn: bool,
+    seed: u64,
+) -> Result<ClientFigures> {
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
+    let mut figures = ClientFigures::default();
+    let mut first = true;
+    while !phase.stop.load(Ordering::Relaxed) {
+        let hold = churn.then(|| Duration::from_secs_f64(rng.random_range(1.0..10.0)));
+        session(address, &phase, hold, first, &mut rng, &mut figures).await?;
+        first = false;
+    }
+    Ok(figures)
+}
+
+/// One session: greeted, then a drive message every 100 ms until the level stops (or `hold`
+/// has passed); each state timed against the drive message it shows.
+async fn session(
+    address: SocketAddr,
+    phase: &Phase,
+    hold: Option<Duration>,
+    first: bool,
+    rng: &mut Xoshiro256PlusPlus,
+    figures: &mut ClientFigures,
+) -> Result<()> {
+    let (socket, _) = tokio_tungstenite::connect_async(format!("ws://{address}/ws"))
+        .await
+        .with_context(|| format!("connecting to ws://{address}/ws"))?;
+    let (mut sink, mut stream) = socket.split();
+    loop {
+        match stream.next().await {
+            Some(Ok(Message::Text(text))) if text.contains("\"hello\"") => break,
+            Some(Ok(Message::Text(text))) if text.contains("\"error\"") => {
+                bail!("a session was refused: {text}")
+            }
+            Some(Ok(_)) => {}
+            _ => bail!("a session closed before its hello"),
+        }
+    }
+    if first {
+        phase.greeted.fetch_add(1, Ordering::Relaxed);
+    }
+    let opened = Instant::now();
+    // Each drive message at a random moment of its 100 ms, as a person's keys fall: the wait
+    // for the next tick is then spread evenly over 0 to 100 ms.
+    let mut slot = opened;
+    let mut next_drive = slot + DRIVE_EVERY.mul_f64(rng.random_range(0.0..1.0));
+    let mut sent: VecDeque<(f64, Instant)> = VecDeque::new();
+    let mut drives = 0u64;
+    let mut last_state: Option<Instant> = None;
+    let mut measured_from: Option<Instant> = None;
+    loop {
+        tokio::select! {
+            _ = tokio::time::sleep_until(next_drive.into()) => {
+                slot += DRIVE_EVERY;
+                next_drive = slot + DRIVE_EVERY.mul_f64(rng.random_range(0.0..1.0));
+                let done = phase.stop.load(Ordering::Relaxed) || hold.is_some_and(|h| opened.elapsed() >= h);
+                if done {
+                    break;
+                }
+                // A turn axis of its own for each message (exact in JSON), so its state is known.
+                let turn = (drives % 1000) as f64 / 1000.0 - 0.5;
+                drives += 1;
+                let text = format!(r#"{{"type":"drive","forward":0.3,"turn":{turn}}}"#);
+                sink.send(Message::text(text)).await.context("sending a drive message")?;
+                sent.push_back((turn, Instant::now()));
+            }
+            frame = stream.next() => {
+                let now = Instant::now();
+                let text = match frame {
+                    Some(Ok(Message::Text(text))) => text,
+                    Some(Ok(Message::Close(frame))) => bail!("the server closed a session: {frame:?}"),
+                    Some(Ok(_)) => continue,
+                    _ => bail!("a session's connection broke"),
+                };
+                // Only the kind and the axes are read (the server writes `type` first), so
+                // that the clients cost little beside the server they measure.
+                if !text.starts_with(r#"{"type":"state""#) {
+                    continue;
+                }
+                let turn = axes_turn(text.as_str());
+                let measuring = phase.measuring.load(Ordering::Relaxed);
+                if measuring && measured_from.is_none() {
+                    measured_from = Some(now);
+                } else if measuring {
+                    figures.states += 1;
+                    if let Some(last) = last_state {
+                        figures.interval.push(ms(now - last));
+                    }
+                }
+                last_state = Some(now);
+                if let Some(at) = sent.iter().position(|&(t, _)| Some(t) == turn) {
+                    let (_, when) = sent[at];
+                    if measuring {
+                        figures.latency.push(ms(now - when));
+                    }
+                    sent.drain(..=at);
+                }
+            }
+        }
+    }
+    // The states 10 Hz gives between the first measured and the last received.
+    if let (Some(from), Some(last)) = (measured_from, last_state) {
+        figures.expected += ((last - from).as_secs_f64() * 10.0).round();
+    }
+    figures.opened += 1;
+    let _ = sink.send(Message::Close(None)).await;
+    Ok(())
+}
+
+/// The turn axis a state shows: `"axes":[forward,turn]`.
+fn axes_turn(state: &str) -> Option<f64> {
+    let (_, rest) = state.split_once(r#""axes":["#)?;
+    let (axes, _) = rest.split_once(']')?;
+    axes.split(',').nth(1)?.trim().parse().ok()
+}
+
+fn ms(d: Duration) -> f64 {
+    d.as_secs_f64() * 1000.0
+}
