@@ -25,9 +25,23 @@ pub fn check_parent(path: &Path) -> Result<()> {
     }
 }
 
-/// Writes a file whole, naming it in any error.
+/// Writes a file whole, naming it in any error. The bytes go into a hidden file beside it
+/// first, renamed over it once all are written: a kill or a full disk never leaves part of a
+/// file under its name (an older file of that name stays as it was).
 pub fn write_file(path: &Path, bytes: &[u8]) -> Result<()> {
-    std::fs::write(path, bytes).with_context(|| format!("{}", path.display()))
+    let Some(name) = path.file_name() else {
+        return std::fs::write(path, bytes).with_context(|| format!("{}", path.display()));
+    };
+    let partial = path.with_file_name(format!(
+        ".{}.{}.partial",
+        name.to_string_lossy(),
+        std::process::id()
+    ));
+    let written = std::fs::write(&partial, bytes).and_then(|()| std::fs::rename(&partial, path));
+    if written.is_err() {
+        let _ = std::fs::remove_file(&partial);
+    }
+    written.with_context(|| format!("{}", path.display()))
 }
 
 /// Creates the folder `dir` (and its parents) unless it exists; a file in the way is named.

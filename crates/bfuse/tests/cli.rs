@@ -3112,3 +3112,184 @@ mod annotating {
         assert!(err.contains("bfuse world annotate"), "{err}");
     }
 }
+
+/// Issue 34: a command SIGKILLed at seeded random moments, then run again, ends with the
+/// bytes of a run never killed; what a kill leaves is never taken for a whole result.
+mod kill_anywhere {
+    use super::*;
+    use rand::{RngExt, SeedableRng};
+    use std::process::Stdio;
+    use std::time::{Duration, Instant};
+
+    /// Kill points a command is given.
+    const KILLS: usize = 10;
+
+    /// Runs bfuse with `args`, SIGKILLed once `after` has passed; whether it was killed
+    /// (false: it had finished by itself, successfully).
+    fn killed_after(args: &[&str], after: Duration) -> bool {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_bfuse"))
+            .args(args)
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .spawn()
+            .unwrap();
+        let deadline = Instant::now() + after;
+        loop {
+            if let Some(status) = child.try_wait().unwrap() {
+                assert!(status.success(), "bfuse {args:?} failed before its kill");
+                return false;
+            }
+            if Instant::now() >= deadline {
+                // Child::kill is SIGKILL.
+                child.kill().unwrap();
+                child.wait().unwrap();
+                return true;
+            }
+            std::thread::sleep(Duration::from_millis(1));
+        }
+    }
+
+    /// Runs `whole(out)` once unkilled, timing it; then, for each of [`KILLS`] moments drawn
+    /// (seed 34) across that time, into a fresh folder: killed there, `check`ed, run again,
+    /// and the files named compared byte for byte. Returns how many moments fell inside a run.
+    fn kill_and_resume(
+        name: &str,
+        whole: impl Fn(&Path) -> Vec<String>,
+        files: &[&str],
+        check: impl Fn(&Path, &Path),
+    ) -> usize {
+        let dir = scratch(name);
+        let reference = dir.join("whole");
+        let started = Instant::now();
+        let args = whole(&reference);
+        ok(&args.iter().map(String::as_str).collect::<Vec<_>>());
+        let took = started.elapsed();
+        let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(34);
+        let mut killed = 0;
+        for i in 0..KILLS {
+            let out = dir.join(format!("killed-{i}"));
+            let args = whole(&out);
+            let args: Vec<&str> = args.iter().map(String::as_str).collect();
+            let moment = took.mul_f64(rng.random_range(0.0..1.0));
+            if killed_after(&args, moment) {
+                killed += 1;
+                check(&reference, &out);
+            }
+            ok(&args);
+            for file in files {
+                let (want, got) = (reference.join(file), out.join(file));
+                assert!(
+                    std::fs::read(&want).unwrap() == std::fs::read(&got).unwrap(),
+                    "{name}: {file} differs after a kill at {moment:?} of {took:?}"
+                );
+            }
+        }
+        assert!(
+            killed >= 3,
+            "{name}: only {killed} of {KILLS} kills fell inside a run"
+        );
+        killed
+    }
+
+    /// A file a kill left: empty, absent, or a byte prefix of the whole run's.
+    fn is_prefix(whole: &Path, killed: &Path) -> bool {
+        let whole = std::fs::read(whole).unwrap();
+        std::fs::read(killed).map_or(true, |k| whole.starts_with(&k))
+    }
+
+    #[test]
+    fn a_sweep_killed_anywhere_resumes_to_the_same_bytes() {
+        let sweep = |out: &Path| {
+            [
+                "sweep",
+                "--quick",
+                "--shard",
+                "1/31",
+                "--threads",
+                "1",
+                "-o",
+                s(out),
+            ]
+            .map(String::from)
+            .to_vec()
+        };
+        kill_and_resume(
+            "kill-sweep",
+            sweep,
+            &["results.jsonl", "sweep.json"],
+            |whole, out| {
+                // One thread appends in the plan's order: what is on disk is the start of it.
+                assert!(is_prefix(
+                    &whole.join("results.jsonl"),
+                    &out.join("results.jsonl")
+                ));
+                // The description is written whole or not at all.
+                assert!(is_prefix(
+                    &whole.join("sweep.json"),
+                    &out.join("sweep.json")
+                ));
+                let meta = std::fs::read(out.join("sweep.json")).unwrap_or_default();
+                assert!(
+                    meta.is_empty() || meta == std::fs::read(whole.join("sweep.json")).unwrap()
+                );
+            },
+        );
+    }
+
+    #[test]
+    fn a_merge_killed_anywhere_resumes_to_the_same_bytes() {
+        let dir = scratch("kill-merge-shards");
+        let (a, b) = (dir.join("a"), dir.join("b"));
+        ok(&["sweep", "--quick", "--shard", "1/31", "-o", s(&a)]);
+        ok(&["sweep", "--quick", "--shard", "2/31", "-o", s(&b)]);
+        let merge = |out: &Path| {
+            ["merge", s(&a), s(&b), "-o", s(out)]
+                .map(String::from)
+                .to_vec()
+        };
+        kill_and_resume(
+            "kill-merge",
+            merge,
+            &["results.jsonl", "sweep.json"],
+            |whole, out| {
+                assert!(is_prefix(
+                    &whole.join("results.jsonl"),
+                    &out.join("results.jsonl")
+                ));
+                let meta = std::fs::read(out.join("sweep.json")).unwrap_or_default();
+                assert!(
+                    meta.is_empty() || meta == std::fs::read(whole.join("sweep.json")).unwrap()
+                );
+            },
+        );
+    }
+
+    #[test]
+    fn a_recording_killed_anywhere_is_the_start_of_the_whole_and_says_so() {
+        let demo = |out: &Path| {
+            std::fs::create_dir_all(out).unwrap();
+            ["demo", "--duration", "300", "-o", s(&out.join("demo.mcap"))]
+                .map(String::from)
+                .to_vec()
+        };
+        kill_and_resume("kill-record", demo, &["demo.mcap"], |whole, out| {
+            let (whole, killed) = (whole.join("demo.mcap"), out.join("demo.mcap"));
+            // Written in place, front to back: what a kill leaves is the start of the file.
+            assert!(is_prefix(&whole, &killed));
+            if !killed.exists() || std::fs::read(&killed).unwrap() == std::fs::read(&whole).unwrap()
+            {
+                return;
+            }
+            // Read back, it is either refused in one line or read with a warning that it
+            // ends early: never taken for a whole recording.
+            let out = bfuse(&["trace", "info", s(&killed)]);
+            let stderr = String::from_utf8_lossy(&out.stderr);
+            if out.status.success() {
+                assert!(stderr.contains("ends early"), "{stderr}");
+            } else {
+                assert_eq!(out.status.code(), Some(2), "{stderr}");
+                assert_eq!(stderr.trim_end().lines().count(), 1, "{stderr}");
+            }
+        });
+    }
+}
