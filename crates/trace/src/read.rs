@@ -343,7 +343,7 @@ const MAX_RECORD: usize = 1 << 30;
 /// without checking (an overflow panic in debug builds, garbage in release): the file is read
 /// as if it ended there.
 fn first_overrunning_chunk(bytes: &[u8]) -> Option<usize> {
-    const CHUNK: u8 = 0x06;
+    const CHUNK: u8 = op::CHUNK;
     let u64_at = |b: &[u8], at: usize| -> Option<u64> {
         Some(u64::from_le_bytes(b.get(at..at + 8)?.try_into().ok()?))
     };
@@ -375,6 +375,73 @@ fn first_overrunning_chunk(bytes: &[u8]) -> Option<usize> {
     None
 }
 
+/// The MCAP opcodes the reader parses.
+mod op {
+    pub const SCHEMA: u8 = 0x03;
+    pub const CHANNEL: u8 = 0x04;
+    pub const MESSAGE: u8 = 0x05;
+    pub const CHUNK: u8 = 0x06;
+    pub const DATA_END: u8 = 0x0F;
+}
+
+/// Whether every length a Schema or Channel record declares for its strings, bytes and
+/// metadata fits in what is left of the record. The `mcap` crate's parser reserves what a
+/// length says before it reads: a 23-byte record declaring a 2.7 GB string made it ask for
+/// 2.7 GB (found by fuzzing, 2026-12-22). Other records read have no length fields.
+fn lengths_fit(opcode: u8, data: &[u8]) -> bool {
+    /// Skips a u32-length-prefixed field at `at`: where the next starts, if it fits.
+    fn field(data: &[u8], at: usize) -> Option<usize> {
+        let len = u32::from_le_bytes(data.get(at..at.checked_add(4)?)?.try_into().ok()?);
+        let end = (at + 4).checked_add(usize::try_from(len).ok()?)?;
+        (end <= data.len()).then_some(end)
+    }
+    let fits = || -> Option<()> {
+        match opcode {
+            // id, name, encoding, data.
+            op::SCHEMA => {
+                let at = field(data, 2)?;
+                let at = field(data, at)?;
+                field(data, at)?;
+            }
+            // id, schema id, topic, message encoding, metadata (a byte length, then pairs).
+            op::CHANNEL => {
+                let at = field(data, 4)?;
+                let at = field(data, at)?;
+                let end = field(data, at)?;
+                let map = &data[at + 4..end];
+                let mut pair = 0;
+                while pair < map.len() {
+                    pair = field(map, field(map, pair)?)?;
+                }
+            }
+            _ => {}
+        }
+        Some(())
+    };
+    fits().is_some()
+}
+
+/// The compression the first chunk names (`zstd`, `lz4`), if a chunk names one: from the
+/// file-level records' own bytes, nothing parsed or decompressed.
+fn first_chunk_compression(bytes: &[u8]) -> Option<String> {
+    let u64_at = |b: &[u8], at: usize| -> Option<u64> {
+        Some(u64::from_le_bytes(b.get(at..at + 8)?.try_into().ok()?))
+    };
+    let mut pos = MCAP_MAGIC.len();
+    while pos + 9 <= bytes.len() {
+        let len = usize::try_from(u64_at(bytes, pos + 1)?).ok()?;
+        let body = bytes.get(pos + 9..pos + 9usize.checked_add(len)?)?;
+        if bytes[pos] == op::CHUNK {
+            // start, end, uncompressed size (8 each), crc (4), compression (4 + n).
+            let name_len = u32::from_le_bytes(body.get(28..32)?.try_into().ok()?) as usize;
+            let name = body.get(32..32usize.checked_add(name_len)?)?;
+            return Some(String::from_utf8_lossy(name).into_owned()).filter(|c| !c.is_empty());
+        }
+        pos += 9 + len;
+    }
+    None
+}
+
 fn read_mcap(bytes: &[u8]) -> Result<Raw, TraceError> {
     use mcap::records::Record;
     let bytes = match first_overrunning_chunk(bytes) {
@@ -392,7 +459,6 @@ fn read_mcap(bytes: &[u8]) -> Result<Raw, TraceError> {
     let mut topics: Vec<(String, String, String)> = Vec::new();
     let mut messages = Vec::new();
     let mut truncated = None;
-    let mut compression = None;
     let mut footer = false;
     while let Some(event) = reader.next_event() {
         let (opcode, data) = match event {
@@ -409,6 +475,20 @@ fn read_mcap(bytes: &[u8]) -> Result<Raw, TraceError> {
                 break;
             }
         };
+        // Only the records read are parsed, and only once their lengths fit (the parser
+        // reserves what a length says before reading it).
+        if !matches!(
+            opcode,
+            op::SCHEMA | op::CHANNEL | op::MESSAGE | op::DATA_END
+        ) {
+            continue;
+        }
+        if !lengths_fit(opcode, data) {
+            truncated = Some(format!(
+                "record {opcode:#04x} declares a field longer than the record"
+            ));
+            break;
+        }
         match mcap::parse_record(opcode, data) {
             Ok(Record::Schema { header, .. }) => {
                 schemas.insert(header.id, header.name);
@@ -445,21 +525,7 @@ fn read_mcap(bytes: &[u8]) -> Result<Raw, TraceError> {
         return Err(TraceError::Mcap(reason.clone()));
     }
     // Compression, from the first chunk's header (file-level records only, no decompressing).
-    if let Ok(records) = mcap::read::LinearReader::new_with_options(
-        bytes,
-        mcap::read::Options::IgnoreEndMagic.into(),
-    ) {
-        for record in records {
-            match record {
-                Ok(Record::Chunk { header, .. }) => {
-                    compression = Some(header.compression).filter(|c| !c.is_empty());
-                    break;
-                }
-                Ok(_) => {}
-                Err(_) => break,
-            }
-        }
-    }
+    let compression = first_chunk_compression(bytes);
     // A recording that was killed has no footer: it may end cleanly between chunks.
     if truncated.is_none() && !(footer && bytes.ends_with(MCAP_MAGIC)) {
         truncated = Some("no footer".to_string());

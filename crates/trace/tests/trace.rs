@@ -260,6 +260,40 @@ mod bad_input {
     }
 
     #[test]
+    fn a_string_longer_than_its_record_is_an_error_not_a_huge_allocation() {
+        // Found by the fuzzer (issue 34's campaign, 2026-12-22): a 23-byte Header record
+        // declaring a 2.7 GB string made the mcap crate's parser reserve 2.7 GB. The read
+        // runs in this test binary again, under a 1 GB address-space limit, where asking for
+        // 2.7 GB aborts the process.
+        const CHILD: &str = "BFUSE_TRACE_READ_UNDER_LIMIT";
+        let path = format!(
+            "{}/tests/data/fuzz-huge-string.mcap",
+            env!("CARGO_MANIFEST_DIR")
+        );
+        if std::env::var_os(CHILD).is_some() {
+            let bytes = std::fs::read(path).unwrap();
+            assert!(read_trace(&bytes, &ReadOptions::default()).is_err());
+            return;
+        }
+        let me = std::env::current_exe().unwrap();
+        let out = std::process::Command::new("sh")
+            .arg("-c")
+            .arg(r#"ulimit -v 1048576 && exec "$0" --exact "$1" --test-threads 1"#)
+            .arg(me)
+            .arg("bad_input::a_string_longer_than_its_record_is_an_error_not_a_huge_allocation")
+            .env(CHILD, "1")
+            .output()
+            .unwrap();
+        let said = String::from_utf8_lossy(&out.stdout);
+        assert!(
+            out.status.success(),
+            "{said}{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        assert!(said.contains("1 passed"), "the read did not run: {said}");
+    }
+
+    #[test]
     fn text_is_not_a_trace() {
         let e = read_trace(b"hello", &ReadOptions::default()).unwrap_err();
         assert!(matches!(e, TraceError::UnknownFormat(_)), "{e}");
