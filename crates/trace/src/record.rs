@@ -104,12 +104,28 @@ impl<'a> From<&'a sim::StepView<'a>> for StepRecord<'a> {
 /// Why a trace could not be written.
 #[derive(Debug, thiserror::Error)]
 pub enum RecordError {
-    /// The MCAP writer failed (most often: the output could not be written).
-    #[error("writing the trace: {0}")]
-    Mcap(#[from] mcap::McapError),
+    /// The MCAP writer failed (most often: the output could not be written). The I/O error
+    /// itself is said, once: the MCAP error's own words only name its kind.
+    #[error("writing the trace: {}", mcap_words(.0))]
+    Mcap(mcap::McapError),
     /// A message of a type a trace has no schema for.
     #[error("a trace cannot hold {0} messages")]
     UnknownType(String),
+}
+
+impl From<mcap::McapError> for RecordError {
+    fn from(e: mcap::McapError) -> RecordError {
+        RecordError::Mcap(e)
+    }
+}
+
+/// An MCAP error in one phrase: the I/O error under it (`No space left on device`), or its
+/// own words.
+fn mcap_words(e: &mcap::McapError) -> String {
+    match e {
+        mcap::McapError::Io(io) => io.to_string(),
+        other => other.to_string(),
+    }
 }
 
 /// A topic of a trace.
