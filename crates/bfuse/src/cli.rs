@@ -909,8 +909,8 @@ pub struct ServeArgs {
     #[arg(long, default_value = "recordings", value_name = "DIR")]
     pub dir: PathBuf,
     /// The most tabs (sessions, each a simulator at 10 Hz) open at once; one more is refused
-    /// with a page and a close message naming this limit. The default is what a 2-core
-    /// machine holds at real time with no frame dropped (docs/reliability.md).
+    /// with a page and a close message naming this limit. A 2-core machine holds the default
+    /// at a sixth of one core (docs/reliability.md).
     #[arg(long, default_value_t = 100, value_name = "N")]
     pub max_sessions: usize,
 }

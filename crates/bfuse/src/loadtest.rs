@@ -14,7 +14,9 @@
 //!
 //! With `--churn` the sessions come and go instead (each held a seeded 1 to 10 s, then
 //! closed and opened again): a soak, the server's memory sampled every `--sample` seconds.
-//! A session refused or dropped by the server under its limit is an error.
+//! A session refused or dropped by the server under its limit is an error; with `--churn` a
+//! session opened again at once may find its last one's place not yet given back: that
+//! refusal is counted (`refused`) and the session tried again 100 ms later.
 
 use crate::cli::ServeBenchArgs;
 use anyhow::{Context, Result, anyhow, bail};
@@ -83,7 +85,7 @@ pub fn serve(args: &ServeBenchArgs) -> Result<()> {
     );
     if args.churn {
         println!(
-            "sessions  opened  latency p50 ms  p99 ms  server CPU %  RSS MB: first sample, last, most (VmHWM)"
+            "sessions  opened  refused  latency p50 ms  p99 ms  server CPU %  RSS MB: first sample, last, most (VmHWM)"
         );
     } else {
         println!(
@@ -99,8 +101,9 @@ pub fn serve(args: &ServeBenchArgs) -> Result<()> {
             let rss = &level.rss_samples_kb;
             let mb = |kb: u64| kb as f64 / 1024.0;
             println!(
-                "{sessions:>8}  {:>6}  {:>14.1}  {:>6.1}  {:>12.1}  {:.1}, {:.1}, {:.1}",
+                "{sessions:>8}  {:>6}  {:>7}  {:>14.1}  {:>6.1}  {:>12.1}  {:.1}, {:.1}, {:.1}",
                 level.opened,
+                level.refused,
                 level.latency.quantile(0.5),
                 level.latency.quantile(0.99),
                 level.cpu_percent,
@@ -273,6 +276,7 @@ struct Level {
     states: u64,
     dropped: u64,
     opened: u64,
+    refused: u64,
     latency: Samples,
     interval: Samples,
     cpu_percent: f64,
@@ -296,6 +300,7 @@ struct ClientFigures {
     states: u64,
     expected: f64,
     opened: u64,
+    refused: u64,
     latency: Vec<f64>,
     interval: Vec<f64>,
 }
@@ -348,6 +353,7 @@ async fn measure(server: &Server, args: &ServeBenchArgs, sessions: usize) -> Res
         let figures = client.await.context("a client")??;
         level.states += figures.states;
         level.opened += figures.opened;
+        level.refused += figures.refused;
         expected += figures.expected;
         level.latency.0.extend(figures.latency);
         level.interval.0.extend(figures.interval);
@@ -371,10 +377,25 @@ async fn client(
     let mut first = true;
     while !phase.stop.load(Ordering::Relaxed) {
         let hold = churn.then(|| Duration::from_secs_f64(rng.random_range(1.0..10.0)));
-        session(address, &phase, hold, first, &mut rng, &mut figures).await?;
-        first = false;
+        match session(address, &phase, hold, first, &mut rng, &mut figures).await? {
+            Greeted::Yes => first = false,
+            // A session closed a moment ago may still hold its place: opened again at once,
+            // at the limit, it can be refused. Counted, and tried again.
+            Greeted::Refused(_) if !first => {
+                figures.refused += 1;
+                tokio::time::sleep(DRIVE_EVERY).await;
+            }
+            Greeted::Refused(text) => bail!("a session was refused: {text}"),
+        }
     }
     Ok(figures)
+}
+
+/// Whether a session was opened.
+enum Greeted {
+    Yes,
+    /// Refused, with the server's words.
+    Refused(String),
 }
 
 /// One session: greeted, then a drive message every 100 ms until the level stops (or `hold`
@@ -386,7 +407,7 @@ async fn session(
     first: bool,
     rng: &mut Xoshiro256PlusPlus,
     figures: &mut ClientFigures,
-) -> Result<()> {
+) -> Result<Greeted> {
     let (socket, _) = tokio_tungstenite::connect_async(format!("ws://{address}/ws"))
         .await
         .with_context(|| format!("connecting to ws://{address}/ws"))?;
@@ -395,7 +416,7 @@ async fn session(
         match stream.next().await {
             Some(Ok(Message::Text(text))) if text.contains("\"hello\"") => break,
             Some(Ok(Message::Text(text))) if text.contains("\"error\"") => {
-                bail!("a session was refused: {text}")
+                return Ok(Greeted::Refused(text.to_string()));
             }
             Some(Ok(_)) => {}
             _ => bail!("a session closed before its hello"),
@@ -469,7 +490,7 @@ async fn session(
     }
     figures.opened += 1;
     let _ = sink.send(Message::Close(None)).await;
-    Ok(())
+    Ok(Greeted::Yes)
 }
 
 /// The turn axis a state shows: `"axes":[forward,turn]`.
