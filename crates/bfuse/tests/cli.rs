@@ -3149,13 +3149,62 @@ mod kill_anywhere {
         }
     }
 
+    /// What a run again after a kill must share with the unkilled run.
+    #[derive(Clone, Copy)]
+    enum Same<'a> {
+        /// These files, byte for byte.
+        Files(&'a [&'a str]),
+        /// Every file the unkilled run left in its folder and below (hidden ones aside: a
+        /// file being written whole, that a kill can leave beside), and no other: byte for
+        /// byte, but `lines` (appended by many threads as they finish) as sorted lines, and
+        /// `words` (that name the folder or the time taken) only there.
+        Folder {
+            lines: &'a [&'a str],
+            words: &'a [&'a str],
+        },
+    }
+
+    /// The files under `dir`, as paths relative to it, hidden ones left out.
+    fn visible_files(dir: &Path) -> Vec<String> {
+        let mut files = Vec::new();
+        let mut folders = vec![dir.to_path_buf()];
+        while let Some(folder) = folders.pop() {
+            for entry in std::fs::read_dir(&folder).unwrap() {
+                let path = entry.unwrap().path();
+                if path.file_name().unwrap().to_string_lossy().starts_with('.') {
+                    continue;
+                }
+                if path.is_dir() {
+                    folders.push(path);
+                } else {
+                    let relative = path.strip_prefix(dir).unwrap();
+                    files.push(relative.to_string_lossy().into_owned());
+                }
+            }
+        }
+        files.sort();
+        files
+    }
+
+    /// A file's lines, sorted.
+    fn sorted_lines(path: &Path) -> Vec<String> {
+        let mut lines: Vec<String> = std::fs::read_to_string(path)
+            .unwrap()
+            .lines()
+            .map(String::from)
+            .collect();
+        lines.sort();
+        lines
+    }
+
     /// Runs `whole(out)` once unkilled, timing it; then, for each of [`KILLS`] moments drawn
     /// (seed 34) across that time, into a fresh folder: killed there, `check`ed, run again,
-    /// and the files named compared byte for byte. Returns how many moments fell inside a run.
+    /// and compared with the unkilled run as `same` says. Returns how many moments fell
+    /// inside a run (printed, with `--nocapture`, for docs/reliability.md).
     fn kill_and_resume(
         name: &str,
         whole: impl Fn(&Path) -> Vec<String>,
-        files: &[&str],
+        same: Same,
         check: impl Fn(&Path, &Path),
     ) -> usize {
         let dir = scratch(name);
@@ -3166,6 +3215,7 @@ mod kill_anywhere {
         let took = started.elapsed();
         let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(34);
         let mut killed = 0;
+        let mut compared = 0;
         for i in 0..KILLS {
             let out = dir.join(format!("killed-{i}"));
             let args = whole(&out);
@@ -3176,17 +3226,46 @@ mod kill_anywhere {
                 check(&reference, &out);
             }
             ok(&args);
-            for file in files {
-                let (want, got) = (reference.join(file), out.join(file));
-                assert!(
-                    std::fs::read(&want).unwrap() == std::fs::read(&got).unwrap(),
-                    "{name}: {file} differs after a kill at {moment:?} of {took:?}"
-                );
+            let after = format!("after a kill at {moment:?} of {took:?}");
+            match same {
+                Same::Files(files) => {
+                    for file in files {
+                        let (want, got) = (reference.join(file), out.join(file));
+                        assert!(
+                            std::fs::read(&want).unwrap() == std::fs::read(&got).unwrap(),
+                            "{name}: {file} differs {after}"
+                        );
+                    }
+                    compared = files.len();
+                }
+                Same::Folder { lines, words } => {
+                    let files = visible_files(&reference);
+                    assert_eq!(files, visible_files(&out), "{name}: other files {after}");
+                    for file in &files {
+                        let (want, got) = (reference.join(file), out.join(file));
+                        if lines.contains(&file.as_str()) {
+                            assert!(
+                                sorted_lines(&want) == sorted_lines(&got),
+                                "{name}: {file}'s lines differ {after}"
+                            );
+                        } else if !words.contains(&file.as_str()) {
+                            assert!(
+                                std::fs::read(&want).unwrap() == std::fs::read(&got).unwrap(),
+                                "{name}: {file} differs {after}"
+                            );
+                        }
+                    }
+                    compared = files.len() - words.len();
+                }
             }
         }
         assert!(
             killed >= 3,
             "{name}: only {killed} of {KILLS} kills fell inside a run"
+        );
+        eprintln!(
+            "{name}: {killed} of {KILLS} kills fell inside a {} ms run; after each, run again: {compared} files the same as the unkilled run's",
+            took.as_millis()
         );
         killed
     }
@@ -3216,7 +3295,7 @@ mod kill_anywhere {
         kill_and_resume(
             "kill-sweep",
             sweep,
-            &["results.jsonl", "sweep.json"],
+            Same::Files(&["results.jsonl", "sweep.json"]),
             |whole, out| {
                 // One thread appends in the plan's order: what is on disk is the start of it.
                 assert!(is_prefix(
@@ -3250,7 +3329,7 @@ mod kill_anywhere {
         kill_and_resume(
             "kill-merge",
             merge,
-            &["results.jsonl", "sweep.json"],
+            Same::Files(&["results.jsonl", "sweep.json"]),
             |whole, out| {
                 assert!(is_prefix(
                     &whole.join("results.jsonl"),
@@ -3272,24 +3351,107 @@ mod kill_anywhere {
                 .map(String::from)
                 .to_vec()
         };
-        kill_and_resume("kill-record", demo, &["demo.mcap"], |whole, out| {
-            let (whole, killed) = (whole.join("demo.mcap"), out.join("demo.mcap"));
-            // Written in place, front to back: what a kill leaves is the start of the file.
-            assert!(is_prefix(&whole, &killed));
-            if !killed.exists() || std::fs::read(&killed).unwrap() == std::fs::read(&whole).unwrap()
-            {
-                return;
+        kill_and_resume(
+            "kill-record",
+            demo,
+            Same::Files(&["demo.mcap"]),
+            |whole, out| {
+                let (whole, killed) = (whole.join("demo.mcap"), out.join("demo.mcap"));
+                // Written in place, front to back: what a kill leaves is the start of the file.
+                assert!(is_prefix(&whole, &killed));
+                if !killed.exists()
+                    || std::fs::read(&killed).unwrap() == std::fs::read(&whole).unwrap()
+                {
+                    return;
+                }
+                // Read back, it is either refused in one line or read with a warning that it
+                // ends early: never taken for a whole recording.
+                let out = bfuse(&["trace", "info", s(&killed)]);
+                let stderr = String::from_utf8_lossy(&out.stderr);
+                if out.status.success() {
+                    assert!(stderr.contains("ends early"), "{stderr}");
+                } else {
+                    assert_eq!(out.status.code(), Some(2), "{stderr}");
+                    assert_eq!(stderr.trim_end().lines().count(), 1, "{stderr}");
+                }
+            },
+        );
+    }
+
+    /// Every file a kill left under `out` is byte-identical to the unkilled run's of that
+    /// name (written whole, or not at all), `but` aside.
+    fn only_whole_files(whole: &Path, out: &Path, but: &[&str]) {
+        if !out.exists() {
+            return;
+        }
+        for file in visible_files(out) {
+            if but.contains(&file.as_str()) {
+                continue;
             }
-            // Read back, it is either refused in one line or read with a warning that it
-            // ends early: never taken for a whole recording.
-            let out = bfuse(&["trace", "info", s(&killed)]);
-            let stderr = String::from_utf8_lossy(&out.stderr);
-            if out.status.success() {
-                assert!(stderr.contains("ends early"), "{stderr}");
-            } else {
-                assert_eq!(out.status.code(), Some(2), "{stderr}");
-                assert_eq!(stderr.trim_end().lines().count(), 1, "{stderr}");
-            }
+            let want = std::fs::read(whole.join(&file));
+            assert!(
+                want.is_ok_and(|w| w == std::fs::read(out.join(&file)).unwrap()),
+                "{file}: a kill left part of it, or a file the unkilled run did not write"
+            );
+        }
+    }
+
+    #[test]
+    fn teach_killed_anywhere_leaves_only_whole_files_and_runs_again_to_the_same_bytes() {
+        let teach = |out: &Path| {
+            [
+                "teach",
+                "--style",
+                "left",
+                "--direction",
+                "cw",
+                "--rounds",
+                "1",
+                "-o",
+                s(out),
+            ]
+            .map(String::from)
+            .to_vec()
+        };
+        let same = Same::Folder {
+            lines: &[],
+            words: &[],
+        };
+        kill_and_resume("kill-teach", teach, same, |whole, out| {
+            only_whole_files(whole, out, &[]);
         });
+    }
+
+    #[test]
+    fn reproduce_killed_anywhere_resumes_to_the_same_bytes() {
+        let reproduce = |out: &Path| {
+            ["reproduce", "--quick", "-o", s(out)]
+                .map(String::from)
+                .to_vec()
+        };
+        // The sweep's threads append its lines as they finish; the report's words name
+        // its folder and the time it took.
+        let lines = &["results/results.jsonl"];
+        let words = &["report.md", "index.html"];
+        kill_and_resume(
+            "kill-reproduce",
+            reproduce,
+            Same::Folder { lines, words },
+            |whole, out| {
+                // What a kill left of the results: whole lines of the unkilled run's (the
+                // last may be cut short: a resume drops it), in any order.
+                let results = out.join("results/results.jsonl");
+                if let Ok(text) = std::fs::read_to_string(&results) {
+                    let all = sorted_lines(&whole.join("results/results.jsonl"));
+                    let complete = text.rsplit_once('\n').map_or("", |(done, _)| done);
+                    for line in complete.lines() {
+                        assert!(all.binary_search(&line.to_string()).is_ok(), "{line}");
+                    }
+                }
+                let mut but = vec!["results/results.jsonl"];
+                but.extend(words);
+                only_whole_files(whole, out, &but);
+            },
+        );
     }
 }
