@@ -10,10 +10,16 @@
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 if [ "${1:-}" != inside ]; then
-  if unshare -m true 2>/dev/null; then
-    exec unshare -m bash "$0" inside
-  fi
-  exec unshare -rm bash "$0" inside
+  # Where neither may mount a tmpfs (a container without the privilege, user namespaces
+  # turned off), the check says so and is skipped: it cannot fail for the machine's sake.
+  probe='d=$(mktemp -d) && mount -t tmpfs -o size=64k tmpfs "$d" && umount "$d"; r=$?; rmdir "$d"; exit $r'
+  for how in -m -rm; do
+    if unshare "$how" bash -c "$probe" 2>/dev/null; then
+      exec unshare "$how" bash "$0" inside
+    fi
+  done
+  echo "   SKIPPED: no mount namespace here may mount a tmpfs (unshare -m and unshare -rm both refused); the full-disk check did not run"
+  exit 0
 fi
 bfuse="$PWD/target/release/bfuse"
 roomy=$(mktemp -d)

@@ -7,5 +7,6 @@
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 bfuse=target/release/bfuse
-"$bfuse" bench serve --sessions 1,10,50 --seconds 10 | sed 's/^/   /'
-"$bfuse" bench serve --sessions 20 --churn --seconds 40 --sample 5 --rss-growth-limit 32 | sed 's/^/   /'
+# Each run stops by itself; `timeout` bounds it should a server or a client hang (exit 124).
+timeout 180 "$bfuse" bench serve --sessions 1,10,50 --seconds 10 | sed 's/^/   /'
+timeout 180 "$bfuse" bench serve --sessions 20 --churn --seconds 40 --sample 5 --rss-growth-limit 32 | sed 's/^/   /'
