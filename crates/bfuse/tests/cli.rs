@@ -1421,7 +1421,7 @@ mod learning {
     fn learn_dmax_auto_prints_the_cross_validation_curve_and_writes_its_choice() {
         let dir = scratch("learn-dmax-auto");
         let demo = dir.join("left.mcap");
-        ok(&["demo", "--duration", "120", "-o", s(&demo)]);
+        ok(&["demo", "--duration", "300", "-o", s(&demo)]);
         let (controller, report) = (dir.join("c.json"), dir.join("r.json"));
         let args = [
             "learn",
@@ -2539,6 +2539,56 @@ mod benchmarks {
         let err = fails(&[&args[..], &["--processes", "0"]].concat());
         assert!(err.contains("--processes"), "{err}");
     }
+
+    /// Issue 34: `bench serve` starts its own server and reports each level; a session the
+    /// server refuses or drops under its limit fails it.
+    #[test]
+    fn bench_serve_measures_each_level_of_sessions_and_a_soak() {
+        let out = ok(&["bench", "serve", "--sessions", "1,3", "--seconds", "2"]);
+        let rows: Vec<&str> = out
+            .lines()
+            .filter(|l| l.trim_start().starts_with(|c: char| c.is_ascii_digit()))
+            .collect();
+        assert_eq!(rows.len(), 2, "{out}");
+        for (row, sessions) in rows.iter().zip([1, 3]) {
+            let cells: Vec<f64> = row.split_whitespace().map(|c| c.parse().unwrap()).collect();
+            assert_eq!(cells[0], f64::from(sessions), "{row}");
+            // States came (about 20 a session in 2 s), each answering a drive within 1 s.
+            assert!(cells[1] >= f64::from(sessions * 10), "{row}");
+            assert!(cells[3] > 0.0 && cells[4] < 1000.0, "{row}");
+        }
+        let soak = ok(&[
+            "bench",
+            "serve",
+            "--sessions",
+            "3",
+            "--seconds",
+            "3",
+            "--churn",
+            "--sample",
+            "1",
+        ]);
+        assert!(soak.contains("RSS MB every 1 s: "), "{soak}");
+        let e = fails(&["bench", "serve", "--sessions", "5", "--max-sessions", "2"]);
+        assert!(e.contains("--max-sessions 2"), "{e}");
+        let e = fails(&["bench", "serve", "--sessions", "1,x"]);
+        assert!(e.contains("--sessions"), "{e}");
+        let e = fails(&[
+            "bench",
+            "serve",
+            "--sessions",
+            "2",
+            "--churn",
+            "--seconds",
+            "3",
+            "--sample",
+            "1",
+            "--rss-growth-limit=-1",
+        ]);
+        assert!(e.contains("--rss-growth-limit -1"), "{e}");
+        let e = fails(&["serve", "--max-sessions", "0"]);
+        assert!(e.contains("--max-sessions"), "{e}");
+    }
 }
 
 /// What a newcomer's first hour met (issue 17): each is refused in one line, before any
@@ -3102,5 +3152,348 @@ mod annotating {
             s(&yaml),
         ]);
         assert!(err.contains("bfuse world annotate"), "{err}");
+    }
+}
+
+/// Issue 34: a command SIGKILLed at seeded random moments, then run again, ends with the
+/// bytes of a run never killed; what a kill leaves is never taken for a whole result.
+mod kill_anywhere {
+    use super::*;
+    use rand::{RngExt, SeedableRng};
+    use std::process::Stdio;
+    use std::time::{Duration, Instant};
+
+    /// Kill points a command is given.
+    const KILLS: usize = 10;
+
+    /// Runs bfuse with `args`, SIGKILLed once `after` has passed; whether it was killed
+    /// (false: it had finished by itself, successfully).
+    fn killed_after(args: &[&str], after: Duration) -> bool {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_bfuse"))
+            .args(args)
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .spawn()
+            .unwrap();
+        let deadline = Instant::now() + after;
+        loop {
+            if let Some(status) = child.try_wait().unwrap() {
+                assert!(status.success(), "bfuse {args:?} failed before its kill");
+                return false;
+            }
+            if Instant::now() >= deadline {
+                // Child::kill is SIGKILL.
+                child.kill().unwrap();
+                child.wait().unwrap();
+                return true;
+            }
+            std::thread::sleep(Duration::from_millis(1));
+        }
+    }
+
+    /// What a run again after a kill must share with the unkilled run.
+    #[derive(Clone, Copy)]
+    enum Same<'a> {
+        /// These files, byte for byte.
+        Files(&'a [&'a str]),
+        /// Every file the unkilled run left in its folder and below (hidden ones aside: a
+        /// file being written whole, that a kill can leave beside), and no other: byte for
+        /// byte, but `lines` (appended by many threads as they finish) as sorted lines, and
+        /// `words` (that name the folder or the time taken) only there.
+        Folder {
+            lines: &'a [&'a str],
+            words: &'a [&'a str],
+        },
+    }
+
+    /// The files under `dir`, as paths relative to it, hidden ones left out.
+    fn visible_files(dir: &Path) -> Vec<String> {
+        let mut files = Vec::new();
+        let mut folders = vec![dir.to_path_buf()];
+        while let Some(folder) = folders.pop() {
+            for entry in std::fs::read_dir(&folder).unwrap() {
+                let path = entry.unwrap().path();
+                if path.file_name().unwrap().to_string_lossy().starts_with('.') {
+                    continue;
+                }
+                if path.is_dir() {
+                    folders.push(path);
+                } else {
+                    let relative = path.strip_prefix(dir).unwrap();
+                    files.push(relative.to_string_lossy().into_owned());
+                }
+            }
+        }
+        files.sort();
+        files
+    }
+
+    /// A file's lines, sorted.
+    fn sorted_lines(path: &Path) -> Vec<String> {
+        let mut lines: Vec<String> = std::fs::read_to_string(path)
+            .unwrap()
+            .lines()
+            .map(String::from)
+            .collect();
+        lines.sort();
+        lines
+    }
+
+    /// Runs `whole(out)` once unkilled, timing it; then, for each of [`KILLS`] moments drawn
+    /// (seed 34) across that time, into a fresh folder: killed there, `check`ed, run again,
+    /// and compared with the unkilled run as `same` says. Returns how many moments fell
+    /// inside a run (printed, with `--nocapture`, for docs/reliability.md).
+    fn kill_and_resume(
+        name: &str,
+        whole: impl Fn(&Path) -> Vec<String>,
+        same: Same,
+        check: impl Fn(&Path, &Path),
+    ) -> usize {
+        let dir = scratch(name);
+        let reference = dir.join("whole");
+        let started = Instant::now();
+        let args = whole(&reference);
+        ok(&args.iter().map(String::as_str).collect::<Vec<_>>());
+        let took = started.elapsed();
+        let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(34);
+        let mut killed = 0;
+        let mut compared = 0;
+        for i in 0..KILLS {
+            let out = dir.join(format!("killed-{i}"));
+            let args = whole(&out);
+            let args: Vec<&str> = args.iter().map(String::as_str).collect();
+            let moment = took.mul_f64(rng.random_range(0.0..1.0));
+            if killed_after(&args, moment) {
+                killed += 1;
+                check(&reference, &out);
+            }
+            ok(&args);
+            let after = format!("after a kill at {moment:?} of {took:?}");
+            match same {
+                Same::Files(files) => {
+                    for file in files {
+                        let (want, got) = (reference.join(file), out.join(file));
+                        assert!(
+                            std::fs::read(&want).unwrap() == std::fs::read(&got).unwrap(),
+                            "{name}: {file} differs {after}"
+                        );
+                    }
+                    compared = files.len();
+                }
+                Same::Folder { lines, words } => {
+                    let files = visible_files(&reference);
+                    assert_eq!(files, visible_files(&out), "{name}: other files {after}");
+                    for file in &files {
+                        let (want, got) = (reference.join(file), out.join(file));
+                        if lines.contains(&file.as_str()) {
+                            assert!(
+                                sorted_lines(&want) == sorted_lines(&got),
+                                "{name}: {file}'s lines differ {after}"
+                            );
+                        } else if !words.contains(&file.as_str()) {
+                            assert!(
+                                std::fs::read(&want).unwrap() == std::fs::read(&got).unwrap(),
+                                "{name}: {file} differs {after}"
+                            );
+                        }
+                    }
+                    compared = files.len() - words.len();
+                }
+            }
+        }
+        assert!(
+            killed >= 3,
+            "{name}: only {killed} of {KILLS} kills fell inside a run"
+        );
+        eprintln!(
+            "{name}: {killed} of {KILLS} kills fell inside a {} ms run; after each, run again: {compared} files the same as the unkilled run's",
+            took.as_millis()
+        );
+        killed
+    }
+
+    /// A file a kill left: empty, absent, or a byte prefix of the whole run's.
+    fn is_prefix(whole: &Path, killed: &Path) -> bool {
+        let whole = std::fs::read(whole).unwrap();
+        std::fs::read(killed).map_or(true, |k| whole.starts_with(&k))
+    }
+
+    #[test]
+    fn a_sweep_killed_anywhere_resumes_to_the_same_bytes() {
+        let sweep = |out: &Path| {
+            [
+                "sweep",
+                "--quick",
+                "--shard",
+                "1/31",
+                "--threads",
+                "1",
+                "-o",
+                s(out),
+            ]
+            .map(String::from)
+            .to_vec()
+        };
+        kill_and_resume(
+            "kill-sweep",
+            sweep,
+            Same::Files(&["results.jsonl", "sweep.json"]),
+            |whole, out| {
+                // One thread appends in the plan's order: what is on disk is the start of it.
+                assert!(is_prefix(
+                    &whole.join("results.jsonl"),
+                    &out.join("results.jsonl")
+                ));
+                // The description is written whole or not at all.
+                assert!(is_prefix(
+                    &whole.join("sweep.json"),
+                    &out.join("sweep.json")
+                ));
+                let meta = std::fs::read(out.join("sweep.json")).unwrap_or_default();
+                assert!(
+                    meta.is_empty() || meta == std::fs::read(whole.join("sweep.json")).unwrap()
+                );
+            },
+        );
+    }
+
+    #[test]
+    fn a_merge_killed_anywhere_resumes_to_the_same_bytes() {
+        let dir = scratch("kill-merge-shards");
+        let (a, b) = (dir.join("a"), dir.join("b"));
+        ok(&["sweep", "--quick", "--shard", "1/31", "-o", s(&a)]);
+        ok(&["sweep", "--quick", "--shard", "2/31", "-o", s(&b)]);
+        let merge = |out: &Path| {
+            ["merge", s(&a), s(&b), "-o", s(out)]
+                .map(String::from)
+                .to_vec()
+        };
+        kill_and_resume(
+            "kill-merge",
+            merge,
+            Same::Files(&["results.jsonl", "sweep.json"]),
+            |whole, out| {
+                assert!(is_prefix(
+                    &whole.join("results.jsonl"),
+                    &out.join("results.jsonl")
+                ));
+                let meta = std::fs::read(out.join("sweep.json")).unwrap_or_default();
+                assert!(
+                    meta.is_empty() || meta == std::fs::read(whole.join("sweep.json")).unwrap()
+                );
+            },
+        );
+    }
+
+    #[test]
+    fn a_recording_killed_anywhere_is_the_start_of_the_whole_and_says_so() {
+        let demo = |out: &Path| {
+            std::fs::create_dir_all(out).unwrap();
+            ["demo", "--duration", "300", "-o", s(&out.join("demo.mcap"))]
+                .map(String::from)
+                .to_vec()
+        };
+        kill_and_resume(
+            "kill-record",
+            demo,
+            Same::Files(&["demo.mcap"]),
+            |whole, out| {
+                let (whole, killed) = (whole.join("demo.mcap"), out.join("demo.mcap"));
+                // Written in place, front to back: what a kill leaves is the start of the file.
+                assert!(is_prefix(&whole, &killed));
+                if !killed.exists()
+                    || std::fs::read(&killed).unwrap() == std::fs::read(&whole).unwrap()
+                {
+                    return;
+                }
+                // Read back, it is either refused in one line or read with a warning that it
+                // ends early: never taken for a whole recording.
+                let out = bfuse(&["trace", "info", s(&killed)]);
+                let stderr = String::from_utf8_lossy(&out.stderr);
+                if out.status.success() {
+                    assert!(stderr.contains("ends early"), "{stderr}");
+                } else {
+                    assert_eq!(out.status.code(), Some(2), "{stderr}");
+                    assert_eq!(stderr.trim_end().lines().count(), 1, "{stderr}");
+                }
+            },
+        );
+    }
+
+    /// Every file a kill left under `out` is byte-identical to the unkilled run's of that
+    /// name (written whole, or not at all), `but` aside.
+    fn only_whole_files(whole: &Path, out: &Path, but: &[&str]) {
+        if !out.exists() {
+            return;
+        }
+        for file in visible_files(out) {
+            if but.contains(&file.as_str()) {
+                continue;
+            }
+            let want = std::fs::read(whole.join(&file));
+            assert!(
+                want.is_ok_and(|w| w == std::fs::read(out.join(&file)).unwrap()),
+                "{file}: a kill left part of it, or a file the unkilled run did not write"
+            );
+        }
+    }
+
+    #[test]
+    fn teach_killed_anywhere_leaves_only_whole_files_and_runs_again_to_the_same_bytes() {
+        let teach = |out: &Path| {
+            [
+                "teach",
+                "--style",
+                "left",
+                "--direction",
+                "cw",
+                "--rounds",
+                "1",
+                "-o",
+                s(out),
+            ]
+            .map(String::from)
+            .to_vec()
+        };
+        let same = Same::Folder {
+            lines: &[],
+            words: &[],
+        };
+        kill_and_resume("kill-teach", teach, same, |whole, out| {
+            only_whole_files(whole, out, &[]);
+        });
+    }
+
+    #[test]
+    fn reproduce_killed_anywhere_resumes_to_the_same_bytes() {
+        let reproduce = |out: &Path| {
+            ["reproduce", "--quick", "-o", s(out)]
+                .map(String::from)
+                .to_vec()
+        };
+        // The sweep's threads append its lines as they finish; the report's words name
+        // its folder and the time it took.
+        let lines = &["results/results.jsonl"];
+        let words = &["report.md", "index.html"];
+        kill_and_resume(
+            "kill-reproduce",
+            reproduce,
+            Same::Folder { lines, words },
+            |whole, out| {
+                // What a kill left of the results: whole lines of the unkilled run's (the
+                // last may be cut short: a resume drops it), in any order.
+                let results = out.join("results/results.jsonl");
+                if let Ok(text) = std::fs::read_to_string(&results) {
+                    let all = sorted_lines(&whole.join("results/results.jsonl"));
+                    let complete = text.rsplit_once('\n').map_or("", |(done, _)| done);
+                    for line in complete.lines() {
+                        assert!(all.binary_search(&line.to_string()).is_ok(), "{line}");
+                    }
+                }
+                let mut but = vec!["results/results.jsonl"];
+                but.extend(words);
+                only_whole_files(whole, out, &but);
+            },
+        );
     }
 }
