@@ -7,8 +7,9 @@
 #   FUZZ_SECONDS=600 bash tools/fuzz/run.sh  # a campaign: 10 minutes a target
 #   FUZZ_TARGETS="trace ws_message" bash tools/fuzz/run.sh  # some targets only
 #
-# The corpus grown by a run goes to a scratch folder, not into the repository: the seeds stay
-# small. Each target's last line (runs, coverage, corpus) is printed.
+# libFuzzer is seeded (-seed=1), so a CI run is the same search each time as far as the time
+# budget allows. The corpus grown by a run goes to a scratch folder, not into the repository:
+# the seeds stay small. Each target's last line (runs, coverage, corpus) is printed.
 set -euo pipefail
 cd "$(dirname "$0")/../../fuzz"
 seconds="${FUZZ_SECONDS:-30}"
@@ -32,7 +33,7 @@ run_one() {
   cp seeds/"$target"/* "$scratch/$target"/
   # -rss_limit_mb: a parser asked to allocate past 2 GB is a finding, not a machine to fill.
   if cargo +nightly fuzz run -O "$target" "$scratch/$target" -- \
-      -max_total_time="$seconds" -rss_limit_mb=2048 -timeout=10 -print_final_stats=1 \
+      -max_total_time="$seconds" -seed=1 -rss_limit_mb=2048 -timeout=10 -print_final_stats=1 \
       >"$scratch/$target.log" 2>&1; then
     echo "   $target: $(grep -E '^#[0-9]+' "$scratch/$target.log" | tail -1)"
     echo "   $target: $(grep -E 'stat::number_of_executed_units' "$scratch/$target.log")"
