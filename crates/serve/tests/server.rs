@@ -566,7 +566,18 @@ async fn a_tab_over_the_session_limit_is_refused_with_the_limit_and_the_flag() {
         admitted.is_ok(),
         "the closed tab's place was not given back"
     );
-    assert!(http_get(address, "/").await.starts_with("HTTP/1.1 200"));
+    // The probe that was admitted is a session too until the server sees it close: the page
+    // is served again once its place is back as well.
+    let served = tokio::time::timeout(PATIENCE, async {
+        while !http_get(address, "/").await.starts_with("HTTP/1.1 200") {
+            tokio::time::sleep(Duration::from_millis(20)).await;
+        }
+    })
+    .await;
+    assert!(
+        served.is_ok(),
+        "the page was not served again under the limit"
+    );
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
