@@ -3318,6 +3318,12 @@ mod kill_anywhere {
         std::fs::read(killed).map_or(true, |k| whole.starts_with(&k))
     }
 
+    /// Whether `killed` is absent, empty or the whole of `whole`: a file written whole.
+    fn whole_or_absent(whole: &Path, killed: &Path) -> bool {
+        let killed = std::fs::read(killed).unwrap_or_default();
+        killed.is_empty() || killed == std::fs::read(whole).unwrap()
+    }
+
     #[test]
     fn a_sweep_killed_anywhere_resumes_to_the_same_bytes() {
         let sweep = |out: &Path| {
@@ -3345,14 +3351,10 @@ mod kill_anywhere {
                     &out.join("results.jsonl")
                 ));
                 // The description is written whole or not at all.
-                assert!(is_prefix(
+                assert!(whole_or_absent(
                     &whole.join("sweep.json"),
                     &out.join("sweep.json")
                 ));
-                let meta = std::fs::read(out.join("sweep.json")).unwrap_or_default();
-                assert!(
-                    meta.is_empty() || meta == std::fs::read(whole.join("sweep.json")).unwrap()
-                );
             },
         );
     }
@@ -3377,10 +3379,10 @@ mod kill_anywhere {
                     &whole.join("results.jsonl"),
                     &out.join("results.jsonl")
                 ));
-                let meta = std::fs::read(out.join("sweep.json")).unwrap_or_default();
-                assert!(
-                    meta.is_empty() || meta == std::fs::read(whole.join("sweep.json")).unwrap()
-                );
+                assert!(whole_or_absent(
+                    &whole.join("sweep.json"),
+                    &out.join("sweep.json")
+                ));
             },
         );
     }
