@@ -3239,10 +3239,13 @@ mod kill_anywhere {
         lines
     }
 
-    /// Runs `whole(out)` once unkilled, timing it; then, for each of [`KILLS`] moments drawn
-    /// (seed 34) across that time, into a fresh folder: killed there, `check`ed, run again,
-    /// and compared with the unkilled run as `same` says. Returns how many moments fell
-    /// inside a run (printed, with `--nocapture`, for docs/reliability.md).
+    /// Runs `whole(out)` unkilled twice, timing the faster (a first run on a fresh machine
+    /// also loads the binary from disk, and CI saw only 2 of 10 moments drawn across such a
+    /// time fall inside a merge of under 50 ms); then, for each of [`KILLS`] moments drawn (seed 34) across
+    /// that time, into a fresh folder: killed there, `check`ed, run again, and compared
+    /// with the unkilled run as `same` says. Moments are drawn on, up to `4 * KILLS`, until
+    /// 3 fell inside a run. Returns how many did (printed, with `--nocapture`, for
+    /// docs/reliability.md).
     fn kill_and_resume(
         name: &str,
         whole: impl Fn(&Path) -> Vec<String>,
@@ -3251,14 +3254,19 @@ mod kill_anywhere {
     ) -> usize {
         let dir = scratch(name);
         let reference = dir.join("whole");
-        let started = Instant::now();
-        let args = whole(&reference);
-        ok(&args.iter().map(String::as_str).collect::<Vec<_>>());
-        let took = started.elapsed();
+        let timed = |out: &Path| {
+            let started = Instant::now();
+            ok(&whole(out).iter().map(String::as_str).collect::<Vec<_>>());
+            started.elapsed()
+        };
+        let took = timed(&dir.join("warm-up")).min(timed(&reference));
         let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(34);
         let mut killed = 0;
         let mut compared = 0;
-        for i in 0..KILLS {
+        let mut drawn = 0;
+        while (drawn < KILLS || killed < 3) && drawn < 4 * KILLS {
+            let i = drawn;
+            drawn += 1;
             let out = dir.join(format!("killed-{i}"));
             let args = whole(&out);
             let args: Vec<&str> = args.iter().map(String::as_str).collect();
@@ -3303,10 +3311,10 @@ mod kill_anywhere {
         }
         assert!(
             killed >= 3,
-            "{name}: only {killed} of {KILLS} kills fell inside a run"
+            "{name}: only {killed} of {drawn} kills fell inside a run"
         );
         eprintln!(
-            "{name}: {killed} of {KILLS} kills fell inside a {} ms run; after each, run again: {compared} files the same as the unkilled run's",
+            "{name}: {killed} of {drawn} kills fell inside a {} ms run; after each, run again: {compared} files the same as the unkilled run's",
             took.as_millis()
         );
         killed
