@@ -104,6 +104,17 @@ impl<'m> Picture<'m> {
         }
     }
 
+    /// The map's longer side, metres.
+    fn span(&self) -> f64 {
+        self.map.width.max(self.map.height) as f64 * self.map.meta.resolution
+    }
+
+    /// A route's line width, metres: 10 cm, wider on a large map (a 600th of its span) so
+    /// that it stays visible when shown scaled to a screen.
+    fn route_width(&self) -> f64 {
+        (self.span() / 600.0).max(0.1)
+    }
+
     /// The map's cell size, metres.
     pub fn resolution(&self) -> f64 {
         self.map.meta.resolution
@@ -169,7 +180,7 @@ impl<'m> Picture<'m> {
             self.push(Shape::Line {
                 points: c.waypoints.clone(),
                 colour: Colour::TOUR,
-                width: 0.08,
+                width: 0.8 * self.route_width(),
                 closed: true,
             });
         }
@@ -212,20 +223,26 @@ impl<'m> Picture<'m> {
         if !a.open_areas.is_empty() {
             self.legend(open, "open area (wider than a corridor)");
         }
+        // A start is a dot with a pointer: a line along a tour would hide in it. Both grow
+        // with a large map, so that they stay visible when it is shown scaled to a screen.
+        let size = (self.span() / 200.0).max(0.3);
         for s in &a.starts {
             let (sn, cs) = s.heading_deg.to_radians().sin_cos();
-            let tip = [s.centre[0] + 1.2 * cs, s.centre[1] + 1.2 * sn];
+            let at = |ahead: f64, left: f64| {
+                [
+                    s.centre[0] + ahead * cs - left * sn,
+                    s.centre[1] + ahead * sn + left * cs,
+                ]
+            };
             self.push(Shape::Circle {
                 centre: s.centre,
-                radius: 0.3,
+                radius: size,
                 colour: Colour::START,
                 filled: true,
             });
-            self.push(Shape::Line {
-                points: vec![s.centre, tip],
+            self.push(Shape::Polygon {
+                points: vec![at(0.0, size), at(3.0 * size, 0.0), at(0.0, -size)],
                 colour: Colour::START,
-                width: 0.12,
-                closed: false,
             });
         }
         // The legend names what the picture shows, and nothing it does not.
@@ -242,7 +259,7 @@ impl<'m> Picture<'m> {
             }
         }
         if !a.starts.is_empty() {
-            self.legend(Colour::START, "named start, heading");
+            self.legend(Colour::START, "named start, pointing its heading");
         }
         self
     }
@@ -252,7 +269,7 @@ impl<'m> Picture<'m> {
         self.push(Shape::Line {
             points: c.waypoints.clone(),
             colour,
-            width: 0.1,
+            width: self.route_width(),
             closed: !c.open,
         });
         self.legend(colour, label)
@@ -279,7 +296,8 @@ impl<'m> Picture<'m> {
         }
     }
 
-    /// The map as an 8-bit grey image, top row first (north up).
+    /// The map as an 8-bit grey image, top row first (north up), its thin walls inked
+    /// ([`ink_thin_walls`]).
     fn map_image(&self) -> (usize, usize, Vec<u8>) {
         let (w, h) = (self.map.width, self.map.height);
         let mut img = vec![0u8; w * h];
@@ -288,6 +306,7 @@ impl<'m> Picture<'m> {
                 img[(h - 1 - y) * w + x] = Self::cell_grey(self.map.data[y * w + x]);
             }
         }
+        ink_thin_walls(&mut img, w, h);
         (w, h, img)
     }
 
@@ -299,6 +318,51 @@ impl<'m> Picture<'m> {
         let gx = (c * dx + s * dy) / m.resolution;
         let gy = (-s * dx + c * dy) / m.resolution;
         [gx, self.map.height as f64 - gy]
+    }
+}
+
+/// Grey levels at or below this are a wall's: an occupied cell, or one likelier occupied
+/// than free.
+const WALL_GREY: u8 = 147;
+
+/// Thickens walls drawn one or a few cells thin (a floor plan's lines) in a grey image of
+/// `w` × `h`, so that they stay visible when a picture wider than a screen is shown scaled
+/// to it: a wall pixel whose horizontal or vertical run of wall pixels is under `2r + 1`
+/// paints its `(2r + 1)²` square, with `r` one pixel per 1,000 of the longer side. Thicker
+/// walls and blocks are left as they are; a wall's centre line stays where it is, so a
+/// page that places the image by the map's origin still finds walls where they are.
+fn ink_thin_walls(img: &mut [u8], w: usize, h: usize) {
+    let r = w.max(h) / 1000;
+    if r == 0 {
+        return;
+    }
+    let thick = 2 * r + 1;
+    let wall = |i: usize| img[i] <= WALL_GREY;
+    // The run through pixel `i` (at `at` of `len` along `step`), counted up to `thick`.
+    let run = |i: usize, step: usize, len: usize, at: usize| {
+        let before = (1..=at.min(thick))
+            .take_while(|k| wall(i - k * step))
+            .count();
+        let after = (1..(len - at).min(thick))
+            .take_while(|k| wall(i + k * step))
+            .count();
+        before + 1 + after
+    };
+    let thin: Vec<(usize, usize, u8)> = (0..h)
+        .flat_map(|y| (0..w).map(move |x| (x, y)))
+        .filter(|&(x, y)| {
+            let i = y * w + x;
+            wall(i) && (run(i, 1, w, x) < thick || run(i, w, h, y) < thick)
+        })
+        .map(|(x, y)| (x, y, img[y * w + x]))
+        .collect();
+    for (x, y, grey) in thin {
+        for yy in y.saturating_sub(r)..(y + r + 1).min(h) {
+            for xx in x.saturating_sub(r)..(x + r + 1).min(w) {
+                let cell = &mut img[yy * w + xx];
+                *cell = (*cell).min(grey);
+            }
+        }
     }
 }
 
@@ -332,6 +396,63 @@ mod tests {
             .filter(|y| buffer[y * row..(y + 1) * row].iter().any(|&v| v < 100))
             .collect();
         (info.height as usize, dark)
+    }
+
+    /// An image of `w` × `h` white pixels with a one-pixel wall on row 10 and a 40-pixel
+    /// block in the corner, inked.
+    fn inked(w: usize, h: usize) -> Vec<u8> {
+        let mut img = vec![255u8; w * h];
+        img[10 * w..11 * w].fill(40);
+        for y in h - 40..h {
+            img[y * w + w - 40..(y + 1) * w].fill(40);
+        }
+        ink_thin_walls(&mut img, w, h);
+        img
+    }
+
+    #[test]
+    fn a_line_drawn_wall_is_inked_to_a_thousandth_of_a_large_picture_each_side() {
+        let (w, h) = (3200, 200);
+        let img = inked(w, h);
+        let dark_rows: Vec<usize> = (0..h).filter(|y| img[y * w + 100] < 128).collect();
+        // r = 3200 / 1000 = 3: the wall on row 10 is 7 rows thick, centred where it was.
+        assert_eq!(dark_rows, (7..=13).collect::<Vec<_>>());
+        // The block's edge, thicker than 7 pixels, stays where it is.
+        assert!(img[(h - 41) * w + w - 20] > 200 && img[(h - 40) * w + w - 41] > 200);
+    }
+
+    #[test]
+    fn a_picture_under_a_thousand_pixels_keeps_its_walls_as_they_are() {
+        let (w, h) = (900, 100);
+        let img = inked(w, h);
+        let dark_rows = (0..h).filter(|y| img[y * w + 100] < 128).count();
+        assert_eq!(dark_rows, 1);
+    }
+
+    /// Regression: a start's heading was a line along the tour it sits on, hidden in it.
+    #[test]
+    fn every_start_points_its_heading_with_a_pointer_wider_than_a_tour_line() {
+        let world = world::World::builtin("office").unwrap();
+        let annotations = world.annotations.as_ref().unwrap();
+        let mut picture = Picture::new(&world.map);
+        picture.annotate(annotations);
+        let pointers: Vec<&Vec<[f64; 2]>> = picture
+            .shapes
+            .iter()
+            .filter_map(|shape| match shape {
+                Shape::Polygon { points, colour } if *colour == Colour::START => Some(points),
+                _ => None,
+            })
+            .collect();
+        assert_eq!(pointers.len(), annotations.starts.len());
+        for (start, points) in annotations.starts.iter().zip(pointers) {
+            let (sin, cos) = start.heading_deg.to_radians().sin_cos();
+            let ahead =
+                |p: [f64; 2]| (p[0] - start.centre[0]) * cos + (p[1] - start.centre[1]) * sin;
+            assert!((ahead(points[1]) - 0.9).abs() < 1e-9, "the tip 0.9 m ahead");
+            let base = (points[0][0] - points[2][0]).hypot(points[0][1] - points[2][1]);
+            assert!(base > 5.0 * picture.route_width(), "{base} m wide");
+        }
     }
 
     #[test]
