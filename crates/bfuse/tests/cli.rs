@@ -2482,26 +2482,43 @@ mod recount {
 mod claims {
     use super::*;
 
-    const BEGIN: &str = "<!-- findings: generated from docs/results/summary.json -->";
-    const END: &str = "<!-- /findings -->";
-
-    #[test]
-    fn the_readme_s_findings_are_the_committed_full_run_s() {
+    /// The README's findings paragraph generated from `docs/results/{file}`, checked against
+    /// the summary there; returns the summary.
+    fn findings_match(file: &str) -> ::experiment::summary::Summary {
         let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+        let path = root.join("docs/results").join(file);
         let summary: ::experiment::summary::Summary =
-            serde_json::from_slice(&std::fs::read(root.join("docs/results/summary.json")).unwrap())
-                .unwrap();
+            serde_json::from_slice(&std::fs::read(&path).unwrap()).unwrap();
         assert!(!summary.quick, "the README quotes the full experiment");
         assert_eq!(summary.demos.len(), 6);
         let readme = std::fs::read_to_string(root.join("README.md")).unwrap();
-        let start = readme.find(BEGIN).expect("README: no findings marker") + BEGIN.len();
-        let end = readme.find(END).expect("README: no end of findings marker");
+        let begin = format!("<!-- findings: generated from docs/results/{file} -->");
+        let end = "<!-- /findings -->";
+        let start = readme.find(&begin).expect("README: no findings marker") + begin.len();
+        let stop = start
+            + readme[start..]
+                .find(end)
+                .expect("README: no end of findings");
         let expected = ::experiment::summary::wrapped(&summary.findings(), 95);
         assert_eq!(
-            readme[start..end].trim(),
+            readme[start..stop].trim(),
             expected,
-            "README's findings differ from docs/results/summary.json; they should read:\n{expected}"
+            "README's findings differ from {}; they should read:\n{expected}",
+            path.display()
         );
+        summary
+    }
+
+    #[test]
+    fn the_readme_s_findings_are_the_committed_full_run_s() {
+        let paper = findings_match("summary.json");
+        assert!(paper.departures.is_empty(), "the paper's protocol first");
+    }
+
+    #[test]
+    fn the_readme_s_recommended_setting_is_the_committed_method_bfuse_run_s() {
+        let bfuse = findings_match("summary-bfuse.json");
+        assert_eq!(bfuse.departures, ["--dmax steady"]);
     }
 }
 

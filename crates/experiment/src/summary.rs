@@ -6,7 +6,7 @@
 //! made it. Counting is [`crate::analysis`]'s; this module only gathers and words it.
 
 use crate::analysis::{self, Outcomes};
-use crate::sweep::{ControllerResult, results_of, subset_name};
+use crate::sweep::{ControllerResult, SweepConfig, results_of, subset_name};
 use rand::Rng;
 use serde::{Deserialize, Serialize};
 
@@ -33,6 +33,10 @@ pub struct Summary {
     pub table_one: Option<TableOneCounts>,
     /// Agreement of each other demonstration with [`REFERENCE`], over all subsets.
     pub agreement: Vec<AgreementSummary>,
+    /// The flags that set the run apart from the paper's protocol
+    /// ([`crate::sweep::SweepConfig::departures`]); none, and not written, for it.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub departures: Vec<String>,
 }
 
 /// One demonstration's figures.
@@ -97,12 +101,13 @@ pub fn readable(reason: &str) -> String {
 }
 
 impl Summary {
-    /// The summary of `results` for the demonstrations `demos` (in order). `rng` draws the
-    /// paper's sample of failures for the agreement, as the report does.
+    /// The summary of `results` for the demonstrations `demos` (in order), swept with
+    /// `config`. `rng` draws the paper's sample of failures for the agreement, as the report
+    /// does.
     pub fn of(
         results: &[ControllerResult],
         demos: &[String],
-        seed: u64,
+        config: &SweepConfig,
         quick: bool,
         world: &str,
         rng: &mut impl Rng,
@@ -160,20 +165,25 @@ impl Summary {
         };
         Summary {
             format: FORMAT.to_string(),
-            seed,
+            seed: config.demo_seed,
             quick,
             world: world.to_string(),
             demos: demo_summaries,
             table_one,
             agreement,
+            departures: config.departures(),
         }
     }
 
     /// What the run found, in a paragraph of plain words with every number from the summary
     /// (the README's findings, the report's bottom line).
     pub fn findings(&self) -> String {
+        let with = match self.departures.as_slice() {
+            [] => String::new(),
+            flags => format!(", with `{}`", flags.join(" ")),
+        };
         let mut s = format!(
-            "What bfuse finds ({}, seed {}, world `{}`):",
+            "What bfuse finds ({}, seed {}, world `{}`{with}):",
             if self.quick {
                 "the quick subset"
             } else {
@@ -409,7 +419,27 @@ mod tests {
                 subsets: 93,
                 kappa,
             }],
+            departures: Vec::new(),
         }
+    }
+
+    #[test]
+    fn findings_name_the_flags_that_set_a_run_apart_from_the_paper_s_protocol() {
+        let paper = summary(20, 3, Some(0.2));
+        assert!(
+            paper
+                .findings()
+                .starts_with("What bfuse finds (the quick subset, seed 1, world `m`):")
+        );
+        let steady = Summary {
+            departures: vec!["--dmax steady".to_string(), "--recoveries 4".to_string()],
+            ..paper
+        };
+        assert!(steady.findings().starts_with(
+            "What bfuse finds (the quick subset, seed 1, world `m`, with `--dmax steady --recoveries 4`):"
+        ));
+        let json = serde_json::to_string(&steady).unwrap();
+        assert_eq!(serde_json::from_str::<Summary>(&json).unwrap(), steady);
     }
 
     /// Regression: a run on a map where no subset succeeds in either style opened with

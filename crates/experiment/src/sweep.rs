@@ -178,6 +178,31 @@ impl From<learn::DmaxSetting> for DmaxRule {
     }
 }
 
+impl SweepConfig {
+    /// The flags that set this sweep apart from the paper's protocol (`--dmax steady`,
+    /// `--recoveries 4`, …), none for it: what a summary names so that its figures are not
+    /// taken for the paper protocol's.
+    pub fn departures(&self) -> Vec<String> {
+        let paper = SweepConfig::default();
+        let mut flags = Vec::new();
+        match self.dmax_rule {
+            DmaxRule::Fixed if self.dmax != paper.dmax => {
+                flags.push(format!("--dmax {}", self.dmax))
+            }
+            DmaxRule::Fixed => {}
+            DmaxRule::CrossValidated => flags.push("--dmax auto".to_string()),
+            DmaxRule::Steadiest => flags.push("--dmax steady".to_string()),
+        }
+        if self.hysteresis != paper.hysteresis {
+            flags.push(format!("--hysteresis {}", self.hysteresis));
+        }
+        if self.recoveries != paper.recoveries {
+            flags.push(format!("--recoveries {}", self.recoveries.per_min));
+        }
+        flags
+    }
+}
+
 impl Default for SweepConfig {
     fn default() -> Self {
         SweepConfig {
@@ -1015,6 +1040,26 @@ impl Effort {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn departures_name_every_setting_apart_from_the_paper_s_and_none_for_it() {
+        assert!(SweepConfig::default().departures().is_empty());
+        let remedied = SweepConfig {
+            dmax_rule: DmaxRule::Steadiest,
+            hysteresis: 0.25,
+            recoveries: teacher::Recoveries::per_minute(4.0).unwrap(),
+            ..SweepConfig::default()
+        };
+        assert_eq!(
+            remedied.departures(),
+            ["--dmax steady", "--hysteresis 0.25", "--recoveries 4"]
+        );
+        let wider = SweepConfig {
+            dmax: 2.5,
+            ..SweepConfig::default()
+        };
+        assert_eq!(wider.departures(), ["--dmax 2.5"]);
+    }
 
     #[test]
     fn a_subset_s_mask_is_the_one_its_types_came_from() {

@@ -362,6 +362,7 @@ mod tests {
             seed: 1,
             quick: false,
             world: "office".to_string(),
+            departures: Vec::new(),
             demos: vec![
                 demo("left-cw", 145, &["AOS"]),
                 demo("left-ccw", 82, &[]),

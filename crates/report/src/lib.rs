@@ -71,7 +71,7 @@ impl Experiment<'_> {
         Summary::of(
             &self.swept.results,
             &names,
-            self.meta.seed,
+            &self.plan.config,
             self.meta.quick,
             &self.world.name,
             &mut Xoshiro256PlusPlus::seed_from_u64(self.plan.config.eval_seed),
