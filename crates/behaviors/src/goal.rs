@@ -12,6 +12,12 @@
 //!   [`FRONT_HALF_WIDTH_DEG`] = 15°.
 //! - `CorridorEnd { range, half_width_deg }`: openings on both sides at once (the side walls end:
 //!   a crossing, a T junction, a hall). Defaults as for `Opening`.
+//! - `JunctionInSight { range, half_width_deg, distance }`: an opening on either side, or the
+//!   front blocked within `distance` (window [`FRONT_HALF_WIDTH_DEG`]): a junction, a corner or
+//!   a door, where a corridor's weights do not fit. `JunctionOutOfSight` (same keys) is met
+//!   when it is not. Together they are the goals of a sensed network's two nodes, corridor
+//!   and junction, taken in turn (issue 29's sensed goals). Defaults as for `Opening` and
+//!   `FrontBlocked`.
 //!
 //! Context goals need the caller (in simulation):
 //! - `RegionReached { x, y, radius }`: the pose is within `radius` metres of (x, y), world
@@ -62,6 +68,24 @@ pub enum Goal {
         range: f64,
         /// Window half-width around ±90°, degrees.
         half_width_deg: f64,
+    },
+    /// An opening on either side, or something close ahead.
+    JunctionInSight {
+        /// An opening's readings must exceed this, metres.
+        range: f64,
+        /// An opening's window half-width around ±90°, degrees.
+        half_width_deg: f64,
+        /// Some reading ahead must be below this, metres, for a blocked front.
+        distance: f64,
+    },
+    /// No opening on either side, and nothing close ahead: [`Goal::JunctionInSight`] unmet.
+    JunctionOutOfSight {
+        /// As for [`Goal::JunctionInSight`].
+        range: f64,
+        /// As for [`Goal::JunctionInSight`].
+        half_width_deg: f64,
+        /// As for [`Goal::JunctionInSight`].
+        distance: f64,
     },
     /// A circle of the map reached.
     RegionReached {
@@ -114,6 +138,29 @@ impl Goal {
         }
     }
 
+    /// A junction in sight (`in_sight`) or out of sight, with the default ranges and windows:
+    /// the goal of a sensed network's corridor node, or of its junction node.
+    pub fn junction(in_sight: bool) -> Goal {
+        let (range, half_width_deg, distance) = (
+            OPENING_RANGE,
+            OPENING_HALF_WIDTH_DEG,
+            FRONT_BLOCKED_DISTANCE,
+        );
+        if in_sight {
+            Goal::JunctionInSight {
+                range,
+                half_width_deg,
+                distance,
+            }
+        } else {
+            Goal::JunctionOutOfSight {
+                range,
+                half_width_deg,
+                distance,
+            }
+        }
+    }
+
     /// Corridor end with the default range and window.
     pub fn corridor_end() -> Goal {
         Goal::CorridorEnd {
@@ -152,6 +199,16 @@ impl Goal {
                 opening(readings, Side::Left, range, half_width)
                     && opening(readings, Side::Right, range, half_width)
             }
+            Goal::JunctionInSight {
+                range,
+                half_width_deg,
+                distance,
+            } => junction_in_sight(readings, range, half_width_deg, distance),
+            Goal::JunctionOutOfSight {
+                range,
+                half_width_deg,
+                distance,
+            } => !junction_in_sight(readings, range, half_width_deg, distance),
             Goal::RegionReached { x, y, radius } => pose.is_some_and(|p| {
                 let (dx, dy) = (p.x - x, p.y - y);
                 dx * dx + dy * dy <= radius * radius
@@ -188,6 +245,27 @@ pub(crate) fn goal_json(goal: &Goal) -> String {
         } => (
             "front_blocked",
             vec![("distance_m", distance), ("half_width_deg", half_width_deg)],
+        ),
+        Goal::JunctionInSight {
+            range,
+            half_width_deg,
+            distance,
+        }
+        | Goal::JunctionOutOfSight {
+            range,
+            half_width_deg,
+            distance,
+        } => (
+            if matches!(goal, Goal::JunctionInSight { .. }) {
+                "junction_in_sight"
+            } else {
+                "junction_out_of_sight"
+            },
+            vec![
+                ("range_m", range),
+                ("half_width_deg", half_width_deg),
+                ("distance_m", distance),
+            ],
         ),
         Goal::RegionReached { x, y, radius } => {
             ("region", vec![("x_m", x), ("y_m", y), ("radius_m", radius)])
@@ -253,6 +331,25 @@ impl Goal {
                     HALF_WIDTH,
                 ),
             ],
+            Goal::JunctionInSight {
+                range,
+                half_width_deg,
+                distance,
+            }
+            | Goal::JunctionOutOfSight {
+                range,
+                half_width_deg,
+                distance,
+            } => &[
+                ("range_m", range, positive(range), POSITIVE),
+                (
+                    "half_width_deg",
+                    half_width_deg,
+                    half_width(half_width_deg),
+                    HALF_WIDTH,
+                ),
+                ("distance_m", distance, positive(distance), POSITIVE),
+            ],
             Goal::RegionReached { x, y, radius } => &[
                 ("x_m", x, x.is_finite(), "a finite number of metres"),
                 ("y_m", y, y.is_finite(), "a finite number of metres"),
@@ -274,6 +371,16 @@ impl Goal {
             None => Ok(()),
         }
     }
+}
+
+/// An opening on either side (`range`, `half_width_deg`) or a reading ahead nearer than
+/// `distance`.
+fn junction_in_sight(readings: &[Reading], range: f64, half_width_deg: f64, distance: f64) -> bool {
+    let half_width = half_width_deg.to_radians();
+    opening(readings, Side::Left, range, half_width)
+        || opening(readings, Side::Right, range, half_width)
+        || window(readings, 0.0, FRONT_HALF_WIDTH_DEG.to_radians())
+            .any(|r| r >= 0.0 && r < distance)
 }
 
 fn opening(readings: &[Reading], side: Side, range: f64, half_width: f64) -> bool {
@@ -320,6 +427,11 @@ mod tests {
         assert!(Goal::corridor_end().is_met(&both, None, 0.0));
         assert!(Goal::front_blocked().is_met(&both, None, 0.0));
         assert!(!Goal::front_blocked().is_met(&left_open, None, 0.0));
+        let corridor = scan(|a| if a.abs() > 1.3 { 1.5 } else { 3.0 });
+        for (percept, in_sight) in [(&left_open, true), (&both, true), (&corridor, false)] {
+            assert_eq!(Goal::junction(true).is_met(percept, None, 0.0), in_sight);
+            assert_eq!(Goal::junction(false).is_met(percept, None, 0.0), !in_sight);
+        }
         // A scanner that does not look sideways sees no opening.
         let narrow = Percept {
             front: Scan::from_parts(&[0.0], &[8.0], 8.0),

@@ -2,8 +2,9 @@
 //!
 //! A network runs a [`Controller`]. It starts at node 0. Each step it evaluates the
 //! primitives, then checks the active node's goal; when the goal is met it moves on to the
-//! next node (at most one node per step) and stays in the last node for good. The step is
-//! fused by the node active after that check. A node without a goal never hands over.
+//! next node (at most one node per step) and stays in the last node for good, or, in a
+//! controller whose nodes cycle, moves back to the first. The step is fused by the node
+//! active after that check. A node without a goal never hands over.
 
 use crate::bac::Bac;
 use crate::controller::Controller;
@@ -109,8 +110,13 @@ impl BehaviorNetwork {
         let goal_met = nodes[self.node]
             .goal()
             .is_some_and(|goal| goal.is_met(percept, context.pose, context.time - entered_at));
-        if goal_met && self.node + 1 < nodes.len() {
-            self.node += 1;
+        let next = match self.node + 1 {
+            next if next < nodes.len() => Some(next),
+            _ if self.controller.cycle() => Some(0),
+            _ => None,
+        };
+        if let (true, Some(next)) = (goal_met, next) {
+            self.node = next;
             self.entered_at = Some(context.time);
         }
         let node = &nodes[self.node];

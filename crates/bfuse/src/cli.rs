@@ -525,6 +525,12 @@ pub struct LearnArgs {
     /// paper's setting; below --dmax).
     #[arg(long, default_value_t = 0.0, value_name = "M")]
     pub hysteresis: f64,
+    /// Cut segments where the laser sees a junction come into sight (an opening beyond 4 m
+    /// on either side, or something within 1 m ahead) and go out of it, rather than at the
+    /// trace's goal events: the controller gets a corridor node and a junction node that
+    /// take turns (`"cycle": true`), so corridor and junction steps get weights of their own.
+    #[arg(long)]
+    pub sensed_goals: bool,
     /// Threads (default: all cores); the result does not depend on it.
     #[arg(long)]
     pub threads: Option<usize>,
@@ -712,6 +718,11 @@ pub struct RemedyArgs {
     /// is perturbed this many times a minute and it recovers (0 = none, the paper's protocol).
     #[arg(long, default_value_t = 0.0, value_name = "RATE")]
     pub recoveries: f64,
+    /// Segments cut by goals the laser sees, as `bfuse learn --sensed-goals`: every
+    /// controller gets a corridor node and a junction node, taken in turn (off, the paper's
+    /// protocol: one node for a demonstration without goal events).
+    #[arg(long)]
+    pub sensed_goals: bool,
 }
 
 impl RemedyArgs {
@@ -732,6 +743,7 @@ impl Default for RemedyArgs {
             dmax: "2".to_string(),
             hysteresis: 0.0,
             recoveries: 0.0,
+            sensed_goals: false,
         }
     }
 }
@@ -982,9 +994,10 @@ pub struct ReproduceArgs {
     #[arg(long, value_delimiter = ',', value_name = "N[,N…]")]
     pub seeds: Vec<u64>,
     /// Also sweep each of issue 29's remedies (--recoveries 4, --dmax auto, --dmax steady,
-    /// and --dmax steady --recoveries 4) for every seed of --seeds (or --seed), and set them
-    /// beside the paper's protocol in a table: the worst seed's successes, stall share and
-    /// agreement, and each one's time. Four more sweeps a seed, each in a folder of its own
+    /// --dmax steady --recoveries 4, --sensed-goals and --dmax steady --sensed-goals) for
+    /// every seed of --seeds (or --seed), and set them beside the paper's protocol in a
+    /// table: the worst seed's successes, stall share and agreement, and each one's time.
+    /// Six more sweeps a seed, each in a folder of its own
     /// beside results/ (resumed on a rerun); the report itself stays the paper's protocol.
     #[arg(long)]
     pub remedies: bool,

@@ -127,6 +127,7 @@ pub fn learn(args: &LearnArgs) -> Result<()> {
             primitives,
             primitive_config: preconditions,
             heading_map: HeadingMap::for_limits(&DriveLimits::default()),
+            sensed_goals: args.sensed_goals,
         },
         min_steps: args.min_steps,
         threads,

@@ -166,17 +166,20 @@ fn side_folder(seed: u64, estimator: &str) -> String {
 
 /// The remedies `--remedies` sweeps beside the paper's protocol (issue 29), as `--method
 /// paper`'s flags, each with the suffix of its folders.
-fn remedies() -> [(&'static str, RemedyArgs); 4] {
-    let with = |dmax: &str, recoveries| RemedyArgs {
+fn remedies() -> [(&'static str, RemedyArgs); 6] {
+    let with = |dmax: &str, recoveries, sensed_goals| RemedyArgs {
         dmax: dmax.to_string(),
         recoveries,
+        sensed_goals,
         ..RemedyArgs::default()
     };
     [
-        ("recoveries4", with("2", 4.0)),
-        ("dmax-auto", with("auto", 0.0)),
-        ("dmax-steady", with("steady", 0.0)),
-        ("dmax-steady-recoveries4", with("steady", 4.0)),
+        ("recoveries4", with("2", 4.0, false)),
+        ("dmax-auto", with("auto", 0.0, false)),
+        ("dmax-steady", with("steady", 0.0, false)),
+        ("dmax-steady-recoveries4", with("steady", 4.0, false)),
+        ("sensed-goals", with("2", 0.0, true)),
+        ("dmax-steady-sensed-goals", with("steady", 0.0, true)),
     ]
 }
 
@@ -501,6 +504,9 @@ fn flags_of(remedies: &RemedyArgs) -> String {
     }
     if remedies.recoveries != 0.0 {
         let _ = write!(flags, " --recoveries {}", remedies.recoveries);
+    }
+    if remedies.sensed_goals {
+        flags.push_str(" --sensed-goals");
     }
     flags
 }

@@ -51,7 +51,7 @@ pub fn as_paper_flags(remedies: &RemedyArgs) -> Result<RemedyArgs> {
     match remedies.method.as_str() {
         "paper" => Ok(remedies.clone()),
         "bfuse" if *remedies != RemedyArgs::bfuse() => bail!(
-            "--method bfuse: sets --dmax, --hysteresis and --recoveries itself; leave them out, or use --method paper with them"
+            "--method bfuse: sets --dmax, --hysteresis, --recoveries and --sensed-goals itself; leave them out, or use --method paper with them"
         ),
         "bfuse" => Ok(bfuse_protocol()),
         other => bail!("--method: expected paper or bfuse, got {other:?}"),
@@ -68,6 +68,7 @@ pub fn with_remedies(base: SweepConfig, remedies: &RemedyArgs) -> Result<SweepCo
         hysteresis: preconditions.hysteresis,
         dmax_rule: dmax.into(),
         recoveries: crate::bounds::recoveries(remedies.recoveries)?,
+        sensed_goals: remedies.sensed_goals,
         ..base
     })
 }

@@ -2095,7 +2095,7 @@ mod experiment {
             &["--remedies"],
             &[
                 "## Remedies side by side",
-                "| demonstration | the paper's protocol | --recoveries 4 | --dmax auto | --dmax steady (= --method bfuse) | --dmax steady --recoveries 4 |",
+                "| demonstration | the paper's protocol | --recoveries 4 | --dmax auto | --dmax steady (= --method bfuse) | --dmax steady --recoveries 4 | --sensed-goals | --dmax steady --sensed-goals |",
                 "| time | ",
                 " s (1.0×) |",
                 "--seed 1 --quick --remedies",
@@ -2112,13 +2112,15 @@ mod experiment {
             .skip(2)
             .filter_map(|cell| cell.trim().split('/').next()?.parse().ok())
             .collect();
-        assert_eq!(successes.len(), 5, "{row}");
+        assert_eq!(successes.len(), 7, "{row}");
         assert!(successes[3] > successes[0] + 5, "{row}");
         for suffix in [
             "recoveries4",
             "dmax-auto",
             "dmax-steady",
             "dmax-steady-recoveries4",
+            "sensed-goals",
+            "dmax-steady-sensed-goals",
         ] {
             let folder = dir.join(format!("results-seed1-pf-{suffix}"));
             assert!(folder.join("results.jsonl").exists(), "{suffix}");

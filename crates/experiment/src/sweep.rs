@@ -153,6 +153,10 @@ pub struct SweepConfig {
     /// recovering (`--recoveries`, DART: [`teacher::perturb`]); none, the paper's protocol, by
     /// default.
     pub recoveries: teacher::Recoveries,
+    /// Whether segments are cut by goals the laser sees, a corridor node and a junction node
+    /// taken in turn (`--sensed-goals`, [`learn::DataConfig::sensed_goals`]); off, the
+    /// paper's protocol, by default.
+    pub sensed_goals: bool,
 }
 
 /// How a sweep's dmax is set (`--dmax M|auto|steady`).
@@ -199,6 +203,9 @@ impl SweepConfig {
         if self.recoveries != paper.recoveries {
             flags.push(format!("--recoveries {}", self.recoveries.per_min));
         }
+        if self.sensed_goals {
+            flags.push("--sensed-goals".to_string());
+        }
         flags
     }
 }
@@ -219,6 +226,7 @@ impl Default for SweepConfig {
             hysteresis: PrimitiveConfig::default().hysteresis,
             dmax_rule: DmaxRule::Fixed,
             recoveries: teacher::Recoveries::none(),
+            sensed_goals: false,
         }
     }
 }
@@ -736,6 +744,7 @@ pub fn learn_config(bits: u8, config: &SweepConfig) -> learn::LearnConfig {
                 hysteresis: config.hysteresis,
             },
             heading_map: HeadingMap::for_limits(&RobotParams::default().limits),
+            sensed_goals: config.sensed_goals,
         },
         min_steps: config.min_steps,
         threads: 1,
@@ -1048,11 +1057,17 @@ mod tests {
             dmax_rule: DmaxRule::Steadiest,
             hysteresis: 0.25,
             recoveries: teacher::Recoveries::per_minute(4.0).unwrap(),
+            sensed_goals: true,
             ..SweepConfig::default()
         };
         assert_eq!(
             remedied.departures(),
-            ["--dmax steady", "--hysteresis 0.25", "--recoveries 4"]
+            [
+                "--dmax steady",
+                "--hysteresis 0.25",
+                "--recoveries 4",
+                "--sensed-goals"
+            ]
         );
         let wider = SweepConfig {
             dmax: 2.5,

@@ -11,6 +11,12 @@
 //! perturbations (`{"perturbation": true}` … `{"perturbation": false}`): the steps between
 //! are evaluated but not learned from, since the perturbation drove them, not the teacher; the
 //! recovery after each is learned.
+//!
+//! With [`DataConfig::sensed_goals`], segments are cut where the laser sees a junction come
+//! into sight and go out of it ([`Goal::junction`]), as a sensed network's two nodes take
+//! turns at run time, and not by the trace's goal events: every corridor stretch pools into
+//! the first segment, every junction stretch into the second. The step that meets a goal
+//! belongs to the next segment, as the network fuses it with the next node.
 
 use behaviors::{Bac, Evaluator, Goal, PrimitiveConfig, PrimitiveSet, PrimitiveType};
 use robot::HeadingMap;
@@ -125,6 +131,9 @@ pub struct DataConfig {
     pub primitive_config: PrimitiveConfig,
     /// Command → heading (the inverse of the controller's map).
     pub heading_map: HeadingMap,
+    /// Whether segments are cut by goals the laser sees (corridor and junction, in turn)
+    /// rather than by the trace's goal events (issue 29's sensed goals; off, the paper's).
+    pub sensed_goals: bool,
 }
 
 /// An event of a trace, read: a goal met (a segment ends), a takeover or a perturbation
@@ -284,6 +293,7 @@ fn one_trace(
     let mut subsegments = 0;
     let mut last_bac: Option<Bac> = None;
     let mut next_event = 0;
+    let mut in_junction = false;
     let mut share = TraceShare::default();
     let finish = |bacs: BTreeMap<usize, BacData>, goal, subsegments| Segment {
         goal,
@@ -294,6 +304,7 @@ fn one_trace(
         // An event at or before this step: a goal met ends the segment.
         while next_event < events.len() && events[next_event].0 <= step.time + 1e-9 {
             match events[next_event].1 {
+                Event::Goal(_) if config.sensed_goals => {}
                 Event::Goal(goal) => {
                     segments.push(finish(std::mem::take(&mut current), goal, subsegments));
                     subsegments = 0;
@@ -309,6 +320,17 @@ fn one_trace(
                 }
             }
             next_event += 1;
+        }
+        let sensed = Goal::junction(!in_junction);
+        if config.sensed_goals && sensed.is_met(&step.percept, None, 0.0) {
+            segments.push(finish(
+                std::mem::take(&mut current),
+                Some(sensed),
+                subsegments,
+            ));
+            subsegments = 0;
+            last_bac = None;
+            in_junction = !in_junction;
         }
         let outputs = evaluator.evaluate(&step.percept);
         if !taken_over {
@@ -347,5 +369,26 @@ fn one_trace(
         last_bac = Some(bac);
     }
     segments.push(finish(current, None, subsegments));
+    if config.sensed_goals {
+        segments = corridor_and_junction(segments, config);
+    }
     Ok((segments, share))
+}
+
+/// Sensed segments, alternately corridor and junction, pooled into one of each (or the
+/// corridor alone if no junction came into sight), each with the goal that ends it.
+fn corridor_and_junction(segments: Vec<Segment>, config: &DataConfig) -> Vec<Segment> {
+    let mut pooled: Vec<Segment> = Vec::with_capacity(2);
+    for (i, segment) in segments.into_iter().enumerate() {
+        if i < 2 {
+            pooled.push(segment);
+        } else {
+            merge(&mut pooled[i % 2], segment, config);
+        }
+    }
+    if pooled.len() == 2 {
+        pooled[0].goal = Some(Goal::junction(true));
+        pooled[1].goal = Some(Goal::junction(false));
+    }
+    pooled
 }

@@ -265,8 +265,10 @@ pub fn learn_with_progress(
         1 => format!("a demonstration of {seconds:.0} s"),
         n => format!("{n} traces of {seconds:.0} s in all"),
     };
-    let controller =
-        Controller::new(config.data.primitive_config, nodes)?.with_description(format!(
+    let cycle = config.data.sensed_goals && nodes.len() == 2;
+    let controller = Controller::new(config.data.primitive_config, nodes)?
+        .with_cycle(cycle)
+        .with_description(format!(
             "Learned by bfuse from {from} ({steps} steps), {}.",
             estimator.name()
         ));

@@ -84,6 +84,7 @@ fn config(types: &str) -> LearnConfig {
             primitives: PrimitiveSet::parse_types(types).unwrap(),
             primitive_config: PrimitiveConfig::default(),
             heading_map: HeadingMap::for_limits(&robot::DriveLimits::default()),
+            sensed_goals: false,
         },
         min_steps: 10,
         threads: 2,
@@ -490,6 +491,53 @@ mod pooling {
         let (alone, _) = learn::segments(&first, &config(TYPES).data).unwrap();
         let pooled_bacs: usize = report.nodes.iter().map(|n| n.bacs.len()).sum();
         assert!(pooled_bacs >= alone[0].bacs.len());
+    }
+
+    /// Issue 29's sensed goals: corridor and junction steps fall into two nodes taken in
+    /// turn, split as the learned network itself splits them when it replays the trace.
+    #[test]
+    fn sensed_goals_split_the_steps_as_the_learned_network_takes_its_nodes() {
+        let truth = known_controller(TYPES, true_weight);
+        let trace = recorded_run(&truth, 2, 60.0);
+        let mut sensed = config(TYPES);
+        sensed.data.sensed_goals = true;
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(5);
+        let learned = learn::learn(
+            std::slice::from_ref(&trace),
+            &sensed,
+            &LeastSquares::default(),
+            &mut rng,
+        )
+        .unwrap();
+        let controller = &learned.controller;
+        assert!(controller.cycle());
+        let goals: Vec<_> = controller.nodes().iter().map(|n| n.goal()).collect();
+        assert_eq!(
+            goals,
+            [
+                Some(&behaviors::Goal::junction(true)),
+                Some(&behaviors::Goal::junction(false))
+            ]
+        );
+        let mut network = BehaviorNetwork::new(controller.clone());
+        let mut per_node = [0usize; 2];
+        for step in &trace.steps {
+            let context = behaviors::StepContext {
+                time: step.time,
+                pose: None,
+            };
+            per_node[network.step(&step.percept, &context).node] += 1;
+        }
+        let reported: Vec<usize> = learned.report.nodes.iter().map(|n| n.steps).collect();
+        assert_eq!(
+            reported, per_node,
+            "idle steps: {}",
+            learned.report.idle_steps
+        );
+        assert!(per_node.iter().all(|&n| n > 0), "{per_node:?}");
+        // Without sensed goals the same trace is one node.
+        let plain = learn::pool(std::slice::from_ref(&trace), &config(TYPES).data).unwrap();
+        assert_eq!(plain.segments.len(), 1);
     }
 
     #[test]

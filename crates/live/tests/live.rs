@@ -502,6 +502,7 @@ mod recorded_drive {
                 primitives: PrimitiveSet::parse_types("AOS,AO,ROT").unwrap(),
                 primitive_config: PrimitiveConfig::default(),
                 heading_map: HeadingMap::for_limits(&setup.limits.speed),
+                sensed_goals: false,
             },
             min_steps: 1,
             threads: 1,

@@ -546,6 +546,7 @@ impl<'w> Session<'w> {
                 primitives,
                 primitive_config: PrimitiveConfig::default(),
                 heading_map: self.axes.heading_map,
+                sensed_goals: false,
             },
             min_steps: 10,
             threads: 1,

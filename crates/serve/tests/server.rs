@@ -385,6 +385,7 @@ async fn the_person_takes_over_hands_back_and_the_correction_is_learned_again() 
         primitives: behaviors::PrimitiveSet::parse_types("ROF,AOS,AO").unwrap(),
         primitive_config: behaviors::PrimitiveConfig::default(),
         heading_map: robot::HeadingMap::for_limits(&sim::RobotParams::default().limits),
+        sensed_goals: false,
     };
     let pooled = learn::pool(
         &[read(&demo).demonstration(), fixed.demonstration()],

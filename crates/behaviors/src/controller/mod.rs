@@ -3,7 +3,9 @@
 //!
 //! File keys and defaults: `format` (required, `"bfuse-controller/1"`), `description`
 //! (optional), `primitives` (required, non-empty), `dmax_m` (2.0), `hysteresis_m` (0.0),
-//! `min_steps` (10), `nodes` (required, non-empty); per node `goal` (null/absent = none) and
+//! `min_steps` (10), `nodes` (required, non-empty), `cycle` (false: the last node's goal,
+//! when met, hands back to the first; written only when true); per node `goal` (null/absent =
+//! none) and
 //! `bacs` (required, may be empty); per BAC `weights` (required) and `steps` (absent =
 //! hand-set, always trusted).
 //!
@@ -32,6 +34,7 @@ pub struct Controller {
     description: Option<String>,
     config: PrimitiveConfig,
     nodes: Vec<FusionPrimitive>,
+    cycle: bool,
 }
 
 impl Controller {
@@ -86,7 +89,20 @@ impl Controller {
             description: None,
             config,
             nodes,
+            cycle: false,
         })
+    }
+
+    /// This controller with its nodes taken in a cycle (`cycle`): the last node's goal, when
+    /// met, hands back to the first, as a sensed network's corridor and junction nodes do.
+    pub fn with_cycle(mut self, cycle: bool) -> Controller {
+        self.cycle = cycle;
+        self
+    }
+
+    /// Whether the last node's goal hands back to the first.
+    pub fn cycle(&self) -> bool {
+        self.cycle
     }
 
     /// This controller with a free-text description (written to the file).
@@ -102,6 +118,7 @@ impl Controller {
             description: self.description.clone(),
             config: self.config,
             nodes: self.nodes.iter().map(FusionPrimitive::mirrored).collect(),
+            cycle: self.cycle,
         }
     }
 

@@ -18,8 +18,7 @@ use std::collections::HashSet;
 use std::fmt;
 
 /// The goal kinds a file may name.
-pub(super) const GOAL_KINDS: &str =
-    "opening_left, opening_right, front_blocked, corridor_end, region, time";
+pub(super) const GOAL_KINDS: &str = "opening_left, opening_right, front_blocked, corridor_end, junction_in_sight, junction_out_of_sight, region, time";
 
 const TOP_KEYS: &[&str] = &[
     "format",
@@ -29,11 +28,13 @@ const TOP_KEYS: &[&str] = &[
     "hysteresis_m",
     "min_steps",
     "nodes",
+    "cycle",
 ];
 const NODE_KEYS: &[&str] = &["goal", "bacs"];
 const BAC_KEYS: &[&str] = &["weights", "steps"];
 const OPENING_KEYS: &[&str] = &["kind", "range_m", "half_width_deg"];
 const FRONT_BLOCKED_KEYS: &[&str] = &["kind", "distance_m", "half_width_deg"];
+const JUNCTION_KEYS: &[&str] = &["kind", "range_m", "half_width_deg", "distance_m"];
 const REGION_KEYS: &[&str] = &["kind", "x_m", "y_m", "radius_m"];
 const TIME_KEYS: &[&str] = &["kind", "seconds"];
 
@@ -107,7 +108,12 @@ pub fn parse_controller(bytes: &[u8]) -> Result<Controller, ControllerError> {
         .map(|(i, node)| fusion_primitive(node, &place.item(i), primitives, min_steps))
         .collect::<Result<Vec<_>, _>>()?;
 
-    let controller = Controller::new(config, nodes)?;
+    let cycle = match top.get("cycle") {
+        Some((Json::Bool(cycle), _)) => *cycle,
+        Some((value, place)) => return Err(place.wrong_type("true or false", value)),
+        None => false,
+    };
+    let controller = Controller::new(config, nodes)?.with_cycle(cycle);
     Ok(match description {
         Some(text) => controller.with_description(text),
         None => controller,
@@ -195,6 +201,7 @@ fn goal(value: &Json, place: &Place) -> Result<Goal, ControllerError> {
     let keys = match kind {
         "opening_left" | "opening_right" | "corridor_end" => OPENING_KEYS,
         "front_blocked" => FRONT_BLOCKED_KEYS,
+        "junction_in_sight" | "junction_out_of_sight" => JUNCTION_KEYS,
         "region" => REGION_KEYS,
         "time" => TIME_KEYS,
         other => {
@@ -227,6 +234,26 @@ fn goal(value: &Json, place: &Place) -> Result<Goal, ControllerError> {
             distance: number("distance_m", FRONT_BLOCKED_DISTANCE)?,
             half_width_deg: number("half_width_deg", FRONT_HALF_WIDTH_DEG)?,
         },
+        "junction_in_sight" | "junction_out_of_sight" => {
+            let (range, half_width_deg, distance) = (
+                number("range_m", OPENING_RANGE)?,
+                number("half_width_deg", OPENING_HALF_WIDTH_DEG)?,
+                number("distance_m", FRONT_BLOCKED_DISTANCE)?,
+            );
+            if kind == "junction_in_sight" {
+                Goal::JunctionInSight {
+                    range,
+                    half_width_deg,
+                    distance,
+                }
+            } else {
+                Goal::JunctionOutOfSight {
+                    range,
+                    half_width_deg,
+                    distance,
+                }
+            }
+        }
         "region" => Goal::RegionReached {
             x: required("x_m")?,
             y: required("y_m")?,
@@ -379,7 +406,7 @@ impl<'a> Fields<'a> {
 #[derive(Debug)]
 enum Json {
     Null,
-    Bool,
+    Bool(bool),
     Number {
         value: f64,
         /// The value when the file wrote a non-negative integer.
@@ -394,7 +421,7 @@ impl Json {
     fn type_name(&self) -> &'static str {
         match self {
             Json::Null => "null",
-            Json::Bool => "a boolean",
+            Json::Bool(_) => "a boolean",
             Json::Number { .. } => "a number",
             Json::String(_) => "a string",
             Json::Array(_) => "an array",
@@ -422,8 +449,8 @@ impl<'de> Visitor<'de> for JsonVisitor {
         Ok(Json::Null)
     }
 
-    fn visit_bool<E>(self, _: bool) -> Result<Json, E> {
-        Ok(Json::Bool)
+    fn visit_bool<E>(self, value: bool) -> Result<Json, E> {
+        Ok(Json::Bool(value))
     }
 
     fn visit_u64<E>(self, n: u64) -> Result<Json, E> {

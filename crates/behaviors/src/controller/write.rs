@@ -31,6 +31,9 @@ pub(super) fn controller_json(controller: &Controller) -> String {
     field("dmax_m", number(config.dmax));
     field("hysteresis_m", number(config.hysteresis));
     field("min_steps", controller.min_steps().to_string());
+    if controller.cycle() {
+        field("cycle", "true".to_string());
+    }
     out.push_str("  \"nodes\": [\n");
     let nodes: Vec<String> = controller.nodes().iter().map(node_json).collect();
     out.push_str(&nodes.join(",\n"));

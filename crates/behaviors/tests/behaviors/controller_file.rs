@@ -299,10 +299,25 @@ fn any_goal() -> impl Strategy<Value = Option<Goal>> {
             distance,
             half_width_deg: w
         })),
-        (positive.clone(), width).prop_map(|(range, w)| Some(Goal::CorridorEnd {
+        (positive.clone(), width.clone()).prop_map(|(range, w)| Some(Goal::CorridorEnd {
             range,
             half_width_deg: w
         })),
+        (any::<bool>(), positive.clone(), width, positive.clone()).prop_map(
+            |(in_sight, range, half_width_deg, distance)| Some(if in_sight {
+                Goal::JunctionInSight {
+                    range,
+                    half_width_deg,
+                    distance,
+                }
+            } else {
+                Goal::JunctionOutOfSight {
+                    range,
+                    half_width_deg,
+                    distance,
+                }
+            })
+        ),
         (-50.0..50.0f64, -50.0..50.0f64, positive)
             .prop_map(|(x, y, radius)| Some(Goal::RegionReached { x, y, radius })),
         (0.0..1000.0f64).prop_map(|seconds| Some(Goal::TimeElapsed { seconds })),
@@ -333,8 +348,9 @@ fn any_controller() -> impl Strategy<Value = Controller> {
         0u64..50,
         0.5..5.0f64,
         prop::option::of("[ -~\\n\"é]{0,20}"),
+        any::<bool>(),
     )
-        .prop_map(|(set, nodes, min_steps, dmax, description)| {
+        .prop_map(|(set, nodes, min_steps, dmax, description, cycle)| {
             let nodes = nodes
                 .into_iter()
                 .map(|(goal, bacs)| {
@@ -352,7 +368,7 @@ fn any_controller() -> impl Strategy<Value = Controller> {
                 dmax,
                 hysteresis: dmax / 10.0,
             };
-            let controller = Controller::new(config, nodes).unwrap();
+            let controller = Controller::new(config, nodes).unwrap().with_cycle(cycle);
             match description {
                 Some(text) => controller.with_description(text),
                 None => controller,

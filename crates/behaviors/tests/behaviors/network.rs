@@ -59,6 +59,34 @@ fn moves_on_when_the_goal_is_met_and_stays_in_the_last_node() {
 }
 
 #[test]
+fn a_cycle_hands_the_last_node_back_to_the_first() {
+    let text = r#"{"format": "bfuse-controller/1", "primitives": ["AOS_L", "AOS_R", "AO_L", "AO_R"],
+        "cycle": true,
+        "nodes": [{"goal": {"kind": "junction_in_sight"}, "bacs": {}},
+                  {"goal": {"kind": "junction_out_of_sight"}, "bacs": {}}]}"#;
+    let controller = parse_controller(text.as_bytes()).unwrap();
+    assert!(controller.cycle());
+    assert_eq!(
+        parse_controller(controller.to_json().as_bytes()).unwrap(),
+        controller
+    );
+    let mut net = BehaviorNetwork::new(controller);
+    let nodes: Vec<usize> = [
+        corridor(),
+        left_opening(),
+        left_opening(),
+        corridor(),
+        left_opening(),
+    ]
+    .iter()
+    .enumerate()
+    .map(|(i, percept)| net.step(percept, &at(0.1 * i as f64)).node)
+    .collect();
+    // Corridor, then the junction node while the opening is in sight, then back.
+    assert_eq!(nodes, [0, 1, 1, 0, 1]);
+}
+
+#[test]
 fn time_goals_count_from_entering_the_node() {
     let mut net = network(
         r#"[{"goal": {"kind": "time", "seconds": 1.0}, "bacs": {}},
