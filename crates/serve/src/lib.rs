@@ -23,6 +23,7 @@
 //! itself) for that long, or takes that long to take one message, loses its session; each
 //! session is its own task, so the others are not held up meanwhile.
 
+pub mod load;
 pub mod protocol;
 mod session;
 
