@@ -1866,6 +1866,16 @@ mod experiment {
             bottom.contains("taught by correction for 1 round (`--rounds 1`): its successful subsets went left-cw from"),
             "{bottom}"
         );
+        assert!(taught.contains("| 0 rounds: the paper's protocol | after 1 round |"));
+        // Regression: taught on top of `--method bfuse`, the untaught column was called the
+        // paper's protocol.
+        let bfuse = scratch("reproduce-bfuse-rounds");
+        let flags = ["--method", "bfuse", "--rounds", "1", "--budget", "1"];
+        quick_report_says(
+            &bfuse,
+            &flags,
+            &["| 0 rounds: learned with --dmax steady | after 1 round |"],
+        );
         // The report holds the demonstrations it learned from, and `demo --all` with the
         // same seed records the same: both learn into the same controller.
         let demos = scratch("demos-of-reproduce");

@@ -73,8 +73,13 @@ impl Shown<'_> {
         report.file("rounds.csv", self.csv());
         let teach = self.teach;
         let mut head = vec!["demonstration".to_string()];
+        // Regression: `--method bfuse --rounds 2` called its untaught column the paper's.
+        let untaught = match e.plan.config.departures().as_slice() {
+            [] => "0 rounds: the paper's protocol".to_string(),
+            flags => format!("0 rounds: learned with {}", flags.join(" ")),
+        };
         head.extend((0..=teach.rounds).map(|r| match r {
-            0 => "0 rounds: the paper's protocol".to_string(),
+            0 => untaught.clone(),
             1 => "after 1 round".to_string(),
             r => format!("after {r} rounds"),
         }));
