@@ -12,12 +12,12 @@
 //!   [`FRONT_HALF_WIDTH_DEG`] = 15°.
 //! - `CorridorEnd { range, half_width_deg }`: openings on both sides at once (the side walls end:
 //!   a crossing, a T junction, a hall). Defaults as for `Opening`.
-//! - `JunctionInSight { range, half_width_deg, distance }`: an opening on either side, or the
-//!   front blocked within `distance` (window [`FRONT_HALF_WIDTH_DEG`]): a junction, a corner or
-//!   a door, where a corridor's weights do not fit. `JunctionOutOfSight` (same keys) is met
-//!   when it is not. Together they are the goals of a sensed network's two nodes, corridor
-//!   and junction, taken in turn (issue 29's sensed goals). Defaults as for `Opening` and
-//!   `FrontBlocked`.
+//! - `Junction { in_sight, range, half_width_deg, distance }`: with `in_sight`, an opening on
+//!   either side, or the front blocked within `distance` (window [`FRONT_HALF_WIDTH_DEG`]): a
+//!   junction, a corner or a door, where a corridor's weights do not fit; without, none of
+//!   these. The two are the goals of a sensed network's two nodes, corridor and junction,
+//!   taken in turn (issue 29's sensed goals); in a file, `junction_in_sight` and
+//!   `junction_out_of_sight`. Defaults as for `Opening` and `FrontBlocked`.
 //!
 //! Context goals need the caller (in simulation):
 //! - `RegionReached { x, y, radius }`: the pose is within `radius` metres of (x, y), world
@@ -69,22 +69,16 @@ pub enum Goal {
         /// Window half-width around ±90°, degrees.
         half_width_deg: f64,
     },
-    /// An opening on either side, or something close ahead.
-    JunctionInSight {
+    /// A junction in sight (an opening on either side, or something close ahead), or, when
+    /// not `in_sight`, out of sight (none of these).
+    Junction {
+        /// Whether the goal is the junction coming into sight or going out of it.
+        in_sight: bool,
         /// An opening's readings must exceed this, metres.
         range: f64,
         /// An opening's window half-width around ±90°, degrees.
         half_width_deg: f64,
         /// Some reading ahead must be below this, metres, for a blocked front.
-        distance: f64,
-    },
-    /// No opening on either side, and nothing close ahead: [`Goal::JunctionInSight`] unmet.
-    JunctionOutOfSight {
-        /// As for [`Goal::JunctionInSight`].
-        range: f64,
-        /// As for [`Goal::JunctionInSight`].
-        half_width_deg: f64,
-        /// As for [`Goal::JunctionInSight`].
         distance: f64,
     },
     /// A circle of the map reached.
@@ -141,23 +135,11 @@ impl Goal {
     /// A junction in sight (`in_sight`) or out of sight, with the default ranges and windows:
     /// the goal of a sensed network's corridor node, or of its junction node.
     pub fn junction(in_sight: bool) -> Goal {
-        let (range, half_width_deg, distance) = (
-            OPENING_RANGE,
-            OPENING_HALF_WIDTH_DEG,
-            FRONT_BLOCKED_DISTANCE,
-        );
-        if in_sight {
-            Goal::JunctionInSight {
-                range,
-                half_width_deg,
-                distance,
-            }
-        } else {
-            Goal::JunctionOutOfSight {
-                range,
-                half_width_deg,
-                distance,
-            }
+        Goal::Junction {
+            in_sight,
+            range: OPENING_RANGE,
+            half_width_deg: OPENING_HALF_WIDTH_DEG,
+            distance: FRONT_BLOCKED_DISTANCE,
         }
     }
 
@@ -199,16 +181,12 @@ impl Goal {
                 opening(readings, Side::Left, range, half_width)
                     && opening(readings, Side::Right, range, half_width)
             }
-            Goal::JunctionInSight {
+            Goal::Junction {
+                in_sight,
                 range,
                 half_width_deg,
                 distance,
-            } => junction_in_sight(readings, range, half_width_deg, distance),
-            Goal::JunctionOutOfSight {
-                range,
-                half_width_deg,
-                distance,
-            } => !junction_in_sight(readings, range, half_width_deg, distance),
+            } => junction_in_sight(readings, range, half_width_deg, distance) == in_sight,
             Goal::RegionReached { x, y, radius } => pose.is_some_and(|p| {
                 let (dx, dy) = (p.x - x, p.y - y);
                 dx * dx + dy * dy <= radius * radius
@@ -246,17 +224,13 @@ pub(crate) fn goal_json(goal: &Goal) -> String {
             "front_blocked",
             vec![("distance_m", distance), ("half_width_deg", half_width_deg)],
         ),
-        Goal::JunctionInSight {
-            range,
-            half_width_deg,
-            distance,
-        }
-        | Goal::JunctionOutOfSight {
+        Goal::Junction {
+            in_sight,
             range,
             half_width_deg,
             distance,
         } => (
-            if matches!(goal, Goal::JunctionInSight { .. }) {
+            if in_sight {
                 "junction_in_sight"
             } else {
                 "junction_out_of_sight"
@@ -331,15 +305,11 @@ impl Goal {
                     HALF_WIDTH,
                 ),
             ],
-            Goal::JunctionInSight {
+            Goal::Junction {
                 range,
                 half_width_deg,
                 distance,
-            }
-            | Goal::JunctionOutOfSight {
-                range,
-                half_width_deg,
-                distance,
+                ..
             } => &[
                 ("range_m", range, positive(range), POSITIVE),
                 (

@@ -3377,23 +3377,21 @@ mod kill_anywhere {
             .map(String::from)
             .to_vec()
         };
-        kill_and_resume(
-            "kill-sweep",
-            sweep,
-            Same::Files(&["results.jsonl", "sweep.json"]),
-            |whole, out| {
-                // One thread appends in the plan's order: what is on disk is the start of it.
-                assert!(is_prefix(
-                    &whole.join("results.jsonl"),
-                    &out.join("results.jsonl")
-                ));
-                // The description is written whole or not at all.
-                assert!(whole_or_absent(
-                    &whole.join("sweep.json"),
-                    &out.join("sweep.json")
-                ));
-            },
-        );
+        kill_and_resume("kill-sweep", sweep, RESULTS_FOLDER, a_killed_results_folder);
+    }
+
+    /// What a sweep or a merge writes: its results and its description.
+    const RESULTS_FOLDER: Same = Same::Files(&["results.jsonl", "sweep.json"]);
+
+    /// What a kill left of a results folder `out`, against the unkilled run's `whole`: one
+    /// thread appends in the plan's order, so its results are the start of the whole; the
+    /// description is written whole or not at all.
+    fn a_killed_results_folder(whole: &Path, out: &Path) {
+        let file = |name: &str| (whole.join(name), out.join(name));
+        let (want, got) = file("results.jsonl");
+        assert!(is_prefix(&want, &got));
+        let (want, got) = file("sweep.json");
+        assert!(whole_or_absent(&want, &got));
     }
 
     #[test]
@@ -3407,21 +3405,7 @@ mod kill_anywhere {
                 .map(String::from)
                 .to_vec()
         };
-        kill_and_resume(
-            "kill-merge",
-            merge,
-            Same::Files(&["results.jsonl", "sweep.json"]),
-            |whole, out| {
-                assert!(is_prefix(
-                    &whole.join("results.jsonl"),
-                    &out.join("results.jsonl")
-                ));
-                assert!(whole_or_absent(
-                    &whole.join("sweep.json"),
-                    &out.join("sweep.json")
-                ));
-            },
-        );
+        kill_and_resume("kill-merge", merge, RESULTS_FOLDER, a_killed_results_folder);
     }
 
     #[test]

@@ -234,26 +234,12 @@ fn goal(value: &Json, place: &Place) -> Result<Goal, ControllerError> {
             distance: number("distance_m", FRONT_BLOCKED_DISTANCE)?,
             half_width_deg: number("half_width_deg", FRONT_HALF_WIDTH_DEG)?,
         },
-        "junction_in_sight" | "junction_out_of_sight" => {
-            let (range, half_width_deg, distance) = (
-                number("range_m", OPENING_RANGE)?,
-                number("half_width_deg", OPENING_HALF_WIDTH_DEG)?,
-                number("distance_m", FRONT_BLOCKED_DISTANCE)?,
-            );
-            if kind == "junction_in_sight" {
-                Goal::JunctionInSight {
-                    range,
-                    half_width_deg,
-                    distance,
-                }
-            } else {
-                Goal::JunctionOutOfSight {
-                    range,
-                    half_width_deg,
-                    distance,
-                }
-            }
-        }
+        "junction_in_sight" | "junction_out_of_sight" => Goal::Junction {
+            in_sight: kind == "junction_in_sight",
+            range: number("range_m", OPENING_RANGE)?,
+            half_width_deg: number("half_width_deg", OPENING_HALF_WIDTH_DEG)?,
+            distance: number("distance_m", FRONT_BLOCKED_DISTANCE)?,
+        },
         "region" => Goal::RegionReached {
             x: required("x_m")?,
             y: required("y_m")?,

@@ -288,34 +288,12 @@ fn any_goal() -> impl Strategy<Value = Option<Goal>> {
     let width = 0.5..180.0f64;
     prop_oneof![
         Just(None),
-        (any::<bool>(), positive.clone(), width.clone()).prop_map(|(left, range, w)| Some(
-            Goal::Opening {
-                side: if left { Side::Left } else { Side::Right },
-                range,
-                half_width_deg: w
-            }
-        )),
-        (positive.clone(), width.clone()).prop_map(|(distance, w)| Some(Goal::FrontBlocked {
-            distance,
-            half_width_deg: w
-        })),
-        (positive.clone(), width.clone()).prop_map(|(range, w)| Some(Goal::CorridorEnd {
-            range,
-            half_width_deg: w
-        })),
         (any::<bool>(), positive.clone(), width, positive.clone()).prop_map(
-            |(in_sight, range, half_width_deg, distance)| Some(if in_sight {
-                Goal::JunctionInSight {
-                    range,
-                    half_width_deg,
-                    distance,
-                }
-            } else {
-                Goal::JunctionOutOfSight {
-                    range,
-                    half_width_deg,
-                    distance,
-                }
+            |(in_sight, range, half_width_deg, distance)| Some(Goal::Junction {
+                in_sight,
+                range,
+                half_width_deg,
+                distance,
             })
         ),
         (-50.0..50.0f64, -50.0..50.0f64, positive)
