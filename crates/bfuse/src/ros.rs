@@ -132,10 +132,14 @@ pub fn drive(args: &DriveArgs) -> Result<()> {
     })?;
     flushed?;
     eprintln!(
-        "{}: {} scans driven in {:.1} s{}; commanding zero",
+        "{}: {} scans driven in {:.1} s{}{}; commanding zero",
         summary.ending,
         summary.scans_driven,
         summary.seconds,
+        match summary.stale_scans {
+            0 => String::new(),
+            n => format!(" ({n} stale scans not driven: duplicated or overtaken on the link)"),
+        },
         match (&args.teleop_topic, summary.takeovers) {
             (None, _) => String::new(),
             (Some(_), n) => format!(", {}", report::words::count(n as usize, "takeover")),
@@ -194,6 +198,7 @@ pub fn record(args: &RecordArgs) -> Result<()> {
         summary.seconds,
         summary.written.counts_line()
     );
+    eprintln!("scans: {}", summary.written.scans);
     println!("recorded {} messages in {path}", summary.written.messages);
     Ok(())
 }

@@ -117,6 +117,8 @@ pub struct DriveSummary {
     pub ending: Ending,
     /// Scans that produced a command.
     pub scans_driven: u64,
+    /// Scans not driven because stale (duplicated, or overtaken on the link).
+    pub stale_scans: u64,
     /// Seconds it ran.
     pub seconds: f64,
     /// Times the person took over.
@@ -147,6 +149,10 @@ pub struct Driver {
     mounting_said: Option<MountingSource>,
     halted: Option<Halt>,
     scans_driven: u64,
+    /// The stamp of the last scan driven.
+    last_stamp: Option<u64>,
+    /// Scans not driven because stale ([`crate::gaps::stale`]).
+    stale_scans: u64,
     /// When the drive began: takeover time counts from here.
     since: Instant,
     /// The person's last command on the teleop topic, and when it came.
@@ -169,6 +175,8 @@ impl Driver {
             mounting_said: None,
             halted: None,
             scans_driven: 0,
+            last_stamp: None,
+            stale_scans: 0,
             since: now,
             person: None,
             takeover: Takeover::new("person", HAND_BACK_S),
@@ -209,6 +217,12 @@ impl Driver {
         self.scans_driven
     }
 
+    /// Scans not driven because they were stale: a duplicate of one driven, or older than
+    /// the last driven by at most [`crate::gaps::REWIND`] (overtaken on the link).
+    pub fn stale_scans(&self) -> u64 {
+        self.stale_scans
+    }
+
     /// Takes `/tf_static`.
     pub fn transforms(&mut self, cdr: &[u8]) -> Result<(), trace::CdrError> {
         self.percepts.transforms(cdr)
@@ -227,7 +241,8 @@ impl Driver {
         self.governor.on_estop(on)
     }
 
-    /// A scan arrived at `now`: the command to send, or `None` when it could not be read.
+    /// A scan arrived at `now`: the command to send, or `None` when it could not be read or
+    /// is stale ([`crate::gaps::stale`]: it neither commands nor renews the watchdog).
     pub fn scan(
         &mut self,
         cdr: &[u8],
@@ -250,6 +265,14 @@ impl Driver {
             self.mounting_said = Some(source);
             notify(Notice::Mounting { mounting, source });
         }
+        if self
+            .last_stamp
+            .is_some_and(|last| crate::gaps::stale(stamp, last))
+        {
+            self.stale_scans += 1;
+            return None;
+        }
+        self.last_stamp = Some(stamp);
         let stamp = stamp as f64 * 1e-9;
         let context = StepContext {
             time: stamp,
@@ -637,6 +660,7 @@ pub fn drive(
     Ok(DriveSummary {
         ending,
         scans_driven: driver.scans_driven(),
+        stale_scans: driver.stale_scans(),
         seconds: started.elapsed().as_secs_f64(),
         takeovers: driver.takeovers(),
         recorded: recorded?,

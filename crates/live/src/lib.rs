@@ -15,6 +15,7 @@
 //! hear — warnings, progress — comes out as [`Notice`]s; the binary prints them.
 
 mod drive;
+pub mod gaps;
 mod governor;
 mod record;
 mod simnode;

@@ -1,8 +1,12 @@
 //! A live demonstration into a trace: the robot's scans, the person's commands, tf and
 //! odometry, written as they arrive (a chunk a second, so a killed recorder loses at most
-//! that second), stamped on the robot's clock. The writer, [`LiveTrace`], and the merged
+//! that second), stamped on the robot's clock. A scan is written only if its stamp is newer
+//! than every scan's before it (a [`ScanStream`]): a link that duplicates or reorders never
+//! makes a step twice or out of order, and the gaps a lossy link leaves are counted
+//! ([`Written::scans`]), never filled in. The writer, [`LiveTrace`], and the merged
 //! subscriptions ([`subscribe`]) serve `drive --record` too.
 
+use crate::gaps::{GapReport, ScanStream, ScanVerdict};
 use crate::types::{CLOCK, LASER_SCAN, ODOMETRY, RANGE, TF, TWIST, TWIST_STAMPED};
 use crate::{Ending, LiveError, Notice, ending, past, usable};
 use link::{Delivery, Link, Qos};
@@ -51,6 +55,8 @@ pub struct Written {
     pub messages: u64,
     /// Messages on each trace topic.
     pub counts: BTreeMap<&'static str, u64>,
+    /// The scans' gaps, and the scans dropped as duplicates or late.
+    pub scans: GapReport,
 }
 
 impl Written {
@@ -181,6 +187,7 @@ pub(crate) struct LiveTrace<W: Write> {
     clock: Option<u64>,
     robot_clock: RobotClock,
     counts: BTreeMap<&'static str, u64>,
+    scans: ScanStream,
 }
 
 impl<W: Write> LiveTrace<W> {
@@ -192,6 +199,7 @@ impl<W: Write> LiveTrace<W> {
             clock: None,
             robot_clock: RobotClock::default(),
             counts: BTreeMap::new(),
+            scans: ScanStream::new(),
         })
     }
 
@@ -218,7 +226,8 @@ impl<W: Write> LiveTrace<W> {
     }
 
     /// Writes `cdr`, arrived now, on `trace_topic`; a scan's stamp sets the robot's clock.
-    /// Returns its time on the robot's clock.
+    /// A scan whose stamp is not newer than the last written one's (a duplicate, or overtaken
+    /// on the link) is counted and not written. Returns its time on the robot's clock.
     pub(crate) fn arrived(
         &mut self,
         trace_topic: &'static str,
@@ -229,6 +238,9 @@ impl<W: Write> LiveTrace<W> {
         if trace_topic == "/scan"
             && let Ok(stamp) = live::read_stamp(cdr)
         {
+            if self.scans.offer(stamp) != ScanVerdict::Kept {
+                return Ok(self.robot_clock.at(arrival));
+            }
             self.robot_clock.scan(stamp, arrival);
         }
         // A scan's time is its stamp, exactly: what answers it is written at the same time.
@@ -289,6 +301,7 @@ impl<W: Write> LiveTrace<W> {
         let written = Written {
             messages: self.recorder.messages(),
             counts: self.counts,
+            scans: self.scans.report(),
         };
         Ok((written, self.recorder.finish()?))
     }

@@ -231,6 +231,30 @@ mod driving {
     }
 
     #[test]
+    fn a_stale_scan_neither_commands_nor_renews_the_watchdog_but_a_restarted_clock_drives() {
+        let setup = corrected_setup();
+        let t0 = Instant::now();
+        let ms = |m: u64| t0 + Duration::from_millis(m);
+        let mut driver = Driver::new(&setup, t0, "ros2 topic list");
+        let scans = scans(30);
+        let mut quiet = |_| {};
+        for (k, scan) in scans.iter().enumerate().take(15).skip(10) {
+            assert!(driver.scan(scan, ms(100 * k as u64), &mut quiet).is_some());
+        }
+        // 14 again (duplicated), then 12 (overtaken on the link): not driven.
+        assert!(driver.scan(&scans[14], ms(1450), &mut quiet).is_none());
+        assert!(driver.scan(&scans[12], ms(1800), &mut quiet).is_none());
+        assert_eq!((driver.scans_driven(), driver.stale_scans()), (5, 2));
+        // The watchdog counts from scan 14 (1.4 s), not from the stale ones.
+        assert_eq!(driver.watch(ms(1850), &mut quiet), None);
+        assert_eq!(driver.watch(ms(1900), &mut quiet), Some(Command::default()));
+        // A driver restarted on simulated time: its clock went back 1.3 s, so a new stream.
+        assert!(driver.scan(&scans[1], ms(2000), &mut quiet).is_some());
+        assert!(driver.scan(&scans[2], ms(2100), &mut quiet).is_some());
+        assert_eq!(driver.watch(ms(2150), &mut quiet), None);
+    }
+
+    #[test]
     fn a_fresh_teleop_command_takes_over_and_a_second_without_one_hands_back() {
         let setup = corrected_setup();
         let t0 = Instant::now();
@@ -586,6 +610,59 @@ mod recording {
         assert!(
             trace.steps.iter().skip(1).all(|s| s.command.v == 0.3),
             "the person's commands are in force"
+        );
+    }
+
+    #[test]
+    fn a_lossy_link_leaves_gaps_counted_and_no_step_twice_or_out_of_order() {
+        let link = MemoryLink::new();
+        let setup = RecordSetup {
+            scan: "/scan".into(),
+            command: "/cmd_vel".into(),
+            sonar: None,
+            odom: None,
+            sim_time: false,
+            duration: None,
+        };
+        let stop = Arc::new(AtomicBool::new(false));
+        let scan_out = link.advertise("/scan", LASER_SCAN, Qos::Sensor).unwrap();
+        let cmd_out = link.advertise("/cmd_vel", TWIST, Qos::Reliable).unwrap();
+        let recording = Recording::start(&link, &setup).unwrap();
+        let all = scans(40);
+        // What a faulty link delivers of 40 scans: 10, 20 and 21 lost; 5 and 30 twice (30
+        // again after 31); 16 overtaken by 17.
+        let mut order: Vec<usize> = (0..40).filter(|k| ![10, 20, 21].contains(k)).collect();
+        order.insert(order.iter().position(|&k| k == 5).unwrap() + 1, 5);
+        order.insert(order.iter().position(|&k| k == 31).unwrap() + 1, 30);
+        let at16 = order.iter().position(|&k| k == 16).unwrap();
+        order.swap(at16, at16 + 1);
+        let robot = {
+            let stop = Arc::clone(&stop);
+            std::thread::spawn(move || {
+                let forward = trace::live::twist(Command { v: 0.3, omega: 0.1 });
+                for k in order {
+                    cmd_out.publish(&forward).unwrap();
+                    scan_out.publish(&all[k]).unwrap();
+                    std::thread::sleep(Duration::from_millis(2));
+                }
+                std::thread::sleep(Duration::from_millis(100));
+                stop.store(true, Ordering::SeqCst);
+            })
+        };
+        let (summary, bytes) = recording.run(Vec::new(), &stop, &mut |_| {}).unwrap();
+        robot.join().unwrap();
+        let r = summary.written.scans;
+        // Kept: 40 less the 3 lost and 16, which came after 17.
+        assert_eq!(summary.written.counts.get("/scan"), Some(&36), "{r}");
+        assert_eq!((r.kept, r.duplicates, r.late), (36, 2, 1), "{r}");
+        // Gaps: 9 → 11, 15 → 17 (16 came late), 19 → 22.
+        assert_eq!((r.gaps, r.missing), (3, 4), "{r}");
+        assert_eq!(r.longest, 300_000_000, "{r}");
+        let trace = trace::read_trace(&bytes, &trace::ReadOptions::default()).unwrap();
+        assert!(trace.steps.len() <= 36, "{}", trace.steps.len());
+        assert!(
+            trace.steps.windows(2).all(|w| w[0].time < w[1].time),
+            "steps run forward in time, none twice"
         );
     }
 
