@@ -162,7 +162,18 @@ impl ScanStream {
         let mut sorted: Vec<u64> = self.intervals.iter().copied().collect();
         let middle = sorted.len() / 2;
         let period = *sorted.select_nth_unstable(middle).1;
-        self.report.period = Some(period);
+        let first = self.report.period.replace(period).is_none();
+        if first {
+            for i in 0..self.intervals.len() {
+                self.judge(self.intervals[i], period);
+            }
+        } else {
+            self.judge(interval, period);
+        }
+    }
+
+    /// Counts `interval` as a gap if it is one, against `period`.
+    fn judge(&mut self, interval: u64, period: u64) {
         if period > 0 && interval as f64 > GAP_FACTOR * period as f64 {
             let r = &mut self.report;
             r.gaps += 1;
@@ -266,13 +277,14 @@ mod tests {
         assert_eq!(verdicts, [Kept, Kept, Kept, Late, Kept, Kept, Kept, Kept]);
         let r = s.report();
         assert_eq!((r.kept, r.late, r.duplicates), (7, 1, 0));
-        // The 0.2 s interval from 1 to 3 came before three intervals were known: not judged.
-        assert_eq!(r.gaps, 0);
+        // The 0.2 s interval from 1 to 3 came before three intervals were known: judged once
+        // they were.
+        assert_eq!((r.gaps, r.missing), (1, 1));
         let verdicts = offer_all(&mut s, &[9, 8, 10]);
         assert_eq!(verdicts, [Kept, Late, Kept]);
         assert_eq!(
             s.report().gaps,
-            1,
+            2,
             "9 after 7: one scan's gap, 8 came too late to fill it"
         );
         assert_eq!(s.report().late, 2);
@@ -289,6 +301,20 @@ mod tests {
             "the clock went back: a new stream"
         );
         assert!(!stale(0, at(1)), "unstamped");
+    }
+
+    #[test]
+    fn a_gap_among_the_first_intervals_is_counted_once_the_period_is_known() {
+        let mut s = ScanStream::new();
+        offer_all(&mut s, &[0, 3, 4]);
+        assert_eq!(
+            (s.report().gaps, s.report().missing),
+            (0, 0),
+            "too few intervals yet"
+        );
+        offer_all(&mut s, &[5]);
+        assert_eq!((s.report().gaps, s.report().missing), (1, 2));
+        assert_eq!(s.report().longest, 300 * MS);
     }
 
     #[test]
