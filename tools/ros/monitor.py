@@ -3,8 +3,13 @@
 
   monitor.py topics SECONDS       rates (in ROS time) and well-formedness of the simulator's
                                   topics; prints one line per topic, exits 1 on a problem
-  monitor.py commands FILE        logs every /cmd_vel (wall time, v, omega) and every /scan
-                                  arrival (wall time) to FILE until killed
+  monitor.py commands FILE [ESTOP_AT ESTOP_FOR]
+                                  logs every /cmd_vel (wall time, v, omega) and every /scan
+                                  arrival (wall time) to FILE until killed; with ESTOP_AT,
+                                  holds /e_stop true for ESTOP_FOR seconds from ESTOP_AT
+                                  seconds after the first moving command it hears (false
+                                  otherwise, repeated at 5 Hz) and logs each switch ("estop
+                                  TIME 1|0")
 """
 import sys
 import time
@@ -66,17 +71,42 @@ def topics(seconds):
     sys.exit(1 if problems else 0)
 
 
-def commands(path):
+def commands(path, estop_at=None, estop_for=0.0):
     out = open(path, "w", buffering=1)
+    moving = []
+
+    def command(m):
+        now = time.time()
+        out.write("cmd %.4f %.4f %.4f\n" % (now, m.linear.x, m.angular.z))
+        if m.linear.x > 0.05 and not moving:
+            moving.append(now)
+
     rospy.init_node("bfuse_command_monitor")
-    rospy.Subscriber("/cmd_vel", Twist,
-                     lambda m: out.write("cmd %.4f %.4f %.4f\n" % (time.time(), m.linear.x, m.angular.z)))
+    rospy.Subscriber("/cmd_vel", Twist, command)
     rospy.Subscriber("/scan", LaserScan, lambda m: out.write("scan %.4f\n" % time.time()), queue_size=1)
-    rospy.spin()
+    if estop_at is None:
+        rospy.spin()
+        return
+    from std_msgs.msg import Bool
+    estop = rospy.Publisher("/e_stop", Bool, queue_size=10)
+    state, sent = None, 0.0
+    while not rospy.is_shutdown():
+        now = time.time()
+        on = bool(moving) and estop_at <= now - moving[0] < estop_at + estop_for
+        # As an e-stop node does: its state at 5 Hz, and at once on a change.
+        if on != state or now - sent >= 0.2:
+            estop.publish(Bool(data=on))
+            sent = now
+            if on != state:
+                out.write("estop %.4f %d\n" % (now, int(on)))
+            state = on
+        time.sleep(0.005)
 
 
 if __name__ == "__main__":
     if sys.argv[1] == "topics":
         topics(float(sys.argv[2]))
+    elif len(sys.argv) > 3:
+        commands(sys.argv[2], float(sys.argv[3]), float(sys.argv[4]))
     else:
         commands(sys.argv[2])
