@@ -555,6 +555,17 @@ mod recorded_drive {
 mod recording {
     use super::*;
 
+    /// A recording of `/scan` and `/cmd_vel` alone, on wall-clock time, for `duration`.
+    fn scan_and_command(duration: Option<Duration>) -> RecordSetup {
+        RecordSetup {
+            scan: "/scan".into(),
+            command: "/cmd_vel".into(),
+            sonar: None,
+            odom: None,
+            sim_time: false,
+            duration,
+        }
+    }
     #[test]
     fn a_live_demonstration_reads_back_as_a_trace() {
         let link = MemoryLink::new();
@@ -617,14 +628,7 @@ mod recording {
     #[test]
     fn a_lossy_link_leaves_gaps_counted_and_no_step_twice_or_out_of_order() {
         let link = MemoryLink::new();
-        let setup = RecordSetup {
-            scan: "/scan".into(),
-            command: "/cmd_vel".into(),
-            sonar: None,
-            odom: None,
-            sim_time: false,
-            duration: None,
-        };
+        let setup = scan_and_command(None);
         let stop = Arc::new(AtomicBool::new(false));
         let scan_out = link.advertise("/scan", LASER_SCAN, Qos::Sensor).unwrap();
         let cmd_out = link.advertise("/cmd_vel", TWIST, Qos::Reliable).unwrap();
@@ -670,14 +674,7 @@ mod recording {
     #[test]
     fn a_command_topic_of_another_type_is_refused() {
         let link = MemoryLink::new();
-        let setup = RecordSetup {
-            scan: "/scan".into(),
-            command: "/cmd_vel".into(),
-            sonar: None,
-            odom: None,
-            sim_time: false,
-            duration: Some(Duration::from_secs(5)),
-        };
+        let setup = scan_and_command(Some(Duration::from_secs(5)));
         let out = link.advertise("/cmd_vel", BOOL, Qos::Reliable).unwrap();
         let recording = Recording::start(&link, &setup).unwrap();
         out.publish(&[0, 1, 0, 0, 1]).unwrap();
